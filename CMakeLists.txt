@@ -64,7 +64,8 @@ if(RADSIM_WITH_VIEWER)
   find_package(MPI REQUIRED COMPONENTS C CXX)
   find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOImage
                RenderingCore RenderingOpenGL2 InteractionStyle RenderingFreeType
-               RenderingAnnotation InteractionWidgets)
+               RenderingAnnotation InteractionWidgets
+               ChartsCore ViewsContext2D RenderingContextOpenGL2)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/viewer/CMakeLists.txt)
     add_subdirectory(viewer)
   endif()

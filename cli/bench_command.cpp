@@ -11,8 +11,11 @@
 //
 //   radsim bench switches [--out DIR]  each "skip what the scene doesn't need"
 //       switch on and off (visibility in convex rooms, the accurate direct
-//       kernel, row balancing, adaptive refinement): time and sensor error
-//       against path-traced references.
+//       kernel, row balancing, rows of unlit patches, adaptive refinement):
+//       time and sensor error against path-traced references.
+//
+//   radsim bench effort [--radiance DIR] [--scenes a,b]   bench_effort.cpp
+//   radsim bench scaling [--scenes a,b]                   bench_scaling.cpp
 //
 // Tables go to stdout and to DIR/*.csv (default bench-out/).
 #include <sys/stat.h>
@@ -24,6 +27,7 @@
 #include <fstream>
 #include <string>
 
+#include "cli/bench_util.h"
 #include "cli/commands.h"
 #include "cli/pipeline.h"
 #include "core/photometry.h"
@@ -35,20 +39,7 @@ namespace radsim {
 
 namespace {
 
-double now() {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-double rel_rms(const std::vector<Rgb>& a, const std::vector<Rgb>& ref, const std::vector<double>* w = nullptr) {
-    double num = 0, den = 0;
-    for (size_t i = 0; i < a.size(); ++i) {
-        double wi = w ? (*w)[i] : 1.0;
-        double d = luminance_y(a[i]) - luminance_y(ref[i]);
-        num += wi * d * d;
-        den += wi * luminance_y(ref[i]) * luminance_y(ref[i]);
-    }
-    return den > 0 ? std::sqrt(num / den) : 0;
-}
+using namespace bench;
 
 int bench_solvers(const std::string& out) {
     Scene scene = read_scene_file(bundled_scene_path());
@@ -172,30 +163,13 @@ int bench_views(const std::string& out) {
     return 0;
 }
 
-// Sensor irradiance by path tracing at every sensor point of the scene: the reference.
-std::vector<Rgb> reference_sensors(const SceneGeometry& geo, const Scene& scene, int samples) {
-    std::vector<Rgb> out;
-    RenderOptions po;
-    size_t k = 0;
-    for (auto& set : scene.sensor_sets)
-        for (auto& p : set.points) out.push_back(path_traced_irradiance(geo, p.position, p.normal, samples, 77 + k++, po));
-    return out;
-}
-
-std::vector<Rgb> flatten(const std::vector<std::vector<SensorReading>>& s) {
-    std::vector<Rgb> out;
-    for (auto& set : s)
-        for (auto& r : set) out.push_back(r.total());
-    return out;
-}
-
 int bench_switches(const std::string& out) {
     std::ofstream csv(out + "/switches.csv");
     csv << "scene,switch,state,patches,seconds,rays,sensor_rel_rms\n";
     std::printf("%-12s %-18s %-4s %8s %9s %11s %10s\n", "scene", "switch", "on", "patches", "seconds", "rays", "E_relrms");
     std::string data = bundled_scene_path();
     data = data.substr(0, data.rfind("/cornell-box/"));
-    for (const char* name : {"furnace", "cornell-box", "office"}) {
+    for (const char* name : {"furnace", "cornell-box", "office", "two-rooms", "fzk-haus"}) {
         Scene scene = read_scene_file(data + "/" + name + "/scene.json");
         MeshingOptions mo;
         mo.max_patch_area = scene.settings.max_patch_area;
@@ -204,7 +178,7 @@ int bench_switches(const std::string& out) {
         std::vector<Rgb> ref = reference_sensors(geo, scene, 20000);
         struct Case { const char* name; bool on; };
         for (Case c : {Case{"baseline", true}, Case{"skip_visibility", false}, Case{"accurate_direct", false},
-                       Case{"balance_rows", false}, Case{"refine", true}}) {
+                       Case{"balance_rows", false}, Case{"skip_unlit", false}, Case{"refine", true}}) {
             RunOptions ro;
             ro.settings = scene.settings;
             if (std::string(c.name) == "refine") ro.settings.refine_passes = 1;
@@ -216,6 +190,7 @@ int bench_switches(const std::string& out) {
             if (std::string(c.name) == "skip_visibility") fo.skip_visibility_if_convex = false;
             if (std::string(c.name) == "accurate_direct") fo.accurate_direct = false;
             if (std::string(c.name) == "balance_rows") fo.balance = false;
+            if (std::string(c.name) == "skip_unlit") fo.skip_unlit = false;
             std::vector<Rgb> sensors;
             size_t rays = 0, patches = 0;
             if (std::string(c.name) == "refine") {
@@ -250,13 +225,26 @@ int bench_switches(const std::string& out) {
 
 }  // namespace
 
-int run_bench(const std::string& what, const std::string& out) {
-    ::mkdir(out.c_str(), 0777);
-    if (what == "solvers") return bench_solvers(out);
-    if (what == "views") return bench_views(out);
-    if (what == "switches") return bench_switches(out);
-    if (what == "all") return bench_solvers(out) | bench_views(out) | bench_switches(out);
-    std::fprintf(stderr, "radsim bench: '%s' is not a benchmark (solvers, views, switches, all)\n", what.c_str());
+int bench_effort(const std::string& out, const std::string& radiance_dir, const std::vector<std::string>& scenes);
+int bench_scaling(const std::string& out, const std::vector<std::string>& scenes);
+
+int run_bench(const BenchOptions& b) {
+    ::mkdir(b.out.c_str(), 0777);
+    const std::string& what = b.what;
+    std::vector<std::string> effort_scenes = b.scenes;
+    if (effort_scenes.empty()) effort_scenes = {"furnace", "cornell-box", "office", "two-rooms", "fzk-haus"};
+    std::vector<std::string> scaling_scenes = b.scenes;
+    if (scaling_scenes.empty()) scaling_scenes = {"office", "fzk-haus"};
+    if (what == "solvers") return bench_solvers(b.out);
+    if (what == "views") return bench_views(b.out);
+    if (what == "switches") return bench_switches(b.out);
+    if (what == "effort") return bench_effort(b.out, b.radiance, effort_scenes);
+    if (what == "scaling") return bench_scaling(b.out, scaling_scenes);
+    if (what == "all")
+        return bench_solvers(b.out) | bench_views(b.out) | bench_switches(b.out) |
+               bench_effort(b.out, b.radiance, effort_scenes) | bench_scaling(b.out, scaling_scenes);
+    std::fprintf(stderr, "radsim bench: '%s' is not a benchmark (solvers, views, switches, effort, scaling, all)\n",
+                 what.c_str());
     return 2;
 }
 

@@ -1,6 +1,7 @@
 // The subcommands of the `radsim` program (interface.md, "The command line").
 #pragma once
 #include <string>
+#include <vector>
 
 #include "core/scene.h"
 
@@ -32,7 +33,13 @@ std::string bundled_scene_path();
 Scene load_scene(const CommonOptions& o);  // reads the scene and applies the command-line settings
 int run_solve(const CommonOptions& o);
 int run_render(const CommonOptions& o, const RenderCommandOptions& r);
-// `radsim bench WHAT`: solvers, views, switches or all; tables to stdout and OUT/*.csv.
-int run_bench(const std::string& what, const std::string& out);
+struct BenchOptions {
+    std::string what = "all";  // solvers | views | switches | effort | scaling | all
+    std::string out = "bench-out";
+    std::string radiance;      // directory of Radiance's binaries (rtrace, oconv) for `effort`
+    std::vector<std::string> scenes;  // bundled scenes for `effort` and `scaling` (empty: their defaults)
+};
+// `radsim bench WHAT`: tables to stdout and OUT/*.csv, charts OUT/*.png.
+int run_bench(const BenchOptions& b);
 
 }  // namespace radsim

@@ -98,10 +98,13 @@ int main(int argc, char** argv) {
     render->add_option("--exposure", ropt.exposure, "display exposure in stops");
     render->add_flag("--false-colour", ropt.false_colour, "also write <camera>_luminance.png, false colour in cd/m²");
 
-    std::string bench_what = "all", bench_out = "bench-out";
-    CLI::App* bench = app.add_subcommand("bench", "benchmarks: run time against error (solvers, views, switches, all)");
-    bench->add_option("what", bench_what, "solvers | views | switches | all")->check(CLI::IsMember({"solvers", "views", "switches", "all"}));
-    bench->add_option("--out", bench_out, "directory for the CSV tables (default bench-out)");
+    radsim::BenchOptions bopt;
+    CLI::App* bench = app.add_subcommand("bench", "benchmarks: run time against error (solvers, views, switches, effort, scaling, all)");
+    bench->add_option("what", bopt.what, "solvers | views | switches | effort | scaling | all")
+        ->check(CLI::IsMember({"solvers", "views", "switches", "effort", "scaling", "all"}));
+    bench->add_option("--out", bopt.out, "directory for the CSV tables and PNG charts (default bench-out)");
+    bench->add_option("--radiance", bopt.radiance, "directory of Radiance's rtrace and oconv, for bench effort");
+    bench->add_option("--scenes", bopt.scenes, "bundled scenes for bench effort / scaling")->delimiter(',');
 
     radsim::ViewOptions vopt;
     CLI::App* view = app.add_subcommand("view", "show a patches.vtp (interactive, or --screenshot)");
@@ -149,7 +152,7 @@ int main(int argc, char** argv) {
         }
         if (*solve) return radsim::run_solve(common);
         if (*render) return radsim::run_render(common, ropt);
-        if (*bench) return radsim::run_bench(bench_what, bench_out);
+        if (*bench) return radsim::run_bench(bopt);
     } catch (const radsim::InputError& e) {
         std::fprintf(stderr, "%s\n", e.what());
         return 2;

@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 
@@ -92,82 +93,17 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
     }
     auto accurate = [&](size_t i, size_t j) { return opt.accurate_direct && emitter[i] != emitter[j]; };
 
-    // 1. Hemisphere rays, row by row.
-    std::vector<std::vector<Entry>> rows(n);
-    std::atomic<size_t> ray_count{0};
-    tbb::enumerable_thread_specific<RowScratch> scratch([&] {
-        RowScratch s;
-        s.count.assign(n, 0);
-        return s;
-    });
-    progress_begin("form factors", n, "patches");
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 16), [&](const tbb::blocked_range<size_t>& range) {
-        RowScratch& s = scratch.local();
-        s.rays.resize(R);
-        s.hits.resize(R);
-        for (size_t i = range.begin(); i != range.end(); ++i) {
-            if (stop_signal()) return;
-            if (skip[i]) continue;
-            Rng rng(opt.seed, mix64(i + 1));
-            uint32_t s1 = rng.next(), s2 = rng.next();
-            const Vec3 nrm = m.normal[i];
-            for (int k = 0; k < R; ++k) {
-                // Stratified point (Sobol 2D) and an independent cosine direction.
-                Vec3 p = geo.sample_point(int(i), van_der_corput(uint32_t(k), s1), sobol2(uint32_t(k), s2));
-                Vec3 d = to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()), nrm);
-                s.rays[k] = Ray{geo.offset(p, int(i)), d, 0, HUGE_VAL};
-            }
-            geo.tracer().intersect_batch(s.rays.data(), size_t(R), s.hits.data(), false);
-            size_t miss = 0, backs = 0;
-            for (int k = 0; k < R; ++k) {
-                int j = geo.classify(s.rays[k], s.hits[k]);
-                if (j == SceneGeometry::kMiss) { ++miss; continue; }
-                if (j == SceneGeometry::kBack) { ++backs; continue; }
-                if (size_t(j) == i) continue;  // cannot happen for planar patches; guard against round-off
-                if (s.count[j]++ == 0) s.touched.push_back(j);
-            }
-            ff.escape[i] = double(miss) / R;
-            ff.back[i] = double(backs) / R;
-            std::sort(s.touched.begin(), s.touched.end());
-            auto& row = rows[i];
-            for (int j : s.touched) {
-                if (!accurate(i, size_t(j))) row.push_back({j, m.area[i] * double(s.count[j]) / R});
-                s.count[j] = 0;
-            }
-            s.touched.clear();
-            ray_count += size_t(R);
-            progress_add();
-        }
-    });
-    check_stop();
-
-    // 2. Symmetrise with inverse-variance weights: the estimate of G_ij from
-    //    row i has variance ~ A_i G_ij / R, so G_ij = (A_j M_ij + A_i M_ji)/(A_i + A_j)
-    //    with M_ij = A_i N_ij / R: a small patch's own rays decide its factors.
-    std::vector<Eigen::Triplet<double, int>> trip;
-    size_t total = 0;
-    for (auto& r : rows) total += r.size();
-    trip.reserve(2 * total);
-    for (size_t i = 0; i < n; ++i) {
-        for (const Entry& e : rows[i]) {
-            double w = skip[e.col] ? 1.0 : m.area[e.col] / (m.area[i] + m.area[e.col]);
-            trip.emplace_back(int(i), e.col, w * e.val);
-            trip.emplace_back(e.col, int(i), w * e.val);
-        }
-        std::vector<Entry>().swap(rows[i]);
-    }
-
-    // 3. Accurate kernel for (non-emitter, emitter) pairs: at stratified points
+    // 1. Accurate kernel for (non-emitter, emitter) pairs: at stratified points
     //    of each receiver, the closed-form factor to every emitter patch times
     //    its visible fraction (direct_light.h); G_re = A_r mean_k F_k V_k.
     std::vector<int> emitters;
     for (size_t i = 0; i < n; ++i)
         if (emitter[i]) emitters.push_back(int(i));
-    const bool unoccluded = opt.skip_visibility_if_convex && geo.convex();
-    ff.visibility_skipped = unoccluded;
+    ff.visibility_skipped = opt.skip_visibility_if_convex && geo.convex();
+    std::atomic<size_t> ray_count{0};
+    std::vector<std::vector<Entry>> acc(n);
     if (opt.accurate_direct && !emitters.empty()) {
         const DirectLight lights(geo, opt.skip_visibility_if_convex);
-        std::vector<std::vector<Entry>> acc(n);
         progress_begin("direct light", n, "patches");
         tbb::enumerable_thread_specific<DirectLight::Scratch> accs([&] { return lights.make_scratch(); });
         tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 8), [&](const tbb::blocked_range<size_t>& range) {
@@ -194,12 +130,136 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
             ray_count += local_rays;
         });
         check_stop();
-        for (size_t r = 0; r < n; ++r)
-            for (const Entry& e : acc[r]) {
-                trip.emplace_back(int(r), e.col, e.val);
-                trip.emplace_back(e.col, int(r), e.val);
-            }
     }
+    // 2. Hemisphere rays, row by row, in waves outwards from the light: first
+    //    the emitters and the patches they light directly, then every patch a
+    //    computed row hits, until no new patch is reached. What no wave reaches
+    //    (rooms behind closed doors, the outside of a closed house, the inside
+    //    of walls) receives no light: B = E = 0 there exactly, and its rows
+    //    are never computed (FormFactorOptions::skip_unlit). Before giving up,
+    //    each unreached patch probes the scene with a few rays of its own, so
+    //    that a small patch that sees the lit part but is rarely hit by it
+    //    still joins; rows are seeded by patch, so the result does not depend
+    //    on the order of the waves.
+    std::vector<std::vector<Entry>> rows(n);
+    std::vector<std::atomic<uint8_t>> reached(n);
+    std::vector<uint8_t> computed(n, 0), probed(n, 0);
+    for (size_t i = 0; i < n; ++i)
+        reached[i].store(emitter[i] || !acc[i].empty() || !opt.skip_unlit, std::memory_order_relaxed);
+    tbb::enumerable_thread_specific<RowScratch> scratch([&] {
+        RowScratch s;
+        s.count.assign(n, 0);
+        return s;
+    });
+    auto compute_row = [&](size_t i, RowScratch& s) {
+        Rng rng(opt.seed, mix64(i + 1));
+        uint32_t s1 = rng.next(), s2 = rng.next();
+        const Vec3 nrm = m.normal[i];
+        for (int k = 0; k < R; ++k) {
+            // Stratified point (Sobol 2D) and an independent cosine direction.
+            Vec3 p = geo.sample_point(int(i), van_der_corput(uint32_t(k), s1), sobol2(uint32_t(k), s2));
+            Vec3 d = to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()), nrm);
+            s.rays[k] = Ray{geo.offset(p, int(i)), d, 0, HUGE_VAL};
+        }
+        geo.tracer().intersect_batch(s.rays.data(), size_t(R), s.hits.data(), false);
+        size_t miss = 0, backs = 0;
+        for (int k = 0; k < R; ++k) {
+            int j = geo.classify(s.rays[k], s.hits[k]);
+            if (j == SceneGeometry::kMiss) { ++miss; continue; }
+            if (j == SceneGeometry::kBack) { ++backs; continue; }
+            if (size_t(j) == i) continue;  // cannot happen for planar patches; guard against round-off
+            if (s.count[j]++ == 0) s.touched.push_back(j);
+        }
+        ff.escape[i] = double(miss) / R;
+        ff.back[i] = double(backs) / R;
+        std::sort(s.touched.begin(), s.touched.end());
+        auto& row = rows[i];
+        for (int j : s.touched) {
+            if (!accurate(i, size_t(j))) row.push_back({j, m.area[i] * double(s.count[j]) / R});
+            if (!reached[j].load(std::memory_order_relaxed)) reached[j].store(1, std::memory_order_relaxed);
+            s.count[j] = 0;
+        }
+        s.touched.clear();
+        ray_count += size_t(R);
+        progress_add();
+    };
+    // Probe: does any of a few cosine rays of patch i hit the front of a reached patch?
+    constexpr int kProbeRays = 16;
+    auto probe = [&](size_t i) {
+        Rng rng(opt.seed ^ 0x5bd1e995u, mix64(i + 1));
+        std::array<Ray, kProbeRays> rays;
+        std::array<Hit, kProbeRays> hits;
+        for (int k = 0; k < kProbeRays; ++k) {
+            Vec3 p = geo.sample_point(int(i), rng.uniform(), rng.uniform());
+            Vec3 d = to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()), m.normal[i]);
+            rays[k] = Ray{geo.offset(p, int(i)), d, 0, HUGE_VAL};
+        }
+        geo.tracer().intersect_batch(rays.data(), kProbeRays, hits.data(), false);
+        ray_count += kProbeRays;
+        for (int k = 0; k < kProbeRays; ++k) {
+            int j = geo.classify(rays[k], hits[k]);
+            if (j >= 0 && computed[j]) return true;
+        }
+        return false;
+    };
+    size_t active = 0;
+    for (size_t i = 0; i < n; ++i) active += !skip[i];
+    progress_begin("form factors", active, "patches");
+    for (;;) {
+        std::vector<int> wave;
+        for (size_t i = 0; i < n; ++i)
+            if (!skip[i] && !computed[i] && reached[i].load(std::memory_order_relaxed)) wave.push_back(int(i));
+        if (wave.empty()) {
+            // Nothing new: let the patches not yet probed look for the lit part.
+            std::vector<int> candidates;
+            for (size_t i = 0; i < n; ++i)
+                if (!skip[i] && !computed[i] && !probed[i]) candidates.push_back(int(i));
+            std::vector<uint8_t> found(candidates.size(), 0);
+            tbb::parallel_for(size_t(0), candidates.size(), [&](size_t k) { found[k] = probe(size_t(candidates[k])); });
+            for (size_t k = 0; k < candidates.size(); ++k) {
+                probed[candidates[k]] = 1;
+                if (found[k]) wave.push_back(candidates[k]);
+            }
+            if (wave.empty()) break;
+        }
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, wave.size(), 16), [&](const tbb::blocked_range<size_t>& range) {
+            RowScratch& s = scratch.local();
+            s.rays.resize(R);
+            s.hits.resize(R);
+            for (size_t k = range.begin(); k != range.end(); ++k) {
+                if (stop_signal()) return;
+                compute_row(size_t(wave[k]), s);
+            }
+        });
+        check_stop();
+        for (int i : wave) computed[i] = 1;
+    }
+    for (size_t i = 0; i < n; ++i) ff.unlit_rows += !skip[i] && !computed[i];
+
+    // 3. Symmetrise with inverse-variance weights: the estimate of G_ij from
+    //    row i has variance ~ A_i G_ij / R, so G_ij = (A_j M_ij + A_i M_ji)/(A_i + A_j)
+    //    with M_ij = A_i N_ij / R: a small patch's own rays decide its factors.
+    std::vector<Eigen::Triplet<double, int>> trip;
+    size_t total = 0;
+    for (auto& r : rows) total += r.size();
+    trip.reserve(2 * total);
+    for (size_t i = 0; i < n; ++i) {
+        for (const Entry& e : rows[i]) {
+            // A column whose own row was not computed has only this estimate.
+            double w = !computed[e.col] ? 1.0 : m.area[e.col] / (m.area[i] + m.area[e.col]);
+            trip.emplace_back(int(i), e.col, w * e.val);
+            trip.emplace_back(e.col, int(i), w * e.val);
+        }
+        std::vector<Entry>().swap(rows[i]);
+    }
+    for (size_t r = 0; r < n; ++r) {
+        for (const Entry& e : acc[r]) {
+            trip.emplace_back(int(r), e.col, e.val);
+            trip.emplace_back(e.col, int(r), e.val);
+        }
+        std::vector<Entry>().swap(acc[r]);
+    }
+
     Eigen::SparseMatrix<double, Eigen::RowMajor, int> G(static_cast<int>(n), static_cast<int>(n));
     G.setFromTriplets(trip.begin(), trip.end());
     std::vector<Eigen::Triplet<double, int>>().swap(trip);
@@ -238,7 +298,7 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
     // products see almost only backs, and their few hits say little.
     std::vector<uint8_t> measured(n, 0);
     for (size_t i = 0; i < n; ++i)
-        if (!skip[i] && (1 - ff.escape[i] - ff.back[i]) * R >= 64) {
+        if (computed[i] && (1 - ff.escape[i] - ff.back[i]) * R >= 64) {
             measured[i] = 1;
             target[i] = m.area[i] * (1 - ff.escape[i] - ff.back[i]) - accsum[i];
         }
@@ -248,7 +308,7 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
     for (int i = 0; i < int(n); ++i) {
         // Only the poorly measured rows; a well-measured row with a (noisy) negative
         // target is left as it is rather than cut off from the scene.
-        if (skip[i] || measured[i]) continue;
+        if (!computed[i] || measured[i]) continue;
         double cap = std::max(0.0, m.area[i] * (1 - ff.escape[i] - ff.back[i]) - accsum[i]), mc = 0;
         for (Eigen::SparseMatrix<double, Eigen::RowMajor, int>::InnerIterator it(G, i); it; ++it)
             if (!accurate(size_t(i), size_t(it.col()))) mc += it.value();

@@ -28,6 +28,7 @@ struct FormFactorOptions {
     bool balance = true;          // Sinkhorn row balancing of the Monte Carlo part
     bool accurate_direct = true;  // closed-form kernel for emitter pairs
     bool skip_visibility_if_convex = true;
+    bool skip_unlit = true;       // no rows for patches that no light reaches (see compute_form_factors)
     double memory_limit = 0;      // bytes; 0: no limit
 };
 
@@ -40,6 +41,7 @@ struct FormFactors {
     size_t rays = 0;             // rays cast
     int rays_per_patch = 0;
     size_t skipped_rows = 0;     // rows of patches that neither reflect nor emit
+    size_t unlit_rows = 0;       // rows not computed: reflecting patches that no light reaches
     bool visibility_skipped = false;
     int balance_iterations = 0;
     double balance_error = 0;       // largest relative row-sum error after balancing

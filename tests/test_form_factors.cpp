@@ -135,6 +135,7 @@ TEST_P(RectanglePairs, HemisphereEstimatorWithinItsError) {
     SceneGeometry geo(t.mesh);
     FormFactorOptions opt;
     opt.rays_per_patch = 4000;
+    opt.skip_unlit = false;  // nothing emits: the rows themselves are under test
     FormFactors ff = compute_form_factors(geo, opt);
     double f = factor_between(t, ff);
     // Binomial error of the pooled estimate from both sides, 5 sigma.
@@ -166,7 +167,11 @@ TEST(FormFactors, ClosedSphereRowsSumToOne) {
     PatchMesh mesh = mesh_scene(s, mo);
     SceneGeometry geo(mesh);
     EXPECT_TRUE(geo.convex());
-    FormFactors ff = compute_form_factors(geo, FormFactorOptions{});
+    // Nothing emits here, so by default no row would be computed (no light
+    // reaches any patch); the geometry of the rows is what is tested.
+    FormFactorOptions fo;
+    fo.skip_unlit = false;
+    FormFactors ff = compute_form_factors(geo, fo);
     for (size_t i = 0; i < mesh.size(); ++i) {
         EXPECT_EQ(ff.escape[i], 0.0);
         EXPECT_NEAR(ff.row_sum[i], 1.0, 1e-6) << "row " << i;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "core/photometry.h"
 #include "core/scene_reader.h"
 #include "solvers/radiosity_solver.h"
 #include "test_util.h"
@@ -171,4 +172,45 @@ TEST(Solvers, NeverClaimConvergenceTheyDidNotReach) {
         EXPECT_GT(sol.residual, 1e-9) << method;
         EXPECT_NEAR(sol.residual, relative_residual(r.mesh, r.ff, sol.radiosity), 1e-12) << method;
     }
+}
+
+// Rooms that exchange no light with the lit ones get no rows (skip_unlit), and
+// the answer is the one computed with every row: a lit room (lamp facing down,
+// so its ceiling is reached only in the second wave) beside a closed dark room.
+TEST(UnlitRooms, AreLeftOutWithTheSameAnswer) {
+    Scene s;
+    int wall = test::grey(s, "wall", 0.6), lamp = test::grey(s, "lamp", 0.0, 100.0);
+    s.add_box({0, 0, 0}, {2, 2, 2}, wall, true, "lit room");
+    s.add_box({3, 0, 0}, {5, 2, 2}, wall, true, "dark room");
+    s.add_polygon(test::rect_z(0.8, 0.8, 1.2, 1.2, 1.9, false, lamp));
+    MeshingOptions mo;
+    mo.max_patch_area = 0.1;
+    PatchMesh mesh = mesh_scene(s, mo);
+    SceneGeometry geo(mesh);
+    FormFactorOptions on, off;
+    off.skip_unlit = false;
+    FormFactors a = compute_form_factors(geo, on), b = compute_form_factors(geo, off);
+    size_t dark = 0;
+    for (size_t i = 0; i < mesh.size(); ++i) dark += mesh.centroid[i].x > 2.5;
+    EXPECT_EQ(a.unlit_rows, dark);
+    EXPECT_EQ(b.unlit_rows, 0u);
+    EXPECT_LT(a.rays, b.rays);
+    SolveOptions so;
+    so.tolerance = 1e-8;
+    RadiositySolution sa = solve_radiosity(mesh, a, so), sb = solve_radiosity(mesh, b, so);
+    double ceiling = 0;
+    for (size_t i = 0; i < mesh.size(); ++i) {
+        if (mesh.centroid[i].x > 2.5) {
+            EXPECT_EQ(luminance_y(sa.radiosity[i]), 0.0);
+            EXPECT_EQ(luminance_y(sb.radiosity[i]), 0.0);
+            continue;
+        }
+        if (mesh.centroid[i].z > 1.99) ceiling += luminance_y(sa.radiosity[i]);
+        // The lit room's rows are the same rays either way.
+        EXPECT_NEAR(luminance_y(sa.radiosity[i]), luminance_y(sb.radiosity[i]), 1e-5 * luminance_y(sb.radiosity[i]))
+            << "patch " << i;
+    }
+    EXPECT_GT(ceiling, 0.0);
+    EnergyBalance e = energy_balance(mesh, a, sa.radiosity, sa.irradiance);
+    EXPECT_LT(e.rel_error, 1e-6);
 }

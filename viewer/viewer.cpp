@@ -6,6 +6,7 @@
 // display is reachable, even offscreen (shared/notes/dependencies.md), so
 // run_view checks for a display before it creates any render window.
 #include "viewer/viewer.h"
+#include "viewer/display.h"
 
 #include <vtkActor.h>
 #include <vtkCallbackCommand.h>
@@ -179,19 +180,6 @@ std::string array_names(vtkCellData* cd) {
 }
 
 // ---------------------------------------------------------------- display
-
-// Empty when an X display with OpenGL (GLX) is reachable, else why not.
-std::string x_display_problem() {
-    const char* name = std::getenv("DISPLAY");
-    if (!name || !*name) return "no X display";
-    Display* dpy = XOpenDisplay(nullptr);
-    if (!dpy) return std::string("no X display (cannot open '") + name + "')";
-    int opcode = 0, event = 0, error = 0;
-    const bool glx = XQueryExtension(dpy, "GLX", &opcode, &event, &error);
-    XCloseDisplay(dpy);
-    if (!glx) return std::string("the X display '") + name + "' has no OpenGL (GLX)";
-    return "";
-}
 
 // The same view, as a command that works without a screen.
 std::string xvfb_hint(const ViewOptions& opt) {
@@ -576,6 +564,18 @@ int run_view_unchecked(const ViewOptions& opt) {
 }
 
 }  // namespace
+
+std::string x_display_problem() {
+    const char* name = std::getenv("DISPLAY");
+    if (!name || !*name) return "no X display";
+    Display* dpy = XOpenDisplay(nullptr);
+    if (!dpy) return std::string("no X display (cannot open '") + name + "')";
+    int opcode = 0, event = 0, error = 0;
+    const bool glx = XQueryExtension(dpy, "GLX", &opcode, &event, &error);
+    XCloseDisplay(dpy);
+    if (!glx) return std::string("the X display '") + name + "' has no OpenGL (GLX)";
+    return "";
+}
 
 int run_view(const ViewOptions& opt) {
     try {

@@ -1,0 +1,26 @@
+// The scene in Radiance's own scene description, so that the same rooms and
+// sensors can be computed by Radiance (`oconv`, `rtrace -I`) beside radsim.
+//
+// Mapping (Radiance reference manual, "Materials"):
+//   reflecting material  -> `plastic` with the diffuse reflectance, no specularity;
+//   emitting material    -> `light` with radiance L = M / pi per channel.
+// Radiance's `light` does not reflect: an emitter that also reflects in radsim
+// has no exact counterpart, so callers compare scenes whose emitters have
+// reflectance 0 (see `radsim bench effort`). Radiance surfaces reflect from
+// both sides; radsim's one-sided surfaces are black from behind, which only
+// matters where a back face is seen (not in closed rooms or solid walls).
+#pragma once
+#include <string>
+
+#include "core/scene.h"
+
+namespace radsim {
+
+// Writes `scene` (materials and polygons, metres) as a Radiance .rad file.
+void write_radiance_scene(const Scene& scene, const std::string& path);
+
+// Writes every sensor point as an `rtrace` input line "x y z nx ny nz", in the
+// order of sensors.csv.
+void write_radiance_sensors(const Scene& scene, const std::string& path);
+
+}  // namespace radsim
