@@ -9,6 +9,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode=${1:-all}
+# Radiance (pyradiance from PyPI) for the test of the Radiance export; without
+# it (no network) that one test skips and says why.
+bash scripts/install-radiance.sh >/dev/null || echo "test.sh: Radiance not installed; its cross-check skips" >&2
 run_suite() {
     bash scripts/build.sh "$1"
     xvfb-run -a -s "-screen 0 1600x1200x24" ctest --preset "$1" -j2 --timeout 1500
