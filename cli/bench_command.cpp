@@ -32,6 +32,7 @@
 #include "cli/pipeline.h"
 #include "core/photometry.h"
 #include "core/scene_reader.h"
+#include "solvers/effort.h"
 #include "solvers/final_gather.h"
 #include "solvers/path_tracer.h"
 
@@ -187,6 +188,7 @@ int bench_switches(const std::string& out) {
             // The switches live in FormFactorOptions; run the stages by hand for them.
             FormFactorOptions fo;
             fo.seed = ro.settings.seed;
+            fo.rays_per_patch = effort_rays_per_patch(ro.settings.tolerance, mesh.size());
             if (std::string(c.name) == "skip_visibility") fo.skip_visibility_if_convex = false;
             if (std::string(c.name) == "accurate_direct") fo.accurate_direct = false;
             if (std::string(c.name) == "balance_rows") fo.balance = false;
@@ -205,7 +207,7 @@ int bench_switches(const std::string& out) {
                 so.tolerance = ro.settings.tolerance;
                 RadiositySolution sol = solve_radiosity(mesh, ff, so);
                 SensorOptions sopt;
-                sopt.gather_rays = ro.settings.sensor_rays;
+                sopt.gather_rays = effort_sensor_rays(ro.settings.tolerance);
                 sensors = flatten(compute_sensors(geo, scene.sensor_sets, sol.radiosity, sopt, &rays));
                 rays += ff.rays;
                 patches = mesh.size();

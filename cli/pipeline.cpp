@@ -5,6 +5,7 @@
 
 #include "cli/checkpoint.h"
 #include "core/error.h"
+#include "solvers/effort.h"
 
 namespace radsim {
 
@@ -17,7 +18,8 @@ void run_sensors(const Scene& scene, const RunOptions& opt, RunResult& r) {
     auto t = std::chrono::steady_clock::now();
     if (opt.compute_sensors) {
         SensorOptions sopt;
-        sopt.gather_rays = opt.settings.sensor_rays;
+        sopt.gather_rays = opt.settings.sensor_rays > 0 ? opt.settings.sensor_rays
+                                                        : effort_sensor_rays(opt.settings.tolerance);
         sopt.seed = opt.settings.seed;
         r.sensors = compute_sensors(*r.geometry, scene.sensor_sets, r.solution.radiosity, sopt, &r.rays);
     }
@@ -44,10 +46,11 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
 
     t = std::chrono::steady_clock::now();
     FormFactorOptions fo;
-    fo.rays_per_patch = opt.settings.rays_per_patch;
+    fo.rays_per_patch = opt.settings.rays_per_patch > 0 ? opt.settings.rays_per_patch
+                                                        : effort_rays_per_patch(opt.settings.tolerance, r.mesh.size());
     fo.seed = opt.settings.seed;
     fo.memory_limit = opt.memory_limit;
-    int rays = fo.rays_per_patch > 0 ? fo.rays_per_patch : default_rays_per_patch(r.mesh.size());
+    const int rays = fo.rays_per_patch;
     bool fits = opt.memory_limit <= 0 || estimate_form_factor_bytes(r.mesh.size(), rays) <= opt.memory_limit;
     if (opt.settings.matrix_free || !fits) {
         // The matrix would not fit (or was not wanted): shoot with rows computed on demand.
@@ -82,7 +85,9 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
     so.max_iterations = opt.settings.max_iterations;
     std::optional<SolverState> resume;
     if (!opt.checkpoint.empty()) {
-        uint64_t fp = checkpoint_fingerprint(r.mesh, opt.settings);
+        Settings used = opt.settings;
+        used.rays_per_patch = r.ff.rays_per_patch;  // as resolved from the tolerance
+        uint64_t fp = checkpoint_fingerprint(r.mesh, used);
         resume = read_checkpoint(opt.checkpoint, fp);
         if (resume) {
             if (resume->method != so.method)

@@ -28,20 +28,26 @@ std::ofstream open_out(const std::string& path) {
 void write_radiance_scene(const Scene& scene, const std::string& path) {
     std::ofstream f = open_out(path);
     f << "# " << scene.name << ", written by radsim for Radiance (oconv, rtrace -I)\n";
+    // Black: the back of one-sided surfaces, and faces without a material.
+    f << "void plastic radsim_black\n0\n0\n5 0 0 0 0 0\n\n";
     std::vector<std::string> names;
     for (size_t m = 0; m < scene.materials.size(); ++m) {
         const Material& mat = scene.materials[m];
         names.push_back(rad_name(mat.name, m));
         if (mat.emits()) {
+            // Radiance's light is one-sided (black from behind), as radsim's emitters.
             Rgb L = mat.exitance / M_PI;
             f << "void light " << names.back() << "\n0\n0\n3 " << L.r << " " << L.g << " " << L.b << "\n\n";
-        } else {
-            const Rgb& r = mat.reflectance;
-            f << "void plastic " << names.back() << "\n0\n0\n5 " << r.r << " " << r.g << " " << r.b << " 0 0\n\n";
+            continue;
         }
+        const Rgb& r = mat.reflectance;
+        const std::string front = mat.two_sided ? names.back() : names.back() + "_front";
+        f << "void plastic " << front << "\n0\n0\n5 " << r.r << " " << r.g << " " << r.b << " 0 0\n\n";
+        // One-sided: the plastic where the ray meets the front (Rdot > 0), black
+        // behind, through Radiance's mixfunc on the ray's cosine.
+        if (!mat.two_sided)
+            f << "void mixfunc " << names.back() << "\n4 " << front << " radsim_black if(Rdot,1,0) .\n0\n0\n\n";
     }
-    // Faces without a material are black in radsim: give them a black plastic.
-    f << "void plastic radsim_black\n0\n0\n5 0 0 0 0 0\n\n";
     size_t k = 0;
     for (const InputPolygon& p : scene.polygons) {
         const std::string& mat = p.material >= 0 ? names[p.material] : std::string("radsim_black");

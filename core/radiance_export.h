@@ -2,13 +2,16 @@
 // sensors can be computed by Radiance (`oconv`, `rtrace -I`) beside radsim.
 //
 // Mapping (Radiance reference manual, "Materials"):
-//   reflecting material  -> `plastic` with the diffuse reflectance, no specularity;
+//   reflecting material  -> `plastic` with the diffuse reflectance, no specularity
+//                           (one-sided: mixed with black behind, see below);
 //   emitting material    -> `light` with radiance L = M / pi per channel.
 // Radiance's `light` does not reflect: an emitter that also reflects in radsim
 // has no exact counterpart, so callers compare scenes whose emitters have
-// reflectance 0 (see `radsim bench effort`). Radiance surfaces reflect from
-// both sides; radsim's one-sided surfaces are black from behind, which only
-// matters where a back face is seen (not in closed rooms or solid walls).
+// reflectance 0 (see `radsim bench effort`). Radiance's plastic reflects from
+// both sides; radsim's one-sided surfaces are black from behind, written as a
+// `mixfunc` of the plastic and black on the sign of Rdot. A two-sided emitter
+// has no counterpart (Radiance's light is one-sided, as radsim's default) and
+// is written one-sided.
 #pragma once
 #include <string>
 

@@ -51,8 +51,8 @@ struct Settings {
     double tolerance = 1e-4;
     uint64_t seed = 1;
     int threads = 0;              // 0: all cores
-    int rays_per_patch = 0;       // hemisphere rays for form factors; 0: chosen from the scene
-    int sensor_rays = 2048;       // gather rays per sensor point
+    int rays_per_patch = 0;       // hemisphere rays for form factors; 0: chosen from the tolerance and patch count
+    int sensor_rays = 0;          // gather rays per sensor point; 0: chosen from the tolerance (solvers/effort.h)
     int max_iterations = 100000;
     bool matrix_free = false;       // never store the form factors (chosen anyway when they would not fit)
     int refine_passes = 0;          // adaptive subdivision passes where the radiosity varies

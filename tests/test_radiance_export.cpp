@@ -4,6 +4,7 @@
 // proves the units (L = M/pi), the orientation and the sensor format.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -63,37 +64,64 @@ TEST(RadianceExport, MaterialsAndPolygons) {
     write_radiance_sensors(s, dir + "/t.pts");
     std::string rad = read_all(dir + "/t.rad");
     // Names without white space; the lamp's radiance is M / pi = 2 per channel.
-    EXPECT_NE(rad.find("void plastic m0_floor\n0\n0\n5 0.4 0.4 0.4 0 0"), std::string::npos) << rad;
+    // One-sided: the plastic in front, black behind, on the sign of Rdot.
+    EXPECT_NE(rad.find("void plastic m0_floor_front\n0\n0\n5 0.4 0.4 0.4 0 0"), std::string::npos) << rad;
+    EXPECT_NE(rad.find("void mixfunc m0_floor\n4 m0_floor_front radsim_black if(Rdot,1,0) .\n0\n0"),
+              std::string::npos);
+    EXPECT_LT(rad.find("void plastic radsim_black"), rad.find("void mixfunc m0_floor"));
     EXPECT_NE(rad.find("void light m1_lamp_panel\n0\n0\n3 2 2 2"), std::string::npos) << rad;
     EXPECT_NE(rad.find("m0_floor polygon p0\n0\n0\n12\n"), std::string::npos);
     EXPECT_NE(rad.find("m1_lamp_panel polygon p1\n"), std::string::npos);
     EXPECT_EQ(read_all(dir + "/t.pts"), "0.5 0.5 0 0 0 1\n0 0 0 0 0 1\n2 0.5 0 0 0 1\n");
 }
 
-TEST(RadianceExport, RadianceAgreesWithTheClosedForm) {
+// Radiance's irradiance at the scene's sensors (rtrace -I with `options`), or
+// empty when Radiance is not installed.
+std::vector<double> radiance_irradiance(const Scene& s, const std::string& options) {
     const std::string bin = radiance_bin();
     struct stat st {};
-    if (bin.empty() || ::stat((bin + "/rtrace").c_str(), &st) != 0)
-        GTEST_SKIP() << "Radiance not installed (bash scripts/install-radiance.sh)";
-    const double M = 10.0;
-    Scene s = lamp_over_floor(M);
+    if (bin.empty() || ::stat((bin + "/rtrace").c_str(), &st) != 0) return {};
     std::string dir = ::testing::TempDir();
     write_radiance_scene(s, dir + "/lamp.rad");
     write_radiance_sensors(s, dir + "/lamp.pts");
-    std::string lib = bin.substr(0, bin.rfind('/')) + "/lib";
-    std::string cmd = "RAYPATH=.:" + lib + " " + bin + "/oconv " + dir + "/lamp.rad > " + dir + "/lamp.oct && RAYPATH=.:" +
-                      lib + " " + bin + "/rtrace -h -I+ -w -ab 0 -ds 0.005 -dj 0 " + dir + "/lamp.oct < " + dir +
-                      "/lamp.pts > " + dir + "/lamp.out";
-    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    std::string env = "RAYPATH=.:" + bin.substr(0, bin.rfind('/')) + "/lib ";
+    std::string cmd = env + bin + "/oconv " + dir + "/lamp.rad > " + dir + "/lamp.oct && " + env + bin +
+                      "/rtrace -h -I+ -w " + options + " " + dir + "/lamp.oct < " + dir + "/lamp.pts > " + dir +
+                      "/lamp.out";
+    if (std::system(cmd.c_str()) != 0) ADD_FAILURE() << cmd;
     std::ifstream f(dir + "/lamp.out");
+    std::vector<double> out;
+    double r, g, b;
+    while (f >> r >> g >> b) {
+        EXPECT_DOUBLE_EQ(r, g);
+        EXPECT_DOUBLE_EQ(r, b);
+        out.push_back(r);
+    }
+    return out;
+}
+
+TEST(RadianceExport, RadianceAgreesWithTheClosedForm) {
+    const double M = 10.0;
+    std::vector<double> got = radiance_irradiance(lamp_over_floor(M), "-ab 0 -ds 0.005 -dj 0");
+    if (got.empty()) GTEST_SKIP() << "Radiance not installed (bash scripts/install-radiance.sh)";
+    ASSERT_EQ(got.size(), 3u);
     // Direct irradiance E = M F: centre = 4 corners of 0.5 x 0.5; corner; beside (x = 2: 2 m to 1 m minus 1 m).
     const double exact[3] = {4 * M * point_corner_rectangle(0.5, 0.5, 1.0), M * point_corner_rectangle(1, 1, 1),
                              M * (point_corner_rectangle(2, 0.5, 1) - point_corner_rectangle(1, 0.5, 1)) * 2};
-    for (double e : exact) {
-        double r, g, b;
-        ASSERT_TRUE(f >> r >> g >> b);
-        EXPECT_NEAR(r, e, 0.01 * e);
-        EXPECT_DOUBLE_EQ(r, g);
-        EXPECT_DOUBLE_EQ(r, b);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(got[k], exact[k], 0.01 * exact[k]) << "sensor " << k;
+}
+
+// One-sided as in radsim: a sensor facing the floor sees its lit front, and
+// nothing when the floor is turned over (its back lit, black).
+TEST(RadianceExport, OneSidedSurfacesAreBlackBehind) {
+    for (bool turned : {false, true}) {
+        Scene s = lamp_over_floor(10.0);
+        if (turned) std::reverse(s.polygons[0].vertices.begin(), s.polygons[0].vertices.end());
+        s.sensor_sets[0].points = {{{0.5, 0.5, 0.5}, {0, 0, -1}}};
+        std::vector<double> got = radiance_irradiance(s, "-ab 1 -ad 1024 -aa 0");
+        if (got.empty()) GTEST_SKIP() << "Radiance not installed (bash scripts/install-radiance.sh)";
+        ASSERT_EQ(got.size(), 1u);
+        if (turned) EXPECT_EQ(got[0], 0.0);
+        else EXPECT_GT(got[0], 0.1);
     }
 }

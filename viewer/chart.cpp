@@ -24,10 +24,11 @@
 namespace radsim {
 
 std::string write_loglog_chart(const std::string& png_path, const ChartSpec& spec) {
-    const std::string no_display = x_display_problem();
-    if (!no_display.empty()) return no_display + ": run under xvfb-run -a to get the PNG charts";
+    const XConnection x;  // outlives the view and its window
+    if (!x.problem().empty()) return x.problem() + ": run under xvfb-run -a to get the PNG charts";
 
     vtkNew<vtkContextView> view;
+    view->GetRenderWindow()->SetDisplayId(x.display());
     view->GetRenderer()->SetBackground(1, 1, 1);
     view->GetRenderWindow()->SetSize(spec.width, spec.height);
     view->GetRenderWindow()->SetOffScreenRendering(1);

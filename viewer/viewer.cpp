@@ -58,6 +58,7 @@
 
 // Last: Xlib defines macros (None, Bool, Status, ...) that clash with VTK headers.
 #include <X11/Xlib.h>
+#include <unistd.h>
 
 namespace radsim {
 
@@ -522,10 +523,10 @@ int run_view_unchecked(const ViewOptions& opt) {
         return 2;
     }
     // Without this check VTK would abort the process (no catchable error).
-    const std::string no_display = x_display_problem();
-    if (!no_display.empty()) {
-        std::fprintf(stderr, "radsim view: %s; run it under %s\n", no_display.c_str(),
-                     xvfb_hint(opt).c_str());
+    // Declared before the window, so that it closes after the window is gone.
+    const XConnection x;
+    if (!x.problem().empty()) {
+        std::fprintf(stderr, "radsim view: %s; run it under %s\n", x.problem().c_str(), xvfb_hint(opt).c_str());
         return 2;
     }
 
@@ -533,6 +534,7 @@ int run_view_unchecked(const ViewOptions& opt) {
     build_scene(ren, bar_ren, poly, array, opt);
     frame_model(ren, poly);
     vtkNew<vtkRenderWindow> win;
+    win->SetDisplayId(x.display());
     win->SetSize(opt.width, opt.height);
     win->AddRenderer(ren);
     win->AddRenderer(bar_ren);
@@ -565,16 +567,32 @@ int run_view_unchecked(const ViewOptions& opt) {
 
 }  // namespace
 
-std::string x_display_problem() {
+XConnection::XConnection() {
     const char* name = std::getenv("DISPLAY");
-    if (!name || !*name) return "no X display";
-    Display* dpy = XOpenDisplay(nullptr);
-    if (!dpy) return std::string("no X display (cannot open '") + name + "')";
+    if (!name || !*name) {
+        problem_ = "no X display";
+        return;
+    }
+    Display* dpy = nullptr;
+    for (int attempt = 0; attempt < 40 && !dpy; ++attempt) {
+        dpy = XOpenDisplay(nullptr);
+        if (!dpy) ::usleep(50000);
+    }
+    if (!dpy) {
+        problem_ = std::string("no X display (cannot open '") + name + "')";
+        return;
+    }
     int opcode = 0, event = 0, error = 0;
-    const bool glx = XQueryExtension(dpy, "GLX", &opcode, &event, &error);
-    XCloseDisplay(dpy);
-    if (!glx) return std::string("the X display '") + name + "' has no OpenGL (GLX)";
-    return "";
+    if (!XQueryExtension(dpy, "GLX", &opcode, &event, &error)) {
+        XCloseDisplay(dpy);
+        problem_ = std::string("the X display '") + name + "' has no OpenGL (GLX)";
+        return;
+    }
+    display_ = dpy;
+}
+
+XConnection::~XConnection() {
+    if (display_) XCloseDisplay(static_cast<Display*>(display_));
 }
 
 int run_view(const ViewOptions& opt) {
