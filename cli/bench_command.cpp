@@ -164,14 +164,15 @@ int bench_views(const std::string& out) {
     return 0;
 }
 
-int bench_switches(const std::string& out) {
+int bench_switches(const std::string& out, const std::vector<std::string>& scenes) {
     std::ofstream csv(out + "/switches.csv");
     csv << "scene,switch,state,patches,seconds,rays,sensor_rel_rms\n";
     std::printf("%-12s %-18s %-4s %8s %9s %11s %10s\n", "scene", "switch", "on", "patches", "seconds", "rays", "E_relrms");
     std::string data = bundled_scene_path();
     data = data.substr(0, data.rfind("/cornell-box/"));
-    for (const char* name : {"furnace", "cornell-box", "office", "two-rooms", "fzk-haus"}) {
-        Scene scene = read_scene_file(data + "/" + name + "/scene.json");
+    for (const std::string& scene_name : scenes) {
+        const char* name = scene_name.c_str();
+        Scene scene = read_scene_file(data + "/" + scene_name + "/scene.json");
         MeshingOptions mo;
         mo.max_patch_area = scene.settings.max_patch_area;
         PatchMesh mesh = mesh_scene(scene, mo);
@@ -239,11 +240,14 @@ int run_bench(const BenchOptions& b) {
     if (scaling_scenes.empty()) scaling_scenes = {"office", "fzk-haus"};
     if (what == "solvers") return bench_solvers(b.out);
     if (what == "views") return bench_views(b.out);
-    if (what == "switches") return bench_switches(b.out);
+    std::vector<std::string> switch_scenes = b.scenes;
+    if (switch_scenes.empty())
+        switch_scenes = {"furnace", "luminous-ceiling", "cornell-box", "office", "two-rooms", "fzk-haus"};
+    if (what == "switches") return bench_switches(b.out, switch_scenes);
     if (what == "effort") return bench_effort(b.out, b.radiance, effort_scenes);
     if (what == "scaling") return bench_scaling(b.out, scaling_scenes);
     if (what == "all")
-        return bench_solvers(b.out) | bench_views(b.out) | bench_switches(b.out) |
+        return bench_solvers(b.out) | bench_views(b.out) | bench_switches(b.out, switch_scenes) |
                bench_effort(b.out, b.radiance, effort_scenes) | bench_scaling(b.out, scaling_scenes);
     std::fprintf(stderr, "radsim bench: '%s' is not a benchmark (solvers, views, switches, effort, scaling, all)\n",
                  what.c_str());

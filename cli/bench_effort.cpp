@@ -10,8 +10,10 @@
 // sensor point; Radiance's longest run is reported against it too, so that
 // the two independent estimators check each other.
 //
-// Per run: wall time, rays, peak memory, sensor irradiance error (relative
-// RMS and maximum). Tables: OUT/effort.csv; charts: OUT/effort_<scene>.png
+// Per run: wall time, rays, memory (radsim: the peak resident memory of the
+// run above what the process held before it; Radiance: the peak of the summed
+// resident memory of oconv/rtrace and its workers), sensor irradiance error
+// (relative RMS and maximum). Tables: OUT/effort.csv; charts: OUT/effort_<scene>.png
 // (log-log, one curve per method).
 #include <sys/stat.h>
 
@@ -243,7 +245,9 @@ void bench_scene(Ctx& c, const std::string& data, const std::string& name) {
         std::snprintf(eff, sizeof eff, "area %g m2", st.max_patch_area);
         record(c, name, run_radsim(scene, st, "patch size", eff, ref), pts);
     }
+    const bool big = name == "fzk-haus";  // 50k patches, 597 sensors: the longest runs are left out
     for (int rays : {64, 256, 1024, 4096}) {
+        if (big && rays > 1024) continue;
         Settings st = base;
         st.rays_per_patch = rays;
         st.sensor_rays = std::max(512, 2 * rays);
@@ -262,6 +266,7 @@ void bench_scene(Ctx& c, const std::string& data, const std::string& name) {
         write_radiance_scene(scene, dir + "/scene.rad");
         write_radiance_sensors(scene, dir + "/sensors.pts");
         for (const RadianceEffort& e : kRadianceLadder) {
+            if (big && e.ab > 6) continue;
             Point p;
             if (!run_radiance(c, dir, e, n, ref, p)) {
                 std::printf("%s: Radiance failed at %s (see %s)\n", name.c_str(), e.label, dir.c_str());
@@ -300,9 +305,9 @@ int bench_effort(const std::string& out, const std::string& radiance_dir, const 
     else
         std::printf("Radiance: %s\n", c.radiance.c_str());
     c.csv.open(out + "/effort.csv");
-    c.csv << "scene,program,method,effort,patches,seconds,rays,peak_mb,sensor_rel_rms,sensor_rel_max\n";
+    c.csv << "scene,program,method,effort,patches,seconds,rays,memory_mb,sensor_rel_rms,sensor_rel_max\n";
     std::printf("%-12s %-9s %-20s %-18s %8s %9s %12s %8s %9s %9s\n", "scene", "program", "method", "effort", "patches",
-                "seconds", "rays", "peak_MB", "E_relrms", "E_relmax");
+                "seconds", "rays", "mem_MB", "E_relrms", "E_relmax");
     std::string data = bundled_scene_path();
     data = data.substr(0, data.rfind("/cornell-box/"));
     for (const std::string& s : scenes) bench_scene(c, data, s);

@@ -19,9 +19,9 @@ namespace radsim {
 int bench_scaling(const std::string& out, const std::vector<std::string>& scenes) {
     using namespace bench;
     std::ofstream csv(out + "/scaling.csv");
-    csv << "scene,max_patch_area,patches,mesh_s,form_factor_s,solve_s,sensors_s,total_s,rays,nonzeros,peak_mb\n";
+    csv << "scene,max_patch_area,patches,mesh_s,form_factor_s,solve_s,sensors_s,total_s,rays,nonzeros,memory_mb\n";
     std::printf("%-10s %10s %8s %8s %8s %8s %8s %9s %12s %11s %8s\n", "scene", "area_m2", "patches", "mesh_s", "ff_s",
-                "solve_s", "sens_s", "total_s", "rays", "nnz", "peak_MB");
+                "solve_s", "sens_s", "total_s", "rays", "nnz", "mem_MB");
     std::string data = bundled_scene_path();
     data = data.substr(0, data.rfind("/cornell-box/"));
     ChartSpec time_chart{"time and memory against patch count", "patches", "seconds / GB", {}};

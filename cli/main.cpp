@@ -104,7 +104,7 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"solvers", "views", "switches", "effort", "scaling", "all"}));
     bench->add_option("--out", bopt.out, "directory for the CSV tables and PNG charts (default bench-out)");
     bench->add_option("--radiance", bopt.radiance, "directory of Radiance's rtrace and oconv, for bench effort");
-    bench->add_option("--scenes", bopt.scenes, "bundled scenes for bench effort / scaling")->delimiter(',');
+    bench->add_option("--scenes", bopt.scenes, "bundled scenes for bench switches / effort / scaling")->delimiter(',');
 
     radsim::ViewOptions vopt;
     CLI::App* view = app.add_subcommand("view", "show a patches.vtp (interactive, or --screenshot)");

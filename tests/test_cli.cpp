@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -187,4 +188,38 @@ TEST(Cli, ProgressOnATerminalOnly) {
     EXPECT_NE(tty.find("s left"), std::string::npos);
     Proc piped = run("solve " + test::source_path("data/office/scene.json") + " --out " + out + "_2");
     EXPECT_EQ(piped.err.find("s left"), std::string::npos) << piped.err;
+}
+
+// The effort chosen from --tolerance (solvers/effort.h): at 1e-2 radsim casts a
+// fraction of the rays and its work-plane illuminance stays within the 1% the
+// tolerance asks of the fine default's answer, on a room with interreflection.
+TEST(Cli, CoarseToleranceIsCheaperAndWithinIt) {
+    std::string dir = ::testing::TempDir() + "radsim_effort";
+    std::string scene = test::source_path("data/office/scene.json");
+    auto lux_and_rays = [&](const std::string& tol, std::vector<double>& lux) {
+        Proc p = run("solve " + scene + " --quiet --tolerance " + tol + " --out " + dir + tol);
+        EXPECT_EQ(p.status, 0) << p.err;
+        std::ifstream f(dir + tol + "/sensors.csv");
+        std::string line;
+        std::getline(f, line);  // header; lux is the last column
+        while (std::getline(f, line)) lux.push_back(std::stod(line.substr(line.rfind(',') + 1)));
+        std::ifstream r(dir + tol + "/report.json");
+        nlohmann::json rep = nlohmann::json::parse(r);
+        EXPECT_EQ(rep["tolerance"].get<double>(), std::stod(tol));
+        return std::make_pair(rep["form_factors"]["rays_per_patch"].get<int>(), rep["rays"].get<double>());
+    };
+    std::vector<double> coarse, fine;
+    auto [rays_coarse, total_coarse] = lux_and_rays("1e-2", coarse);
+    auto [rays_fine, total_fine] = lux_and_rays("1e-4", fine);
+    EXPECT_EQ(rays_coarse, 64);
+    EXPECT_GE(rays_fine, 512);
+    EXPECT_LT(total_coarse, 0.2 * total_fine);
+    ASSERT_EQ(coarse.size(), fine.size());
+    ASSERT_FALSE(fine.empty());
+    double num = 0, den = 0;
+    for (size_t i = 0; i < fine.size(); ++i) {
+        num += (coarse[i] - fine[i]) * (coarse[i] - fine[i]);
+        den += fine[i] * fine[i];
+    }
+    EXPECT_LT(std::sqrt(num / den), 1e-2);
 }

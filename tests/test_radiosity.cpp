@@ -130,7 +130,8 @@ TEST_P(BundledScene, ReciprocityAndEnergyBalance) {
     EXPECT_GT(eb.absorbed, 0);
 }
 
-INSTANTIATE_TEST_SUITE_P(Data, BundledScene, ::testing::Values("cornell-box", "furnace", "office", "two-rooms"));
+INSTANTIATE_TEST_SUITE_P(Data, BundledScene,
+                         ::testing::Values("cornell-box", "furnace", "office", "two-rooms", "luminous-ceiling"));
 
 TEST(Solvers, AgreeOnTheCornellBox) {
     Scene s = read_scene_file(test::source_path("data/cornell-box/scene.json"));

@@ -27,6 +27,7 @@
 #include "core/patches.h"
 #include "core/photometry.h"
 #include "core/scene.h"
+#include "viewer/chart.h"
 #include "viewer/viewer.h"
 #include "viewer/vtk_output.h"
 
@@ -394,4 +395,36 @@ TEST_F(ViewerTest, ViewerScreenshot) {
     EXPECT_GT(bar.size(), 64u);
     // The camera looks at the model's centre, inside patch 2: not the background.
     EXPECT_NE(pixel(dims[0] / 2, dims[1] / 2), pixel(1, dims[1] - 2));
+}
+
+// The benchmarks' log-log chart: a PNG of the asked size with the series'
+// colours in it, or (without a display) a reason and no file.
+TEST_F(ViewerTest, LogLogChartPng) {
+    ChartSpec spec{"error against time", "wall time (s)", "relative RMS error", {}, 640, 400};
+    spec.series.push_back({"fast", {0.1, 1, 10}, {0.1, 0.01, 0.001}});
+    spec.series.push_back({"slow", {1, 10, 100}, {0.2, 0.05, 0.02}});
+    spec.series.push_back({"solvers", {2, 3}, {0.003, 0.004}, true});
+    const std::string png = path("chart.png");
+    if (!std::getenv("DISPLAY") || !*std::getenv("DISPLAY")) {
+        EXPECT_NE(write_loglog_chart(png, spec), "");
+        EXPECT_TRUE(files().empty());
+        GTEST_SKIP() << "no DISPLAY: run under xvfb-run -a to test rendering";
+    }
+    ASSERT_EQ(write_loglog_chart(png, spec), "");
+    vtkNew<vtkPNGReader> r;
+    r->SetFileName(png.c_str());
+    r->Update();
+    int dims[3];
+    r->GetOutput()->GetDimensions(dims);
+    EXPECT_EQ(dims[0], 640);
+    EXPECT_EQ(dims[1], 400);
+    // The first two series' colours (Okabe-Ito blue and vermilion) are drawn.
+    std::set<int> colours;
+    for (int y = 0; y < dims[1]; ++y)
+        for (int x = 0; x < dims[0]; ++x) {
+            auto* p = static_cast<uint8_t*>(r->GetOutput()->GetScalarPointer(x, y, 0));
+            colours.insert((int(p[0]) << 16) | (int(p[1]) << 8) | int(p[2]));
+        }
+    EXPECT_TRUE(colours.count((0 << 16) | (114 << 8) | 178));
+    EXPECT_TRUE(colours.count((213 << 16) | (94 << 8) | 0));
 }

@@ -17,6 +17,8 @@
 #include <vtkTextProperty.h>
 #include <vtkWindowToImageFilter.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "viewer/display.h"
@@ -44,6 +46,7 @@ std::string write_loglog_chart(const std::string& png_path, const ChartSpec& spe
     const unsigned char colours[][3] = {{0, 114, 178}, {213, 94, 0}, {0, 158, 115}, {204, 121, 167},
                                         {230, 159, 0}, {86, 180, 233}, {0, 0, 0}};
     int k = 0;
+    double xlo = HUGE_VAL, xhi = 0, ylo = HUGE_VAL, yhi = 0;
     for (const ChartSeries& s : spec.series) {
         vtkNew<vtkTable> table;
         vtkNew<vtkDoubleArray> xs, ys;
@@ -55,6 +58,10 @@ std::string write_loglog_chart(const std::string& png_path, const ChartSpec& spe
         for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i)
             if (s.x[i] > 0 && s.y[i] > 0) pts.emplace_back(s.x[i], s.y[i]);
         if (pts.empty()) continue;
+        for (auto& [x, y] : pts) {
+            xlo = std::min(xlo, x), xhi = std::max(xhi, x);
+            ylo = std::min(ylo, y), yhi = std::max(yhi, y);
+        }
         table->SetNumberOfRows(vtkIdType(pts.size()));
         for (size_t i = 0; i < pts.size(); ++i) {
             table->SetValue(vtkIdType(i), 0, pts[i].first);
@@ -70,6 +77,12 @@ std::string write_loglog_chart(const std::string& png_path, const ChartSpec& spe
     for (int a : {vtkAxis::BOTTOM, vtkAxis::LEFT}) {
         vtkAxis* axis = chart->GetAxis(a);
         axis->SetLogScale(true);
+        // Every point inside, with head room above for the legend.
+        if (xhi > 0) {
+            axis->SetBehavior(vtkAxis::FIXED);
+            if (a == vtkAxis::BOTTOM) axis->SetUnscaledRange(xlo / 1.5, xhi * 1.5);
+            else axis->SetUnscaledRange(ylo / 1.5, yhi * 4.0);
+        }
         axis->SetTitle(a == vtkAxis::BOTTOM ? spec.x_label : spec.y_label);
         axis->GetTitleProperties()->SetFontSize(14);
         axis->GetLabelProperties()->SetFontSize(12);
