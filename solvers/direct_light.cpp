@@ -54,6 +54,16 @@ DirectLight::DirectLight(const SceneGeometry& geo, bool use_convexity) : geo_(ge
     }
 }
 
+// A point a micrometre below a large emitter sends nearly grazing rays to most
+// of its samples, and in single precision Embree reports some of them as hits
+// on the emitter itself: those are not shadows. Only blocked rays are looked
+// at again, so the common unblocked case costs one occlusion test.
+bool blocked_short_of(const SceneGeometry& geo, const Ray& ray, int emitter_region) {
+    if (!geo.tracer().occluded(ray)) return false;
+    Hit h = geo.tracer().intersect(ray);
+    return h.hit() && geo.mesh().region[geo.mesh().geom_patch[h.prim]] != emitter_region;
+}
+
 double DirectLight::group_visibility(const Group& g, const Vec3& p, const Vec3& n, uint64_t seed, int rays,
                                      bool& agree) const {
     const PatchMesh& m = geo_.mesh();
@@ -74,7 +84,7 @@ double DirectLight::group_visibility(const Group& g, const Vec3& p, const Vec3& 
         wsum += w;
         double len = std::sqrt(r2);
         Ray ray{p, d, 0, 1 - geo_.epsilon() / len};
-        if (ray.tfar <= 0 || !geo_.tracer().occluded(ray)) {
+        if (ray.tfar <= 0 || !blocked_short_of(geo_, ray, g.region)) {
             vsum += w;
             ++clear;
         } else {

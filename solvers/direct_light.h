@@ -14,6 +14,11 @@
 
 namespace radsim {
 
+// Whether something other than the emitter's own plane (its planar region)
+// blocks the shadow ray: grazing rays from a point a micrometre below a large
+// emitter can hit the emitter itself in single precision.
+bool blocked_short_of(const SceneGeometry& geo, const Ray& ray, int emitter_region);
+
 class DirectLight {
   public:
     // `use_convexity`: skip shadow rays from points that see every patch unhindered (a convex scene).

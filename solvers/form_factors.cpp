@@ -65,7 +65,7 @@ double visible_fraction(const SceneGeometry& geo, const Vec3& p, const Vec3& n, 
         // The segment from p to just short of the emitter: hits there are the emitter itself.
         double len = std::sqrt(r2);
         Ray ray{p, d, 0, 1 - geo.epsilon() / len};
-        if (!geo.tracer().occluded(ray)) vsum += w;
+        if (!blocked_short_of(geo, ray, m.region[e])) vsum += w;
     }
     (void)ignore_patch;
     return wsum > 0 ? vsum / wsum : 1.0;

@@ -184,8 +184,9 @@ Image render_path(const SceneGeometry& geo, const Camera& cam, const RenderOptio
     return render_detail::render_image(cam, opt, radiance, stats, variance);
 }
 
-Rgb path_traced_irradiance(const SceneGeometry& geo, const Vec3& p, const Vec3& n, int samples, uint64_t seed,
+Rgb path_traced_irradiance(const SceneGeometry& geo, const Vec3& at, const Vec3& n, int samples, uint64_t seed,
                            const RenderOptions& opt, size_t* rays_out) {
+    const Vec3 p = geo.sensor_origin(at, n);  // off the surface the point may lie on
     // E = integral of L cos over the hemisphere: light sampling from the point
     // (a floating sensor: no surface, no offset) and cosine-sampled paths, with MIS.
     const PatchMesh& m = geo.mesh();
@@ -219,7 +220,7 @@ Rgb path_traced_irradiance(const SceneGeometry& geo, const Vec3& p, const Vec3& 
         // Cosine sampling: L cos / pdf = pi L.
         Vec3 local = sample_cosine_hemisphere(rng.uniform(), rng.uniform());
         if (local.z <= 0) continue;
-        Ray r{p, to_world(local, n), geo.epsilon(), HUGE_VAL};
+        Ray r{p, to_world(local, n), geo.point_epsilon(), HUGE_VAL};
         sum += trace_path(geo, lights, opt, nee, r, cosine_hemisphere_pdf(local.z), 1, rng, rays) * kPi;
     }
     if (rays_out) *rays_out += rays;

@@ -61,6 +61,16 @@ int SceneGeometry::trace(const Ray& r, Hit* hit) const {
     return classify(r, h);
 }
 
+Vec3 SceneGeometry::sensor_origin(const Vec3& p, const Vec3& n) const {
+    // Look back at p from epsilon() in front of it: a surface there that faces
+    // the sensor's way is the one the sensor lies on. (An emitter a micrometre
+    // in front faces the other way, and the sensor keeps its place.)
+    Ray back{p + n * eps_, -n, 0, 2 * eps_};
+    Hit h = tracer_->intersect(back);
+    if (h.hit() && dot(n, mesh_.normal[mesh_.geom_patch[h.prim]]) > 0) return p + n * eps_;
+    return p;
+}
+
 Vec3 SceneGeometry::sample_point(int patch, double u1, double u2) const {
     return triangle_point(mesh_.vertex(patch, 0), mesh_.vertex(patch, 1), mesh_.vertex(patch, 2), u1, u2);
 }

@@ -17,6 +17,18 @@ class SceneGeometry {
     const RayTracer& tracer() const { return *tracer_; }
     // Ray offset that keeps secondary rays off the surface they leave, scaled to the scene.
     double epsilon() const { return eps_; }
+    // Near end of a ray from a free-floating point (a sensor): no surface of its
+    // own to escape, so only round-off is guarded against. Much smaller than
+    // epsilon(), so that a sensor a micrometre from an emitter or a wall still
+    // sees it (with epsilon() = 2e-6 of the scene diagonal, a room's gather rays
+    // would start beyond such a surface).
+    double point_epsilon() const { return 1e-3 * eps_; }
+    // Where the rays of a sensor at p (facing n) start: p itself, or, when p
+    // lies on a surface facing the same way (a sensor placed on the floor),
+    // epsilon() off it along n — else its shadow and gather rays would stop on
+    // the floor they leave (single-precision Embree reports such hits at up to
+    // ~1e-7 of the scene size).
+    Vec3 sensor_origin(const Vec3& p, const Vec3& n) const;
     double diagonal() const { return diag_; }
     // True when no surface can hide one patch from another: every patch
     // faces into a convex hull (a closed convex room), so visibility rays are skipped.

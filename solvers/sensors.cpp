@@ -34,7 +34,7 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
             size_t local = 0;
             for (size_t k = r.begin(); k != r.end(); ++k) {
                 if (stop_signal()) return;
-                const Vec3 p = pts[k].position, n = pts[k].normal;
+                const Vec3 n = pts[k].normal, p = geo.sensor_origin(pts[k].position, n);
                 uint64_t seed = opt.seed ^ mix64((s + 1) * 1000003ULL + k);
                 SensorReading& out_k = out[s][k];
                 out_k.direct = lights.irradiance(p, n, seed, opt.visibility_rays, &local);
@@ -53,7 +53,7 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
                     uint32_t s1 = rng.next(), s2 = rng.next();
                     for (int g = 0; g < opt.gather_rays; ++g) {
                         Vec3 d = to_world(sample_cosine_hemisphere(van_der_corput(uint32_t(g), s1), sobol2(uint32_t(g), s2)), n);
-                        rv[g] = Ray{p, d, geo.epsilon(), HUGE_VAL};
+                        rv[g] = Ray{p, d, geo.point_epsilon(), HUGE_VAL};
                     }
                     geo.tracer().intersect_batch(rv.data(), rv.size(), hv.data(), true);
                     for (int g = 0; g < opt.gather_rays; ++g) {

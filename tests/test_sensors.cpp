@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "solvers/path_tracer.h"
+#include "solvers/radiosity_solver.h"
 #include "solvers/sensors.h"
 #include "test_util.h"
 
@@ -78,4 +80,56 @@ TEST(Sensors, FurnaceBoxEverywhereAndInEveryDirection) {
                   {{0.5, 0.5, 1e-6}, {0, 0, 1}}, {{0.999, 0.5, 0.5}, {-1, 0, 0}}};
     auto r = compute_sensors(geo, {set}, B, SensorOptions{});
     for (size_t k = 0; k < set.points.size(); ++k) EXPECT_NEAR(r[0][k].total().g, 2.0, 0.005 * 2) << "point " << k;
+}
+
+// A micrometre from a reflecting emitter, in a room that is not convex (so the
+// reflected light is gathered with rays): the point sees almost only the patch
+// above it, so its irradiance is that patch's radiosity M + ρ H — the gather
+// rays must start short of the emitter, not beyond it. The same for a point on
+// the floor, whose rays must not stop on the floor they leave. And the
+// independent path tracer agrees at both.
+TEST(Sensors, AMicrometreFromAReflectingEmitterAndOnTheFloor) {
+    Scene s;
+    int wall = test::grey(s, "wall", 0.5), lamp = test::grey(s, "ceiling", 0.7, 20.0);
+    s.add_box({0, 0, 0}, {4, 3, 3}, wall, true, "room");
+    s.add_polygon(test::rect_z(0, 0, 4, 3, 2.999, false, lamp));  // luminous ceiling just under the box's
+    s.add_box({1, 1, 0}, {2, 2, 1}, wall, false, "block");         // makes the room non-convex
+    MeshingOptions mo;
+    mo.max_patch_area = 0.1;
+    PatchMesh mesh = mesh_scene(s, mo);
+    SceneGeometry geo(mesh);
+    ASSERT_FALSE(geo.convex());
+    FormFactors ff = compute_form_factors(geo, FormFactorOptions{});
+    SolveOptions so;
+    so.tolerance = 1e-8;
+    RadiositySolution sol = solve_radiosity(mesh, ff, so);
+    auto patch_under = [&](double x, double y, double z, double nz) {
+        int best = -1;
+        double d = HUGE_VAL;
+        for (size_t i = 0; i < mesh.size(); ++i) {
+            if (std::fabs(mesh.normal[i].z - nz) > 1e-9 || std::fabs(mesh.centroid[i].z - z) > 1e-9) continue;
+            double e = std::hypot(mesh.centroid[i].x - x, mesh.centroid[i].y - y);
+            if (e < d) d = e, best = int(i);
+        }
+        return best;
+    };
+    const Vec3 below_lamp{3.1, 2.3, 2.999 - 1e-6}, on_floor{3.1, 0.6, 0.0};
+    int lamp_patch = patch_under(below_lamp.x, below_lamp.y, 2.999, -1), floor_patch = patch_under(on_floor.x, on_floor.y, 0, 1);
+    ASSERT_GE(lamp_patch, 0);
+    ASSERT_GE(floor_patch, 0);
+    SensorSet set;
+    set.name = "p";
+    set.points = {{below_lamp, {0, 0, 1}}, {on_floor, {0, 0, 1}}};
+    auto r = compute_sensors(geo, {set}, sol.radiosity, SensorOptions{});
+    const double b_lamp = sol.radiosity[lamp_patch].g;
+    EXPECT_GT(b_lamp, 20.5);  // the emitter reflects: B = M + ρ H
+    EXPECT_NEAR(r[0][0].total().g, b_lamp, 2e-3 * b_lamp);
+    // On the floor: the gather rays leave the floor and see the room.
+    EXPECT_GT(r[0][1].total().g, 0.8 * sol.irradiance[floor_patch].g);
+    EXPECT_LT(r[0][1].total().g, 1.2 * sol.irradiance[floor_patch].g);
+    RenderOptions po;
+    Rgb pt0 = path_traced_irradiance(geo, below_lamp, {0, 0, 1}, 20000, 5, po);
+    Rgb pt1 = path_traced_irradiance(geo, on_floor, {0, 0, 1}, 20000, 6, po);
+    EXPECT_NEAR(pt0.g, r[0][0].total().g, 0.01 * b_lamp);
+    EXPECT_NEAR(pt1.g, r[0][1].total().g, 0.03 * r[0][1].total().g);
 }
