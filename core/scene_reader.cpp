@@ -28,9 +28,15 @@ struct Node {
         throw InputError(file + ": " + (path.empty() ? std::string("(top level)") : path) + ": " + what);
     }
     Node operator[](const char* key) const {
-        return {j.at(key), path.empty() ? std::string(key) : path + "." + key, file};
+        if (!j.is_object()) fail("must be an object, got " + describe());
+        auto it = j.find(key);
+        if (it == j.end()) fail(std::string("missing \"") + key + "\"");
+        return {*it, path.empty() ? std::string(key) : path + "." + key, file};
     }
-    Node at(size_t i) const { return {j.at(i), path + "[" + std::to_string(i) + "]", file}; }
+    Node at(size_t i) const {
+        if (!j.is_array() || i >= j.size()) fail("has no element " + std::to_string(i));
+        return {j[i], path + "[" + std::to_string(i) + "]", file};
+    }
     bool has(const char* key) const { return j.is_object() && j.contains(key); }
 
     void expect_object(std::initializer_list<const char*> allowed) const {
