@@ -13,8 +13,10 @@
 // Per run: wall time, rays, memory (radsim: the peak resident memory of the
 // run above what the process held before it; Radiance: the peak of the summed
 // resident memory of oconv/rtrace and its workers), sensor irradiance error
-// (relative RMS and maximum). Tables: OUT/effort.csv; charts: OUT/effort_<scene>.png
-// (log-log, one curve per method).
+// (relative RMS and maximum). radsim's series: patch size, rays per patch,
+// --tolerance (the defaults of solvers/effort.h), and the four solvers.
+// Tables: OUT/effort.csv; charts: OUT/effort_<scene>.png (log-log, one curve
+// per method).
 #include <sys/stat.h>
 
 #include <cmath>
@@ -254,6 +256,14 @@ void bench_scene(Ctx& c, const std::string& data, const std::string& name) {
         char eff[64];
         std::snprintf(eff, sizeof eff, "rays %d/%d", rays, st.sensor_rays);
         record(c, name, run_radsim(scene, st, "rays", eff, ref), pts);
+    }
+    // The defaults that --tolerance chooses (solvers/effort.h), the curve a user gets.
+    for (double tol : {1e-2, 3e-3, 1e-3, 1e-4}) {
+        Settings st = base;
+        st.tolerance = tol;
+        char eff[64];
+        std::snprintf(eff, sizeof eff, "tolerance %g", tol);
+        record(c, name, run_radsim(scene, st, "tolerance", eff, ref), pts);
     }
     for (const char* solver : {"jacobi", "gauss-seidel", "shooting", "bicgstab"}) {
         Settings st = base;
