@@ -51,7 +51,10 @@ struct Point {
 // bounce): on the Cornell box -ab 5 -ad 1024 -aa 0.1 took 136 s for 6.9%
 // against 2.5 s for 1.5% with -aa 0 (measured here, 2 processes). Finer -ds
 // matters as much as -ad: at the default 0.2 the direct light of the lamp is
-// off by up to 70% at sensors near it.
+// off by up to 70% at sensors near it. Source sampling is not jittered
+// (-dj 0): with -dj 0.7 its noise does not fall with -ad, and the office's
+// error went 0.6% / 1.5% / 0.37% / 2.0% up the ladder; with -dj 0 it falls
+// steadily, 0.71% / 0.54% / 0.48% / 0.45%.
 struct RadianceEffort {
     const char* label;
     int ab, ad;
@@ -60,9 +63,9 @@ struct RadianceEffort {
 
 const RadianceEffort kRadianceLadder[] = {
     {"ab4 ad256", 4, 256, 0.05, 1e-4},
-    {"ab5 ad1024", 5, 1024, 0.05, 1e-4},
-    {"ab6 ad4096", 6, 4096, 0.02, 1e-4},
-    {"ab8 ad16384", 8, 16384, 0.02, 1e-5},
+    {"ab5 ad1024", 5, 1024, 0.02, 1e-4},
+    {"ab6 ad4096", 6, 4096, 0.01, 1e-4},
+    {"ab8 ad16384", 8, 16384, 0.01, 1e-5},
 };
 
 std::vector<std::string> rtrace_args(const std::string& bin, const RadianceEffort& e, const std::string& oct) {
@@ -72,7 +75,7 @@ std::vector<std::string> rtrace_args(const std::string& bin, const RadianceEffor
         return o.str();
     };
     return {bin + "/rtrace", "-h", "-I+", "-w", "-n", "2", "-ab", s(e.ab), "-ad", s(e.ad), "-aa", "0",
-            "-ds", s(e.ds), "-dj", "0.7", "-lr", "-12", "-lw", s(e.lw), oct};
+            "-ds", s(e.ds), "-dj", "0", "-lr", "-12", "-lw", s(e.lw), oct};
 }
 
 // Radiance's binaries: --radiance DIR, $RADSIM_RADIANCE, or the copy that
