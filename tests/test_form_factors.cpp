@@ -32,14 +32,6 @@ double perpendicular_rectangles(double l, double w, double h) {
            (W * std::atan(1 / W) + H * std::atan(1 / H) - HW * std::atan(1 / HW) + 0.25 * std::log(a * b * c));
 }
 
-// Howell B-3: differential area to a parallel rectangle a x b, the point below one corner at distance c.
-double point_corner_rectangle(double a, double b, double c) {
-    double A = a / c, B = b / c;
-    return 1 / (2 * M_PI) *
-           (A / std::sqrt(1 + A * A) * std::atan(B / std::sqrt(1 + A * A)) +
-            B / std::sqrt(1 + B * B) * std::atan(A / std::sqrt(1 + B * B)));
-}
-
 struct TwoRects {
     Scene scene;
     PatchMesh mesh;
@@ -84,16 +76,16 @@ TEST(PointPolygon, CornerOfParallelRectangle) {
     for (double c : {0.1, 0.5, 1.0, 3.0}) {
         Vec3 v[4] = {{0, 0, c}, {0, 2, c}, {1, 2, c}, {1, 0, c}};  // facing down
         double f = point_to_polygon_factor({0, 0, 0}, {0, 0, 1}, v, 4);
-        EXPECT_NEAR(f, point_corner_rectangle(1, 2, c), 1e-12) << "c = " << c;
+        EXPECT_NEAR(f, test::howell_point_corner_rectangle(1, 2, c), 1e-12) << "c = " << c;
     }
 }
 
 TEST(PointPolygon, UnderBesideAndStraddling) {
     // Under the centre: four corner factors.
     Vec3 v[4] = {{-1, -1, 1}, {-1, 1, 1}, {1, 1, 1}, {1, -1, 1}};
-    EXPECT_NEAR(point_to_polygon_factor({0, 0, 0}, {0, 0, 1}, v, 4), 4 * point_corner_rectangle(1, 1, 1), 1e-12);
+    EXPECT_NEAR(point_to_polygon_factor({0, 0, 0}, {0, 0, 1}, v, 4), 4 * test::howell_point_corner_rectangle(1, 1, 1), 1e-12);
     // Beside: the point under (3, 0) sees the strip x in [-1, 1] as the difference of two rectangles.
-    double beside = 2 * (point_corner_rectangle(4, 1, 1) - point_corner_rectangle(2, 1, 1));
+    double beside = 2 * (test::howell_point_corner_rectangle(4, 1, 1) - test::howell_point_corner_rectangle(2, 1, 1));
     EXPECT_NEAR(point_to_polygon_factor({3, 0, 0}, {0, 0, 1}, v, 4), beside, 1e-12);
     // Behind the emitter: nothing.
     EXPECT_EQ(point_to_polygon_factor({0, 0, 2}, {0, 0, -1}, v, 4), 0.0);

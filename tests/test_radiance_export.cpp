@@ -25,13 +25,6 @@ std::string read_all(const std::string& path) {
     return ss.str();
 }
 
-// Howell B-3: differential area to a parallel rectangle a x b, below one corner at distance c.
-double point_corner_rectangle(double a, double b, double c) {
-    double A = a / c, B = b / c;
-    return 1 / (2 * M_PI) *
-           (A / std::sqrt(1 + A * A) * std::atan(B / std::sqrt(1 + A * A)) +
-            B / std::sqrt(1 + B * B) * std::atan(A / std::sqrt(1 + B * B)));
-}
 
 // A 1 m square lamp of exitance M facing down at z = 1 over a grey floor, and
 // sensors on the floor under its centre and under a corner.
@@ -106,8 +99,8 @@ TEST(RadianceExport, RadianceAgreesWithTheClosedForm) {
     if (got.empty()) GTEST_SKIP() << "Radiance not installed (bash scripts/install-radiance.sh)";
     ASSERT_EQ(got.size(), 3u);
     // Direct irradiance E = M F: centre = 4 corners of 0.5 x 0.5; corner; beside (x = 2: 2 m to 1 m minus 1 m).
-    const double exact[3] = {4 * M * point_corner_rectangle(0.5, 0.5, 1.0), M * point_corner_rectangle(1, 1, 1),
-                             M * (point_corner_rectangle(2, 0.5, 1) - point_corner_rectangle(1, 0.5, 1)) * 2};
+    const double exact[3] = {4 * M * test::howell_point_corner_rectangle(0.5, 0.5, 1.0), M * test::howell_point_corner_rectangle(1, 1, 1),
+                             M * (test::howell_point_corner_rectangle(2, 0.5, 1) - test::howell_point_corner_rectangle(1, 0.5, 1)) * 2};
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(got[k], exact[k], 0.01 * exact[k]) << "sensor " << k;
 }
 

@@ -11,16 +11,6 @@
 
 using namespace radsim;
 
-namespace {
-
-double corner(double a, double b, double c) {  // Howell B-3
-    double A = a / c, B = b / c;
-    return 1 / (2 * M_PI) * (A / std::sqrt(1 + A * A) * std::atan(B / std::sqrt(1 + A * A)) +
-                             B / std::sqrt(1 + B * B) * std::atan(A / std::sqrt(1 + B * B)));
-}
-
-}  // namespace
-
 TEST(Sensors, DirectLightFromARectangularEmitter) {
     // A 2 x 1 m emitter at z = 1 facing down, exitance M = 100 W/m², nothing else.
     Scene s;
@@ -36,8 +26,8 @@ TEST(Sensors, DirectLightFromARectangularEmitter) {
                   {{1, 0.5, 0}, {0, 0, 1}},         // under the centre
                   {{3, 0.5, 0}, {0, 0, 1}},         // beside
                   {{1, 0.5, 1 - 1e-6}, {0, 0, 1}}}; // a micrometre below
-    std::vector<double> exact = {100 * corner(2, 1, 1), 100 * 4 * corner(1, 0.5, 1),
-                                 100 * 2 * (corner(3, 0.5, 1) - corner(1, 0.5, 1)), 100.0};
+    std::vector<double> exact = {100 * test::howell_point_corner_rectangle(2, 1, 1), 100 * 4 * test::howell_point_corner_rectangle(1, 0.5, 1),
+                                 100 * 2 * (test::howell_point_corner_rectangle(3, 0.5, 1) - test::howell_point_corner_rectangle(1, 0.5, 1)), 100.0};
     auto r = compute_sensors(geo, {set}, {}, SensorOptions{});
     for (size_t k = 0; k < exact.size(); ++k) EXPECT_NEAR(r[0][k].total().g, exact[k], 1e-3 * exact[k]) << "point " << k;
 }
@@ -61,7 +51,7 @@ TEST(Sensors, OccluderCastsAnExactShadow) {
     set.points = {{{0, 0, 0}, {0, 0, 1}}, {{0, 0, 0.75}, {0, 0, 1}}};
     auto r = compute_sensors(geo, {set}, {}, SensorOptions{});
     EXPECT_EQ(r[0][0].total().g, 0.0);
-    EXPECT_NEAR(r[0][1].total().g, 100 * 4 * corner(0.5, 0.5, 0.25), 1e-3 * 100 * 4 * corner(0.5, 0.5, 0.25));
+    EXPECT_NEAR(r[0][1].total().g, 100 * 4 * test::howell_point_corner_rectangle(0.5, 0.5, 0.25), 1e-3 * 100 * 4 * test::howell_point_corner_rectangle(0.5, 0.5, 0.25));
 }
 
 TEST(Sensors, FurnaceBoxEverywhereAndInEveryDirection) {

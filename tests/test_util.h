@@ -21,6 +21,16 @@ inline int grey(Scene& s, const std::string& name, double rho, double exitance =
     return s.add_material(m);
 }
 
+// Howell B-3: factor from a differential area to a parallel rectangle a x b,
+// the area below one corner at distance c (A Catalog of Radiation Heat
+// Transfer Configuration Factors).
+inline double howell_point_corner_rectangle(double a, double b, double c) {
+    double A = a / c, B = b / c;
+    return 1 / (2 * M_PI) *
+           (A / std::sqrt(1 + A * A) * std::atan(B / std::sqrt(1 + A * A)) +
+            B / std::sqrt(1 + B * B) * std::atan(A / std::sqrt(1 + B * B)));
+}
+
 // Axis-aligned rectangle facing `facing_up` (+z) or down, at height z.
 inline InputPolygon rect_z(double x0, double y0, double x1, double y1, double z, bool facing_up, int mat) {
     InputPolygon p;
