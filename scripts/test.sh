@@ -10,8 +10,14 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 mode=${1:-all}
 # Radiance (pyradiance from PyPI) for the test of the Radiance export; without
-# it (no network) that one test skips and says why.
-bash scripts/install-radiance.sh >/dev/null || echo "test.sh: Radiance not installed; its cross-check skips" >&2
+# it (no network) those tests skip and say why; once installed, they must run.
+if bash scripts/install-radiance.sh >/dev/null; then
+    export RADSIM_REQUIRE_RADIANCE=1
+else
+    echo "test.sh: Radiance not installed; its cross-check skips" >&2
+fi
+# The suites run under Xvfb: the rendering tests must not skip for want of a display.
+export RADSIM_REQUIRE_DISPLAY=1
 run_suite() {
     bash scripts/build.sh "$1"
     xvfb-run -a -s "-screen 0 1600x1200x24" ctest --preset "$1" -j2 --timeout 1500

@@ -96,7 +96,7 @@ std::vector<double> radiance_irradiance(const Scene& s, const std::string& optio
 TEST(RadianceExport, RadianceAgreesWithTheClosedForm) {
     const double M = 10.0;
     std::vector<double> got = radiance_irradiance(lamp_over_floor(M), "-ab 0 -ds 0.005 -dj 0");
-    if (got.empty()) GTEST_SKIP() << "Radiance not installed (bash scripts/install-radiance.sh)";
+    if (got.empty()) RADSIM_SKIP_UNLESS_REQUIRED("RADSIM_REQUIRE_RADIANCE", "Radiance not installed (bash scripts/install-radiance.sh)");
     ASSERT_EQ(got.size(), 3u);
     // Direct irradiance E = M F: centre = 4 corners of 0.5 x 0.5; corner; beside (x = 2: 2 m to 1 m minus 1 m).
     const double exact[3] = {4 * M * test::howell_point_corner_rectangle(0.5, 0.5, 1.0), M * test::howell_point_corner_rectangle(1, 1, 1),
@@ -112,7 +112,7 @@ TEST(RadianceExport, OneSidedSurfacesAreBlackBehind) {
         if (turned) std::reverse(s.polygons[0].vertices.begin(), s.polygons[0].vertices.end());
         s.sensor_sets[0].points = {{{0.5, 0.5, 0.5}, {0, 0, -1}}};
         std::vector<double> got = radiance_irradiance(s, "-ab 1 -ad 1024 -aa 0");
-        if (got.empty()) GTEST_SKIP() << "Radiance not installed (bash scripts/install-radiance.sh)";
+        if (got.empty()) RADSIM_SKIP_UNLESS_REQUIRED("RADSIM_REQUIRE_RADIANCE", "Radiance not installed (bash scripts/install-radiance.sh)");
         ASSERT_EQ(got.size(), 1u);
         if (turned) EXPECT_EQ(got[0], 0.0);
         else EXPECT_GT(got[0], 0.1);

@@ -2,6 +2,7 @@
 #pragma once
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,16 @@ inline int grey(Scene& s, const std::string& name, double rho, double exitance =
     m.two_sided = two_sided;
     return s.add_material(m);
 }
+
+// Skips the current test when something outside the project is missing, but
+// fails it when the environment variable `required` is set: scripts/test.sh
+// sets RADSIM_REQUIRE_DISPLAY (the suites run under Xvfb) and, once Radiance
+// is installed, RADSIM_REQUIRE_RADIANCE, so CI cannot pass by skipping.
+#define RADSIM_SKIP_UNLESS_REQUIRED(required, why)                                    \
+    do {                                                                               \
+        if (std::getenv(required)) FAIL() << (why) << ", but " << (required) << " is set"; \
+        GTEST_SKIP() << (why);                                                         \
+    } while (0)
 
 // Howell B-3: factor from a differential area to a parallel rectangle a x b,
 // the area below one corner at distance c (A Catalog of Radiation Heat

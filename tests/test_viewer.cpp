@@ -27,6 +27,7 @@
 #include "core/patches.h"
 #include "core/photometry.h"
 #include "core/scene.h"
+#include "test_util.h"
 #include "viewer/chart.h"
 #include "viewer/viewer.h"
 #include "viewer/vtk_output.h"
@@ -361,7 +362,7 @@ TEST_F(ViewerTest, ViewWithoutDisplayIsInputError) {
 TEST_F(ViewerTest, ViewerScreenshot) {
     const char* display = std::getenv("DISPLAY");
     if (!display || !*display)
-        GTEST_SKIP() << "no DISPLAY: run under xvfb-run -a to test rendering";
+        RADSIM_SKIP_UNLESS_REQUIRED("RADSIM_REQUIRE_DISPLAY", "no DISPLAY: run under xvfb-run -a to test rendering");
     ViewOptions opt;
     opt.file = write_test_vtp();
     opt.screenshot = path("shot.png");
@@ -408,7 +409,7 @@ TEST_F(ViewerTest, LogLogChartPng) {
     if (!std::getenv("DISPLAY") || !*std::getenv("DISPLAY")) {
         EXPECT_NE(write_loglog_chart(png, spec), "");
         EXPECT_TRUE(files().empty());
-        GTEST_SKIP() << "no DISPLAY: run under xvfb-run -a to test rendering";
+        RADSIM_SKIP_UNLESS_REQUIRED("RADSIM_REQUIRE_DISPLAY", "no DISPLAY: run under xvfb-run -a to test rendering");
     }
     ASSERT_EQ(write_loglog_chart(png, spec), "");
     vtkNew<vtkPNGReader> r;
