@@ -30,6 +30,7 @@
 #include "cli/bench_util.h"
 #include "cli/commands.h"
 #include "cli/pipeline.h"
+#include "core/error.h"
 #include "core/photometry.h"
 #include "core/scene_reader.h"
 #include "solvers/effort.h"
@@ -232,6 +233,16 @@ int bench_effort(const std::string& out, const std::string& radiance_dir, const 
 int bench_scaling(const std::string& out, const std::vector<std::string>& scenes);
 
 int run_bench(const BenchOptions& b) {
+    // Every named scene is read before any benchmark starts, so that a typo
+    // fails at once (exit 2, one line) instead of after minutes of work.
+    std::string data = bundled_scene_path();
+    data = data.substr(0, data.rfind("/cornell-box/"));
+    for (const std::string& name : b.scenes) {
+        struct stat st {};
+        if (::stat((data + "/" + name + "/scene.json").c_str(), &st) != 0)
+            throw InputError("radsim bench: --scenes: '" + name + "' is not a bundled scene (a folder of " + data + ")");
+        (void)read_scene_file(data + "/" + name + "/scene.json");
+    }
     ::mkdir(b.out.c_str(), 0777);
     const std::string& what = b.what;
     std::vector<std::string> effort_scenes = b.scenes;

@@ -27,6 +27,7 @@
 #include "cli/bench_util.h"
 #include "cli/commands.h"
 #include "cli/pipeline.h"
+#include "core/error.h"
 #include "core/photometry.h"
 #include "core/radiance_export.h"
 #include "core/scene_reader.h"
@@ -312,6 +313,8 @@ int bench_effort(const std::string& out, const std::string& radiance_dir, const 
     Ctx c;
     c.out = out;
     c.radiance = find_radiance(radiance_dir);
+    if (!radiance_dir.empty() && c.radiance != radiance_dir)
+        throw InputError("radsim bench: --radiance " + radiance_dir + ": no rtrace there (bash scripts/install-radiance.sh prints the directory)");
     if (c.radiance.empty())
         std::printf("Radiance not found (--radiance DIR, $RADSIM_RADIANCE, or bash scripts/install-radiance.sh): "
                     "radsim only\n");

@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -222,4 +223,21 @@ TEST(Cli, CoarseToleranceIsCheaperAndWithinIt) {
         den += fine[i] * fine[i];
     }
     EXPECT_LT(std::sqrt(num / den), 1e-2);
+}
+
+// radsim bench: a scene that is not bundled, or a Radiance directory without
+// rtrace, fails at once with one line and exit 2, before any table is written.
+TEST(Cli, BenchBadScenesAndRadianceExitTwo) {
+    std::string dir = ::testing::TempDir() + "radsim_bench_bad";
+    for (const std::string& args : {"bench switches --scenes furnace,no-such-scene --out " + dir,
+                                    "bench effort --scenes furnace --radiance /no/such/dir --out " + dir}) {
+        Proc p = run(args);
+        EXPECT_EQ(p.status, 2) << args << ": " << p.err;
+        EXPECT_EQ(std::count(p.err.begin(), p.err.end(), '\n'), 1) << p.err;
+        EXPECT_NE(p.err.find(args.find("radiance") != std::string::npos ? "/no/such/dir" : "no-such-scene"),
+                  std::string::npos)
+            << p.err;
+        EXPECT_FALSE(exists(dir + "/switches.csv"));
+        EXPECT_FALSE(exists(dir + "/effort.csv"));
+    }
 }
