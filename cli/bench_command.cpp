@@ -94,12 +94,7 @@ int bench_solvers(const std::string& out) {
     for (size_t k = 0; k < rows.size(); ++k) {
         const auto& s = sensor_by_level[k / 4];
         const auto& ref = sensor_by_level.back();
-        double mx = 0;
-        for (size_t i = 0; i < s.size(); ++i) {
-            double r = luminance_y(ref[i]);
-            if (r > 1e-3 * to_photometric(ref[0]) / kLuminousEfficacy + 1e-12)
-                mx = std::max(mx, std::fabs(luminance_y(s[i]) - r) / r);
-        }
+        const double mx = rel_max(s, ref);
         csv << rows[k] << "," << rel_rms(s, ref) << "," << mx << "\n";
         if (k % 4 == 0)
             std::printf("level %zu: sensor error against the finest level: rel RMS %.3e, rel max %.3e\n", k / 4,
