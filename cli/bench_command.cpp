@@ -160,7 +160,7 @@ int bench_views(const std::string& out) {
     return 0;
 }
 
-int bench_switches(const std::string& out, const std::vector<std::string>& scenes) {
+int bench_switches(const std::string& out, const std::vector<std::string>& scenes, double tolerance) {
     std::ofstream csv(out + "/switches.csv");
     csv << "scene,switch,state,patches,seconds,rays,sensor_rel_rms\n";
     std::printf("%-12s %-18s %-4s %8s %9s %11s %10s\n", "scene", "switch", "on", "patches", "seconds", "rays", "E_relrms");
@@ -169,13 +169,15 @@ int bench_switches(const std::string& out, const std::vector<std::string>& scene
     for (const std::string& scene_name : scenes) {
         const char* name = scene_name.c_str();
         Scene scene = read_scene_file(data + "/" + scene_name + "/scene.json");
+        if (tolerance > 0) scene.settings.tolerance = tolerance;
         MeshingOptions mo;
         mo.max_patch_area = scene.settings.max_patch_area;
         PatchMesh mesh = mesh_scene(scene, mo);
         SceneGeometry geo(mesh);
         std::vector<Rgb> ref = reference_sensors(geo, scene, 20000);
         struct Case { const char* name; bool on; };
-        for (Case c : {Case{"baseline", true}, Case{"skip_visibility", false}, Case{"accurate_direct", false},
+        for (Case c : {Case{"baseline", true}, Case{"skip_visibility", false}, Case{"shaft_culling", false},
+                       Case{"accurate_direct", false},
                        Case{"balance_rows", false}, Case{"skip_unlit", false}, Case{"refine", true}}) {
             RunOptions ro;
             ro.settings = scene.settings;
@@ -187,6 +189,7 @@ int bench_switches(const std::string& out, const std::vector<std::string>& scene
             fo.seed = ro.settings.seed;
             fo.rays_per_patch = effort_rays_per_patch(ro.settings.tolerance, mesh.size());
             if (std::string(c.name) == "skip_visibility") fo.skip_visibility_if_convex = false;
+            if (std::string(c.name) == "shaft_culling") fo.shaft_culling = false;
             if (std::string(c.name) == "accurate_direct") fo.accurate_direct = false;
             if (std::string(c.name) == "balance_rows") fo.balance = false;
             if (std::string(c.name) == "skip_unlit") fo.skip_unlit = false;
@@ -205,6 +208,7 @@ int bench_switches(const std::string& out, const std::vector<std::string>& scene
                 RadiositySolution sol = solve_radiosity(mesh, ff, so);
                 SensorOptions sopt;
                 sopt.gather_rays = effort_sensor_rays(ro.settings.tolerance);
+                sopt.shaft_culling = fo.shaft_culling;
                 sensors = flatten(compute_sensors(geo, scene.sensor_sets, sol.radiosity, sopt, &rays));
                 rays += ff.rays;
                 patches = mesh.size();
@@ -249,11 +253,11 @@ int run_bench(const BenchOptions& b) {
     std::vector<std::string> switch_scenes = b.scenes;
     if (switch_scenes.empty())
         switch_scenes = {"furnace", "luminous-ceiling", "cornell-box", "office", "two-rooms", "fzk-haus"};
-    if (what == "switches") return bench_switches(b.out, switch_scenes);
+    if (what == "switches") return bench_switches(b.out, switch_scenes, b.tolerance);
     if (what == "effort") return bench_effort(b.out, b.radiance, effort_scenes);
     if (what == "scaling") return bench_scaling(b.out, scaling_scenes);
     if (what == "all")
-        return bench_solvers(b.out) | bench_views(b.out) | bench_switches(b.out, switch_scenes) |
+        return bench_solvers(b.out) | bench_views(b.out) | bench_switches(b.out, switch_scenes, b.tolerance) |
                bench_effort(b.out, b.radiance, effort_scenes) | bench_scaling(b.out, scaling_scenes);
     std::fprintf(stderr, "radsim bench: '%s' is not a benchmark (solvers, views, switches, effort, scaling, all)\n",
                  what.c_str());

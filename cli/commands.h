@@ -38,6 +38,7 @@ struct BenchOptions {
     std::string out = "bench-out";
     std::string radiance;      // directory of Radiance's binaries (rtrace, oconv) for `effort`
     std::vector<std::string> scenes;  // bundled scenes for `effort` and `scaling` (empty: their defaults)
+    double tolerance = 0;      // `switches`: run at this --tolerance instead of each scene's (0: the scene's)
 };
 // `radsim bench WHAT`: tables to stdout and OUT/*.csv, charts OUT/*.png.
 int run_bench(const BenchOptions& b);

@@ -105,6 +105,9 @@ int main(int argc, char** argv) {
     bench->add_option("--out", bopt.out, "directory for the CSV tables and PNG charts (default bench-out)");
     bench->add_option("--radiance", bopt.radiance, "directory of Radiance's rtrace and oconv, for bench effort");
     bench->add_option("--scenes", bopt.scenes, "bundled scenes for bench switches / effort / scaling")->delimiter(',');
+    bench->add_option("--tolerance", bopt.tolerance,
+                      "bench switches: solve every scene at this tolerance (and the rays it implies) instead of its own")
+        ->check(CLI::PositiveNumber);
 
     radsim::ViewOptions vopt;
     CLI::App* view = app.add_subcommand("view", "show a patches.vtp (interactive, or --screenshot)");

@@ -1,7 +1,7 @@
 add_library(radsim_core
   util.cpp scene.cpp patches.cpp output_file.cpp
   scene_reader.cpp obj_reader.cpp
-  ray_tracer.cpp embree_tracer.cpp brute_tracer.cpp
+  ray_tracer.cpp embree_tracer.cpp brute_tracer.cpp box_tree.cpp
   image.cpp bitmap_font.cpp radiance_export.cpp)
 target_link_libraries(radsim_core
   PUBLIC Threads::Threads radsim_isa

@@ -8,6 +8,7 @@
 #include <mutex>
 #include <stdexcept>
 
+#include "core/embree_device.h"
 #include "core/ray_tracer.h"
 
 namespace radsim {
@@ -18,7 +19,9 @@ void on_embree_error(void*, RTCError code, const char* msg) {
     std::fprintf(stderr, "radsim: embree error %d: %s\n", int(code), msg ? msg : "");
 }
 
-RTCDevice device() {
+}  // namespace
+
+RTCDevice embree_device() {
     static RTCDevice dev = [] {
         RTCDevice d = rtcNewDevice("verbose=0");
         if (!d) throw std::runtime_error("cannot create the Embree device");
@@ -27,6 +30,10 @@ RTCDevice device() {
     }();
     return dev;
 }
+
+namespace {
+
+RTCDevice device() { return embree_device(); }
 
 inline float clamp_far(double t) { return std::isfinite(t) && t < 3e38 ? float(t) : INFINITY; }
 

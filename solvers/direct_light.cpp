@@ -10,7 +10,8 @@
 
 namespace radsim {
 
-DirectLight::DirectLight(const SceneGeometry& geo, bool use_convexity) : geo_(geo), use_convexity_(use_convexity) {
+DirectLight::DirectLight(const SceneGeometry& geo, bool use_convexity, bool use_shafts)
+    : geo_(geo), use_convexity_(use_convexity), use_shafts_(use_shafts) {
     const PatchMesh& m = geo.mesh();
     // Groups are the connected pieces of emitting surface (patches that share
     // vertices): one per luminaire, even when several lie in one plane.
@@ -46,12 +47,26 @@ DirectLight::DirectLight(const SceneGeometry& geo, bool use_convexity) : geo_(ge
             a += m.area[e];
             g.cdf.push_back(a);
             c += m.centroid[e] * m.area[e];
+            double r = 0;
+            for (int k = 0; k < 3; ++k) r = std::max(r, length(m.vertex(uint32_t(e), k) - m.centroid[e]));
+            g.patch_radius.push_back(r);
         }
         g.centre = c / a;
         for (double& x : g.cdf) x /= a;
         for (int e : g.patches)
-            for (int k = 0; k < 3; ++k) g.radius = std::max(g.radius, length(m.vertex(uint32_t(e), k) - g.centre));
+            for (int k = 0; k < 3; ++k) {
+                g.radius = std::max(g.radius, length(m.vertex(uint32_t(e), k) - g.centre));
+                g.box.extend(m.vertex(uint32_t(e), k));
+            }
     }
+}
+
+bool DirectLight::shaft_clear(const Box3& points, const Group& g, int skip_region) const {
+    if (!use_shafts_) return false;
+    bool clear = geo_.shaft_clear(points, g.box, skip_region, g.region);
+    shafts_tested_.fetch_add(1, std::memory_order_relaxed);
+    if (clear) shafts_clear_.fetch_add(1, std::memory_order_relaxed);
+    return clear;
 }
 
 // A point a micrometre below a large emitter sends nearly grazing rays to most
@@ -112,6 +127,9 @@ void DirectLight::factors(const Vec3& p, const Vec3& n, int skip_region, uint64_
             if (f > 0) out.push_back({e, f});
         }
         if (out.size() == start || unoccluded) continue;
+        Box3 pb;
+        pb.extend(p);
+        if (shaft_clear(pb, g, skip_region)) continue;
         bool agree;
         uint64_t gseed = seed ^ mix64(gi + 1);
         double v = group_visibility(g, p, n, gseed, 2 * vis_rays, agree);
@@ -134,16 +152,34 @@ void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& 
                                    size_t* rays) const {
     const PatchMesh& m = geo_.mesh();
     const size_t K = points.size();
+    Vec3 centre;
+    for (const Vec3& p : points) centre += p / double(K);
+    double spread = 0;  // radius of the receiver's points around their centre
+    for (const Vec3& p : points) spread = std::max(spread, length(p - centre));
     std::vector<double> f;  // f[k * P + q]: point k to the group's patch q
+    std::vector<uint32_t> use;
     for (size_t gi = 0; gi < groups_.size(); ++gi) {
         const Group& g = groups_[gi];
         if (g.region == skip_region) continue;
         const size_t P = g.patches.size();
         f.assign(K * P, 0.0);
+        // Points per emitter patch: all of them where the patch is near the
+        // receiver, a prefix of the stratified sequence (4 or K/4 points, themselves
+        // stratified) where the factor varies little across the receiver: a
+        // luminous ceiling of hundreds of patches would otherwise cost
+        // K x P closed forms per receiver for no gain.
+        use.assign(P, uint32_t(K));
+        if ((K & (K - 1)) == 0 && K >= 16)
+            for (size_t q = 0; q < P; ++q) {
+                double d = length(m.centroid[g.patches[q]] - centre), s = spread + g.patch_radius[q];
+                if (d > 8 * s) use[q] = 4;
+                else if (d > 3 * s) use[q] = uint32_t(K / 4);
+            }
         bool any = false;
         for (size_t k = 0; k < K; ++k) {
             if (dot(g.centre - points[k], n) < -g.radius) continue;
             for (size_t q = 0; q < P; ++q) {
+                if (k >= use[q]) continue;
                 int e = g.patches[q];
                 const Vec3 tri[3] = {m.vertex(uint32_t(e), 0), m.vertex(uint32_t(e), 1), m.vertex(uint32_t(e), 2)};
                 double v = point_to_polygon_factor(points[k], n, tri, 3);
@@ -155,9 +191,14 @@ void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& 
         uint64_t gseed = seed ^ mix64(gi + 1);
         // Coarse visibility: one ray from each point to a stratified point of the region.
         int blocked = 0, clear = 0;
-        bool all_inside = true;
-        for (size_t k = 0; k < K; ++k) all_inside = all_inside && (use_convexity_ && geo_.sees_all_unoccluded(points[k]));
-        if (!all_inside) {
+        bool unblocked = true;
+        for (size_t k = 0; k < K; ++k) unblocked = unblocked && (use_convexity_ && geo_.sees_all_unoccluded(points[k]));
+        if (!unblocked) {
+            Box3 pb;
+            for (const Vec3& p : points) pb.extend(p);
+            unblocked = shaft_clear(pb, g, skip_region);
+        }
+        if (!unblocked) {
             // At least 16 coarse rays, cycling over the points, before a unanimous answer is trusted.
             const size_t coarse = std::max<size_t>(K, 16);
             for (size_t k = 0; k < coarse; ++k) {
@@ -170,15 +211,15 @@ void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& 
         for (size_t k = 0; k < K; ++k) {
             double vis_group = 1.0;
             bool agree = true;
-            if (!all_inside && clear > 0 && blocked > 0) {  // partly visible: per point
+            if (!unblocked && clear > 0 && blocked > 0) {  // partly visible: per point
                 vis_group = group_visibility(g, points[k], n, gseed ^ mix64(k + 1), vis_rays, agree);
                 if (rays) *rays += size_t(vis_rays);
-            } else if (!all_inside && clear == 0) {
+            } else if (!unblocked && clear == 0) {
                 vis_group = 0.0;
             }
             for (size_t q = 0; q < P; ++q) {
                 double v = f[k * P + q];
-                if (v <= 0) continue;
+                if (v <= 0) continue;  // also every k >= use[q]
                 int e = g.patches[q];
                 if (!agree && P > 1) {  // penumbra across the region: per patch
                     v *= visible_fraction(geo_, points[k], n, e, vis_rays, gseed ^ mix64(uint64_t(e) * 31 + k));
@@ -188,7 +229,7 @@ void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& 
                 }
                 if (v <= 0) continue;
                 if (acc[e] == 0) touched.push_back(e);
-                acc[e] += v;
+                acc[e] += v * double(K) / use[q];  // the caller divides by K
             }
         }
     }

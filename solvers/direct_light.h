@@ -3,9 +3,12 @@
 // that is visible. Visibility is estimated per luminaire first (a connected
 // piece of emitting surface) with shadow rays to stratified points over all
 // of it; only where those rays disagree (the point is in a penumbra) is it
-// refined per patch. Shared by the
-// form factors (receiver points) and the sensors.
+// refined per patch. No shadow ray is cast where nothing can block one: a
+// point inside a convex enclosure, or a receiver whose shaft to a luminaire
+// no other surface enters (shaft.h). Shared by the form factors (receiver
+// points) and the sensors.
 #pragma once
+#include <atomic>
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -21,8 +24,9 @@ bool blocked_short_of(const SceneGeometry& geo, const Ray& ray, int emitter_regi
 
 class DirectLight {
   public:
-    // `use_convexity`: skip shadow rays from points that see every patch unhindered (a convex scene).
-    explicit DirectLight(const SceneGeometry& geo, bool use_convexity = true);
+    // `use_convexity`: skip shadow rays from points that see every patch unhindered (a convex scene);
+    // `use_shafts`: skip them for a receiver and a luminaire whose shaft nothing else enters.
+    explicit DirectLight(const SceneGeometry& geo, bool use_convexity = true, bool use_shafts = true);
 
     bool empty() const { return groups_.empty(); }
     size_t emitter_count() const { return count_; }
@@ -58,6 +62,10 @@ class DirectLight {
     // off its surface, into s.sum / s.touched (the caller reads and clears them).
     void patch_factors(int r, int points, uint64_t seed, int vis_rays, Scratch& s, size_t* rays = nullptr) const;
 
+    // (receiver, luminaire) pairs tested by shaft culling so far, and those found clear.
+    size_t shafts_tested() const { return shafts_tested_.load(); }
+    size_t shafts_clear() const { return shafts_clear_.load(); }
+
     // Irradiance sum_e M_e F_{p->e} V_e.
     Rgb irradiance(const Vec3& p, const Vec3& n, uint64_t seed, int vis_rays, size_t* rays = nullptr) const;
 
@@ -67,14 +75,19 @@ class DirectLight {
         std::vector<double> cdf;  // by area, for stratified points over the region
         Vec3 centre;
         double radius = 0;
+        std::vector<double> patch_radius;  // of each patch around its centroid
+        Box3 box;  // of all its vertices
         int region = -1;
     };
+    // Whether nothing can block a segment from the box of `points` to group g.
+    bool shaft_clear(const Box3& points, const Group& g, int skip_region) const;
     // Visible fraction of group g from p (irradiance-weighted ratio estimator);
     // `agree` is false when some rays were blocked and others were not.
     double group_visibility(const Group& g, const Vec3& p, const Vec3& n, uint64_t seed, int rays, bool& agree) const;
 
     const SceneGeometry& geo_;
-    bool use_convexity_ = true;
+    bool use_convexity_ = true, use_shafts_ = true;
+    mutable std::atomic<size_t> shafts_tested_{0}, shafts_clear_{0};
     std::vector<Group> groups_;
     size_t count_ = 0;
 };

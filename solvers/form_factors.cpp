@@ -103,7 +103,7 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
     std::atomic<size_t> ray_count{0};
     std::vector<std::vector<Entry>> acc(n);
     if (opt.accurate_direct && !emitters.empty()) {
-        const DirectLight lights(geo, opt.skip_visibility_if_convex);
+        const DirectLight lights(geo, opt.skip_visibility_if_convex, opt.shaft_culling);
         progress_begin("direct light", n, "patches");
         tbb::enumerable_thread_specific<DirectLight::Scratch> accs([&] { return lights.make_scratch(); });
         tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 8), [&](const tbb::blocked_range<size_t>& range) {
@@ -130,6 +130,8 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
             ray_count += local_rays;
         });
         check_stop();
+        ff.shafts_tested = lights.shafts_tested();
+        ff.shafts_clear = lights.shafts_clear();
     }
     // 2. Hemisphere rays, row by row, in waves outwards from the light: first
     //    the emitters and the patches they light directly, then every patch a

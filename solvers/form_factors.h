@@ -28,6 +28,7 @@ struct FormFactorOptions {
     bool balance = true;          // Sinkhorn row balancing of the Monte Carlo part
     bool accurate_direct = true;  // closed-form kernel for emitter pairs
     bool skip_visibility_if_convex = true;
+    bool shaft_culling = true;    // no shadow rays where no surface enters a receiver's shaft to a luminaire
     bool skip_unlit = true;       // no rows for patches that no light reaches (see compute_form_factors)
     double memory_limit = 0;      // bytes; 0: no limit
 };
@@ -43,6 +44,8 @@ struct FormFactors {
     size_t skipped_rows = 0;     // rows of patches that neither reflect nor emit
     size_t unlit_rows = 0;       // rows not computed: reflecting patches that no light reaches
     bool visibility_skipped = false;
+    size_t shafts_tested = 0;    // (receiver, luminaire) pairs of the direct pass tested by shaft culling
+    size_t shafts_clear = 0;     // ... and found clear (no shadow rays cast)
     int balance_iterations = 0;
     double balance_error = 0;       // largest relative row-sum error after balancing
     double balance_mean_error = 0;  // sum_i |row_i - target_i| / sum_i target_i

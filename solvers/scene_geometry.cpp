@@ -5,6 +5,7 @@
 #include <map>
 
 #include "core/sampling.h"
+#include "solvers/shaft.h"
 
 namespace radsim {
 
@@ -23,6 +24,10 @@ SceneGeometry::SceneGeometry(const PatchMesh& mesh, bool brute_force) : mesh_(me
     // Float precision of Embree's hit points is about 1e-7 of the scene size.
     eps_ = 2e-6 * diag_;
     tracer_ = brute_force ? make_brute_force_tracer(soup) : make_embree_tracer(soup);
+    std::vector<Box3> boxes(mesh.geom_patch.size());
+    for (size_t k = 0; k < boxes.size(); ++k)
+        for (int c = 0; c < 3; ++c) boxes[k].extend(soup[3 * k + size_t(c)]);
+    triangles_ = BoxTree(boxes);
 
     // Convex enclosure test: every vertex lies on or in front of every patch
     // plane (tested once per distinct plane, i.e. per region).
@@ -45,6 +50,19 @@ bool SceneGeometry::sees_all_unoccluded(const Vec3& p) const {
     for (auto& [n, d] : planes_)
         if (dot(n, p) < d - eps_) return false;
     return true;
+}
+
+bool SceneGeometry::shaft_clear(const Box3& a, const Box3& b, int skip_a, int skip_b) const {
+    const Shaft shaft(a, b);
+    return !triangles_.any([&](const Box3& box) { return shaft.may_overlap(box, eps_); },
+                           [&](int k) {
+                               uint32_t p = mesh_.geom_patch[size_t(k)];
+                               int r = mesh_.region[p];
+                               if (r == skip_a || r == skip_b) return false;
+                               const uint32_t* t = &mesh_.tri[3 * size_t(p)];
+                               return shaft.may_enter(mesh_.positions[t[0]], mesh_.positions[t[1]],
+                                                      mesh_.positions[t[2]], eps_);
+                           });
 }
 
 int SceneGeometry::classify(const Ray& r, const Hit& h) const {

@@ -3,6 +3,7 @@
 #pragma once
 #include <memory>
 
+#include "core/box_tree.h"
 #include "core/patches.h"
 #include "core/ray_tracer.h"
 
@@ -37,6 +38,12 @@ class SceneGeometry {
     // then nothing can hide any patch from p either.
     bool sees_all_unoccluded(const Vec3& p) const;
 
+    // Shaft culling (shaft.h): true when no surface other than those of
+    // regions skip_a and skip_b enters the shaft between boxes a and b, so
+    // that nothing can block a segment from a point of a to a point of b.
+    // Surfaces touching the shaft's boundary (within epsilon()) do not count.
+    bool shaft_clear(const Box3& a, const Box3& b, int skip_a, int skip_b) const;
+
     // What a ray sees: a patch id, kMiss when it leaves the scene, kBack when it
     // hits the back of a one-sided surface (which absorbs it).
     static constexpr int kMiss = -1, kBack = -2;
@@ -51,6 +58,7 @@ class SceneGeometry {
     std::unique_ptr<RayTracer> tracer_;
     double eps_ = 1e-6, diag_ = 1;
     bool convex_ = false;
+    BoxTree triangles_;  // the geometry triangles (tracer primitives), for shafts
     std::vector<std::pair<Vec3, double>> planes_;  // n·x >= d for the inside of a convex scene
 };
 

@@ -20,7 +20,7 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
     std::vector<Rgb> reflected(m.size());
     for (size_t j = 0; j < m.size(); ++j) reflected[j] = B.empty() ? Rgb(0.0) : B[j] - m.exitance[j];
     std::vector<std::vector<SensorReading>> out(sets.size());
-    const DirectLight lights(geo);
+    const DirectLight lights(geo, true, opt.shaft_culling);
     std::atomic<size_t> rays{0};
     size_t total = 0;
     for (auto& set : sets) total += set.points.size();

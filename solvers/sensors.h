@@ -16,6 +16,7 @@ struct SensorOptions {
     int gather_rays = 2048;
     int visibility_rays = 32;  // shadow rays per emitter region (x2), and per patch in a penumbra
     uint64_t seed = 1;
+    bool shaft_culling = true;  // no shadow rays where nothing enters a point's shaft to a luminaire
 };
 
 struct SensorReading {
