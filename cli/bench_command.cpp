@@ -162,8 +162,9 @@ int bench_views(const std::string& out) {
 
 int bench_switches(const std::string& out, const std::vector<std::string>& scenes, double tolerance) {
     std::ofstream csv(out + "/switches.csv");
-    csv << "scene,switch,state,patches,seconds,rays,sensor_rel_rms\n";
-    std::printf("%-12s %-18s %-4s %8s %9s %11s %10s\n", "scene", "switch", "on", "patches", "seconds", "rays", "E_relrms");
+    csv << "scene,switch,state,patches,seconds,rays,sensor_rel_rms,radiosity_noise\n";
+    std::printf("%-12s %-18s %-4s %8s %9s %11s %10s %9s\n", "scene", "switch", "on", "patches", "seconds", "rays", "E_relrms",
+                "B_noise");
     std::string data = bundled_scene_path();
     data = data.substr(0, data.rfind("/cornell-box/"));
     for (const std::string& scene_name : scenes) {
@@ -177,7 +178,7 @@ int bench_switches(const std::string& out, const std::vector<std::string>& scene
         std::vector<Rgb> ref = reference_sensors(geo, scene, 20000);
         struct Case { const char* name; bool on; };
         for (Case c : {Case{"baseline", true}, Case{"skip_visibility", false}, Case{"shaft_culling", false},
-                       Case{"accurate_direct", false},
+                       Case{"accurate_direct", false}, Case{"near_pairs", true},
                        Case{"balance_rows", false}, Case{"skip_unlit", false}, Case{"refine", true}}) {
             RunOptions ro;
             ro.settings = scene.settings;
@@ -191,10 +192,12 @@ int bench_switches(const std::string& out, const std::vector<std::string>& scene
             if (std::string(c.name) == "skip_visibility") fo.skip_visibility_if_convex = false;
             if (std::string(c.name) == "shaft_culling") fo.shaft_culling = false;
             if (std::string(c.name) == "accurate_direct") fo.accurate_direct = false;
+            if (std::string(c.name) == "near_pairs") fo.near_pairs = true;
             if (std::string(c.name) == "balance_rows") fo.balance = false;
             if (std::string(c.name) == "skip_unlit") fo.skip_unlit = false;
             std::vector<Rgb> sensors;
             size_t rays = 0, patches = 0;
+            double noise = -1;
             if (std::string(c.name) == "refine") {
                 run_pipeline(scene, ro, r);
                 sensors = flatten(r.sensors);
@@ -212,16 +215,31 @@ int bench_switches(const std::string& out, const std::vector<std::string>& scene
                 sensors = flatten(compute_sensors(geo, scene.sensor_sets, sol.radiosity, sopt, &rays));
                 rays += ff.rays;
                 patches = mesh.size();
+                // The patch radiosity's own Monte Carlo noise: a second run with
+                // another seed, rel. RMS of the difference (area-weighted) / sqrt 2.
+                double t1 = now();
+                FormFactorOptions fo2 = fo;
+                fo2.seed = fo.seed + 1000;
+                RadiositySolution sol2 = solve_radiosity(mesh, compute_form_factors(geo, fo2), so);
+                std::vector<Rgb> r1(mesh.size()), r2(mesh.size());  // reflected parts: B - E
+                for (size_t i = 0; i < mesh.size(); ++i) {
+                    r1[i] = sol.radiosity[i] - mesh.exitance[i];
+                    r2[i] = sol2.radiosity[i] - mesh.exitance[i];
+                }
+                noise = rel_rms(r2, r1, &mesh.area) / std::sqrt(2.0);
+                t0 += now() - t1;  // not part of the run's time
             }
             double t = now() - t0;
             double e = rel_rms(sensors, ref);
-            std::printf("%-12s %-18s %-4s %8zu %9.3f %11zu %10.4f\n", name, c.name,
-                        std::string(c.name) == "baseline" ? "-" : (c.on ? "on" : "off"), patches, t, rays, e);
+            std::printf("%-12s %-18s %-4s %8zu %9.3f %11zu %10.4f %9s\n", name, c.name,
+                        std::string(c.name) == "baseline" ? "-" : (c.on ? "on" : "off"), patches, t, rays, e,
+                        noise < 0 ? "-" : std::to_string(noise).substr(0, 7).c_str());
             csv << name << "," << c.name << "," << (c.on ? "on" : "off") << "," << patches << "," << t << "," << rays
-                << "," << e << "\n";
+                << "," << e << "," << (noise < 0 ? std::string() : std::to_string(noise)) << "\n";
         }
     }
-    std::printf("(sensor error against path tracing with 20000 samples per point, itself about 1%% noisy in dim corners)\n");
+    std::printf("(sensor error against path tracing with 20000 samples per point, itself about 1%% noisy in dim corners;\n"
+                " B_noise: reflected patch radiosity's rel. RMS difference between two seeds / sqrt 2, area-weighted)\n");
     std::printf("wrote %s/switches.csv\n", out.c_str());
     return 0;
 }

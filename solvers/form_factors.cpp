@@ -12,6 +12,7 @@
 #include "core/progress.h"
 #include "core/sampling.h"
 #include "solvers/direct_light.h"
+#include "solvers/near_pairs.h"
 #include "solvers/point_polygon.h"
 
 namespace radsim {
@@ -92,6 +93,20 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
         ff.skipped_rows += skip[i];
     }
     auto accurate = [&](size_t i, size_t j) { return opt.accurate_direct && emitter[i] != emitter[j]; };
+    // Near and touching pairs (near_pairs.h) other than the emitter pairs above
+    // also get the closed-form kernel; their hemisphere hits only count as
+    // staying in the scene.
+    std::vector<std::vector<int>> near;
+    if (opt.near_pairs) {
+        near = find_near_pairs(geo, opt.near_reach);
+        for (size_t i = 0; i < n; ++i) {
+            auto& v = near[i];
+            v.erase(std::remove_if(v.begin(), v.end(),
+                                   [&](int j) { return accurate(i, size_t(j)) || (skip[i] && skip[size_t(j)]); }),
+                    v.end());
+        }
+    }
+    auto is_near = [&](size_t i, int j) { return !near.empty() && std::binary_search(near[i].begin(), near[i].end(), j); };
 
     // 1. Accurate kernel for (non-emitter, emitter) pairs: at stratified points
     //    of each receiver, the closed-form factor to every emitter patch times
@@ -177,7 +192,7 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
         std::sort(s.touched.begin(), s.touched.end());
         auto& row = rows[i];
         for (int j : s.touched) {
-            if (!accurate(i, size_t(j))) row.push_back({j, m.area[i] * double(s.count[j]) / R});
+            if (!accurate(i, size_t(j)) && !is_near(i, j)) row.push_back({j, m.area[i] * double(s.count[j]) / R});
             if (!reached[j].load(std::memory_order_relaxed)) reached[j].store(1, std::memory_order_relaxed);
             s.count[j] = 0;
         }
@@ -238,6 +253,32 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
     }
     for (size_t i = 0; i < n; ++i) ff.unlit_rows += !skip[i] && !computed[i];
 
+    // 2b. The near pairs' factors, once per pair, where both rows take part
+    //     (computed, or a black patch that has no row); into acc with i < j.
+    if (!near.empty()) {
+        std::vector<std::pair<int, int>> pairs;
+        auto takes_part = [&](size_t i) { return computed[i] || skip[i]; };
+        for (size_t i = 0; i < n; ++i)
+            for (int j : near[i])
+                if (size_t(j) > i && takes_part(i) && takes_part(size_t(j))) pairs.push_back({int(i), j});
+        std::vector<double> value(pairs.size());
+        progress_begin("near pairs", pairs.size(), "pairs");
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, pairs.size(), 64), [&](const tbb::blocked_range<size_t>& r) {
+            size_t local = 0;
+            for (size_t k = r.begin(); k != r.end(); ++k) {
+                if (stop_signal()) return;
+                // One shadow ray per point where the shaft is not clear: the points are stratified.
+                value[k] = near_pair_factor(geo, pairs[k].first, pairs[k].second, opt.near_points, 1, opt.seed, &local);
+                progress_add();
+            }
+            ray_count += local;
+        });
+        check_stop();
+        for (size_t k = 0; k < pairs.size(); ++k)
+            if (value[k] > 0) acc[size_t(pairs[k].first)].push_back({pairs[k].second, value[k]});
+        ff.near_pairs = pairs.size();
+    }
+
     // 3. Symmetrise with inverse-variance weights: the estimate of G_ij from
     //    row i has variance ~ A_i G_ij / R, so G_ij = (A_j M_ij + A_i M_ji)/(A_i + A_j)
     //    with M_ij = A_i N_ij / R: a small patch's own rays decide its factors.
@@ -254,6 +295,12 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
         }
         std::vector<Entry>().swap(rows[i]);
     }
+    using SpMat = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
+    SpMat G(static_cast<int>(n), static_cast<int>(n));
+    G.setFromTriplets(trip.begin(), trip.end());
+    trip.clear();
+    // The closed-form entries (emitter pairs, near pairs) apart: the balancing
+    // below touches only the Monte Carlo ones.
     for (size_t r = 0; r < n; ++r) {
         for (const Entry& e : acc[r]) {
             trip.emplace_back(int(r), e.col, e.val);
@@ -261,39 +308,50 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
         }
         std::vector<Entry>().swap(acc[r]);
     }
-
-    Eigen::SparseMatrix<double, Eigen::RowMajor, int> G(static_cast<int>(n), static_cast<int>(n));
-    G.setFromTriplets(trip.begin(), trip.end());
+    SpMat Acc(static_cast<int>(n), static_cast<int>(n));
+    Acc.setFromTriplets(trip.begin(), trip.end());
     std::vector<Eigen::Triplet<double, int>>().swap(trip);
 
     // 4. Symmetric Sinkhorn balancing of the Monte Carlo entries (Knight 2008):
-    //    find d with d_i sum_j G_ij d_j = t_i, t_i = A_i (1 - escape_i - back_i) - accurate part.
+    //    find d with d_i sum_j G_ij d_j = t_i, t_i = A_i (1 - escape_i - back_i) - closed-form part.
     std::vector<double> target(n, -1), d(n, 1.0), accsum(n, 0.0);
-    for (int i = 0; i < int(n); ++i)
-        for (Eigen::SparseMatrix<double, Eigen::RowMajor, int>::InnerIterator it(G, i); it; ++it)
-            if (accurate(size_t(i), size_t(it.col()))) accsum[i] += it.value();
+    auto sum_rows = [&](const SpMat& M, std::vector<double>& out) {
+        std::fill(out.begin(), out.end(), 0.0);
+        for (int i = 0; i < int(n); ++i)
+            for (SpMat::InnerIterator it(M, i); it; ++it) out[size_t(i)] += it.value();
+    };
+    sum_rows(Acc, accsum);
     // In a closed scene (no ray of patch e escaped) an emitter's row must sum to
-    // 1 - back_e; rescale its accurate entries by what their quadrature missed.
+    // 1 - back_e; rescale its direct-light entries by what their quadrature missed.
     bool rescaled = false;
     for (int e : emitters) {
-        if (ff.escape[e] > 0 || accsum[e] <= 0) continue;
-        double mc = 0;
-        for (Eigen::SparseMatrix<double, Eigen::RowMajor, int>::InnerIterator it(G, e); it; ++it)
-            if (!accurate(size_t(e), size_t(it.col()))) mc += it.value();
-        double c = std::clamp((m.area[e] * (1 - ff.back[e]) - mc) / accsum[e], 0.9, 1.1);
+        if (ff.escape[e] > 0 || !opt.accurate_direct) continue;
+        double mc = 0, direct = 0, other = 0;
+        for (SpMat::InnerIterator it(G, e); it; ++it) mc += it.value();
+        for (SpMat::InnerIterator it(Acc, e); it; ++it) (accurate(size_t(e), size_t(it.col())) ? direct : other) += it.value();
+        if (direct <= 0) continue;
+        double c = std::clamp((m.area[e] * (1 - ff.back[e]) - mc - other) / direct, 0.9, 1.1);
         if (c == 1.0) continue;
-        for (Eigen::SparseMatrix<double, Eigen::RowMajor, int>::InnerIterator it(G, e); it; ++it)
+        for (SpMat::InnerIterator it(Acc, e); it; ++it)
             if (accurate(size_t(e), size_t(it.col()))) {
                 it.valueRef() *= c;
-                G.coeffRef(it.col(), e) *= c;
+                Acc.coeffRef(it.col(), e) *= c;
             }
         rescaled = true;
     }
-    if (rescaled) {
-        std::fill(accsum.begin(), accsum.end(), 0.0);
-        for (int i = 0; i < int(n); ++i)
-            for (Eigen::SparseMatrix<double, Eigen::RowMajor, int>::InnerIterator it(G, i); it; ++it)
-                if (accurate(size_t(i), size_t(it.col()))) accsum[i] += it.value();
+    if (rescaled) sum_rows(Acc, accsum);
+    // A patch almost buried in another product (a floor patch under a block,
+    // but for a sliver) has only a handful of rays that stay in the scene; where
+    // its closed-form entries exceed that noisy share, they win, and the share
+    // of its light that hits the backs of surfaces is what is left. Keeps
+    // row + back + escape = 1 (energy conservation) on every row.
+    for (size_t i = 0; i < n; ++i) {
+        if (!computed[i] || accsum[i] <= 0) continue;
+        double excess = accsum[i] / m.area[i] - (1 - ff.escape[i] - ff.back[i]);
+        if (excess <= 0) continue;
+        double from_back = std::min(ff.back[i], excess);
+        ff.back[i] -= from_back;
+        ff.escape[i] = std::max(0.0, ff.escape[i] - (excess - from_back));
     }
     // A row is balanced only where its own rays measured the in-scene fraction
     // well (at least 64 of them stayed in the scene): patches buried inside other
@@ -306,21 +364,19 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
         }
     // Rows too poorly measured to balance must still not exceed what their own
     // rays allow: scale such a row (and its column, keeping G symmetric) down to
-    // A_i (1 - escape_i - back_i) minus its accurate part.
+    // A_i (1 - escape_i - back_i) minus its closed-form part.
     for (int i = 0; i < int(n); ++i) {
         // Only the poorly measured rows; a well-measured row with a (noisy) negative
         // target is left as it is rather than cut off from the scene.
         if (!computed[i] || measured[i]) continue;
         double cap = std::max(0.0, m.area[i] * (1 - ff.escape[i] - ff.back[i]) - accsum[i]), mc = 0;
-        for (Eigen::SparseMatrix<double, Eigen::RowMajor, int>::InnerIterator it(G, i); it; ++it)
-            if (!accurate(size_t(i), size_t(it.col()))) mc += it.value();
+        for (SpMat::InnerIterator it(G, i); it; ++it) mc += it.value();
         if (mc <= cap) continue;
         double c = cap / mc;
-        for (Eigen::SparseMatrix<double, Eigen::RowMajor, int>::InnerIterator it(G, i); it; ++it)
-            if (!accurate(size_t(i), size_t(it.col()))) {
-                it.valueRef() *= c;
-                G.coeffRef(it.col(), i) *= c;
-            }
+        for (SpMat::InnerIterator it(G, i); it; ++it) {
+            it.valueRef() *= c;
+            G.coeffRef(it.col(), i) *= c;
+        }
     }
     if (opt.balance) {
         for (int iter = 0; iter < 50; ++iter) {
@@ -330,8 +386,7 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
             for (int i = 0; i < int(n); ++i) {
                 if (target[i] <= 0) continue;
                 double s = 0;
-                for (Eigen::SparseMatrix<double, Eigen::RowMajor, int>::InnerIterator it(G, i); it; ++it)
-                    if (!accurate(size_t(i), size_t(it.col()))) s += it.value() * d[it.col()];
+                for (SpMat::InnerIterator it(G, i); it; ++it) s += it.value() * d[it.col()];
                 if (s <= 0) continue;
                 double row = d[i] * s;
                 worst = std::max(worst, std::fabs(row - target[i]) / target[i]);
@@ -349,10 +404,10 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
             if (worst < 1e-9 || ff.balance_mean_error < 1e-7 || change < 1e-9) break;
         }
         for (int i = 0; i < int(n); ++i)
-            for (Eigen::SparseMatrix<double, Eigen::RowMajor, int>::InnerIterator it(G, i); it; ++it)
-                if (!accurate(size_t(i), size_t(it.col()))) it.valueRef() *= d[i] * d[it.col()];
+            for (SpMat::InnerIterator it(G, i); it; ++it) it.valueRef() *= d[i] * d[it.col()];
     }
-    ff.G = G.cast<float>();
+    ff.G = (G + Acc).cast<float>();
+    G = SpMat();
     ff.row_sum.assign(n, 0.0);
     for (int i = 0; i < int(n); ++i) {
         double s = 0;

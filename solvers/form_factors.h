@@ -30,6 +30,10 @@ struct FormFactorOptions {
     bool skip_visibility_if_convex = true;
     bool shaft_culling = true;    // no shadow rays where no surface enters a receiver's shaft to a luminaire
     bool skip_unlit = true;       // no rows for patches that no light reaches (see compute_form_factors)
+    bool near_pairs = false;      // closed-form kernel for near and touching pairs too (near_pairs.h);
+                                  // off: measured no gain on the bundled scenes (bench switches)
+    double near_reach = 2.0;      // how near: box grown by this many patch radii
+    int near_points = 16;         // points on the smaller patch of a near pair
     double memory_limit = 0;      // bytes; 0: no limit
 };
 
@@ -43,6 +47,7 @@ struct FormFactors {
     int rays_per_patch = 0;
     size_t skipped_rows = 0;     // rows of patches that neither reflect nor emit
     size_t unlit_rows = 0;       // rows not computed: reflecting patches that no light reaches
+    size_t near_pairs = 0;       // pairs given the closed-form kernel by near_pairs.h
     bool visibility_skipped = false;
     size_t shafts_tested = 0;    // (receiver, luminaire) pairs of the direct pass tested by shaft culling
     size_t shafts_clear = 0;     // ... and found clear (no shadow rays cast)

@@ -43,6 +43,8 @@ class SceneGeometry {
     // that nothing can block a segment from a point of a to a point of b.
     // Surfaces touching the shaft's boundary (within epsilon()) do not count.
     bool shaft_clear(const Box3& a, const Box3& b, int skip_a, int skip_b) const;
+    // The tracer's triangles (patch geom_patch[k] for primitive k) in a box tree.
+    const BoxTree& triangles() const { return triangles_; }
 
     // What a ray sees: a patch id, kMiss when it leaves the scene, kBack when it
     // hits the back of a one-sided surface (which absorbs it).

@@ -2,9 +2,11 @@
 // (A Catalog of Radiation Heat Transfer Configuration Factors, 3rd ed.).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "solvers/form_factors.h"
+#include "solvers/near_pairs.h"
 #include "solvers/point_polygon.h"
 #include "test_util.h"
 
@@ -168,4 +170,62 @@ TEST(FormFactors, ClosedSphereRowsSumToOne) {
         EXPECT_EQ(ff.escape[i], 0.0);
         EXPECT_NEAR(ff.row_sum[i], 1.0, 1e-6) << "row " << i;
     }
+}
+
+// The closed-form kernel for near and touching pairs (near_pairs.h): each
+// rectangle is one region of two triangles, every cross pair is near, and
+// the sum of the pair factors is A_1 F_12 of Howell's closed forms.
+class NearPairs : public ::testing::TestWithParam<std::tuple<double, double, double, bool>> {};
+
+TEST_P(NearPairs, PairFactorsSumToHowell) {
+    auto [a, b, c, perp] = GetParam();
+    double exact = perp ? perpendicular_rectangles(b, a, c) : parallel_rectangles(a, b, c);
+    TwoRects t = make_pair(a, b, c, perp, 10 * a * b, false);
+    SceneGeometry geo(t.mesh);
+    auto near = find_near_pairs(geo);
+    double g = 0;
+    for (int i : t.first) {
+        ASSERT_EQ(near[size_t(i)].size(), t.second.size()) << "every patch across is near";
+        for (int j : near[size_t(i)]) {
+            EXPECT_TRUE(std::binary_search(near[size_t(j)].begin(), near[size_t(j)].end(), i)) << "symmetric";
+            g += near_pair_factor(geo, i, j, 64, 4, 1);
+        }
+    }
+    for (int i : t.first)
+        for (int j : t.first) EXPECT_FALSE(std::binary_search(near[size_t(i)].begin(), near[size_t(i)].end(), j));
+    EXPECT_NEAR(g / t.area1, exact, 0.01 * exact) << "a=" << a << " b=" << b << " c=" << c;
+}
+
+INSTANTIATE_TEST_SUITE_P(Howell, NearPairs,
+                         ::testing::Values(std::make_tuple(1.0, 1.0, 1.0, true), std::make_tuple(2.0, 1.0, 0.5, true),
+                                           std::make_tuple(1.0, 1.0, 0.05, false),
+                                           std::make_tuple(1.0, 1.0, 0.5, false)));
+
+TEST(NearPairs, SwitchedOnTheMatrixStaysBalancedAndSymmetric) {
+    // A closed unit cube (Cornell-like corners everywhere): rows sum to 1 with
+    // the near kernel too, and A_i F_ij = A_j F_ji.
+    Scene s;
+    int m = test::grey(s, "wall", 0.5);
+    const Vec3 v[8] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+    const int f[6][4] = {{0, 1, 2, 3}, {4, 7, 6, 5}, {0, 4, 5, 1}, {1, 5, 6, 2}, {2, 6, 7, 3}, {3, 7, 4, 0}};
+    for (auto& q : f) {
+        InputPolygon p;
+        p.vertices = {v[q[0]], v[q[1]], v[q[2]], v[q[3]]};
+        p.material = m;
+        p.origin = "cube";
+        s.add_polygon(p);
+    }
+    MeshingOptions mo;
+    mo.max_patch_area = 0.02;
+    PatchMesh mesh = mesh_scene(s, mo);
+    SceneGeometry geo(mesh);
+    FormFactorOptions opt;
+    opt.rays_per_patch = 256;
+    opt.skip_unlit = false;
+    opt.near_pairs = true;
+    FormFactors ff = compute_form_factors(geo, opt);
+    EXPECT_GT(ff.near_pairs, mesh.size());
+    Eigen::SparseMatrix<float, Eigen::RowMajor, int> T = ff.G.transpose();
+    EXPECT_LT((ff.G - T).norm(), 1e-6 * ff.G.norm());
+    for (size_t i = 0; i < mesh.size(); ++i) EXPECT_NEAR(ff.row_sum[i] + ff.back[i] + ff.escape[i], 1.0, 1e-3) << i;
 }
