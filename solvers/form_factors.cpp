@@ -7,6 +7,7 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <limits>
 
 #include "core/error.h"
 #include "core/progress.h"
@@ -26,6 +27,12 @@ struct Entry {
     double val;
 };
 
+// One column of a hemisphere row: how many of the row's rays hit patch `col`.
+struct Hits {
+    int col;
+    uint32_t count;
+};
+
 // Per-thread scratch: dense hit counters and the list of touched columns.
 struct RowScratch {
     std::vector<uint32_t> count;
@@ -43,8 +50,9 @@ int default_rays_per_patch(size_t patches) {
 
 double estimate_form_factor_bytes(size_t n, int rays) {
     double per_row = std::min<double>(double(n), rays);
-    // Triplets (16 B) of both triangles, the double matrix (12 B/nnz) and the float one (8 B/nnz).
-    return double(n) * per_row * 2 * (16 + 12 + 8) + double(n) * 64;
+    // At the peak of assembly: the hit lists (8 B per entry) and the float matrix
+    // with its flags (9 B per nonzero, at most two nonzeros per entry).
+    return double(n) * per_row * (8 + 2 * 9) + double(n) * 64;
 }
 
 double visible_fraction(const SceneGeometry& geo, const Vec3& p, const Vec3& n, int e, int rays, uint64_t seed,
@@ -158,7 +166,7 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
     //    that a small patch that sees the lit part but is rarely hit by it
     //    still joins; rows are seeded by patch, so the result does not depend
     //    on the order of the waves.
-    std::vector<std::vector<Entry>> rows(n);
+    std::vector<std::vector<Hits>> rows(n);
     std::vector<std::atomic<uint8_t>> reached(n);
     std::vector<uint8_t> computed(n, 0), probed(n, 0);
     for (size_t i = 0; i < n; ++i)
@@ -192,7 +200,7 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
         std::sort(s.touched.begin(), s.touched.end());
         auto& row = rows[i];
         for (int j : s.touched) {
-            if (!accurate(i, size_t(j)) && !is_near(i, j)) row.push_back({j, m.area[i] * double(s.count[j]) / R});
+            if (!accurate(i, size_t(j)) && !is_near(i, j)) row.push_back({j, s.count[j]});
             if (!reached[j].load(std::memory_order_relaxed)) reached[j].store(1, std::memory_order_relaxed);
             s.count[j] = 0;
         }
@@ -279,67 +287,132 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
         ff.near_pairs = pairs.size();
     }
 
-    // 3. Symmetrise with inverse-variance weights: the estimate of G_ij from
-    //    row i has variance ~ A_i G_ij / R, so G_ij = (A_j M_ij + A_i M_ji)/(A_i + A_j)
-    //    with M_ij = A_i N_ij / R: a small patch's own rays decide its factors.
-    std::vector<Eigen::Triplet<double, int>> trip;
-    size_t total = 0;
-    for (auto& r : rows) total += r.size();
-    trip.reserve(2 * total);
+    // 3. Assembly straight into compressed rows of floats: no triplets and no
+    //    double copy (the peak is the hit lists, 8 bytes per entry, plus the
+    //    matrix, 8 per nonzero, plus a flag byte). Symmetrised with
+    //    inverse-variance weights: the estimate of G_ij from row i has variance
+    //    ~ A_i G_ij / R, so G_ij = (A_j M_ij + A_i M_ji)/(A_i + A_j) with
+    //    M_ij = A_i N_ij / R: a small patch's own rays decide its factors. The
+    //    closed-form entries (acc) go in too, flagged: balancing leaves them alone.
+    using SpMat = Eigen::SparseMatrix<float, Eigen::RowMajor, int>;
+    auto weighted = [&](size_t i, const Hits& h) {
+        // A column whose own row was not computed has only this estimate.
+        double w = !computed[h.col] ? 1.0 : m.area[h.col] / (m.area[i] + m.area[h.col]);
+        return w * m.area[i] * double(h.count) / R;
+    };
+    // Whether row j holds column i too (then the pair is stored once, from i < j).
+    auto mirrored = [&](size_t i, int j) {
+        const auto& r = rows[size_t(j)];
+        return std::binary_search(r.begin(), r.end(), Hits{int(i), 0},
+                                  [](const Hits& a, const Hits& b) { return a.col < b.col; });
+    };
+    std::vector<int64_t> start(n + 1, 0);
     for (size_t i = 0; i < n; ++i) {
-        for (const Entry& e : rows[i]) {
-            // A column whose own row was not computed has only this estimate.
-            double w = !computed[e.col] ? 1.0 : m.area[e.col] / (m.area[i] + m.area[e.col]);
-            trip.emplace_back(int(i), e.col, w * e.val);
-            trip.emplace_back(e.col, int(i), w * e.val);
+        for (const Hits& h : rows[i])
+            if (size_t(h.col) > i || !mirrored(i, h.col)) {
+                ++start[i + 1];
+                ++start[size_t(h.col) + 1];
+            }
+        for (const Entry& e : acc[i]) {
+            ++start[i + 1];
+            ++start[size_t(e.col) + 1];
         }
-        std::vector<Entry>().swap(rows[i]);
     }
-    using SpMat = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
+    for (size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+    if (start[n] > int64_t(std::numeric_limits<int>::max()))
+        throw LimitError("the form-factor matrix has " + std::to_string(start[n]) +
+                         " nonzeros, more than a 32-bit index holds: raise --max-patch-area");
     SpMat G(static_cast<int>(n), static_cast<int>(n));
-    G.setFromTriplets(trip.begin(), trip.end());
-    trip.clear();
-    // The closed-form entries (emitter pairs, near pairs) apart: the balancing
-    // below touches only the Monte Carlo ones.
-    for (size_t r = 0; r < n; ++r) {
-        for (const Entry& e : acc[r]) {
-            trip.emplace_back(int(r), e.col, e.val);
-            trip.emplace_back(e.col, int(r), e.val);
+    G.resizeNonZeros(Eigen::Index(start[n]));
+    int* outer = G.outerIndexPtr();
+    int* inner = G.innerIndexPtr();
+    float* value = G.valuePtr();
+    std::vector<uint8_t> closed(static_cast<size_t>(start[n]), uint8_t(0));
+    {
+        std::vector<int64_t> cursor(start.begin(), start.end() - 1);
+        auto put = [&](size_t r, int c, float v, uint8_t f) {
+            int64_t k = cursor[r]++;
+            inner[k] = c;
+            value[k] = v;
+            closed[size_t(k)] = f;
+        };
+        for (size_t i = 0; i < n; ++i) {
+            for (const Hits& h : rows[i]) {
+                double v = weighted(i, h);
+                if (size_t(h.col) < i && mirrored(i, h.col)) continue;  // stored from row h.col
+                if (size_t(h.col) > i && mirrored(i, h.col)) {
+                    const auto& r = rows[size_t(h.col)];
+                    auto it = std::lower_bound(r.begin(), r.end(), Hits{int(i), 0},
+                                               [](const Hits& a, const Hits& b) { return a.col < b.col; });
+                    v += weighted(size_t(h.col), *it);
+                }
+                put(i, h.col, float(v), 0);
+                put(size_t(h.col), int(i), float(v), 0);
+            }
+            for (const Entry& e : acc[i]) {
+                put(i, e.col, float(e.val), 1);
+                put(size_t(e.col), int(i), float(e.val), 1);
+            }
         }
-        std::vector<Entry>().swap(acc[r]);
+        for (size_t i = 0; i <= n; ++i) outer[i] = int(start[i]);
     }
-    SpMat Acc(static_cast<int>(n), static_cast<int>(n));
-    Acc.setFromTriplets(trip.begin(), trip.end());
-    std::vector<Eigen::Triplet<double, int>>().swap(trip);
+    std::vector<std::vector<Hits>>().swap(rows);
+    std::vector<std::vector<Entry>>().swap(acc);
+    // Columns in order within each row (a closed-form entry never shares a
+    // column with a Monte Carlo one: the rows above left those pairs out).
+    tbb::parallel_for(size_t(0), n, [&](size_t i) {
+        struct E3 {
+            int c;
+            float v;
+            uint8_t f;
+        };
+        std::vector<E3> row;
+        for (int64_t k = start[i]; k < start[i + 1]; ++k) row.push_back({inner[k], value[k], closed[size_t(k)]});
+        std::sort(row.begin(), row.end(), [](const E3& a, const E3& b) { return a.c < b.c; });
+        for (size_t q = 0; q < row.size(); ++q) {
+            int64_t k = start[i] + int64_t(q);
+            inner[k] = row[q].c;
+            value[k] = row[q].v;
+            closed[size_t(k)] = row[q].f;
+        }
+    });
 
     // 4. Symmetric Sinkhorn balancing of the Monte Carlo entries (Knight 2008):
     //    find d with d_i sum_j G_ij d_j = t_i, t_i = A_i (1 - escape_i - back_i) - closed-form part.
-    std::vector<double> target(n, -1), d(n, 1.0), accsum(n, 0.0);
-    auto sum_rows = [&](const SpMat& M, std::vector<double>& out) {
-        std::fill(out.begin(), out.end(), 0.0);
-        for (int i = 0; i < int(n); ++i)
-            for (SpMat::InnerIterator it(M, i); it; ++it) out[size_t(i)] += it.value();
+    auto coeff = [&](size_t r, int c) -> float& {
+        int* b = inner + outer[r];
+        int* e = inner + outer[r + 1];
+        return value[std::lower_bound(b, e, c) - inner];
     };
-    sum_rows(Acc, accsum);
+    std::vector<double> target(n, -1), d(n, 1.0), accsum(n, 0.0);
+    auto sum_closed = [&] {
+        std::fill(accsum.begin(), accsum.end(), 0.0);
+        for (size_t i = 0; i < n; ++i)
+            for (int64_t k = outer[i]; k < outer[i + 1]; ++k)
+                if (closed[size_t(k)]) accsum[i] += value[k];
+    };
+    sum_closed();
     // In a closed scene (no ray of patch e escaped) an emitter's row must sum to
     // 1 - back_e; rescale its direct-light entries by what their quadrature missed.
     bool rescaled = false;
     for (int e : emitters) {
         if (ff.escape[e] > 0 || !opt.accurate_direct) continue;
         double mc = 0, direct = 0, other = 0;
-        for (SpMat::InnerIterator it(G, e); it; ++it) mc += it.value();
-        for (SpMat::InnerIterator it(Acc, e); it; ++it) (accurate(size_t(e), size_t(it.col())) ? direct : other) += it.value();
+        for (int64_t k = outer[e]; k < outer[e + 1]; ++k) {
+            if (!closed[size_t(k)]) mc += value[k];
+            else (accurate(size_t(e), size_t(inner[k])) ? direct : other) += value[k];
+        }
         if (direct <= 0) continue;
         double c = std::clamp((m.area[e] * (1 - ff.back[e]) - mc - other) / direct, 0.9, 1.1);
         if (c == 1.0) continue;
-        for (SpMat::InnerIterator it(Acc, e); it; ++it)
-            if (accurate(size_t(e), size_t(it.col()))) {
-                it.valueRef() *= c;
-                Acc.coeffRef(it.col(), e) *= c;
+        for (int64_t k = outer[e]; k < outer[e + 1]; ++k)
+            if (closed[size_t(k)] && accurate(size_t(e), size_t(inner[k]))) {
+                value[k] = float(value[k] * c);
+                coeff(size_t(inner[k]), e) = value[k];
             }
         rescaled = true;
     }
-    if (rescaled) sum_rows(Acc, accsum);
+    if (rescaled) sum_closed();
     // A patch almost buried in another product (a floor patch under a block,
     // but for a sliver) has only a handful of rays that stay in the scene; where
     // its closed-form entries exceed that noisy share, they win, and the share
@@ -365,28 +438,31 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
     // Rows too poorly measured to balance must still not exceed what their own
     // rays allow: scale such a row (and its column, keeping G symmetric) down to
     // A_i (1 - escape_i - back_i) minus its closed-form part.
-    for (int i = 0; i < int(n); ++i) {
+    for (size_t i = 0; i < n; ++i) {
         // Only the poorly measured rows; a well-measured row with a (noisy) negative
         // target is left as it is rather than cut off from the scene.
         if (!computed[i] || measured[i]) continue;
         double cap = std::max(0.0, m.area[i] * (1 - ff.escape[i] - ff.back[i]) - accsum[i]), mc = 0;
-        for (SpMat::InnerIterator it(G, i); it; ++it) mc += it.value();
+        for (int64_t k = outer[i]; k < outer[i + 1]; ++k)
+            if (!closed[size_t(k)]) mc += value[k];
         if (mc <= cap) continue;
         double c = cap / mc;
-        for (SpMat::InnerIterator it(G, i); it; ++it) {
-            it.valueRef() *= c;
-            G.coeffRef(it.col(), i) *= c;
-        }
+        for (int64_t k = outer[i]; k < outer[i + 1]; ++k)
+            if (!closed[size_t(k)]) {
+                value[k] = float(value[k] * c);
+                if (size_t(inner[k]) != i) coeff(size_t(inner[k]), int(i)) = value[k];
+            }
     }
     if (opt.balance) {
         for (int iter = 0; iter < 50; ++iter) {
             check_stop();
             double worst = 0, err_sum = 0, target_sum = 0, change = 0;
             std::vector<double> nd = d;
-            for (int i = 0; i < int(n); ++i) {
+            for (size_t i = 0; i < n; ++i) {
                 if (target[i] <= 0) continue;
                 double s = 0;
-                for (SpMat::InnerIterator it(G, i); it; ++it) s += it.value() * d[it.col()];
+                for (int64_t k = outer[i]; k < outer[i + 1]; ++k)
+                    if (!closed[size_t(k)]) s += double(value[k]) * d[size_t(inner[k])];
                 if (s <= 0) continue;
                 double row = d[i] * s;
                 worst = std::max(worst, std::fabs(row - target[i]) / target[i]);
@@ -403,11 +479,12 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
             // their targets (their scale factors clamp); the rest converge.
             if (worst < 1e-9 || ff.balance_mean_error < 1e-7 || change < 1e-9) break;
         }
-        for (int i = 0; i < int(n); ++i)
-            for (SpMat::InnerIterator it(G, i); it; ++it) it.valueRef() *= d[i] * d[it.col()];
+        for (size_t i = 0; i < n; ++i)
+            for (int64_t k = outer[i]; k < outer[i + 1]; ++k)
+                if (!closed[size_t(k)]) value[k] = float(double(value[k]) * (d[i] * d[size_t(inner[k])]));
     }
-    ff.G = (G + Acc).cast<float>();
-    G = SpMat();
+    std::vector<uint8_t>().swap(closed);
+    ff.G = std::move(G);
     ff.row_sum.assign(n, 0.0);
     for (int i = 0; i < int(n); ++i) {
         double s = 0;
