@@ -13,12 +13,16 @@
 // Per run: wall time, rays, memory (radsim: the peak resident memory of the
 // run above what the process held before it; Radiance: the peak of the summed
 // resident memory of oconv/rtrace and its workers), sensor irradiance error
-// (relative RMS and maximum). radsim's series: patch size, rays per patch,
+// (relative RMS and maximum), and for radsim's runs on the scene's own mesh
+// the relative RMS of the reflected patch radiosity B - E (area-weighted)
+// against a reference solve with many rays per patch (exact for the furnace).
+// radsim's series: patch size, rays per patch,
 // --tolerance (the defaults of solvers/effort.h), and the four solvers.
 // Tables: OUT/effort.csv; charts: OUT/effort_<scene>.png (log-log, one curve
 // per method).
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -43,7 +47,21 @@ struct Point {
     std::string program, method, effort;
     size_t patches = 0, rays = 0;
     double seconds = 0, peak_mb = 0, rms = 0, max = 0;
+    double b_rms = -1;  // reflected patch radiosity, rel. RMS; -1: not on the reference mesh
 };
+
+// The reference for the patch radiosity: the reflected part B - E per patch of
+// the scene's own mesh, and the patch areas for the weights.
+struct PatchReference {
+    std::vector<Rgb> reflected;
+    std::vector<double> area;
+};
+
+std::vector<Rgb> reflected_part(const RunResult& r) {
+    std::vector<Rgb> v(r.mesh.size());
+    for (size_t i = 0; i < v.size(); ++i) v[i] = r.solution.radiosity[i] - r.mesh.exitance[i];
+    return v;
+}
 
 // Radiance's irradiance mode at one effort: ambient bounces, divisions, and
 // the direct-light subdivision of area sources (-ds) and weight limit (-lw),
@@ -122,17 +140,21 @@ struct Ctx {
 };
 
 void record(Ctx& c, const std::string& scene, const Point& p, std::vector<Point>& pts) {
-    std::printf("%-12s %-9s %-20s %-18s %8zu %9.2f %12zu %8.0f %9.2e %9.2e\n", scene.c_str(), p.program.c_str(),
-                p.method.c_str(), p.effort.c_str(), p.patches, p.seconds, p.rays, p.peak_mb, p.rms, p.max);
+    char b[32] = "-";
+    if (p.b_rms >= 0) std::snprintf(b, sizeof b, "%9.2e", p.b_rms);
+    std::printf("%-12s %-9s %-20s %-18s %8zu %9.2f %12zu %8.0f %9.2e %9.2e %9s\n", scene.c_str(), p.program.c_str(),
+                p.method.c_str(), p.effort.c_str(), p.patches, p.seconds, p.rays, p.peak_mb, p.rms, p.max, b);
     std::fflush(stdout);
     c.csv << scene << "," << p.program << "," << p.method << "," << p.effort << "," << p.patches << "," << p.seconds
-          << "," << p.rays << "," << p.peak_mb << "," << p.rms << "," << p.max << "\n";
+          << "," << p.rays << "," << p.peak_mb << "," << p.rms << "," << p.max << ",";
+    if (p.b_rms >= 0) c.csv << p.b_rms;
+    c.csv << "\n";
     c.csv.flush();
     pts.push_back(p);
 }
 
 Point run_radsim(const Scene& scene, const Settings& st, const std::string& method, const std::string& effort,
-                 const std::vector<Rgb>& ref) {
+                 const std::vector<Rgb>& ref, const PatchReference& bref) {
     RunOptions ro;
     ro.settings = st;
     const double rss0 = reset_peak_memory();
@@ -147,6 +169,8 @@ Point run_radsim(const Scene& scene, const Settings& st, const std::string& meth
     std::vector<Rgb> s = flatten(r.sensors);
     p.rms = rel_rms(s, ref);
     p.max = rel_max(s, ref);
+    if (r.mesh.size() == bref.reflected.size() && !r.solution.radiosity.empty())
+        p.b_rms = rel_rms(reflected_part(r), bref.reflected, &bref.area);
     return p;
 }
 
@@ -235,6 +259,47 @@ void bench_scene(Ctx& c, const std::string& data, const std::string& name) {
         std::printf("%s: reference = path tracing, %d samples at each of %zu sensor points, %.1f s; its own noise "
                     "about %.4f rel RMS\n", name.c_str(), c.reference_samples, n, now() - t0, 0.5 * rel_rms(a, b));
     }
+    // The patch radiosity's reference on the scene's own mesh: exact for the
+    // furnace; elsewhere two independent solves (seeds 1 and 2) at half of
+    // min(16384, max(4096, 2e8 / patches)) rays per patch each, averaged, and
+    // half their difference printed as the reference's own noise.
+    PatchReference bref;
+    {
+        double t1 = now();
+        auto solve_at = [&](int rays, uint64_t seed, RunResult& r) {
+            RunOptions ro;
+            ro.settings = base;
+            ro.settings.rays_per_patch = rays;
+            ro.settings.sensor_rays = 512;
+            ro.settings.tolerance = 1e-6;
+            ro.settings.seed = seed;
+            run_pipeline(scene, ro, r);
+        };
+        // The patch count first, from the mesher alone.
+        MeshingOptions mo;
+        mo.max_patch_area = base.max_patch_area;
+        const size_t patches = mesh_scene(scene, mo).size();
+        if (furnace) {
+            RunResult a;
+            solve_at(64, 1, a);
+            bref.area = a.mesh.area;
+            const Material& m = scene.materials[0];
+            bref.reflected.assign(a.mesh.size(), Rgb(m.exitance.r * m.reflectance.r / (1 - m.reflectance.r),
+                                                     m.exitance.g * m.reflectance.g / (1 - m.reflectance.g),
+                                                     m.exitance.b * m.reflectance.b / (1 - m.reflectance.b)));
+        } else {
+            int rays = int(std::clamp(2e8 / double(patches), 4096.0, 16384.0)) / 2;
+            RunResult a, b;
+            solve_at(rays, 1, a);
+            solve_at(rays, 2, b);
+            bref.area = a.mesh.area;
+            std::vector<Rgb> ra = reflected_part(a), rb = reflected_part(b);
+            bref.reflected.resize(a.mesh.size());
+            for (size_t i = 0; i < a.mesh.size(); ++i) bref.reflected[i] = (ra[i] + rb[i]) * 0.5;
+            std::printf("%s: patch reference = two solves at %d rays per patch, %.1f s; its own noise about %.4f rel "
+                        "RMS\n", name.c_str(), rays, now() - t1, 0.5 * rel_rms(ra, rb, &bref.area));
+        }
+    }
     {
         std::ofstream f(c.out + "/reference-" + name + ".txt");
         f.precision(9);
@@ -249,7 +314,7 @@ void bench_scene(Ctx& c, const std::string& data, const std::string& name) {
         st.max_patch_area = base.max_patch_area * f;
         char eff[64];
         std::snprintf(eff, sizeof eff, "area %g m2", st.max_patch_area);
-        record(c, name, run_radsim(scene, st, "patch size", eff, ref), pts);
+        record(c, name, run_radsim(scene, st, "patch size", eff, ref, bref), pts);
     }
     const bool big = name == "fzk-haus";  // 50k patches, 597 sensors: the longest runs are left out
     for (int rays : {64, 256, 1024, 4096}) {
@@ -259,7 +324,7 @@ void bench_scene(Ctx& c, const std::string& data, const std::string& name) {
         st.sensor_rays = std::max(512, 2 * rays);
         char eff[64];
         std::snprintf(eff, sizeof eff, "rays %d/%d", rays, st.sensor_rays);
-        record(c, name, run_radsim(scene, st, "rays", eff, ref), pts);
+        record(c, name, run_radsim(scene, st, "rays", eff, ref, bref), pts);
     }
     // The defaults that --tolerance chooses (solvers/effort.h), the curve a user gets.
     for (double tol : {1e-2, 3e-3, 1e-3, 1e-4}) {
@@ -267,12 +332,12 @@ void bench_scene(Ctx& c, const std::string& data, const std::string& name) {
         st.tolerance = tol;
         char eff[64];
         std::snprintf(eff, sizeof eff, "tolerance %g", tol);
-        record(c, name, run_radsim(scene, st, "tolerance", eff, ref), pts);
+        record(c, name, run_radsim(scene, st, "tolerance", eff, ref, bref), pts);
     }
     for (const char* solver : {"jacobi", "gauss-seidel", "shooting", "bicgstab"}) {
         Settings st = base;
         st.solver = solver;
-        record(c, name, run_radsim(scene, st, std::string("solver ") + solver, "default", ref), pts);
+        record(c, name, run_radsim(scene, st, std::string("solver ") + solver, "default", ref, bref), pts);
     }
     if (!furnace && !c.radiance.empty()) {
         std::string dir = c.out + "/radiance-" + name;
@@ -321,9 +386,10 @@ int bench_effort(const std::string& out, const std::string& radiance_dir, const 
     else
         std::printf("Radiance: %s\n", c.radiance.c_str());
     c.csv.open(out + "/effort.csv");
-    c.csv << "scene,program,method,effort,patches,seconds,rays,memory_mb,sensor_rel_rms,sensor_rel_max\n";
-    std::printf("%-12s %-9s %-20s %-18s %8s %9s %12s %8s %9s %9s\n", "scene", "program", "method", "effort", "patches",
-                "seconds", "rays", "mem_MB", "E_relrms", "E_relmax");
+    c.csv << "scene,program,method,effort,patches,seconds,rays,memory_mb,sensor_rel_rms,sensor_rel_max,"
+             "radiosity_rel_rms\n";
+    std::printf("%-12s %-9s %-20s %-18s %8s %9s %12s %8s %9s %9s %9s\n", "scene", "program", "method", "effort",
+                "patches", "seconds", "rays", "mem_MB", "E_relrms", "E_relmax", "B_relrms");
     std::string data = bundled_scene_path();
     data = data.substr(0, data.rfind("/cornell-box/"));
     for (const std::string& s : scenes) bench_scene(c, data, s);
