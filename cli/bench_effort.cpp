@@ -260,7 +260,7 @@ void bench_scene(Ctx& c, const std::string& data, const std::string& name) {
                     "about %.4f rel RMS\n", name.c_str(), c.reference_samples, n, now() - t0, 0.5 * rel_rms(a, b));
     }
     // The patch radiosity's reference on the scene's own mesh: exact for the
-    // furnace; elsewhere two independent solves (seeds 1 and 2) at half of
+    // furnace; elsewhere two independent solves (seeds apart from the runs') at half of
     // min(16384, max(4096, 2e8 / patches)) rays per patch each, averaged, and
     // half their difference printed as the reference's own noise.
     PatchReference bref;
@@ -289,13 +289,21 @@ void bench_scene(Ctx& c, const std::string& data, const std::string& name) {
                                                      m.exitance.b * m.reflectance.b / (1 - m.reflectance.b)));
         } else {
             int rays = int(std::clamp(2e8 / double(patches), 4096.0, 16384.0)) / 2;
-            RunResult a, b;
-            solve_at(rays, 1, a);
-            solve_at(rays, 2, b);
-            bref.area = a.mesh.area;
-            std::vector<Rgb> ra = reflected_part(a), rb = reflected_part(b);
-            bref.reflected.resize(a.mesh.size());
-            for (size_t i = 0; i < a.mesh.size(); ++i) bref.reflected[i] = (ra[i] + rb[i]) * 0.5;
+            // Seeds apart from the runs' own (base.seed): a run must not share its rays with its reference.
+            std::vector<Rgb> ra, rb;
+            {
+                RunResult a;
+                solve_at(rays, base.seed + 1000, a);
+                bref.area = a.mesh.area;
+                ra = reflected_part(a);
+            }
+            {
+                RunResult b;
+                solve_at(rays, base.seed + 2000, b);
+                rb = reflected_part(b);
+            }
+            bref.reflected.resize(ra.size());
+            for (size_t i = 0; i < ra.size(); ++i) bref.reflected[i] = (ra[i] + rb[i]) * 0.5;
             std::printf("%s: patch reference = two solves at %d rays per patch, %.1f s; its own noise about %.4f rel "
                         "RMS\n", name.c_str(), rays, now() - t1, 0.5 * rel_rms(ra, rb, &bref.area));
         }

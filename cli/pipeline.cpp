@@ -51,7 +51,11 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
     fo.seed = opt.settings.seed;
     fo.memory_limit = opt.memory_limit;
     const int rays = fo.rays_per_patch;
-    bool fits = opt.memory_limit <= 0 || estimate_form_factor_bytes(r.mesh.size(), rays) <= opt.memory_limit;
+    size_t emitting = 0;
+    for (const Rgb& e : r.mesh.exitance) emitting += !e.is_zero();
+    bool fits = opt.memory_limit <= 0 ||
+                estimate_form_factor_bytes(r.mesh.size(), rays, emitting, opt.settings.solver == "bicgstab") <=
+                    opt.memory_limit;
     if (opt.settings.matrix_free || !fits) {
         // The matrix would not fit (or was not wanted): shoot with rows computed on demand.
         r.matrix_free = true;

@@ -48,11 +48,15 @@ int default_rays_per_patch(size_t patches) {
     return int(std::clamp(r, 512.0, 4096.0));
 }
 
-double estimate_form_factor_bytes(size_t n, int rays) {
-    double per_row = std::min<double>(double(n), rays);
+double estimate_form_factor_bytes(size_t n, int rays, size_t emitter_patches, bool krylov) {
+    const double entries = double(n) * std::min<double>(double(n), rays);
+    const double closed = double(n) * double(emitter_patches);  // receiver x emitter patch, at most
     // At the peak of assembly: the hit lists (8 B per entry) and the float matrix
-    // with its flags (9 B per nonzero, at most two nonzeros per entry).
-    return double(n) * per_row * (8 + 2 * 9) + double(n) * 64;
+    // with its flags (9 B per nonzero, at most two nonzeros per entry); the
+    // closed-form entries' lists (16 B) and nonzeros. BiCGSTAB adds a double
+    // copy beside the float matrix (20 B per nonzero).
+    double per_entry = krylov ? 40 : 26;
+    return entries * per_entry + closed * (16 + 2 * (krylov ? 20 : 9)) + double(n) * 64;
 }
 
 double visible_fraction(const SceneGeometry& geo, const Vec3& p, const Vec3& n, int e, int rays, uint64_t seed,
@@ -86,7 +90,9 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
     FormFactors ff;
     ff.rays_per_patch = opt.rays_per_patch > 0 ? opt.rays_per_patch : default_rays_per_patch(n);
     const int R = ff.rays_per_patch;
-    double need = estimate_form_factor_bytes(n, R);
+    size_t emitting = 0;
+    for (size_t i = 0; i < n; ++i) emitting += emits(m, i);
+    double need = estimate_form_factor_bytes(n, R, emitting);
     if (opt.memory_limit > 0 && need > opt.memory_limit)
         throw LimitError("the form-factor matrix needs about " + std::to_string(int(need / 1e6)) + " MB for " +
                          std::to_string(n) + " patches, over the memory limit of " +
@@ -416,28 +422,34 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
     // A patch almost buried in another product (a floor patch under a block,
     // but for a sliver) has only a handful of rays that stay in the scene; where
     // its closed-form entries exceed that noisy share, they win, and the share
-    // of its light that hits the backs of surfaces is what is left. Keeps
-    // row + back + escape = 1 (energy conservation) on every row.
-    for (size_t i = 0; i < n; ++i) {
-        if (!computed[i] || accsum[i] <= 0) continue;
-        double excess = accsum[i] / m.area[i] - (1 - ff.escape[i] - ff.back[i]);
-        if (excess <= 0) continue;
-        double from_back = std::min(ff.back[i], excess);
-        ff.back[i] -= from_back;
-        ff.escape[i] = std::max(0.0, ff.escape[i] - (excess - from_back));
-    }
+    // of its light that hits the backs of surfaces is what is left, and its
+    // Monte Carlo part is capped (to 0) below rather than balanced: row + back
+    // + escape = 1 (energy conservation) holds there too.
+    //
     // A row is balanced only where its own rays measured the in-scene fraction
     // well (at least 64 of them stayed in the scene): patches buried inside other
     // products see almost only backs, and their few hits say little.
     std::vector<uint8_t> measured(n, 0);
-    for (size_t i = 0; i < n; ++i)
-        if (computed[i] && (1 - ff.escape[i] - ff.back[i]) * R >= 64) {
-            measured[i] = 1;
-            target[i] = m.area[i] * (1 - ff.escape[i] - ff.back[i]) - accsum[i];
+    for (size_t i = 0; i < n; ++i) {
+        if (!computed[i]) continue;
+        const double share = 1 - ff.escape[i] - ff.back[i];  // as the row's rays measured it
+        const double excess = accsum[i] / m.area[i] - share;
+        if (excess > 0) {
+            double from_back = std::min(ff.back[i], excess);
+            ff.back[i] -= from_back;
+            ff.escape[i] = std::max(0.0, ff.escape[i] - (excess - from_back));
+            continue;
         }
+        const double t = m.area[i] * share - accsum[i];
+        if (share * R >= 64 && t > 1e-12 * m.area[i]) {
+            measured[i] = 1;
+            target[i] = t;
+        }
+    }
     // Rows too poorly measured to balance must still not exceed what their own
     // rays allow: scale such a row (and its column, keeping G symmetric) down to
-    // A_i (1 - escape_i - back_i) minus its closed-form part.
+    // A_i (1 - escape_i - back_i) minus its closed-form part (0 for the rows
+    // whose closed-form part took all of it, above).
     for (size_t i = 0; i < n; ++i) {
         // Only the poorly measured rows; a well-measured row with a (noisy) negative
         // target is left as it is rather than cut off from the scene.
@@ -484,7 +496,7 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
                 if (!closed[size_t(k)]) value[k] = float(double(value[k]) * (d[i] * d[size_t(inner[k])]));
     }
     std::vector<uint8_t>().swap(closed);
-    ff.G = std::move(G);
+    ff.G.swap(G);  // Eigen 3.4's SparseMatrix has no move assignment: a copy would double the peak
     ff.row_sum.assign(n, 0.0);
     for (int i = 0; i < int(n); ++i) {
         double s = 0;

@@ -37,9 +37,8 @@ struct FormFactorOptions {
     double memory_limit = 0;      // bytes; 0: no limit
 };
 
-struct FormFactors {
-    // Symmetric, G_ij = A_i F_ij = A_j F_ji.
-    Eigen::SparseMatrix<float, Eigen::RowMajor, int> G;
+// Everything about the form factors but the matrix itself.
+struct FormFactorStats {
     std::vector<double> escape;  // fraction of patch i's light that leaves the scene
     std::vector<double> back;    // fraction that hits the back of a one-sided surface (absorbed there)
     std::vector<double> row_sum; // sum_j F_ij
@@ -56,9 +55,27 @@ struct FormFactors {
     double balance_mean_error = 0;  // sum_i |row_i - target_i| / sum_i target_i
 };
 
+struct FormFactors : FormFactorStats {
+    // Symmetric, G_ij = A_i F_ij = A_j F_ji.
+    Eigen::SparseMatrix<float, Eigen::RowMajor, int> G;
+
+    // Moves swap the matrix: Eigen 3.4's SparseMatrix has no move operations,
+    // and the implicit ones would copy it (twice the memory at the peak).
+    FormFactors() = default;
+    FormFactors(FormFactors&& o) noexcept : FormFactorStats(std::move(o)) { G.swap(o.G); }
+    FormFactors& operator=(FormFactors&& o) noexcept {
+        FormFactorStats::operator=(std::move(o));
+        G.swap(o.G);
+        return *this;
+    }
+};
+
 int default_rays_per_patch(size_t patches);
-// Bytes the matrix may need at most, for the check before anything is allocated.
-double estimate_form_factor_bytes(size_t patches, int rays_per_patch);
+// Bytes the matrix may need at most, for the check before anything is
+// allocated: its assembly, the closed-form entries to `emitter_patches`
+// emitting patches, and with `krylov` the BiCGSTAB solve's own copy.
+double estimate_form_factor_bytes(size_t patches, int rays_per_patch, size_t emitter_patches = 0,
+                                  bool krylov = false);
 
 FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptions& opt);
 

@@ -176,16 +176,31 @@ void solve_bicgstab(const PatchMesh& m, const FormFactors& ff, const SolveOption
     const int n = int(m.size());
     for (int c = 0; c < 3; ++c) {
         check_stop();
-        std::vector<Eigen::Triplet<double, int>> t;
-        t.reserve(ff.G.nonZeros() + n);
-        for (int i = 0; i < n; ++i) {
-            t.emplace_back(i, i, 1.0);
-            double f = m.reflectance[i][c] / m.area[i];
-            if (f == 0) continue;
-            for (Csr::InnerIterator it(ff.G, i); it; ++it) t.emplace_back(i, it.col(), -f * it.value());
-        }
+        // K = I - diag(rho/A) G, written straight into compressed rows (G's
+        // pattern plus the diagonal; 12 bytes per nonzero, no triplets).
         Eigen::SparseMatrix<double, Eigen::RowMajor, int> K(n, n);
-        K.setFromTriplets(t.begin(), t.end());
+        K.resizeNonZeros(ff.G.nonZeros() + n);
+        int* ko = K.outerIndexPtr();
+        int* ki = K.innerIndexPtr();
+        double* kv = K.valuePtr();
+        int k = 0;
+        for (int i = 0; i < n; ++i) {
+            ko[i] = k;
+            const double f = m.reflectance[i][c] / m.area[i];
+            bool diagonal = false;
+            for (Csr::InnerIterator it(ff.G, i); it; ++it) {
+                if (!diagonal && it.col() >= i) {
+                    ki[k] = i;
+                    kv[k++] = 1.0;
+                    diagonal = true;
+                }
+                if (it.col() == i) kv[k - 1] -= f * it.value();
+                else ki[k] = it.col(), kv[k++] = -f * it.value();
+            }
+            if (!diagonal) ki[k] = i, kv[k++] = 1.0;
+        }
+        ko[n] = k;
+        K.resizeNonZeros(k);
         Eigen::BiCGSTAB<Eigen::SparseMatrix<double, Eigen::RowMajor, int>> solver;
         solver.setTolerance(std::min(opt.tolerance, opt.balance_tolerance) * 1e-2);
         solver.compute(K);
