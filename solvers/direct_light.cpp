@@ -148,10 +148,11 @@ void DirectLight::factors(const Vec3& p, const Vec3& n, int skip_region, uint64_
 }
 
 void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& n, int skip_region, uint64_t seed,
-                                   int vis_rays, std::vector<double>& acc, std::vector<int>& touched,
-                                   size_t* rays) const {
+                                   int vis_rays, std::vector<double>& acc, std::vector<int>& touched, size_t* rays,
+                                   size_t vis_points) const {
     const PatchMesh& m = geo_.mesh();
     const size_t K = points.size();
+    const size_t Kv = vis_points > 0 ? std::min(vis_points, K) : K;
     Vec3 centre;
     for (const Vec3& p : points) centre += p / double(K);
     double spread = 0;  // radius of the receiver's points around their centre
@@ -199,8 +200,8 @@ void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& 
             unblocked = shaft_clear(pb, g, skip_region);
         }
         if (!unblocked) {
-            // At least 16 coarse rays, cycling over the points, before a unanimous answer is trusted.
-            const size_t coarse = std::max<size_t>(K, 16);
+            // At least 16 coarse rays, cycling over the (visibility) points, before a unanimous answer is trusted.
+            const size_t coarse = std::max<size_t>(Kv, 16);
             for (size_t k = 0; k < coarse; ++k) {
                 bool agree;
                 double v = group_visibility(g, points[k % K], n, gseed ^ mix64(k + 101), 1, agree);
@@ -208,20 +209,22 @@ void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& 
             }
             if (rays) *rays += coarse;
         }
+        // Partly visible: shadow rays at the first Kv points only (a stratified
+        // prefix), which then carry the whole estimate.
+        const bool partial = !unblocked && clear > 0 && blocked > 0;
         for (size_t k = 0; k < K; ++k) {
+            if (partial && k >= Kv) break;
+            // A receiver that sees the luminaire partly gets shadow rays per
+            // emitter patch at each of its first Kv points. (Trusting a per-point
+            // group sample that happened to be unanimous biased the factor: +7%
+            // under a half-hidden lamp, test AccurateKernelThroughAPartialShadow.)
             double vis_group = 1.0;
-            bool agree = true;
-            if (!unblocked && clear > 0 && blocked > 0) {  // partly visible: per point
-                vis_group = group_visibility(g, points[k], n, gseed ^ mix64(k + 1), vis_rays, agree);
-                if (rays) *rays += size_t(vis_rays);
-            } else if (!unblocked && clear == 0) {
-                vis_group = 0.0;
-            }
+            if (!unblocked && clear == 0) vis_group = 0.0;
             for (size_t q = 0; q < P; ++q) {
                 double v = f[k * P + q];
                 if (v <= 0) continue;  // also every k >= use[q]
                 int e = g.patches[q];
-                if (!agree && P > 1) {  // penumbra across the region: per patch
+                if (partial) {
                     v *= visible_fraction(geo_, points[k], n, e, vis_rays, gseed ^ mix64(uint64_t(e) * 31 + k));
                     if (rays) *rays += size_t(vis_rays);
                 } else {
@@ -229,7 +232,8 @@ void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& 
                 }
                 if (v <= 0) continue;
                 if (acc[e] == 0) touched.push_back(e);
-                acc[e] += v * double(K) / use[q];  // the caller divides by K
+                const double count = partial ? std::min<double>(use[q], double(Kv)) : use[q];
+                acc[e] += v * double(K) / count;  // the caller divides by K
             }
         }
     }
@@ -241,14 +245,15 @@ DirectLight::Scratch DirectLight::make_scratch() const {
     return s;
 }
 
-void DirectLight::patch_factors(int r, int points, uint64_t seed, int vis_rays, Scratch& s, size_t* rays) const {
+void DirectLight::patch_factors(int r, int points, uint64_t seed, int vis_rays, Scratch& s, size_t* rays,
+                                int vis_points) const {
     const PatchMesh& m = geo_.mesh();
     uint32_t s1 = uint32_t(mix64(seed ^ (uint64_t(r) * 2654435761ULL))), s2 = uint32_t(mix64(uint64_t(r) + 17));
     s.points.clear();
     for (int k = 0; k < points; ++k)
         s.points.push_back(geo_.offset(geo_.sample_point(r, van_der_corput(uint32_t(k), s1), sobol2(uint32_t(k), s2)), r));
     receiver_factors(s.points, m.normal[r], m.region[r], seed ^ mix64(uint64_t(r) * 7919), vis_rays, s.sum, s.touched,
-                     rays);
+                     rays, size_t(std::max(vis_points, 0)));
 }
 
 double DirectLight::nearest_distance(const Vec3& p) const {

@@ -44,10 +44,11 @@ class DirectLight {
     // lists the entries set). Visibility is decided per emitting region from
     // one ray per point first: all clear or all blocked settles it for the
     // whole receiver; only a receiver that sees a region partly pays for
-    // per-point shadow rays.
+    // per-point shadow rays, at the first `vis_points` points (0: all), which
+    // then carry its estimate: the closed forms are cheap, shadow rays are not.
     void receiver_factors(const std::vector<Vec3>& points, const Vec3& n, int skip_region, uint64_t seed,
-                          int vis_rays, std::vector<double>& acc, std::vector<int>& touched,
-                          size_t* rays = nullptr) const;
+                          int vis_rays, std::vector<double>& acc, std::vector<int>& touched, size_t* rays = nullptr,
+                          size_t vis_points = 0) const;
 
     // Per-thread work space of patch_factors: factor sums by emitter patch (all
     // zero between calls once the touched entries are cleared), and the points.
@@ -60,7 +61,8 @@ class DirectLight {
 
     // receiver_factors at `points` stratified points (Sobol) of patch r, pushed
     // off its surface, into s.sum / s.touched (the caller reads and clears them).
-    void patch_factors(int r, int points, uint64_t seed, int vis_rays, Scratch& s, size_t* rays = nullptr) const;
+    void patch_factors(int r, int points, uint64_t seed, int vis_rays, Scratch& s, size_t* rays = nullptr,
+                       int vis_points = 0) const;
 
     // (receiver, luminaire) pairs tested by shaft culling so far, and those found clear.
     size_t shafts_tested() const { return shafts_tested_.load(); }

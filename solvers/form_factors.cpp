@@ -43,6 +43,12 @@ struct RowScratch {
 
 }  // namespace
 
+int auto_emitter_points(size_t emitting) {
+    int k = 16;
+    while (k < 256 && double(2 * k) * double(emitting) <= 8192) k *= 2;
+    return k;
+}
+
 int default_rays_per_patch(size_t patches) {
     double r = 8e6 / double(std::max<size_t>(patches, 1));
     return int(std::clamp(r, 512.0, 4096.0));
@@ -128,11 +134,14 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
     std::vector<int> emitters;
     for (size_t i = 0; i < n; ++i)
         if (emitter[i]) emitters.push_back(int(i));
+    ff.emitter_patches = emitters.size();
     ff.visibility_skipped = opt.skip_visibility_if_convex && geo.convex();
     std::atomic<size_t> ray_count{0};
     std::vector<std::vector<Entry>> acc(n);
     if (opt.accurate_direct && !emitters.empty()) {
         const DirectLight lights(geo, opt.skip_visibility_if_convex, opt.shaft_culling);
+        const int base_points = opt.emitter_points > 0 ? opt.emitter_points : auto_emitter_points(emitters.size());
+        ff.emitter_points = base_points;
         progress_begin("direct light", n, "patches");
         tbb::enumerable_thread_specific<DirectLight::Scratch> accs([&] { return lights.make_scratch(); });
         tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 8), [&](const tbb::blocked_range<size_t>& range) {
@@ -143,11 +152,13 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
                 // Receivers within a few of their own sizes of an emitter get 4x the
                 // points; where every emitter is far (the factor barely varies across
                 // the receiver) a quarter suffices.
-                int points = opt.emitter_points;
+                int points = base_points;
                 double near = lights.nearest_distance(m.centroid[r]), size = std::sqrt(m.area[r]);
                 if (near < 2 * size) points *= 4;
                 else if (near > 10 * size) points = std::max(4, points / 4);
-                lights.patch_factors(int(r), points, opt.seed, opt.visibility_rays, a, &local_rays);
+                // Shadow rays at as many points as the 16-point base would have had.
+                const int vis_points = std::max(4, points * 16 / base_points);
+                lights.patch_factors(int(r), points, opt.seed, opt.visibility_rays, a, &local_rays, vis_points);
                 std::sort(a.touched.begin(), a.touched.end());
                 for (int e : a.touched) {
                     if (a.sum[e] > 0) acc[r].push_back({e, m.area[r] * a.sum[e] / points});

@@ -22,7 +22,7 @@ namespace radsim {
 
 struct FormFactorOptions {
     int rays_per_patch = 0;       // 0: chosen from the patch count
-    int emitter_points = 16;      // receiver points per emitter pair (x4 for near pairs)
+    int emitter_points = 0;       // receiver points per emitter pair (x4 for near pairs); 0: auto_emitter_points
     int visibility_rays = 4;      // shadow rays per receiver point and emitter region (x2), or patch in a penumbra
     uint64_t seed = 1;
     bool balance = true;          // Sinkhorn row balancing of the Monte Carlo part
@@ -47,6 +47,8 @@ struct FormFactorStats {
     size_t skipped_rows = 0;     // rows of patches that neither reflect nor emit
     size_t unlit_rows = 0;       // rows not computed: reflecting patches that no light reaches
     size_t near_pairs = 0;       // pairs given the closed-form kernel by near_pairs.h
+    size_t emitter_patches = 0;  // emitting patches
+    int emitter_points = 0;      // receiver points of the direct pass (x4 near an emitter, /4 far)
     bool visibility_skipped = false;
     size_t shafts_tested = 0;    // (receiver, luminaire) pairs of the direct pass tested by shaft culling
     size_t shafts_clear = 0;     // ... and found clear (no shadow rays cast)
@@ -71,6 +73,13 @@ struct FormFactors : FormFactorStats {
 };
 
 int default_rays_per_patch(size_t patches);
+// Receiver points of the direct pass for a scene with this many emitting
+// patches: the closed forms cost points x emitter patches per receiver, and
+// are cheap beside the rays where the luminaires are few patches (office,
+// two rooms: 256 points halve the patch radiosity's noise at no measurable
+// cost), dear where one luminaire is hundreds (a luminous ceiling: 4x the time
+// for nothing). A power of two from 16 to 256, about 8192 / emitting patches.
+int auto_emitter_points(size_t emitting_patches);
 // Bytes the matrix may need at most, for the check before anything is
 // allocated: its assembly, the closed-form entries to `emitter_patches`
 // emitting patches, and with `krylov` the BiCGSTAB solve's own copy.

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/sampling.h"
 #include "solvers/form_factors.h"
 #include "solvers/near_pairs.h"
 #include "solvers/point_polygon.h"
@@ -228,4 +229,43 @@ TEST(NearPairs, SwitchedOnTheMatrixStaysBalancedAndSymmetric) {
     Eigen::SparseMatrix<float, Eigen::RowMajor, int> T = ff.G.transpose();
     EXPECT_LT((ff.G - T).norm(), 1e-6 * ff.G.norm());
     for (size_t i = 0; i < mesh.size(); ++i) EXPECT_NEAR(ff.row_sum[i] + ff.back[i] + ff.escape[i], 1.0, 1e-3) << i;
+}
+
+TEST(FormFactors, AccurateKernelThroughAPartialShadow) {
+    // A 1 x 1 m lamp at z = 1 facing down, half of it (x > 0.5) hidden by a black
+    // sheet 0.1 mm below: from every point of the floor exactly the half x < 0.5
+    // is visible (up to the sheet's 0.1 mm parallax), so each floor patch's
+    // factor to the lamp is the closed form of that half, integrated over the patch.
+    Scene s;
+    int lamp = test::grey(s, "lamp", 0.0, 1.0), black = test::grey(s, "black", 0.0), floor = test::grey(s, "floor", 0.5);
+    s.add_polygon(test::rect_z(0, 0, 1, 1, 1, false, lamp));
+    s.add_polygon(test::rect_z(0.5, -0.5, 1.5, 1.5, 1 - 1e-4, false, black));
+    s.add_polygon(test::rect_z(-1, -1, 2, 2, 0, true, floor));
+    MeshingOptions mo;
+    mo.max_patch_area = 0.05;
+    PatchMesh mesh = mesh_scene(s, mo);
+    SceneGeometry geo(mesh);
+    FormFactorOptions opt;
+    opt.rays_per_patch = 64;
+    FormFactors ff = compute_form_factors(geo, opt);
+    const Vec3 half[4] = {{0, 0, 1}, {0, 1, 1}, {0.5, 1, 1}, {0.5, 0, 1}};  // facing down
+    double got = 0, exact = 0, worst = 0;
+    for (size_t r = 0; r < mesh.size(); ++r) {
+        if (mesh.material[r] != floor) continue;
+        double g = 0;
+        for (Eigen::SparseMatrix<float, Eigen::RowMajor, int>::InnerIterator it(ff.G, int(r)); it; ++it)
+            if (mesh.material[it.col()] == lamp) g += it.value();
+        double e = 0;
+        const int N = 1024;
+        for (int k = 0; k < N; ++k)
+            e += point_to_polygon_factor(geo.sample_point(int(r), van_der_corput(uint32_t(k), 0), sobol2(uint32_t(k), 0)),
+                                         {0, 0, 1}, half, 4) / N;
+        got += g;
+        exact += mesh.area[r] * e;
+        if (e > 0.02) worst = std::max(worst, std::fabs(g / mesh.area[r] - e) / e);
+    }
+    // Measured: 2e-5 in total, 2% at the worst patch (the shadow rays' noise);
+    // the shortcut this test caught was 7% and 43%.
+    EXPECT_NEAR(got, exact, 0.005 * exact);
+    EXPECT_LT(worst, 0.05) << "the worst floor patch in the partial shadow";
 }
