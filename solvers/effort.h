@@ -5,9 +5,9 @@
 // speed, measured"). The requested --tolerance is read as the sensor accuracy
 // wanted:
 //   tolerance >= 1e-2:  64 hemisphere rays per patch, 512 per sensor point —
-//                       measured at most 0.9% relative RMS, 3-22x faster;
+//                       measured at most 1.0% relative RMS, 3-22x faster;
 //   tolerance >= 3e-3: 256 rays per patch, 512 per sensor point — at most
-//                       0.23%, within 0.03% of the finest settings, 1.6-7x faster;
+//                       0.3%, within 0.03% of the finest settings, 1.6-7x faster;
 //   smaller:           rays per patch from the patch count (an 8M-ray budget,
 //                       512 to 4096 per patch) and 2048 per sensor point; finer
 //                       than the references of the bench can tell apart.
