@@ -75,8 +75,9 @@ struct FormFactors : FormFactorStats {
 int default_rays_per_patch(size_t patches);
 // Receiver points of the direct pass for a scene with this many emitting
 // patches: the closed forms cost points x emitter patches per receiver, and
-// are cheap beside the rays where the luminaires are few patches (office,
-// two rooms: 256 points halve the patch radiosity's noise at no measurable
+// are cheap beside the rays where the luminaires are few patches (256 points:
+// the patch radiosity's seed-to-seed noise 0.72% -> 0.35% on the two rooms,
+// 1.32% -> 1.14% on the office, Cornell (128) 1.95% -> 1.26%, at no measurable
 // cost), dear where one luminaire is hundreds (a luminous ceiling: 4x the time
 // for nothing). A power of two from 16 to 256, about 8192 / emitting patches.
 int auto_emitter_points(size_t emitting_patches);
