@@ -207,15 +207,7 @@ TEST(NearPairs, SwitchedOnTheMatrixStaysBalancedAndSymmetric) {
     // the near kernel too, and A_i F_ij = A_j F_ji.
     Scene s;
     int m = test::grey(s, "wall", 0.5);
-    const Vec3 v[8] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
-    const int f[6][4] = {{0, 1, 2, 3}, {4, 7, 6, 5}, {0, 4, 5, 1}, {1, 5, 6, 2}, {2, 6, 7, 3}, {3, 7, 4, 0}};
-    for (auto& q : f) {
-        InputPolygon p;
-        p.vertices = {v[q[0]], v[q[1]], v[q[2]], v[q[3]]};
-        p.material = m;
-        p.origin = "cube";
-        s.add_polygon(p);
-    }
+    s.add_box({0, 0, 0}, {1, 1, 1}, m, true, "cube");
     MeshingOptions mo;
     mo.max_patch_area = 0.02;
     PatchMesh mesh = mesh_scene(s, mo);

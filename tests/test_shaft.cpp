@@ -74,20 +74,8 @@ namespace {
 Scene room_with_table() {
     Scene s;
     int wall = test::grey(s, "wall", 0.5), lamp = test::grey(s, "lamp", 0.0, 100.0), wood = test::grey(s, "wood", 0.4);
-    s.add_polygon(test::rect_z(0, 0, 4, 4, 0, true, wall));
-    s.add_polygon(test::rect_z(0, 0, 4, 4, 3, false, wall));
+    s.add_box({0, 0, 0}, {4, 4, 3}, wall, true, "room");
     s.add_polygon(test::rect_z(1.5, 1.5, 2.5, 2.5, 2.999, false, lamp));
-    auto quad = [&](Vec3 a, Vec3 b, Vec3 c, Vec3 d, int mat) {
-        InputPolygon p;
-        p.vertices = {a, b, c, d};
-        p.material = mat;
-        p.origin = "test";
-        s.add_polygon(p);
-    };
-    quad({0, 0, 0}, {0, 0, 3}, {4, 0, 3}, {4, 0, 0}, wall);
-    quad({4, 4, 0}, {4, 4, 3}, {0, 4, 3}, {0, 4, 0}, wall);
-    quad({0, 4, 0}, {0, 4, 3}, {0, 0, 3}, {0, 0, 0}, wall);
-    quad({4, 0, 0}, {4, 0, 3}, {4, 4, 3}, {4, 4, 0}, wall);
     s.add_polygon(test::rect_z(1.4, 0.6, 2.6, 1.4, 0.75, true, wood));
     s.add_polygon(test::rect_z(1.4, 0.6, 2.6, 1.4, 0.73, false, wood));
     return s;
