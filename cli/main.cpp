@@ -107,7 +107,7 @@ int main(int argc, char** argv) {
     bench->add_option("--scenes", bopt.scenes, "bundled scenes for bench switches / effort / scaling")->delimiter(',');
     bench->add_option("--tolerance", bopt.tolerance,
                       "bench switches: solve every scene at this tolerance (and the rays it implies) instead of its own")
-        ->check(CLI::PositiveNumber);
+        ->check(CLI::Range(1e-15, 0.999999));
 
     radsim::ViewOptions vopt;
     CLI::App* view = app.add_subcommand("view", "show a patches.vtp (interactive, or --screenshot)");

@@ -56,7 +56,8 @@ TEST(Cli, HelpAndVersion) {
 TEST(Cli, BadCommandLinesExitTwoWithOneLine) {
     for (const char* args : {"", "frobnicate", "solve --tolerance abc", "solve --tolerance 2", "solve --solver magic",
                              "solve --max-patch-area -1", "solve --memory-limit lots", "render",
-                             "solve no/such/scene.json", "solve --threads -3", "render --camera nope"}) {
+                             "solve no/such/scene.json", "solve --threads -3", "render --camera nope",
+                             "bench switches --tolerance -1", "bench switches --tolerance abc"}) {
         Proc r = run(args);
         EXPECT_EQ(r.status, 2) << "radsim " << args << ": " << r.err;
         EXPECT_FALSE(r.err.empty()) << args;
