@@ -409,11 +409,16 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
                 if (closed[size_t(k)]) accsum[i] += value[k];
     };
     sum_closed();
-    // In a closed scene (no ray of patch e escaped) an emitter's row must sum to
-    // 1 - back_e; rescale its direct-light entries by what their quadrature missed.
+    // In a closed scene an emitter's row must sum to 1 - back_e; rescale its
+    // direct-light entries by what their quadrature missed. Closed means that
+    // no ray of any row escaped: one emitter patch whose few rays happened to
+    // miss an opening proves nothing (the Cornell box at 16 rays per patch had
+    // its direct light rescaled up by 0.5% so).
+    bool closed_scene = opt.accurate_direct;
+    for (size_t i = 0; i < n && closed_scene; ++i) closed_scene = ff.escape[i] == 0;
     bool rescaled = false;
     for (int e : emitters) {
-        if (ff.escape[e] > 0 || !opt.accurate_direct) continue;
+        if (!closed_scene) break;
         double mc = 0, direct = 0, other = 0;
         for (int64_t k = outer[e]; k < outer[e + 1]; ++k) {
             if (!closed[size_t(k)]) mc += value[k];

@@ -261,3 +261,52 @@ TEST(FormFactors, AccurateKernelThroughAPartialShadow) {
     EXPECT_NEAR(got, exact, 0.005 * exact);
     EXPECT_LT(worst, 0.05) << "the worst floor patch in the partial shadow";
 }
+
+TEST(FormFactors, DirectLightOfAnAlmostClosedRoomIsNotRescaled) {
+    // A 1 m cube with a lamp under the middle of its ceiling and a hole of the
+    // lamp's size in the floor right below it: of the lamp's light exactly the
+    // fraction F (Howell C-11, directly opposed squares) leaves through the hole,
+    // the rest lands on the room's inner faces, so sum_r A_r F_{r->lamp} =
+    // A_lamp (1 - F). At 16 rays per patch most lamp patches see no escaping ray;
+    // the emitter rows' closed-scene rescaling must not take that as proof that
+    // the room is closed (it once put most of the hole's share back).
+    Scene s;
+    int lamp = test::grey(s, "lamp", 0.0, 1.0), wall = test::grey(s, "wall", 0.5);
+    for (const InputPolygon& p : {test::rect_z(0, 0, 1, 0.4, 0, true, wall), test::rect_z(0, 0.6, 1, 1, 0, true, wall),
+                                  test::rect_z(0, 0.4, 0.4, 0.6, 0, true, wall),
+                                  test::rect_z(0.6, 0.4, 1, 0.6, 0, true, wall), test::rect_z(0, 0, 1, 1, 1, false, wall),
+                                  test::rect_z(0.4, 0.4, 0.6, 0.6, 0.999, false, lamp)})
+        s.add_polygon(p);
+    const std::vector<std::vector<Vec3>> walls = {{{0, 0, 0}, {0, 1, 0}, {0, 1, 1}, {0, 0, 1}},   // x = 0, facing +x
+                                                  {{1, 0, 0}, {1, 0, 1}, {1, 1, 1}, {1, 1, 0}},   // x = 1
+                                                  {{0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0}},   // y = 0
+                                                  {{0, 1, 0}, {1, 1, 0}, {1, 1, 1}, {0, 1, 1}}};  // y = 1
+    for (const auto& v : walls) {
+        InputPolygon p;
+        p.vertices = v;
+        p.material = wall;
+        p.origin = "wall";
+        s.add_polygon(p);
+    }
+    MeshingOptions mo;
+    mo.max_patch_area = 0.01;
+    PatchMesh mesh = mesh_scene(s, mo);
+    SceneGeometry geo(mesh);
+    FormFactorOptions opt;
+    opt.rays_per_patch = 16;
+    FormFactors ff = compute_form_factors(geo, opt);
+    double got = 0, lamp_area = 0;
+    for (size_t r = 0; r < mesh.size(); ++r) {
+        if (mesh.material[r] == lamp) {
+            lamp_area += mesh.area[r];
+            continue;
+        }
+        for (Eigen::SparseMatrix<float, Eigen::RowMajor, int>::InnerIterator it(ff.G, int(r)); it; ++it)
+            if (mesh.material[it.col()] == lamp) got += it.value();
+    }
+    const double hole = parallel_rectangles(0.2, 0.2, 0.999);
+    ASSERT_GT(hole, 0.01);
+    // Measured: off by 0.4% of the hole's share (5e-5 of the total); the
+    // rescaling added 87% of it.
+    EXPECT_NEAR(got, lamp_area * (1 - hole), 0.05 * hole * lamp_area) << "the hole's share is " << hole;
+}
