@@ -1,5 +1,5 @@
 // radsim_bench: the benchmarks of `radsim bench`, as a program of their own.
-//   radsim_bench solvers|views|switches|effort|scaling|all [--out DIR] [--radiance DIR]
+//   radsim_bench solvers|views|switches|effort|scaling|direct|all [--out DIR] [--radiance DIR]
 #include <string>
 
 #include "cli/commands.h"

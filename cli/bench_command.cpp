@@ -16,6 +16,7 @@
 //
 //   radsim bench effort [--radiance DIR] [--scenes a,b]   bench_effort.cpp
 //   radsim bench scaling [--scenes a,b]                   bench_scaling.cpp
+//   radsim bench direct [--scenes a,b]                    bench_direct.cpp
 //
 // Tables go to stdout and to DIR/*.csv (default bench-out/).
 #include <sys/stat.h>
@@ -248,6 +249,7 @@ int bench_switches(const std::string& out, const std::vector<std::string>& scene
 
 int bench_effort(const std::string& out, const std::string& radiance_dir, const std::vector<std::string>& scenes);
 int bench_scaling(const std::string& out, const std::vector<std::string>& scenes);
+int bench_direct(const std::string& out, const std::vector<std::string>& scenes);
 
 int run_bench(const BenchOptions& b) {
     // Every named scene is read before any benchmark starts, so that a typo
@@ -274,10 +276,14 @@ int run_bench(const BenchOptions& b) {
     if (what == "switches") return bench_switches(b.out, switch_scenes, b.tolerance);
     if (what == "effort") return bench_effort(b.out, b.radiance, effort_scenes);
     if (what == "scaling") return bench_scaling(b.out, scaling_scenes);
+    std::vector<std::string> direct_scenes = b.scenes;
+    if (direct_scenes.empty()) direct_scenes = {"cornell-box", "office", "two-rooms", "luminous-ceiling", "fzk-haus"};
+    if (what == "direct") return bench_direct(b.out, direct_scenes);
     if (what == "all")
         return bench_solvers(b.out) | bench_views(b.out) | bench_switches(b.out, switch_scenes, b.tolerance) |
-               bench_effort(b.out, b.radiance, effort_scenes) | bench_scaling(b.out, scaling_scenes);
-    std::fprintf(stderr, "radsim bench: '%s' is not a benchmark (solvers, views, switches, effort, scaling, all)\n",
+               bench_effort(b.out, b.radiance, effort_scenes) | bench_scaling(b.out, scaling_scenes) |
+               bench_direct(b.out, direct_scenes);
+    std::fprintf(stderr, "radsim bench: '%s' is not a benchmark (solvers, views, switches, effort, scaling, direct, all)\n",
                  what.c_str());
     return 2;
 }

@@ -157,8 +157,10 @@ void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& 
     for (const Vec3& p : points) centre += p / double(K);
     double spread = 0;  // radius of the receiver's points around their centre
     for (const Vec3& p : points) spread = std::max(spread, length(p - centre));
-    std::vector<double> f;  // f[k * P + q]: point k to the group's patch q
-    std::vector<uint32_t> use;
+    // f[k * P + q]: point k to the group's patch q; use[q]: points of patch q.
+    // Per thread, reused: receiver_factors runs once per receiver patch.
+    thread_local std::vector<double> f;
+    thread_local std::vector<uint32_t> use;
     for (size_t gi = 0; gi < groups_.size(); ++gi) {
         const Group& g = groups_[gi];
         if (g.region == skip_region) continue;
@@ -200,8 +202,13 @@ void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& 
             unblocked = shaft_clear(pb, g, skip_region);
         }
         if (!unblocked) {
-            // At least 16 coarse rays, cycling over the (visibility) points, before a unanimous answer is trusted.
-            const size_t coarse = std::max<size_t>(Kv, 16);
+            // At least 64 coarse rays, cycling over the (visibility) points, before
+            // a unanimous answer is trusted: where the true visible fraction is
+            // T, trusting N unanimous rays biases that receiver by T^N (1 - T)
+            // at most, 2.2% at N = 16 (T = 0.94) and 0.6% at N = 64. (Measured
+            // against brute-force area sampling, office floor: +0.05% in total
+            // and 2.2% per patch at 16, 0.005% and 1.8% at 64; FZK-Haus +20% rays.)
+            const size_t coarse = std::max<size_t>(Kv, 64);
             for (size_t k = 0; k < coarse; ++k) {
                 bool agree;
                 double v = group_visibility(g, points[k % K], n, gseed ^ mix64(k + 101), 1, agree);
@@ -209,33 +216,59 @@ void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& 
             }
             if (rays) *rays += coarse;
         }
-        // Partly visible: shadow rays at the first Kv points only (a stratified
-        // prefix), which then carry the whole estimate.
         const bool partial = !unblocked && clear > 0 && blocked > 0;
-        for (size_t k = 0; k < K; ++k) {
-            if (partial && k >= Kv) break;
-            // A receiver that sees the luminaire partly gets shadow rays per
-            // emitter patch at each of its first Kv points. (Trusting a per-point
-            // group sample that happened to be unanimous biased the factor: +7%
-            // under a half-hidden lamp, test AccurateKernelThroughAPartialShadow.)
-            double vis_group = 1.0;
-            if (!unblocked && clear == 0) vis_group = 0.0;
+        if (partial) {
+            // Partly visible: per emitter patch, Lambert's closed forms at all its
+            // points times the visible fraction measured at the first Kv points
+            // (a ratio estimator, the closed forms as control variate): shadow
+            // rays are what costs, and the closed forms alone carry the factor's
+            // variation across the receiver. (Trusting a
+            // per-point group sample that happened to be unanimous biased the
+            // factor: +7% under a half-hidden lamp, test
+            // AccurateKernelThroughAPartialShadow.)
             for (size_t q = 0; q < P; ++q) {
-                double v = f[k * P + q];
-                if (v <= 0) continue;  // also every k >= use[q]
-                int e = g.patches[q];
-                if (partial) {
-                    v *= visible_fraction(geo_, points[k], n, e, vis_rays, gseed ^ mix64(uint64_t(e) * 31 + k));
-                    if (rays) *rays += size_t(vis_rays);
-                } else {
-                    v *= vis_group;
+                const size_t uq = use[q];
+                double all = 0;
+                for (size_t k = 0; k < uq; ++k) all += f[k * P + q];
+                if (all <= 0) continue;
+                const int e = g.patches[q];
+                const Vec3 tri[3] = {m.vertex(uint32_t(e), 0), m.vertex(uint32_t(e), 1), m.vertex(uint32_t(e), 2)};
+                double seen = 0, vis = 0;
+                size_t cast = 0;
+                auto look = [&](size_t k, double v) {
+                    vis += v * visible_fraction(geo_, points[k], n, e, vis_rays, gseed ^ mix64(uint64_t(e) * 31 + k));
+                    seen += v;
+                    ++cast;
+                };
+                // The visibility points are the first Kv, also where the closed
+                // forms took a shorter prefix (a far patch: its factor varies
+                // little, its shadow edge across the receiver does not).
+                for (size_t k = 0; k < Kv; ++k) {
+                    double v = k < uq ? f[k * P + q] : point_to_polygon_factor(points[k], n, tri, 3);
+                    if (v > 0) look(k, v);
                 }
-                if (v <= 0) continue;
+                // None of them sees the patch: the first Kv of those that do.
+                for (size_t k = Kv; k < uq && cast < Kv; ++k)
+                    if (f[k * P + q] > 0) look(k, f[k * P + q]);
+                if (rays) *rays += cast * size_t(vis_rays);
+                if (seen <= 0) continue;
+                const double value = all * (vis / seen) * double(K) / double(uq);  // the caller divides by K
+                if (value <= 0) continue;
                 if (acc[e] == 0) touched.push_back(e);
-                const double count = partial ? std::min<double>(use[q], double(Kv)) : use[q];
-                acc[e] += v * double(K) / count;  // the caller divides by K
+                acc[e] += value;
             }
+            continue;
         }
+        const double vis_group = (!unblocked && clear == 0) ? 0.0 : 1.0;
+        if (vis_group == 0) continue;
+        for (size_t k = 0; k < K; ++k)
+            for (size_t q = 0; q < P; ++q) {
+                const double v = f[k * P + q];
+                if (v <= 0) continue;  // also every k >= use[q]
+                const int e = g.patches[q];
+                if (acc[e] == 0) touched.push_back(e);
+                acc[e] += v * double(K) / double(use[q]);  // the caller divides by K
+            }
     }
 }
 

@@ -42,10 +42,12 @@ class DirectLight {
     // For a receiver patch sampled at `points` (already pushed off the surface):
     // adds sum_k F_{p_k->e} V_k,e to acc[e] for every emitter patch e (touched
     // lists the entries set). Visibility is decided per emitting region from
-    // one ray per point first: all clear or all blocked settles it for the
-    // whole receiver; only a receiver that sees a region partly pays for
-    // per-point shadow rays, at the first `vis_points` points (0: all), which
-    // then carry its estimate: the closed forms are cheap, shadow rays are not.
+    // at least 64 coarse rays first (one per point, cycling): all clear or all
+    // blocked settles it for the whole receiver; only a receiver that sees a
+    // region partly pays for shadow rays per emitter patch, at the first
+    // `vis_points` points (0: all), whose visible fraction then scales the
+    // closed forms summed over all the points: the closed forms are cheap,
+    // shadow rays are not.
     void receiver_factors(const std::vector<Vec3>& points, const Vec3& n, int skip_region, uint64_t seed,
                           int vis_rays, std::vector<double>& acc, std::vector<int>& touched, size_t* rays = nullptr,
                           size_t vis_points = 0) const;

@@ -156,9 +156,14 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
                 double near = lights.nearest_distance(m.centroid[r]), size = std::sqrt(m.area[r]);
                 if (near < 2 * size) points *= 4;
                 else if (near > 10 * size) points = std::max(4, points / 4);
-                // Shadow rays at as many points as the 16-point base would have had.
-                const int vis_points = std::max(4, points * 16 / base_points);
-                lights.patch_factors(int(r), points, opt.seed, opt.visibility_rays, a, &local_rays, vis_points);
+                // In a partial shadow, one shadow ray per emitter patch at each of
+                // 4x as many points as the 16-point base had (at least 16), not
+                // visibility_rays at fewer: the shadow edge across the receiver
+                // is what needs the points (a floor patch under a desk's edge, 3%
+                // lit, came out 10x too bright from 4 points).
+                const int vis_points = std::max(16, 4 * points * 16 / base_points);
+                const int vis_rays = std::max(1, opt.visibility_rays / 4);
+                lights.patch_factors(int(r), points, opt.seed, vis_rays, a, &local_rays, vis_points);
                 std::sort(a.touched.begin(), a.touched.end());
                 for (int e : a.touched) {
                     if (a.sum[e] > 0) acc[r].push_back({e, m.area[r] * a.sum[e] / points});
