@@ -310,3 +310,60 @@ TEST(FormFactors, DirectLightOfAnAlmostClosedRoomIsNotRescaled) {
     // rescaling added 87% of it.
     EXPECT_NEAR(got, lamp_area * (1 - hole), 0.05 * hole * lamp_area) << "the hole's share is " << hole;
 }
+
+TEST(FormFactors, AccurateKernelUnderATableEdge) {
+    // A 0.6 m square lamp at 2.5 m facing down and a 1 m square black table top
+    // at 0.7 m, off centre: from a floor point the table hides an axis-aligned
+    // rectangle of the lamp (its projection from the point onto the lamp's
+    // plane), so the visible factor is F(lamp) - F(lamp ∩ projection), exact.
+    // The floor patches along the table's shadow edges are partly lit and far
+    // from the lamp: this is where the direct pass once measured visibility at
+    // 4 points per receiver (a patch 3% lit came out 10x too bright).
+    Scene s;
+    int lamp = test::grey(s, "lamp", 0.0, 1.0), black = test::grey(s, "black", 0.0), floor = test::grey(s, "floor", 0.5);
+    const double L0 = 0.7, L1 = 1.3, H = 2.5, T0x = 0.2, T0y = 0.5, T1x = 1.2, T1y = 1.5, h = 0.7;
+    s.add_polygon(test::rect_z(L0, L0, L1, L1, H, false, lamp));
+    s.add_polygon(test::rect_z(T0x, T0y, T1x, T1y, h, true, black));
+    s.add_polygon(test::rect_z(-1, -1, 3, 3, 0, true, floor));
+    MeshingOptions mo;
+    mo.max_patch_area = 0.04;
+    PatchMesh mesh = mesh_scene(s, mo);
+    SceneGeometry geo(mesh);
+    FormFactorOptions opt;
+    opt.rays_per_patch = 64;
+    FormFactors ff = compute_form_factors(geo, opt);
+    auto visible = [&](const Vec3& p) {
+        const Vec3 full[4] = {{L0, L0, H}, {L0, L1, H}, {L1, L1, H}, {L1, L0, H}};
+        double f = point_to_polygon_factor(p, {0, 0, 1}, full, 4);
+        // The table's shadow on the lamp's plane, seen from p: scaled by H / h about p.
+        const double s_ = H / h;
+        double x0 = std::max(L0, p.x + (T0x - p.x) * s_), x1 = std::min(L1, p.x + (T1x - p.x) * s_);
+        double y0 = std::max(L0, p.y + (T0y - p.y) * s_), y1 = std::min(L1, p.y + (T1y - p.y) * s_);
+        if (x0 < x1 && y0 < y1) {
+            const Vec3 hid[4] = {{x0, y0, H}, {x0, y1, H}, {x1, y1, H}, {x1, y0, H}};
+            f -= point_to_polygon_factor(p, {0, 0, 1}, hid, 4);
+        }
+        return f;
+    };
+    double got = 0, exact = 0, sq = 0, norm = 0;
+    for (size_t r = 0; r < mesh.size(); ++r) {
+        if (mesh.material[r] != floor) continue;
+        double g = 0;
+        for (Eigen::SparseMatrix<float, Eigen::RowMajor, int>::InnerIterator it(ff.G, int(r)); it; ++it)
+            if (mesh.material[it.col()] == lamp) g += it.value();
+        g /= mesh.area[r];
+        double e = 0;
+        const int N = 1024;
+        for (int k = 0; k < N; ++k)
+            e += visible(geo.sample_point(int(r), van_der_corput(uint32_t(k), 3), sobol2(uint32_t(k), 5))) / N;
+        got += g * mesh.area[r];
+        exact += e * mesh.area[r];
+        sq += (g - e) * (g - e) * mesh.area[r];
+        norm += e * e * mesh.area[r];
+    }
+    // Measured over seeds 1-4: total within 0.04%, per patch 1.5-1.7% (the
+    // exact reference's own quadrature included); with 4 visibility points and
+    // 16 coarse rays: +0.125% and 2.3%.
+    EXPECT_NEAR(got, exact, 0.0008 * exact);
+    EXPECT_LT(std::sqrt(sq / norm), 0.019) << "area-weighted relative RMS per floor patch";
+}
