@@ -171,6 +171,7 @@ int run_solve(const CommonOptions& o) {
                            {"skipped_rows", r.ff.skipped_rows}, {"unlit_rows", r.ff.unlit_rows},
                            {"visibility_skipped", r.ff.visibility_skipped},
                            {"shafts_tested", r.ff.shafts_tested}, {"shafts_clear", r.ff.shafts_clear},
+                           {"shafts_blocked", r.ff.shafts_blocked},
                            {"emitter_patches", r.ff.emitter_patches}, {"emitter_points", r.ff.emitter_points},
                            {"balance_iterations", r.ff.balance_iterations}, {"balance_row_error_max", r.ff.balance_error},
                            {"balance_row_error_mean", r.ff.balance_mean_error}};

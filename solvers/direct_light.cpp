@@ -69,6 +69,22 @@ bool DirectLight::shaft_clear(const Box3& points, const Group& g, int skip_regio
     return clear;
 }
 
+bool DirectLight::certainly_blocked(const Box3& points, const Vec3& from, const Group& g, int skip_region,
+                                    size_t* rays) const {
+    if (!use_shafts_ || geo_.mesh().region_outline.empty()) return false;
+    const Vec3 d = g.centre - from;
+    const double len = length(d);
+    if (!(len > 2 * geo_.epsilon())) return false;
+    Ray ray{from, d, 0, 1 - geo_.epsilon() / len};
+    const Hit h = geo_.tracer().intersect(ray);
+    if (rays) ++*rays;
+    if (!h.hit()) return false;
+    const int r = geo_.mesh().region[geo_.mesh().geom_patch[size_t(h.prim)]];
+    if (r == skip_region || r == g.region || !geo_.blocks_shaft(r, points, g.box)) return false;
+    shafts_blocked_.fetch_add(1, std::memory_order_relaxed);
+    return true;
+}
+
 // A point a micrometre below a large emitter sends nearly grazing rays to most
 // of its samples, and in single precision Embree reports some of them as hits
 // on the emitter itself: those are not shadows. Only blocked rays are looked
@@ -130,6 +146,10 @@ void DirectLight::factors(const Vec3& p, const Vec3& n, int skip_region, uint64_
         Box3 pb;
         pb.extend(p);
         if (shaft_clear(pb, g, skip_region)) continue;
+        if (certainly_blocked(pb, p, g, skip_region, rays)) {
+            out.resize(start);
+            continue;
+        }
         bool agree;
         uint64_t gseed = seed ^ mix64(gi + 1);
         double v = group_visibility(g, p, n, gseed, 2 * vis_rays, agree);
@@ -196,11 +216,12 @@ void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& 
         int blocked = 0, clear = 0;
         bool unblocked = true;
         for (size_t k = 0; k < K; ++k) unblocked = unblocked && (use_convexity_ && geo_.sees_all_unoccluded(points[k]));
+        Box3 pb;
         if (!unblocked) {
-            Box3 pb;
             for (const Vec3& p : points) pb.extend(p);
             unblocked = shaft_clear(pb, g, skip_region);
         }
+        if (!unblocked && certainly_blocked(pb, centre, g, skip_region, rays)) continue;
         if (!unblocked) {
             // At least 64 coarse rays, cycling over the (visibility) points, before
             // a unanimous answer is trusted: where the true visible fraction is

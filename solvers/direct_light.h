@@ -69,6 +69,8 @@ class DirectLight {
     // (receiver, luminaire) pairs tested by shaft culling so far, and those found clear.
     size_t shafts_tested() const { return shafts_tested_.load(); }
     size_t shafts_clear() const { return shafts_clear_.load(); }
+    // Of the others, those found certainly blocked (a convex wall across the shaft).
+    size_t shafts_blocked() const { return shafts_blocked_.load(); }
 
     // Irradiance sum_e M_e F_{p->e} V_e.
     Rgb irradiance(const Vec3& p, const Vec3& n, uint64_t seed, int vis_rays, size_t* rays = nullptr) const;
@@ -85,13 +87,18 @@ class DirectLight {
     };
     // Whether nothing can block a segment from the box of `points` to group g.
     bool shaft_clear(const Box3& points, const Group& g, int skip_region) const;
+    // Whether the first surface a ray from `from` towards the group's centre meets
+    // is a convex region that blocks the whole shaft (SceneGeometry::blocks_shaft):
+    // a lamp behind a wall then costs one ray instead of the coarse test's 64.
+    bool certainly_blocked(const Box3& points, const Vec3& from, const Group& g, int skip_region,
+                           size_t* rays) const;
     // Visible fraction of group g from p (irradiance-weighted ratio estimator);
     // `agree` is false when some rays were blocked and others were not.
     double group_visibility(const Group& g, const Vec3& p, const Vec3& n, uint64_t seed, int rays, bool& agree) const;
 
     const SceneGeometry& geo_;
     bool use_convexity_ = true, use_shafts_ = true;
-    mutable std::atomic<size_t> shafts_tested_{0}, shafts_clear_{0};
+    mutable std::atomic<size_t> shafts_tested_{0}, shafts_clear_{0}, shafts_blocked_{0};
     std::vector<Group> groups_;
     size_t count_ = 0;
 };

@@ -177,6 +177,7 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
         check_stop();
         ff.shafts_tested = lights.shafts_tested();
         ff.shafts_clear = lights.shafts_clear();
+        ff.shafts_blocked = lights.shafts_blocked();
     }
     // 2. Hemisphere rays, row by row, in waves outwards from the light: first
     //    the emitters and the patches they light directly, then every patch a

@@ -43,6 +43,15 @@ class SceneGeometry {
     // that nothing can block a segment from a point of a to a point of b.
     // Surfaces touching the shaft's boundary (within epsilon()) do not count.
     bool shaft_clear(const Box3& a, const Box3& b, int skip_a, int skip_b) const;
+    // The converse, certain and conservative: true when region `region` is one
+    // convex polygon (PatchMesh::region_outline) whose plane has box a strictly
+    // on one side and box b on the other, and which every segment between them
+    // crosses inside its outline (within epsilon() of its edges): then nothing
+    // from a reaches b. The segments between two convex sets cross a plane
+    // inside the convex hull of the crossings of the segments between their
+    // corners (central projection keeps convexity), so the 64 corner-to-corner
+    // crossings decide it.
+    bool blocks_shaft(int region, const Box3& a, const Box3& b) const;
     // The tracer's triangles (patch geom_patch[k] for primitive k) in a box tree.
     const BoxTree& triangles() const { return triangles_; }
 

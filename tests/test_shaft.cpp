@@ -128,3 +128,82 @@ TEST(Shaft, SkippedShadowRaysChangeNoAnswer) {
     EXPECT_LT(f1.shafts_clear, f1.shafts_tested);  // the patches under the table still cast rays
     EXPECT_LT(f1.rays, f2.rays);
 }
+
+TEST(Shaft, ConvexWallCertainlyBlocksOnlyWhatItBlocks) {
+    // A 2 m square wall in z = 0 (one convex region) and, of another material
+    // (another region), a wall of the same size with a window cut out (not
+    // convex: never a certain blocker).
+    Scene s;
+    int wall = test::grey(s, "wall", 0.5), other = test::grey(s, "other", 0.5);
+    s.add_polygon(test::rect_z(-1, -1, 1, 1, 0, true, wall));
+    for (const InputPolygon& p : {test::rect_z(5, -1, 7, -0.5, 0, true, other), test::rect_z(5, 0.5, 7, 1, 0, true, other),
+                                  test::rect_z(5, -0.5, 5.5, 0.5, 0, true, other),
+                                  test::rect_z(6.5, -0.5, 7, 0.5, 0, true, other)})
+        s.add_polygon(p);
+    MeshingOptions mo;
+    mo.max_patch_area = 0.05;
+    PatchMesh mesh = mesh_scene(s, mo);
+    SceneGeometry geo(mesh);
+    const int solid = mesh.region[0];
+    int door = -1;
+    for (size_t i = 0; i < mesh.size(); ++i)
+        if (mesh.centroid[i].x > 3) door = mesh.region[i];
+    ASSERT_GE(door, 0);
+    EXPECT_EQ(mesh.region_outline[size_t(solid)].size(), 4u);
+    EXPECT_TRUE(mesh.region_outline[size_t(door)].empty());
+
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(0, 1);
+    auto random_box = [&](double x0, double z0, double z1) {
+        Vec3 a(x0 + 3 * u(rng) - 1.5, 3 * u(rng) - 1.5, z0 + (z1 - z0) * u(rng));
+        return box(a, a + Vec3(0.6 * u(rng), 0.6 * u(rng), 0.3 * u(rng)));
+    };
+    int blocked = 0;
+    for (int trial = 0; trial < 2000; ++trial) {
+        Box3 a = random_box(0, 0.05, 2), b = random_box(0, -2, -0.35);
+        if (trial % 2) std::swap(a, b);
+        if (!geo.blocks_shaft(solid, a, b)) continue;
+        ++blocked;
+        // Every segment between the boxes crosses z = 0 inside the wall.
+        for (int k = 0; k < 50; ++k) {
+            Vec3 p(a.lo.x + u(rng) * (a.hi.x - a.lo.x), a.lo.y + u(rng) * (a.hi.y - a.lo.y),
+                   a.lo.z + u(rng) * (a.hi.z - a.lo.z));
+            Vec3 q(b.lo.x + u(rng) * (b.hi.x - b.lo.x), b.lo.y + u(rng) * (b.hi.y - b.lo.y),
+                   b.lo.z + u(rng) * (b.hi.z - b.lo.z));
+            Vec3 x = p + (q - p) * (p.z / (p.z - q.z));
+            ASSERT_LT(std::fabs(x.x), 1.0) << "trial " << trial;
+            ASSERT_LT(std::fabs(x.y), 1.0) << "trial " << trial;
+        }
+        // The window's wall, moved over the same boxes, is not trusted.
+        Box3 a2 = box(a.lo + Vec3(6, 0, 0), a.hi + Vec3(6, 0, 0)), b2 = box(b.lo + Vec3(6, 0, 0), b.hi + Vec3(6, 0, 0));
+        ASSERT_FALSE(geo.blocks_shaft(door, a2, b2));
+    }
+    EXPECT_GT(blocked, 100);  // not vacuous
+    // Boxes on one side, or one touching the plane, are never blocked.
+    EXPECT_FALSE(geo.blocks_shaft(solid, box({0, 0, 0.5}, {0.1, 0.1, 0.6}), box({0, 0, 1}, {0.1, 0.1, 1.1})));
+    EXPECT_FALSE(geo.blocks_shaft(solid, box({0, 0, 0}, {0.1, 0.1, 0.6}), box({0, 0, -1}, {0.1, 0.1, -0.9})));
+}
+
+TEST(Shaft, LampBehindAWallCostsOneRay) {
+    // Two rooms side by side, 0.2 m apart; the lamp lights room A only. Every
+    // receiver of room B has the two solid walls between it and the lamp.
+    Scene s;
+    int wall = test::grey(s, "wall", 0.5), lamp = test::grey(s, "lamp", 0.0, 100.0);
+    s.add_box({0, 0, 0}, {2, 2, 2}, wall, true, "room A");
+    s.add_box({2.2, 0, 0}, {4.2, 2, 2}, wall, true, "room B");
+    s.add_polygon(test::rect_z(0.8, 0.8, 1.2, 1.2, 1.999, false, lamp));
+    MeshingOptions mo;
+    mo.max_patch_area = 0.1;
+    PatchMesh mesh = mesh_scene(s, mo);
+    SceneGeometry geo(mesh);
+    FormFactorOptions on, off;
+    on.rays_per_patch = off.rays_per_patch = 64;
+    off.shaft_culling = false;
+    FormFactors f1 = compute_form_factors(geo, on), f2 = compute_form_factors(geo, off);
+    ASSERT_EQ(f1.G.nonZeros(), f2.G.nonZeros());
+    EXPECT_EQ((Eigen::SparseMatrix<float, Eigen::RowMajor, int>(f1.G - f2.G)).coeffs().cwiseAbs().maxCoeff(), 0.0f);
+    size_t in_b = 0;
+    for (size_t i = 0; i < mesh.size(); ++i) in_b += mesh.centroid[i].x > 2.1;
+    EXPECT_GT(f1.shafts_blocked, in_b / 2) << "of " << f1.shafts_tested << " shafts tested";
+    EXPECT_LT(f1.rays, f2.rays);
+}
