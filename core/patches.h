@@ -30,10 +30,11 @@ struct PatchMesh {
     // The ray-tracing geometry: triangle k of the accelerator is patch geom_patch[k].
     std::vector<uint32_t> geom_patch;
 
-    // Per planar region (index: region id): its outline when the region is one
-    // convex polygon without holes, which its patches exactly fill; else empty
-    // (also for meshes built by hand). An opaque convex occluder for shaft tests.
-    std::vector<std::vector<Vec3>> region_outline;
+    // Per planar region (index: region id): the boundary rings its patches
+    // exactly fill (outer rings counter-clockwise about the region's normal,
+    // holes clockwise); empty where unknown (also for meshes built by hand).
+    // An opaque occluder for the shaft tests.
+    std::vector<std::vector<std::vector<Vec3>>> region_rings;
 
     size_t size() const { return area.size(); }
     Vec3 vertex(uint32_t patch, int k) const { return positions[tri[3 * patch + k]]; }

@@ -58,7 +58,7 @@ PatchMesh refine_patches(const PatchMesh& in, const std::vector<Rgb>& B, const R
         if (!in.is_twin[i]) by_region[in.region[i]].push_back(int(i));
 
     PatchMesh out;
-    out.region_outline = in.region_outline;  // splitting patches leaves the regions' outlines as they were
+    out.region_rings = in.region_rings;  // splitting patches leaves the regions' boundaries as they were
     for (auto& [region, patches] : by_region) {
         TriMesh tm;
         OpenMesh::FPropHandleT<int> origin;

@@ -125,7 +125,7 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
 
     std::vector<Region> regions = find_regions(scene, dist_tol);
     PatchMesh m;
-    m.region_outline.resize(regions.size());
+    m.region_rings.resize(regions.size());
     for (size_t ri = 0; ri < regions.size(); ++ri) {
         check_stop();
         const Region& r = regions[ri];
@@ -169,7 +169,10 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
         }
         st.region_area += rt.union_area;
         st.regions++;
-        for (const Vec2& p : rt.convex_outline) m.region_outline[ri].push_back(origin + r.t * p.x + r.b * p.y);
+        for (const Ring2& ring : rt.boundary) {
+            m.region_rings[ri].emplace_back();
+            for (const Vec2& p : ring) m.region_rings[ri].back().push_back(origin + r.t * p.x + r.b * p.y);
+        }
         const Material& mat = scene.materials[r.material];
         for (int side = 0; side < (mat.two_sided ? 2 : 1); ++side) {
             uint32_t base = uint32_t(m.positions.size());

@@ -15,10 +15,10 @@ struct RegionTriangles {
     double union_area = 0;
     bool angle_bounded = true;  // false: small input angles forced a size-only refinement
     bool refined = true;        // false: refinement failed and the plain CDT was kept
-    // The region's boundary when the union is one convex polygon without holes
-    // (counter-clockwise; the same ring the triangles fill), else empty: a
-    // convex occluder for the "certainly blocked" shaft test.
-    Ring2 convex_outline;
+    // The rings the triangles fill (outer boundaries counter-clockwise, holes
+    // clockwise; after simplification, as triangulated): an opaque occluder
+    // for the "certainly blocked" shaft test.
+    std::vector<Ring2> boundary;
 };
 
 // Union of simple counter-clockwise polygons (coordinates already snapped),

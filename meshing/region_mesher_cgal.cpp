@@ -193,13 +193,6 @@ RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area,
             Ring2 outer = to_ring(p.outer_boundary());
             out.union_area += std::fabs(ring_area(outer));
             rings.push_back(simplify(outer, simplify_tol));
-            if (pwh.size() == 1 && p.number_of_holes() == 0 && rings.back().size() >= 3) {
-                EPolygon simplified;
-                for (const Vec2& v : rings.back()) simplified.push_back(EK::Point_2(v.x, v.y));
-                if (simplified.is_simple() && simplified.is_convex() &&
-                    simplified.orientation() == CGAL::COUNTERCLOCKWISE)
-                    out.convex_outline = rings.back();
-            }
             for (auto h = p.holes_begin(); h != p.holes_end(); ++h) {
                 Ring2 hole = to_ring(*h);
                 out.union_area -= std::fabs(ring_area(hole));
@@ -218,6 +211,8 @@ RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area,
         rings.push_back(to_ring(simple[best]));
         out.union_area = std::fabs(ring_area(rings.back()));
     }
+    for (const Ring2& r : rings)
+        if (r.size() >= 3) out.boundary.push_back(r);
     // 2. Constrained Delaunay triangulation of the boundary rings, refined.
     //    Small input angles can make the angle-bounded refinement cascade; when
     //    it exceeds a budget, refine by size only, and failing that keep the CDT.

@@ -69,20 +69,31 @@ bool DirectLight::shaft_clear(const Box3& points, const Group& g, int skip_regio
     return clear;
 }
 
+constexpr int kBlockerTries = 3;
+
 bool DirectLight::certainly_blocked(const Box3& points, const Vec3& from, const Group& g, int skip_region,
                                     size_t* rays) const {
-    if (!use_shafts_ || geo_.mesh().region_outline.empty()) return false;
+    if (!use_shafts_ || geo_.mesh().region_rings.empty()) return false;
     const Vec3 d = g.centre - from;
     const double len = length(d);
     if (!(len > 2 * geo_.epsilon())) return false;
     Ray ray{from, d, 0, 1 - geo_.epsilon() / len};
-    const Hit h = geo_.tracer().intersect(ray);
-    if (rays) ++*rays;
-    if (!h.hit()) return false;
-    const int r = geo_.mesh().region[geo_.mesh().geom_patch[size_t(h.prim)]];
-    if (r == skip_region || r == g.region || !geo_.blocks_shaft(r, points, g.box)) return false;
-    shafts_blocked_.fetch_add(1, std::memory_order_relaxed);
-    return true;
+    // The first surfaces along the way (a wall's near face may have a door
+    // where its far face, or the next wall, has none).
+    for (int surface = 0; surface < kBlockerTries; ++surface) {
+        const Hit h = geo_.tracer().intersect(ray);
+        if (rays) ++*rays;
+        if (!h.hit()) return false;
+        const int r = geo_.mesh().region[geo_.mesh().geom_patch[size_t(h.prim)]];
+        if (r == g.region) return false;
+        if (r != skip_region && geo_.blocks_shaft(r, points, g.box)) {
+            shafts_blocked_.fetch_add(1, std::memory_order_relaxed);
+            return true;
+        }
+        ray.tnear = h.t + geo_.epsilon() / len;
+        if (!(ray.tnear < ray.tfar)) return false;
+    }
+    return false;
 }
 
 // A point a micrometre below a large emitter sends nearly grazing rays to most
@@ -184,6 +195,19 @@ void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& 
     for (size_t gi = 0; gi < groups_.size(); ++gi) {
         const Group& g = groups_[gi];
         if (g.region == skip_region) continue;
+        bool above = false;  // some point sees part of the group above its horizon
+        for (size_t k = 0; k < K && !above; ++k) above = dot(g.centre - points[k], n) >= -g.radius;
+        if (!above) continue;
+        // Nothing can block (a convex room, a clear shaft), or a wall certainly
+        // does: decided before any closed form is evaluated.
+        bool unblocked = true;
+        for (size_t k = 0; k < K; ++k) unblocked = unblocked && (use_convexity_ && geo_.sees_all_unoccluded(points[k]));
+        Box3 pb;
+        if (!unblocked) {
+            for (const Vec3& p : points) pb.extend(p);
+            unblocked = shaft_clear(pb, g, skip_region);
+        }
+        if (!unblocked && certainly_blocked(pb, centre, g, skip_region, rays)) continue;
         const size_t P = g.patches.size();
         f.assign(K * P, 0.0);
         // Points per emitter patch: all of them where the patch is near the
@@ -214,14 +238,6 @@ void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& 
         uint64_t gseed = seed ^ mix64(gi + 1);
         // Coarse visibility: one ray from each point to a stratified point of the region.
         int blocked = 0, clear = 0;
-        bool unblocked = true;
-        for (size_t k = 0; k < K; ++k) unblocked = unblocked && (use_convexity_ && geo_.sees_all_unoccluded(points[k]));
-        Box3 pb;
-        if (!unblocked) {
-            for (const Vec3& p : points) pb.extend(p);
-            unblocked = shaft_clear(pb, g, skip_region);
-        }
-        if (!unblocked && certainly_blocked(pb, centre, g, skip_region, rays)) continue;
         if (!unblocked) {
             // At least 64 coarse rays, cycling over the (visibility) points, before
             // a unanimous answer is trusted: where the true visible fraction is

@@ -43,6 +43,8 @@ SceneGeometry::SceneGeometry(const PatchMesh& mesh, bool brute_force) : mesh_(me
         planes_.push_back({n, dot(n, c)});
     }
     if (!convex_) planes_.clear();
+    occluders_.reserve(mesh.region_rings.size());
+    for (const auto& rings : mesh.region_rings) occluders_.emplace_back(rings);
 }
 
 bool SceneGeometry::sees_all_unoccluded(const Vec3& p) const {
@@ -66,42 +68,8 @@ bool SceneGeometry::shaft_clear(const Box3& a, const Box3& b, int skip_a, int sk
 }
 
 bool SceneGeometry::blocks_shaft(int region, const Box3& a, const Box3& b) const {
-    if (region < 0 || size_t(region) >= mesh_.region_outline.size()) return false;
-    const std::vector<Vec3>& v = mesh_.region_outline[size_t(region)];
-    if (v.size() < 3 || a.empty() || b.empty()) return false;
-    // Newell's normal of the outline: its winding is counter-clockwise about n.
-    Vec3 n;
-    for (size_t i = 0; i < v.size(); ++i) n += cross(v[i], v[(i + 1) % v.size()]);
-    const double len = length(n);
-    if (!(len > 0)) return false;
-    n = n / len;
-    const double d = dot(n, v[0]);
-    auto corners = [](const Box3& box, Vec3* c) {
-        for (int k = 0; k < 8; ++k)
-            c[k] = Vec3(k & 1 ? box.hi.x : box.lo.x, k & 2 ? box.hi.y : box.lo.y, k & 4 ? box.hi.z : box.lo.z);
-    };
-    Vec3 ca[8], cb[8];
-    double sa[8], sb[8];
-    corners(a, ca);
-    corners(b, cb);
-    for (int k = 0; k < 8; ++k) {
-        sa[k] = dot(n, ca[k]) - d;
-        sb[k] = dot(n, cb[k]) - d;
-    }
-    // Strictly apart: a on one side, b on the other, both beyond epsilon.
-    const double side = sa[0] > 0 ? 1.0 : -1.0;
-    for (int k = 0; k < 8; ++k)
-        if (side * sa[k] <= eps_ || side * sb[k] >= -eps_) return false;
-    for (int i = 0; i < 8; ++i)
-        for (int j = 0; j < 8; ++j) {
-            const Vec3 x = ca[i] + (cb[j] - ca[i]) * (sa[i] / (sa[i] - sb[j]));
-            for (size_t e = 0; e < v.size(); ++e) {
-                const Vec3 edge = v[(e + 1) % v.size()] - v[e];
-                // Inside the edge's half-plane, at least epsilon from it.
-                if (dot(cross(edge, x - v[e]), n) < eps_ * length(edge)) return false;
-            }
-        }
-    return true;
+    if (region < 0 || size_t(region) >= occluders_.size()) return false;
+    return occluders_[size_t(region)].blocks(a, b, eps_);
 }
 
 int SceneGeometry::classify(const Ray& r, const Hit& h) const {

@@ -6,6 +6,7 @@
 #include "core/box_tree.h"
 #include "core/patches.h"
 #include "core/ray_tracer.h"
+#include "solvers/occluder.h"
 
 namespace radsim {
 
@@ -43,14 +44,10 @@ class SceneGeometry {
     // that nothing can block a segment from a point of a to a point of b.
     // Surfaces touching the shaft's boundary (within epsilon()) do not count.
     bool shaft_clear(const Box3& a, const Box3& b, int skip_a, int skip_b) const;
-    // The converse, certain and conservative: true when region `region` is one
-    // convex polygon (PatchMesh::region_outline) whose plane has box a strictly
-    // on one side and box b on the other, and which every segment between them
-    // crosses inside its outline (within epsilon() of its edges): then nothing
-    // from a reaches b. The segments between two convex sets cross a plane
-    // inside the convex hull of the crossings of the segments between their
-    // corners (central projection keeps convexity), so the 64 corner-to-corner
-    // crossings decide it.
+    // The converse, certain and conservative (occluder.h): true when region
+    // `region` (its boundary PatchMesh::region_rings) has box a strictly on one
+    // side of its plane and box b on the other, and every segment between them
+    // crosses it more than epsilon() inside its boundary: nothing from a reaches b.
     bool blocks_shaft(int region, const Box3& a, const Box3& b) const;
     // The tracer's triangles (patch geom_patch[k] for primitive k) in a box tree.
     const BoxTree& triangles() const { return triangles_; }
@@ -71,6 +68,7 @@ class SceneGeometry {
     bool convex_ = false;
     BoxTree triangles_;  // the geometry triangles (tracer primitives), for shafts
     std::vector<std::pair<Vec3, double>> planes_;  // n·x >= d for the inside of a convex scene
+    std::vector<PlanarOccluder> occluders_;        // by region, from PatchMesh::region_rings
 };
 
 }  // namespace radsim

@@ -129,10 +129,9 @@ TEST(Shaft, SkippedShadowRaysChangeNoAnswer) {
     EXPECT_LT(f1.rays, f2.rays);
 }
 
-TEST(Shaft, ConvexWallCertainlyBlocksOnlyWhatItBlocks) {
-    // A 2 m square wall in z = 0 (one convex region) and, of another material
-    // (another region), a wall of the same size with a window cut out (not
-    // convex: never a certain blocker).
+TEST(Shaft, WallsCertainlyBlockOnlyWhatTheyBlock) {
+    // A 2 m square wall in z = 0 and, of another material (another region), a
+    // wall of the same size with a 1 m window in its middle.
     Scene s;
     int wall = test::grey(s, "wall", 0.5), other = test::grey(s, "other", 0.5);
     s.add_polygon(test::rect_z(-1, -1, 1, 1, 0, true, wall));
@@ -145,43 +144,47 @@ TEST(Shaft, ConvexWallCertainlyBlocksOnlyWhatItBlocks) {
     PatchMesh mesh = mesh_scene(s, mo);
     SceneGeometry geo(mesh);
     const int solid = mesh.region[0];
-    int door = -1;
+    int framed = -1;
     for (size_t i = 0; i < mesh.size(); ++i)
-        if (mesh.centroid[i].x > 3) door = mesh.region[i];
-    ASSERT_GE(door, 0);
-    EXPECT_EQ(mesh.region_outline[size_t(solid)].size(), 4u);
-    EXPECT_TRUE(mesh.region_outline[size_t(door)].empty());
+        if (mesh.centroid[i].x > 3) framed = mesh.region[i];
+    ASSERT_GE(framed, 0);
+    EXPECT_EQ(mesh.region_rings[size_t(solid)].size(), 1u);
+    EXPECT_EQ(mesh.region_rings[size_t(framed)].size(), 2u);  // the frame and its window
 
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> u(0, 1);
-    auto random_box = [&](double x0, double z0, double z1) {
+    auto random_box = [&](double x0, double z0, double z1, double size) {
         Vec3 a(x0 + 3 * u(rng) - 1.5, 3 * u(rng) - 1.5, z0 + (z1 - z0) * u(rng));
-        return box(a, a + Vec3(0.6 * u(rng), 0.6 * u(rng), 0.3 * u(rng)));
+        return box(a, a + Vec3(size * u(rng), size * u(rng), 0.3 * u(rng)));
     };
-    int blocked = 0;
-    for (int trial = 0; trial < 2000; ++trial) {
-        Box3 a = random_box(0, 0.05, 2), b = random_box(0, -2, -0.35);
-        if (trial % 2) std::swap(a, b);
-        if (!geo.blocks_shaft(solid, a, b)) continue;
-        ++blocked;
-        // Every segment between the boxes crosses z = 0 inside the wall.
+    auto point_in = [&](const Box3& b) {
+        return Vec3(b.lo.x + u(rng) * (b.hi.x - b.lo.x), b.lo.y + u(rng) * (b.hi.y - b.lo.y),
+                    b.lo.z + u(rng) * (b.hi.z - b.lo.z));
+    };
+    int blocked[2] = {0, 0};
+    for (int trial = 0; trial < 4000; ++trial) {
+        const int w = trial % 2;  // 0: the solid wall, 1: the framed one
+        const double cx = w ? 6 : 0, size = w ? 0.15 : 0.6;
+        Box3 a = random_box(cx, 0.05, 2, size), b = random_box(cx, -2, -0.35, size);
+        if (trial % 4 >= 2) std::swap(a, b);
+        if (!geo.blocks_shaft(w ? framed : solid, a, b)) continue;
+        ++blocked[w];
+        // Every segment between the boxes crosses z = 0 on the wall, not in the window.
         for (int k = 0; k < 50; ++k) {
-            Vec3 p(a.lo.x + u(rng) * (a.hi.x - a.lo.x), a.lo.y + u(rng) * (a.hi.y - a.lo.y),
-                   a.lo.z + u(rng) * (a.hi.z - a.lo.z));
-            Vec3 q(b.lo.x + u(rng) * (b.hi.x - b.lo.x), b.lo.y + u(rng) * (b.hi.y - b.lo.y),
-                   b.lo.z + u(rng) * (b.hi.z - b.lo.z));
+            Vec3 p = point_in(a), q = point_in(b);
             Vec3 x = p + (q - p) * (p.z / (p.z - q.z));
-            ASSERT_LT(std::fabs(x.x), 1.0) << "trial " << trial;
+            ASSERT_LT(std::fabs(x.x - cx), 1.0) << "trial " << trial;
             ASSERT_LT(std::fabs(x.y), 1.0) << "trial " << trial;
+            if (w) ASSERT_FALSE(std::fabs(x.x - cx) < 0.5 && std::fabs(x.y) < 0.5) << "through the window, trial " << trial;
         }
-        // The window's wall, moved over the same boxes, is not trusted.
-        Box3 a2 = box(a.lo + Vec3(6, 0, 0), a.hi + Vec3(6, 0, 0)), b2 = box(b.lo + Vec3(6, 0, 0), b.hi + Vec3(6, 0, 0));
-        ASSERT_FALSE(geo.blocks_shaft(door, a2, b2));
     }
-    EXPECT_GT(blocked, 100);  // not vacuous
-    // Boxes on one side, or one touching the plane, are never blocked.
+    EXPECT_GT(blocked[0], 100);  // not vacuous
+    EXPECT_GT(blocked[1], 50);
+    // Boxes on one side, one touching the plane, or a segment through the window: never blocked.
     EXPECT_FALSE(geo.blocks_shaft(solid, box({0, 0, 0.5}, {0.1, 0.1, 0.6}), box({0, 0, 1}, {0.1, 0.1, 1.1})));
     EXPECT_FALSE(geo.blocks_shaft(solid, box({0, 0, 0}, {0.1, 0.1, 0.6}), box({0, 0, -1}, {0.1, 0.1, -0.9})));
+    EXPECT_FALSE(geo.blocks_shaft(framed, box({5.9, 0, 1}, {6, 0.1, 1.1}), box({6, 0, -1}, {6.1, 0.1, -0.9})));
+    EXPECT_TRUE(geo.blocks_shaft(framed, box({5.2, 0, 1}, {5.3, 0.1, 1.1}), box({5.2, 0, -1}, {5.3, 0.1, -0.9})));
 }
 
 TEST(Shaft, LampBehindAWallCostsOneRay) {
