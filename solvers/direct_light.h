@@ -5,8 +5,9 @@
 // of it; only where those rays disagree (the point is in a penumbra) is it
 // refined per patch. No shadow ray is cast where nothing can block one: a
 // point inside a convex enclosure, or a receiver whose shaft to a luminaire
-// no other surface enters (shaft.h). Shared by the form factors (receiver
-// points) and the sensors.
+// no other surface enters (shaft.h); and one ray, not 64, where a wall
+// certainly blocks the whole shaft (occluder.h). Shared by the form factors
+// (receiver points) and the sensors.
 #pragma once
 #include <atomic>
 #include <cstdint>
@@ -69,7 +70,7 @@ class DirectLight {
     // (receiver, luminaire) pairs tested by shaft culling so far, and those found clear.
     size_t shafts_tested() const { return shafts_tested_.load(); }
     size_t shafts_clear() const { return shafts_clear_.load(); }
-    // Of the others, those found certainly blocked (a convex wall across the shaft).
+    // Of the others, those found certainly blocked (a wall across the whole shaft).
     size_t shafts_blocked() const { return shafts_blocked_.load(); }
 
     // Irradiance sum_e M_e F_{p->e} V_e.
@@ -87,9 +88,10 @@ class DirectLight {
     };
     // Whether nothing can block a segment from the box of `points` to group g.
     bool shaft_clear(const Box3& points, const Group& g, int skip_region) const;
-    // Whether the first surface a ray from `from` towards the group's centre meets
-    // is a convex region that blocks the whole shaft (SceneGeometry::blocks_shaft):
-    // a lamp behind a wall then costs one ray instead of the coarse test's 64.
+    // Whether one of the first surfaces a ray from `from` towards the group's
+    // centre meets is a region that blocks the whole shaft (SceneGeometry::
+    // blocks_shaft): a lamp behind a wall then costs a ray or three instead of
+    // the coarse test's 64.
     bool certainly_blocked(const Box3& points, const Vec3& from, const Group& g, int skip_region,
                            size_t* rays) const;
     // Visible fraction of group g from p (irradiance-weighted ratio estimator);

@@ -52,7 +52,7 @@ struct FormFactorStats {
     bool visibility_skipped = false;
     size_t shafts_tested = 0;    // (receiver, luminaire) pairs of the direct pass tested by shaft culling
     size_t shafts_clear = 0;     // ... and found clear (no shadow rays cast)
-    size_t shafts_blocked = 0;   // ... and found blocked by one convex wall (one ray cast)
+    size_t shafts_blocked = 0;   // ... and found certainly blocked by one wall (no shadow rays)
     int balance_iterations = 0;
     double balance_error = 0;       // largest relative row-sum error after balancing
     double balance_mean_error = 0;  // sum_i |row_i - target_i| / sum_i target_i

@@ -65,6 +65,14 @@ TwoRects make_pair(double a, double b, double c, bool perpendicular, double patc
     return t;
 }
 
+// sum_j G_rj over the patches j of material `material`: A_r F_{r -> material}.
+double factor_to(const PatchMesh& mesh, const FormFactors& ff, size_t r, int material) {
+    double g = 0;
+    for (Eigen::SparseMatrix<float, Eigen::RowMajor, int>::InnerIterator it(ff.G, int(r)); it; ++it)
+        if (mesh.material[size_t(it.col())] == material) g += it.value();
+    return g;
+}
+
 double factor_between(const TwoRects& t, const FormFactors& ff) {
     double g = 0;
     for (int i : t.first)
@@ -244,9 +252,7 @@ TEST(FormFactors, AccurateKernelThroughAPartialShadow) {
     double got = 0, exact = 0, worst = 0;
     for (size_t r = 0; r < mesh.size(); ++r) {
         if (mesh.material[r] != floor) continue;
-        double g = 0;
-        for (Eigen::SparseMatrix<float, Eigen::RowMajor, int>::InnerIterator it(ff.G, int(r)); it; ++it)
-            if (mesh.material[it.col()] == lamp) g += it.value();
+        double g = factor_to(mesh, ff, r, lamp);
         double e = 0;
         const int N = 1024;
         for (int k = 0; k < N; ++k)
@@ -301,8 +307,7 @@ TEST(FormFactors, DirectLightOfAnAlmostClosedRoomIsNotRescaled) {
             lamp_area += mesh.area[r];
             continue;
         }
-        for (Eigen::SparseMatrix<float, Eigen::RowMajor, int>::InnerIterator it(ff.G, int(r)); it; ++it)
-            if (mesh.material[it.col()] == lamp) got += it.value();
+        got += factor_to(mesh, ff, r, lamp);
     }
     const double hole = parallel_rectangles(0.2, 0.2, 0.999);
     ASSERT_GT(hole, 0.01);
@@ -348,10 +353,7 @@ TEST(FormFactors, AccurateKernelUnderATableEdge) {
     double got = 0, exact = 0, sq = 0, norm = 0;
     for (size_t r = 0; r < mesh.size(); ++r) {
         if (mesh.material[r] != floor) continue;
-        double g = 0;
-        for (Eigen::SparseMatrix<float, Eigen::RowMajor, int>::InnerIterator it(ff.G, int(r)); it; ++it)
-            if (mesh.material[it.col()] == lamp) g += it.value();
-        g /= mesh.area[r];
+        const double g = factor_to(mesh, ff, r, lamp) / mesh.area[r];
         double e = 0;
         const int N = 1024;
         for (int k = 0; k < N; ++k)

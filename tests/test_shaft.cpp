@@ -175,7 +175,9 @@ TEST(Shaft, WallsCertainlyBlockOnlyWhatTheyBlock) {
             Vec3 x = p + (q - p) * (p.z / (p.z - q.z));
             ASSERT_LT(std::fabs(x.x - cx), 1.0) << "trial " << trial;
             ASSERT_LT(std::fabs(x.y), 1.0) << "trial " << trial;
-            if (w) ASSERT_FALSE(std::fabs(x.x - cx) < 0.5 && std::fabs(x.y) < 0.5) << "through the window, trial " << trial;
+            if (w) {
+                ASSERT_FALSE(std::fabs(x.x - cx) < 0.5 && std::fabs(x.y) < 0.5) << "through the window, trial " << trial;
+            }
         }
     }
     EXPECT_GT(blocked[0], 100);  // not vacuous
