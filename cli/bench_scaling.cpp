@@ -1,9 +1,12 @@
 // `radsim bench scaling`: how time and memory grow with the patch count, from
 // about 1k to 200k patches, on the office and the FZK-Haus (whose ~4,600
 // planar regions and 21,668 input triangles put its coarsest mesh near 25k
-// patches). Each size is a full `radsim solve` pipeline at default settings
-// but the patch size; the cost exponents are least-squares slopes on log-log
-// axes. Table: OUT/scaling.csv; chart: OUT/scaling.png.
+// patches and make its count grow slower than 1/area: the area is corrected
+// by meshing alone until the count is near its target). Each size is a full
+// `radsim solve` pipeline at default settings but the patch size; the cost
+// exponents are least-squares slopes on log-log axes. Table:
+// OUT/scaling.csv; chart: OUT/scaling.png.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -36,6 +39,16 @@ int bench_scaling(const std::string& out, const std::vector<std::string>& scenes
         for (double target : {1e3, 3e3, 1e4, 3e4, 1e5, 2e5}) {
             Settings st = scene.settings;
             st.max_patch_area = scene.settings.max_patch_area * n0 / target;
+            // A building's many small regions keep the count from following 1/area
+            // (the FZK-Haus gave 100k patches where 200k were aimed at): correct
+            // the area by meshing alone (under a second) until the count is near.
+            for (int step = 0; step < 4 && target > n0; ++step) {
+                MeshingOptions probe;
+                probe.max_patch_area = st.max_patch_area;
+                const double got = double(mesh_scene(scene, probe).size());
+                if (got > 0.85 * target) break;
+                st.max_patch_area *= std::max(got / target, 0.25);
+            }
             RunOptions ro;
             ro.settings = st;
             ro.memory_limit = 16e9;

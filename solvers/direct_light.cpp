@@ -244,7 +244,8 @@ void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& 
             // T, trusting N unanimous rays biases that receiver by T^N (1 - T)
             // at most, 2.2% at N = 16 (T = 0.94) and 0.6% at N = 64. (Measured
             // against brute-force area sampling, office floor: +0.05% in total
-            // and 2.2% per patch at 16, 0.005% and 1.8% at 64; FZK-Haus +20% rays.)
+            // and 2.2% per patch at 16, 0.005% and 1.8% at 64; the FZK-Haus paid
+            // +20% rays before walls that certainly block were recognised.)
             const size_t coarse = std::max<size_t>(Kv, 64);
             for (size_t k = 0; k < coarse; ++k) {
                 bool agree;
