@@ -158,7 +158,7 @@ int run_solve(const CommonOptions& o) {
                       {"input_area_m2", ms.input_area}, {"region_area_m2", ms.region_area},
                       {"mesh_area_m2", ms.mesh_area}, {"min_angle_deg", ms.min_angle_deg},
                       {"well_shaped_area_fraction", ms.mesh_area > 0 ? ms.well_shaped_area / ms.mesh_area : 0},
-                      {"size_only_regions", ms.size_only_regions},
+                      {"size_only_regions", ms.size_only_regions}, {"contact_edges", ms.contact_edges},
                       {"max_patch_area_m2", scene.settings.max_patch_area}};
     {
         nlohmann::json passes = nlohmann::json::array();

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "core/box_tree.h"
 #include "core/error.h"
 #include "meshing/region_mesher.h"
 
@@ -74,6 +75,57 @@ std::vector<Region> find_regions(const Scene& scene, double dist_tol) {
     return regions;
 }
 
+// Where other surfaces touch a region: edges of polygons of other regions that
+// lie in its plane, of polygons standing on its front side (the foot of a
+// block on a floor, of a wall on a slab), in the region's 2D frame, snapped.
+std::vector<std::vector<std::array<Vec2, 2>>> find_contacts(const Scene& scene, const std::vector<Region>& regions,
+                                                            double dist_tol, double snap) {
+    std::vector<std::vector<std::array<Vec2, 2>>> out(regions.size());
+    std::vector<Box3> boxes(regions.size());
+    for (size_t ri = 0; ri < regions.size(); ++ri) {
+        for (int pi : regions[ri].polygons)
+            for (const Vec3& v : scene.polygons[size_t(pi)].vertices) boxes[ri].extend(v);
+        const Vec3 pad(dist_tol, dist_tol, dist_tol);
+        if (!boxes[ri].empty()) boxes[ri] = Box3{boxes[ri].lo - pad, boxes[ri].hi + pad};
+    }
+    const BoxTree tree(boxes);
+    auto overlaps = [](const Box3& a, const Box3& b) {
+        return a.lo.x <= b.hi.x && b.lo.x <= a.hi.x && a.lo.y <= b.hi.y && b.lo.y <= a.hi.y && a.lo.z <= b.hi.z &&
+               b.lo.z <= a.hi.z;
+    };
+    for (size_t ri = 0; ri < regions.size(); ++ri)
+        for (int pi : regions[ri].polygons) {
+            const std::vector<Vec3>& V = scene.polygons[size_t(pi)].vertices;
+            for (size_t k = 0; k < V.size(); ++k) {
+                const Vec3 &a = V[k], &b = V[(k + 1) % V.size()];
+                Box3 eb;
+                eb.extend(a);
+                eb.extend(b);
+                tree.any([&](const Box3& box) { return overlaps(box, eb); },
+                         [&](int rj) {
+                             const Region& R = regions[size_t(rj)];
+                             if (size_t(rj) == ri || std::fabs(dot(R.n, regions[ri].n)) > 0.99) return false;
+                             if (std::fabs(dot(R.n, a) - R.d) > dist_tol || std::fabs(dot(R.n, b) - R.d) > dist_tol)
+                                 return false;
+                             double lo = 0, hi = 0;  // the polygon's extent off R's plane
+                             for (const Vec3& v : V) {
+                                 lo = std::min(lo, dot(R.n, v) - R.d);
+                                 hi = std::max(hi, dot(R.n, v) - R.d);
+                             }
+                             if (lo < -dist_tol || hi <= dist_tol) return false;  // not standing on its front
+                             const Vec3 o = R.n * R.d;
+                             auto flat = [&](const Vec3& p) {
+                                 return Vec2{std::round(dot(p - o, R.t) / snap) * snap,
+                                             std::round(dot(p - o, R.b) / snap) * snap};
+                             };
+                             out[size_t(rj)].push_back({flat(a), flat(b)});
+                             return false;  // all regions the edge touches
+                         });
+            }
+        }
+    return out;
+}
+
 double min_angle_deg(const Vec3& a, const Vec3& b, const Vec3& c) {
     auto ang = [](const Vec3& p, const Vec3& q, const Vec3& r) {
         Vec3 u = normalize(q - p), v = normalize(r - p);
@@ -124,6 +176,7 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
     const double max_edge = std::sqrt(4 * opt.max_patch_area / std::sqrt(3.0));  // equilateral of the target area
 
     std::vector<Region> regions = find_regions(scene, dist_tol);
+    const auto contacts = find_contacts(scene, regions, dist_tol, snap);
     PatchMesh m;
     m.region_rings.resize(regions.size());
     for (size_t ri = 0; ri < regions.size(); ++ri) {
@@ -142,7 +195,8 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
         // Boundary detail far below the patch size (collinear remnants of slivers, export noise) is dropped.
         RegionTriangles rt;
         try {
-            rt = mesh_region(rings, opt.max_patch_area, opt.min_angle_bound, std::max(10 * snap, 1e-4 * max_edge));
+            rt = mesh_region(rings, opt.max_patch_area, opt.min_angle_bound, std::max(10 * snap, 1e-4 * max_edge),
+                             contacts[ri]);
         } catch (const std::exception&) {
             // CGAL could not take this region at all: fan-triangulate its polygons as they are.
             rt = RegionTriangles{};
@@ -169,6 +223,7 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
         }
         st.region_area += rt.union_area;
         st.regions++;
+        st.contact_edges += rt.contact_edges;
         for (const Ring2& ring : rt.boundary) {
             m.region_rings[ri].emplace_back();
             for (const Vec2& p : ring) m.region_rings[ri].back().push_back(origin + r.t * p.x + r.b * p.y);

@@ -21,6 +21,7 @@ struct MeshingStats {
     size_t size_only_regions = 0;  // regions whose small input angles ruled out the angle bound
     size_t fallback_regions = 0;   // regions meshed without refinement (CGAL could not)
     size_t dropped_polygons = 0;   // degenerate after snapping to the region's plane
+    size_t contact_edges = 0;      // edges where another surface stands on a region, kept as patch edges
     double input_area = 0;         // sum of the input polygons
     double region_area = 0;        // area of the unions (overlaps counted once)
     double mesh_area = 0;          // sum of the patch areas (front side)

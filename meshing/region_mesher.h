@@ -1,6 +1,7 @@
 // The 2D work of meshing one planar region with CGAL, behind plain types so
 // that CGAL's headers stay in region_mesher_cgal.cpp.
 #pragma once
+#include <array>
 #include <vector>
 
 #include "core/vec.h"
@@ -19,6 +20,7 @@ struct RegionTriangles {
     // clockwise; after simplification, as triangulated): an opaque occluder
     // for the "certainly blocked" shaft test.
     std::vector<Ring2> boundary;
+    size_t contact_edges = 0;  // contact segments that became edges
 };
 
 // Union of simple counter-clockwise polygons (coordinates already snapped),
@@ -27,7 +29,12 @@ struct RegionTriangles {
 // larger than max_area/16. Polygons that are not simple are triangulated by
 // a fan first. Never throws for geometric reasons.
 // `simplify_tol` drops boundary vertices that deviate less than it from the chord of their neighbours.
+// `contacts`: segments along which other surfaces touch the region (the foot
+// of a block standing on a floor); those lying inside the domain, more than
+// `simplify_tol` from its boundary, become edges of the triangulation, so that
+// no patch straddles the lit floor and the part hidden under the block (a
+// straddling patch averages the two, and every sensor that sees it is off).
 RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area, double angle_bound,
-                            double simplify_tol);
+                            double simplify_tol, const std::vector<std::array<Vec2, 2>>& contacts = {});
 
 }  // namespace radsim

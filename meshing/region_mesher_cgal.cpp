@@ -154,10 +154,47 @@ void mark_domain(CDT& cdt) {
         if (!cdt.is_infinite(f)) f->set_in_domain(d % 2 == 1);
 }
 
+// Even-odd crossings of the rings: whether p lies inside the region.
+bool inside_rings(const std::vector<Ring2>& rings, double x, double y) {
+    bool in = false;
+    for (const Ring2& r : rings)
+        for (size_t i = 0, j = r.size() - 1; i < r.size(); j = i++)
+            if ((r[i].y > y) != (r[j].y > y) && x < r[j].x + (y - r[j].y) * (r[i].x - r[j].x) / (r[i].y - r[j].y))
+                in = !in;
+    return in;
+}
+
+double distance_to_rings(const std::vector<Ring2>& rings, const Vec2& p) {
+    double best = HUGE_VAL;
+    for (const Ring2& r : rings)
+        for (size_t i = 0; i < r.size(); ++i) {
+            const Vec2& a = r[i];
+            const Vec2& b = r[(i + 1) % r.size()];
+            double ex = b.x - a.x, ey = b.y - a.y, l2 = ex * ex + ey * ey;
+            double t = l2 > 0 ? std::clamp(((p.x - a.x) * ex + (p.y - a.y) * ey) / l2, 0.0, 1.0) : 0.0;
+            best = std::min(best, std::hypot(p.x - a.x - t * ex, p.y - a.y - t * ey));
+        }
+    return best;
+}
+
+// With contact edges inside the domain the nesting depth no longer says what
+// is inside: each face asks the rings instead (its centroid).
+void mark_by_rings(CDT& cdt, const std::vector<Ring2>& rings) {
+    for (auto f = cdt.all_faces_begin(); f != cdt.all_faces_end(); ++f) f->set_in_domain(false);
+    for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
+        double x = 0, y = 0;
+        for (int k = 0; k < 3; ++k) {
+            x += f->vertex(k)->point().x() / 3;
+            y += f->vertex(k)->point().y() / 3;
+        }
+        f->set_in_domain(inside_rings(rings, x, y));
+    }
+}
+
 }  // namespace
 
 RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area, double angle_bound,
-                            double simplify_tol) {
+                            double simplify_tol, const std::vector<std::array<Vec2, 2>>& contacts) {
     const double max_edge = std::sqrt(4 * max_area / std::sqrt(3.0));
     RegionTriangles out;
     // 1. Exact union. Non-simple rings are split into fan triangles first.
@@ -213,13 +250,24 @@ RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area,
     }
     for (const Ring2& r : rings)
         if (r.size() >= 3) out.boundary.push_back(r);
+    // Contact edges well inside the domain (both ends, and the middle).
+    std::vector<std::array<Vec2, 2>> inner;
+    for (const auto& c : contacts) {
+        const Vec2 mid{0.5 * (c[0].x + c[1].x), 0.5 * (c[0].y + c[1].y)};
+        if (std::hypot(c[1].x - c[0].x, c[1].y - c[0].y) <= simplify_tol) continue;
+        bool ok = true;
+        for (const Vec2& p : {c[0], c[1], mid})
+            ok = ok && inside_rings(out.boundary, p.x, p.y) && distance_to_rings(out.boundary, p) > simplify_tol;
+        if (ok) inner.push_back(c);
+    }
+    out.contact_edges = inner.size();
     // 2. Constrained Delaunay triangulation of the boundary rings, refined.
     //    Small input angles can make the angle-bounded refinement cascade; when
     //    it exceeds a budget, refine by size only, and failing that keep the CDT.
     size_t boundary_vertices = 0;
     for (const Ring2& r : rings) boundary_vertices += r.size();
     double expected = out.union_area / (0.25 * max_edge * max_edge) + 1;
-    size_t budget = size_t(8 * expected) + 4 * boundary_vertices + 64;
+    size_t budget = size_t(8 * expected) + 4 * boundary_vertices + 16 * inner.size() + 64;
     CDT cdt;
     auto build = [&] {
         cdt.clear();
@@ -230,6 +278,9 @@ RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area,
             cdt.insert_constraint(pts.begin(), pts.end(), true);
         }
         mark_domain(cdt);
+        if (inner.empty()) return;
+        for (const auto& c : inner) cdt.insert_constraint(K::Point_2(c[0].x, c[0].y), K::Point_2(c[1].x, c[1].y));
+        mark_by_rings(cdt, out.boundary);
     };
     auto refine = [&](double bound) {
         try {
@@ -253,7 +304,8 @@ RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area,
             build();
         }
     }
-    mark_domain(cdt);
+    if (inner.empty()) mark_domain(cdt);
+    else mark_by_rings(cdt, out.boundary);
     // 3. Export the domain's triangles.
     std::map<CDT::Vertex_handle, int> index;
     for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {

@@ -8,6 +8,8 @@
 #include "core/progress.h"
 #include "core/sampling.h"
 #include "solvers/direct_light.h"
+#include "solvers/light_sampler.h"
+#include "solvers/path_tracer.h"
 #include "solvers/point_polygon.h"
 
 namespace radsim {
@@ -21,6 +23,26 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
     for (size_t j = 0; j < m.size(); ++j) reflected[j] = B.empty() ? Rgb(0.0) : B[j] - m.exitance[j];
     std::vector<std::vector<SensorReading>> out(sets.size());
     const DirectLight lights(geo, true, opt.shaft_culling);
+    const LightSampler light_sampler(m, true);
+    // Near field: the reflected radiosity at point x of patch j itself,
+    // rho_j (H_direct(x) + H_indirect(x)): the direct part from one light
+    // sample, the indirect one from secondary cosine rays into the solution
+    // (their B - M: the emission they reach is the light sample's part).
+    auto reflected_at = [&](const Vec3& x, int j, Rng& rng, size_t& count) {
+        const Rgb& rho = m.reflectance[size_t(j)];
+        Rgb h = light_sampler.empty()
+                    ? Rgb(0.0)
+                    : render_detail::sample_direct(geo, light_sampler, j, x, rng, false, count) * kPi;  // rho H_direct
+        Rgb hi(0.0);
+        for (int s = 0; s < opt.near_field_rays; ++s) {
+            Ray r2{geo.offset(x, j), to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()), m.normal[size_t(j)]),
+                   0.0, HUGE_VAL};
+            const int k = geo.trace(r2);
+            ++count;
+            if (k >= 0) hi += reflected[size_t(k)];
+        }
+        return h + rho * hi / double(std::max(opt.near_field_rays, 1));
+    };
     std::atomic<size_t> rays{0};
     size_t total = 0;
     for (auto& set : sets) total += set.points.size();
@@ -58,7 +80,12 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
                     geo.tracer().intersect_batch(rv.data(), rv.size(), hv.data(), true);
                     for (int g = 0; g < opt.gather_rays; ++g) {
                         int j = geo.classify(rv[g], hv[g]);
-                        if (j >= 0) ind += reflected[j];
+                        if (j < 0) continue;
+                        if (opt.near_field > 0 && !m.reflectance[size_t(j)].is_zero() &&
+                            hv[g].t * hv[g].t < opt.near_field * opt.near_field * m.area[size_t(j)])
+                            ind += reflected_at(rv[g].org + rv[g].dir * hv[g].t, j, rng, local);
+                        else
+                            ind += reflected[j];
                     }
                     ind = ind / double(opt.gather_rays);
                     local += size_t(opt.gather_rays);

@@ -3,6 +3,14 @@
 // times a visibility fraction, plus the light reflected by the patches,
 // gathered with cosine-distributed rays into the radiosity solution (or, where
 // nothing can occlude, summed exactly with the point-to-patch factors).
+//
+// A patch's radiosity is its mean. Seen from close by (a sensor at the foot
+// of a wall or of a block) that mean is the wrong value for the part of the
+// patch the sensor sees, so gather rays that hit a patch within about its own
+// size take the reflected light at the hit point itself, one bounce further
+// (a two-level final gather whose second level uses the patches' means;
+// SensorOptions::near_field). On the Cornell box a floor sensor 0.1 mm from
+// the short block read 10% high with the mean, 2.7% with the near field.
 #pragma once
 #include <vector>
 
@@ -17,6 +25,12 @@ struct SensorOptions {
     int visibility_rays = 32;  // shadow rays per emitter region (x2), and per patch in a penumbra
     uint64_t seed = 1;
     bool shaft_culling = true;  // no shadow rays where nothing enters a point's shaft to a luminaire
+    // Gather hits closer than near_field x the size (sqrt of the area) of the
+    // patch they hit take the reflected radiosity at the hit point itself (a
+    // light sample and near_field_rays rays one bounce further) instead of the
+    // patch's mean; 0 turns it off.
+    double near_field = 1.0;
+    int near_field_rays = 4;
 };
 
 struct SensorReading {

@@ -152,3 +152,55 @@ TEST(AdaptiveRefine, SplitsOnlyWhereTheRadiosityVaries) {
     size_t twins_before = mesh.size() - mesh.geom_patch.size(), twins_after = fine.size() - fine.geom_patch.size();
     EXPECT_EQ(twins_after, twins_before);
 }
+
+TEST(Meshing, NoFloorPatchStraddlesTheFootOfABlock) {
+    // A 0.5 m block (sides only, as the Cornell box's blocks) standing on a
+    // 2 m floor, turned by 30°: its four bottom edges lie in the floor's plane.
+    // Every floor patch must lie wholly under the block or wholly outside it,
+    // else its radiosity averages the lit floor and the dark part beneath.
+    Scene s;
+    int floor = test::grey(s, "floor", 0.5), block = test::grey(s, "block", 0.5);
+    s.add_polygon(test::rect_z(0, 0, 2, 2, 0, true, floor));
+    const double c = std::cos(M_PI / 6), sn = std::sin(M_PI / 6), h = 0.5;
+    Vec3 foot[4];
+    for (int k = 0; k < 4; ++k) {
+        const double u = (k == 1 || k == 2) ? 0.25 : -0.25, v = (k >= 2) ? 0.25 : -0.25;
+        foot[k] = {1 + c * u - sn * v, 1 + sn * u + c * v, 0};
+    }
+    for (int k = 0; k < 4; ++k) {  // outward side faces, counter-clockwise seen from outside
+        const Vec3 a = foot[k], b = foot[(k + 1) % 4];
+        InputPolygon p;
+        p.vertices = {a, b, b + Vec3(0, 0, h), a + Vec3(0, 0, h)};
+        p.material = block;
+        p.origin = "block side";
+        s.add_polygon(p);
+    }
+    MeshingOptions mo;
+    mo.max_patch_area = 0.02;
+    MeshingStats st;
+    PatchMesh m = mesh_scene(s, mo, &st);
+    EXPECT_EQ(st.contact_edges, 4u);
+    auto under = [&](const Vec3& p) {  // > 0 inside the footprint: the smallest edge cross product
+        double sign = 0;
+        for (int k = 0; k < 4; ++k) {
+            const Vec3 e = foot[(k + 1) % 4] - foot[k], d = p - foot[k];
+            sign = std::min(sign == 0 ? 1e300 : sign, e.x * d.y - e.y * d.x);
+        }
+        return sign;
+    };
+    int inside = 0, outside = 0;
+    for (size_t i = 0; i < m.size(); ++i) {
+        if (m.material[i] != floor) continue;
+        const double centre = under(m.centroid[i]);
+        (centre > 0 ? inside : outside)++;
+        for (int k = 0; k < 3; ++k) {
+            const double v = under(m.vertex(uint32_t(i), k));
+            // Within the snapping grid (1e-7 of the scene) of the block's foot; 1e-6 m² of cross product is 2 µm.
+            if (centre > 0) EXPECT_GE(v, -1e-6) << "patch " << i << " under the block reaches outside";
+            else EXPECT_LE(v, 1e-6) << "patch " << i << " outside reaches under the block";
+        }
+    }
+    EXPECT_GT(inside, 0);
+    EXPECT_GT(outside, 0);
+    expect_good_mesh(m, st, 0.02, 4 + 4 * 0.5 * 0.5);
+}

@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "core/scene_reader.h"
+#include "solvers/form_factors.h"
 #include "solvers/path_tracer.h"
 #include "solvers/radiosity_solver.h"
 #include "solvers/sensors.h"
@@ -122,4 +124,33 @@ TEST(Sensors, AMicrometreFromAReflectingEmitterAndOnTheFloor) {
     Rgb pt1 = path_traced_irradiance(geo, on_floor, {0, 0, 1}, 20000, 6, po);
     EXPECT_NEAR(pt0.g, r[0][0].total().g, 0.01 * b_lamp);
     EXPECT_NEAR(pt1.g, r[0][1].total().g, 0.03 * r[0][1].total().g);
+}
+
+TEST(Sensors, APointAtTheFootOfABlockAgreesWithPathTracing) {
+    // On the Cornell box's floor, 0.1 mm from the short block's face: half the
+    // point's sky is that face, seen from so close that its patches' mean
+    // radiosity is the wrong value for what the point sees (the face's foot is
+    // darker). The near-field gather takes the light at the hit points instead.
+    Scene scene = read_scene_file(test::source_path("data/cornell-box/scene.json"));
+    MeshingOptions mo;
+    mo.max_patch_area = scene.settings.max_patch_area;
+    PatchMesh mesh = mesh_scene(scene, mo);
+    SceneGeometry geo(mesh);
+    FormFactorOptions fo;
+    fo.rays_per_patch = 512;
+    SolveOptions so;
+    so.method = "gauss-seidel";
+    so.tolerance = 1e-6;
+    RadiositySolution sol = solve_radiosity(mesh, compute_form_factors(geo, fo), so);
+    SensorSet set;
+    set.name = "foot";
+    set.points = {{{0.19236, 0.001, 0.08388}, {0, 1, 0}}};
+    const double ref = luminance_y(path_traced_irradiance(geo, set.points[0].position, set.points[0].normal, 200000, 3, {}));
+    SensorOptions on, off;
+    off.near_field = 0;
+    const double e_on = luminance_y(compute_sensors(geo, {set}, sol.radiosity, on)[0][0].total());
+    const double e_off = luminance_y(compute_sensors(geo, {set}, sol.radiosity, off)[0][0].total());
+    // Measured: +2.7% with the near field, +10% without (path tracing's own noise ~0.3%).
+    EXPECT_NEAR(e_on, ref, 0.04 * ref);
+    EXPECT_GT(std::fabs(e_off - ref), 0.06 * ref) << "the test no longer tells the near field from the patch mean";
 }
