@@ -15,6 +15,9 @@ struct Box3 {
     void extend(const Vec3& p) { lo = vmin(lo, p); hi = vmax(hi, p); }
     void extend(const Box3& b) { lo = vmin(lo, b.lo); hi = vmax(hi, b.hi); }
     bool empty() const { return !(lo.x <= hi.x); }
+    bool overlaps(const Box3& b) const {
+        return lo.x <= b.hi.x && b.lo.x <= hi.x && lo.y <= b.hi.y && b.lo.y <= hi.y && lo.z <= b.hi.z && b.lo.z <= hi.z;
+    }
 };
 
 class BoxTree {

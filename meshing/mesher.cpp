@@ -89,10 +89,6 @@ std::vector<std::vector<std::array<Vec2, 2>>> find_contacts(const Scene& scene, 
         if (!boxes[ri].empty()) boxes[ri] = Box3{boxes[ri].lo - pad, boxes[ri].hi + pad};
     }
     const BoxTree tree(boxes);
-    auto overlaps = [](const Box3& a, const Box3& b) {
-        return a.lo.x <= b.hi.x && b.lo.x <= a.hi.x && a.lo.y <= b.hi.y && b.lo.y <= a.hi.y && a.lo.z <= b.hi.z &&
-               b.lo.z <= a.hi.z;
-    };
     for (size_t ri = 0; ri < regions.size(); ++ri)
         for (int pi : regions[ri].polygons) {
             const std::vector<Vec3>& V = scene.polygons[size_t(pi)].vertices;
@@ -101,7 +97,7 @@ std::vector<std::vector<std::array<Vec2, 2>>> find_contacts(const Scene& scene, 
                 Box3 eb;
                 eb.extend(a);
                 eb.extend(b);
-                tree.any([&](const Box3& box) { return overlaps(box, eb); },
+                tree.any([&](const Box3& box) { return box.overlaps(eb); },
                          [&](int rj) {
                              const Region& R = regions[size_t(rj)];
                              if (size_t(rj) == ri || std::fabs(dot(R.n, regions[ri].n)) > 0.99) return false;

@@ -18,6 +18,7 @@
 #include <map>
 #include <unordered_map>
 
+#include "core/polygon2.h"
 #include "meshing/region_mesher.h"
 
 namespace radsim {
@@ -154,16 +155,6 @@ void mark_domain(CDT& cdt) {
         if (!cdt.is_infinite(f)) f->set_in_domain(d % 2 == 1);
 }
 
-// Even-odd crossings of the rings: whether p lies inside the region.
-bool inside_rings(const std::vector<Ring2>& rings, double x, double y) {
-    bool in = false;
-    for (const Ring2& r : rings)
-        for (size_t i = 0, j = r.size() - 1; i < r.size(); j = i++)
-            if ((r[i].y > y) != (r[j].y > y) && x < r[j].x + (y - r[j].y) * (r[i].x - r[j].x) / (r[i].y - r[j].y))
-                in = !in;
-    return in;
-}
-
 double distance_to_rings(const std::vector<Ring2>& rings, const Vec2& p) {
     double best = HUGE_VAL;
     for (const Ring2& r : rings)
@@ -187,7 +178,7 @@ void mark_by_rings(CDT& cdt, const std::vector<Ring2>& rings) {
             x += f->vertex(k)->point().x() / 3;
             y += f->vertex(k)->point().y() / 3;
         }
-        f->set_in_domain(inside_rings(rings, x, y));
+        f->set_in_domain(inside_rings(rings, Vec2{x, y}));
     }
 }
 
@@ -257,7 +248,7 @@ RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area,
         if (std::hypot(c[1].x - c[0].x, c[1].y - c[0].y) <= simplify_tol) continue;
         bool ok = true;
         for (const Vec2& p : {c[0], c[1], mid})
-            ok = ok && inside_rings(out.boundary, p.x, p.y) && distance_to_rings(out.boundary, p) > simplify_tol;
+            ok = ok && inside_rings(out.boundary, p) && distance_to_rings(out.boundary, p) > simplify_tol;
         if (ok) inner.push_back(c);
     }
     out.contact_edges = inner.size();

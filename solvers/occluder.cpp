@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/polygon2.h"
+
 namespace radsim {
 
 namespace {
@@ -129,15 +131,8 @@ bool PlanarOccluder::blocks(const Box3& a, const Box3& b, double margin) const {
                 continue;
             if (!apart(s0, s1, h, margin)) return false;
         }
-    // ... and one point of it inside (even-odd crossings over every ring).
-    const Vec2 p = h[0];
-    bool inside = false;
-    for (const auto& r : rings_)
-        for (size_t i = 0, j = r.size() - 1; i < r.size(); j = i++)
-            if ((r[i].y > p.y) != (r[j].y > p.y) &&
-                p.x < r[j].x + (p.y - r[j].y) * (r[i].x - r[j].x) / (r[i].y - r[j].y))
-                inside = !inside;
-    return inside;
+    // ... and one point of it inside.
+    return inside_rings(rings_, h[0]);
 }
 
 }  // namespace radsim
