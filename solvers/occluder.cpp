@@ -13,11 +13,15 @@ double cross2(const Vec2& o, const Vec2& a, const Vec2& b) {
     return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
 }
 
-// Convex hull, counter-clockwise, collinear points dropped (Andrew's monotone chain).
-std::vector<Vec2> convex_hull(std::vector<Vec2> p) {
+// Convex hull of p (which it sorts) into h, counter-clockwise, collinear
+// points dropped (Andrew's monotone chain). No allocation once h has grown.
+void convex_hull(std::vector<Vec2>& p, std::vector<Vec2>& h) {
     std::sort(p.begin(), p.end(), [](const Vec2& a, const Vec2& b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
-    if (p.size() < 3) return p;
-    std::vector<Vec2> h(2 * p.size());
+    if (p.size() < 3) {
+        h = p;
+        return;
+    }
+    h.resize(2 * p.size());
     size_t k = 0;
     for (size_t i = 0; i < p.size(); ++i) {
         while (k >= 2 && cross2(h[k - 2], h[k - 1], p[i]) <= 0) --k;
@@ -28,7 +32,6 @@ std::vector<Vec2> convex_hull(std::vector<Vec2> p) {
         h[k++] = p[i - 1];
     }
     h.resize(k - 1);
-    return h;
 }
 
 // Whether segment [s0, s1] stays more than `margin` away from convex polygon h
@@ -104,8 +107,9 @@ bool PlanarOccluder::blocks(const Box3& a, const Box3& b, double margin) const {
     const double side = sa[0] > 0 ? 1.0 : -1.0;
     for (int k = 0; k < 8; ++k)
         if (side * sa[k] <= margin || side * sb[k] >= -margin) return false;
-    std::vector<Vec2> x;
-    x.reserve(64);
+    // Per thread, reused: this runs once per receiver-luminaire pair.
+    thread_local std::vector<Vec2> x, h;
+    x.clear();
     for (int i = 0; i < 8; ++i)
         for (int j = 0; j < 8; ++j) {
             const Vec3 p = ca[i] + (cb[j] - ca[i]) * (sa[i] / (sa[i] - sb[j]));
@@ -115,7 +119,7 @@ bool PlanarOccluder::blocks(const Box3& a, const Box3& b, double margin) const {
                 return false;
             x.push_back(q);
         }
-    const std::vector<Vec2> h = convex_hull(x);
+    convex_hull(x, h);
     if (h.empty()) return false;
     // No boundary edge within the margin of the hull (most are far from its box)...
     Vec2 hlo{HUGE_VAL, HUGE_VAL}, hhi{-HUGE_VAL, -HUGE_VAL};
