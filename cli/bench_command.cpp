@@ -17,6 +17,7 @@
 //   radsim bench effort [--radiance DIR] [--scenes a,b]   bench_effort.cpp
 //   radsim bench scaling [--scenes a,b]                   bench_scaling.cpp
 //   radsim bench direct [--scenes a,b]                    bench_direct.cpp
+//   radsim bench sensors [--scenes a,b]                   bench_sensors.cpp
 //
 // Tables go to stdout and to DIR/*.csv (default bench-out/).
 #include <sys/stat.h>
@@ -250,6 +251,7 @@ int bench_switches(const std::string& out, const std::vector<std::string>& scene
 int bench_effort(const std::string& out, const std::string& radiance_dir, const std::vector<std::string>& scenes);
 int bench_scaling(const std::string& out, const std::vector<std::string>& scenes);
 int bench_direct(const std::string& out, const std::vector<std::string>& scenes);
+int bench_sensors(const std::string& out, const std::vector<std::string>& scenes);
 
 int run_bench(const BenchOptions& b) {
     // Every named scene is read before any benchmark starts, so that a typo
@@ -279,11 +281,16 @@ int run_bench(const BenchOptions& b) {
     std::vector<std::string> direct_scenes = b.scenes;
     if (direct_scenes.empty()) direct_scenes = {"cornell-box", "office", "two-rooms", "luminous-ceiling", "fzk-haus"};
     if (what == "direct") return bench_direct(b.out, direct_scenes);
+    std::vector<std::string> sensor_scenes = b.scenes;
+    if (sensor_scenes.empty()) sensor_scenes = {"cornell-box", "office", "two-rooms", "fzk-haus"};
+    if (what == "sensors") return bench_sensors(b.out, sensor_scenes);
     if (what == "all")
         return bench_solvers(b.out) | bench_views(b.out) | bench_switches(b.out, switch_scenes, b.tolerance) |
                bench_effort(b.out, b.radiance, effort_scenes) | bench_scaling(b.out, scaling_scenes) |
-               bench_direct(b.out, direct_scenes);
-    std::fprintf(stderr, "radsim bench: '%s' is not a benchmark (solvers, views, switches, effort, scaling, direct, all)\n",
+               bench_direct(b.out, direct_scenes) | bench_sensors(b.out, sensor_scenes);
+    std::fprintf(stderr,
+                 "radsim bench: '%s' is not a benchmark (solvers, views, switches, effort, scaling, direct, sensors, "
+                 "all)\n",
                  what.c_str());
     return 2;
 }

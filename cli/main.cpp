@@ -99,12 +99,12 @@ int main(int argc, char** argv) {
     render->add_flag("--false-colour", ropt.false_colour, "also write <camera>_luminance.png, false colour in cd/m²");
 
     radsim::BenchOptions bopt;
-    CLI::App* bench = app.add_subcommand("bench", "benchmarks: run time against error (solvers, views, switches, effort, scaling, direct, all)");
-    bench->add_option("what", bopt.what, "solvers | views | switches | effort | scaling | direct | all")
-        ->check(CLI::IsMember({"solvers", "views", "switches", "effort", "scaling", "direct", "all"}));
+    CLI::App* bench = app.add_subcommand("bench", "benchmarks: run time against error (solvers, views, switches, effort, scaling, direct, sensors, all)");
+    bench->add_option("what", bopt.what, "solvers | views | switches | effort | scaling | direct | sensors | all")
+        ->check(CLI::IsMember({"solvers", "views", "switches", "effort", "scaling", "direct", "sensors", "all"}));
     bench->add_option("--out", bopt.out, "directory for the CSV tables and PNG charts (default bench-out)");
     bench->add_option("--radiance", bopt.radiance, "directory of Radiance's rtrace and oconv, for bench effort");
-    bench->add_option("--scenes", bopt.scenes, "bundled scenes for bench switches / effort / scaling / direct")->delimiter(',');
+    bench->add_option("--scenes", bopt.scenes, "bundled scenes for bench switches / effort / scaling / direct / sensors")->delimiter(',');
     bench->add_option("--tolerance", bopt.tolerance,
                       "bench switches: solve every scene at this tolerance (and the rays it implies) instead of its own")
         ->check(CLI::Range(1e-15, 0.999999));

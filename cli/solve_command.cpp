@@ -159,6 +159,7 @@ int run_solve(const CommonOptions& o) {
                       {"mesh_area_m2", ms.mesh_area}, {"min_angle_deg", ms.min_angle_deg},
                       {"well_shaped_area_fraction", ms.mesh_area > 0 ? ms.well_shaped_area / ms.mesh_area : 0},
                       {"size_only_regions", ms.size_only_regions}, {"contact_edges", ms.contact_edges},
+                      {"covered_area_m2", ms.covered_area},
                       {"max_patch_area_m2", scene.settings.max_patch_area}};
     {
         nlohmann::json passes = nlohmann::json::array();

@@ -79,16 +79,8 @@ std::vector<Region> find_regions(const Scene& scene, double dist_tol) {
 // lie in its plane, of polygons standing on its front side (the foot of a
 // block on a floor, of a wall on a slab), in the region's 2D frame, snapped.
 std::vector<std::vector<std::array<Vec2, 2>>> find_contacts(const Scene& scene, const std::vector<Region>& regions,
-                                                            double dist_tol, double snap) {
+                                                            const BoxTree& tree, double dist_tol, double snap) {
     std::vector<std::vector<std::array<Vec2, 2>>> out(regions.size());
-    std::vector<Box3> boxes(regions.size());
-    for (size_t ri = 0; ri < regions.size(); ++ri) {
-        for (int pi : regions[ri].polygons)
-            for (const Vec3& v : scene.polygons[size_t(pi)].vertices) boxes[ri].extend(v);
-        const Vec3 pad(dist_tol, dist_tol, dist_tol);
-        if (!boxes[ri].empty()) boxes[ri] = Box3{boxes[ri].lo - pad, boxes[ri].hi + pad};
-    }
-    const BoxTree tree(boxes);
     for (size_t ri = 0; ri < regions.size(); ++ri)
         for (int pi : regions[ri].polygons) {
             const std::vector<Vec3>& V = scene.polygons[size_t(pi)].vertices;
@@ -119,6 +111,52 @@ std::vector<std::vector<std::array<Vec2, 2>>> find_contacts(const Scene& scene, 
                          });
             }
         }
+    return out;
+}
+
+// Bounding box of each region's polygons, grown by `pad`.
+std::vector<Box3> region_boxes(const Scene& scene, const std::vector<Region>& regions, double pad) {
+    std::vector<Box3> boxes(regions.size());
+    for (size_t ri = 0; ri < regions.size(); ++ri) {
+        for (int pi : regions[ri].polygons)
+            for (const Vec3& v : scene.polygons[size_t(pi)].vertices) boxes[ri].extend(v);
+        if (!boxes[ri].empty()) boxes[ri] = Box3{boxes[ri].lo - Vec3(pad, pad, pad), boxes[ri].hi + Vec3(pad, pad, pad)};
+    }
+    return boxes;
+}
+
+// Where two regions (of different materials: one material's coplanar polygons
+// are one region) lie in one plane and face the same way, only one surface
+// can be there: the later region in the scene keeps the overlap, as a later
+// coat of paint would. Per region, the polygons of the later coincident
+// regions, in its 2D frame, snapped: mesh_region cuts them out.
+std::vector<std::vector<Ring2>> find_covers(const Scene& scene, const std::vector<Region>& regions,
+                                            const std::vector<Box3>& boxes, const BoxTree& tree, double dist_tol,
+                                            double snap) {
+    const double kCosTol = std::cos(0.25 * M_PI / 180);
+    std::vector<std::vector<Ring2>> out(regions.size());
+    for (size_t ri = 0; ri < regions.size(); ++ri) {
+        const Region& r = regions[ri];
+        if (boxes[ri].empty()) continue;
+        const Vec3 o = r.n * r.d;
+        tree.any([&](const Box3& box) { return box.overlaps(boxes[ri]); },
+                 [&](int rj) {
+                     const Region& c = regions[size_t(rj)];
+                     if (size_t(rj) <= ri || dot(c.n, r.n) < kCosTol) return false;
+                     for (int pi : c.polygons) {
+                         const std::vector<Vec3>& V = scene.polygons[size_t(pi)].vertices;
+                         bool on = true;
+                         for (const Vec3& v : V) on = on && std::fabs(dot(r.n, v) - r.d) <= dist_tol;
+                         if (!on) continue;
+                         Ring2 ring;
+                         for (const Vec3& v : V)
+                             ring.push_back({std::round(dot(v - o, r.t) / snap) * snap,
+                                             std::round(dot(v - o, r.b) / snap) * snap});
+                         out[ri].push_back(std::move(ring));
+                     }
+                     return false;  // every coincident region
+                 });
+    }
     return out;
 }
 
@@ -172,7 +210,10 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
     const double max_edge = std::sqrt(4 * opt.max_patch_area / std::sqrt(3.0));  // equilateral of the target area
 
     std::vector<Region> regions = find_regions(scene, dist_tol);
-    const auto contacts = find_contacts(scene, regions, dist_tol, snap);
+    const std::vector<Box3> boxes = region_boxes(scene, regions, dist_tol);
+    const BoxTree tree(boxes);
+    const auto contacts = find_contacts(scene, regions, tree, dist_tol, snap);
+    const auto covers = find_covers(scene, regions, boxes, tree, dist_tol, snap);
     PatchMesh m;
     m.region_rings.resize(regions.size());
     for (size_t ri = 0; ri < regions.size(); ++ri) {
@@ -192,7 +233,7 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
         RegionTriangles rt;
         try {
             rt = mesh_region(rings, opt.max_patch_area, opt.min_angle_bound, std::max(10 * snap, 1e-4 * max_edge),
-                             contacts[ri]);
+                             contacts[ri], covers[ri]);
         } catch (const std::exception&) {
             // CGAL could not take this region at all: fan-triangulate its polygons as they are.
             rt = RegionTriangles{};
@@ -209,6 +250,7 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
                 }
         }
         if (!rt.angle_bounded) st.size_only_regions++;
+        st.covered_area += rt.covered_area;
         if (rt.tri.empty()) {
             st.dropped_polygons += r.polygons.size();
             continue;

@@ -1,7 +1,8 @@
 // Scene -> patch mesh. Input polygons are grouped into planar regions
 // (coplanar, same material, same facing), each region is the union of its
 // polygons (which repairs overlaps, slivers, T-junctions and duplicate
-// vertices of real exports), and the union is remeshed into well-shaped
+// vertices of real exports) less what later coincident surfaces of other
+// materials cover, and the result is remeshed into well-shaped
 // triangles of at most max_patch_area by constrained Delaunay refinement.
 #pragma once
 #include <string>
@@ -23,7 +24,8 @@ struct MeshingStats {
     size_t dropped_polygons = 0;   // degenerate after snapping to the region's plane
     size_t contact_edges = 0;      // edges where another surface stands on a region, kept as patch edges
     double input_area = 0;         // sum of the input polygons
-    double region_area = 0;        // area of the unions (overlaps counted once)
+    double region_area = 0;        // area of the unions (overlaps counted once), less covered_area
+    double covered_area = 0;       // given up where two surfaces coincide (the later one is kept)
     double mesh_area = 0;          // sum of the patch areas (front side)
     double min_angle_deg = 180, max_aspect = 0;
     double well_shaped_area = 0;   // area of patches whose smallest angle is at least 20°

@@ -21,6 +21,7 @@ struct RegionTriangles {
     // for the "certainly blocked" shaft test.
     std::vector<Ring2> boundary;
     size_t contact_edges = 0;  // contact segments that became edges
+    double covered_area = 0;   // of the union, given up to coincident surfaces (`covered`)
 };
 
 // Union of simple counter-clockwise polygons (coordinates already snapped),
@@ -34,7 +35,14 @@ struct RegionTriangles {
 // `simplify_tol` from its boundary, become edges of the triangulation, so that
 // no patch straddles the lit floor and the part hidden under the block (a
 // straddling patch averages the two, and every sensor that sees it is off).
+// `covered`: polygons of other surfaces that lie in the region's plane and
+// face the same way (a slab's edge flush with a wall's face, a window frame
+// flush with its wall). Only one surface can be there: the union of `covered`
+// is cut out of the region, so that the light reaching that spot is counted
+// once (two coincident patches would each receive it in full, and reciprocity
+// between them and the rest of the scene fails).
 RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area, double angle_bound,
-                            double simplify_tol, const std::vector<std::array<Vec2, 2>>& contacts = {});
+                            double simplify_tol, const std::vector<std::array<Vec2, 2>>& contacts = {},
+                            const std::vector<Ring2>& covered = {});
 
 }  // namespace radsim

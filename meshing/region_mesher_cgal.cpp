@@ -100,6 +100,39 @@ Ring2 to_ring(const EPolygon& p) {
     return r;
 }
 
+// Counter-clockwise simple polygons for CGAL's Boolean operations; a ring
+// that is not simple becomes the triangles of a fan.
+std::vector<EPolygon> simple_polygons(const std::vector<Ring2>& polygons) {
+    std::vector<EPolygon> simple;
+    for (const Ring2& r : polygons) {
+        EPolygon p;
+        for (const Vec2& v : r) p.push_back(EK::Point_2(v.x, v.y));
+        if (p.size() < 3) continue;
+        if (p.is_simple()) {
+            if (p.orientation() == CGAL::CLOCKWISE) p.reverse_orientation();
+            simple.push_back(std::move(p));
+            continue;
+        }
+        for (size_t k = 1; k + 1 < r.size(); ++k) {
+            EPolygon t;
+            t.push_back(EK::Point_2(r[0].x, r[0].y));
+            t.push_back(EK::Point_2(r[k].x, r[k].y));
+            t.push_back(EK::Point_2(r[k + 1].x, r[k + 1].y));
+            if (t.orientation() == CGAL::COLLINEAR) continue;
+            if (t.orientation() == CGAL::CLOCKWISE) t.reverse_orientation();
+            simple.push_back(std::move(t));
+        }
+    }
+    return simple;
+}
+
+double pwh_area(const EPwh& p) {
+    if (p.is_unbounded()) return 0;
+    double a = std::fabs(CGAL::to_double(p.outer_boundary().area()));
+    for (auto h = p.holes_begin(); h != p.holes_end(); ++h) a -= std::fabs(CGAL::to_double(h->area()));
+    return a;
+}
+
 // Drops vertices that lie within `tol` of the chord of their neighbours
 // (collinear remnants of slivers and T-junctions on a region's boundary).
 Ring2 simplify(Ring2 r, double tol) {
@@ -128,6 +161,7 @@ Ring2 simplify(Ring2 r, double tol) {
 // face, stepping one level deeper across each constrained edge.
 void mark_domain(CDT& cdt) {
     for (auto f = cdt.all_faces_begin(); f != cdt.all_faces_end(); ++f) f->set_in_domain(false);
+    if (cdt.dimension() < 2) return;  // no faces: nothing inside
     std::unordered_map<CDT::Face_handle, int> level;
     level.reserve(cdt.number_of_faces() * 2 + 8);
     std::deque<std::pair<CDT::Face_handle, int>> border{{cdt.infinite_face(), 0}};
@@ -185,35 +219,27 @@ void mark_by_rings(CDT& cdt, const std::vector<Ring2>& rings) {
 }  // namespace
 
 RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area, double angle_bound,
-                            double simplify_tol, const std::vector<std::array<Vec2, 2>>& contacts) {
+                            double simplify_tol, const std::vector<std::array<Vec2, 2>>& contacts,
+                            const std::vector<Ring2>& covered) {
     const double max_edge = std::sqrt(4 * max_area / std::sqrt(3.0));
     RegionTriangles out;
-    // 1. Exact union. Non-simple rings are split into fan triangles first.
-    std::vector<EPolygon> simple;
-    for (const Ring2& r : polygons) {
-        EPolygon p;
-        for (const Vec2& v : r) p.push_back(EK::Point_2(v.x, v.y));
-        if (p.size() < 3) continue;
-        if (p.is_simple()) {
-            if (p.orientation() == CGAL::CLOCKWISE) p.reverse_orientation();
-            simple.push_back(std::move(p));
-            continue;
-        }
-        for (size_t k = 1; k + 1 < r.size(); ++k) {
-            EPolygon t;
-            t.push_back(EK::Point_2(r[0].x, r[0].y));
-            t.push_back(EK::Point_2(r[k].x, r[k].y));
-            t.push_back(EK::Point_2(r[k + 1].x, r[k + 1].y));
-            if (t.orientation() == CGAL::COLLINEAR) continue;
-            if (t.orientation() == CGAL::CLOCKWISE) t.reverse_orientation();
-            simple.push_back(std::move(t));
-        }
-    }
+    // 1. Exact union (minus the covered part). Non-simple rings are split into fan triangles first.
+    std::vector<EPolygon> simple = simple_polygons(polygons), cover = simple_polygons(covered);
     if (simple.empty()) return out;
     std::vector<Ring2> rings;
     try {
         EPolygonSet set;
         set.join(simple.begin(), simple.end());
+        if (!cover.empty()) {
+            double before = 0;
+            std::vector<EPwh> whole;
+            set.polygons_with_holes(std::back_inserter(whole));
+            for (const EPwh& p : whole) before += pwh_area(p);
+            EPolygonSet cut;
+            cut.join(cover.begin(), cover.end());
+            set.difference(cut);
+            out.covered_area = before;  // minus what is left, below
+        }
         std::vector<EPwh> pwh;
         set.polygons_with_holes(std::back_inserter(pwh));
         for (const EPwh& p : pwh) {
@@ -227,11 +253,13 @@ RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area,
                 rings.push_back(simplify(hole, simplify_tol));
             }
         }
+        if (!cover.empty()) out.covered_area = std::max(0.0, out.covered_area - out.union_area);
     } catch (const std::exception&) {
         // CGAL refused the input (a precondition failed): mesh the largest
         // polygon alone rather than fail; the region is reported as not refined.
         rings.clear();
         out.union_area = 0;
+        out.covered_area = 0;
         out.refined = false;
         size_t best = 0;
         for (size_t k = 1; k < simple.size(); ++k)
@@ -241,6 +269,7 @@ RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area,
     }
     for (const Ring2& r : rings)
         if (r.size() >= 3) out.boundary.push_back(r);
+    if (out.boundary.empty()) return out;  // covered entirely, or nothing left after simplification
     // Contact edges well inside the domain (both ends, and the middle).
     std::vector<std::array<Vec2, 2>> inner;
     for (const auto& c : contacts) {

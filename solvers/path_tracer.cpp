@@ -185,7 +185,7 @@ Image render_path(const SceneGeometry& geo, const Camera& cam, const RenderOptio
 }
 
 Rgb path_traced_irradiance(const SceneGeometry& geo, const Vec3& at, const Vec3& n, int samples, uint64_t seed,
-                           const RenderOptions& opt, size_t* rays_out) {
+                           const RenderOptions& opt, size_t* rays_out, double* y_variance) {
     const Vec3 p = geo.sensor_origin(at, n);  // off the surface the point may lie on
     // E = integral of L cos over the hemisphere: light sampling from the point
     // (a floating sensor: no surface, no offset) and cosine-sampled paths, with MIS.
@@ -193,9 +193,11 @@ Rgb path_traced_irradiance(const SceneGeometry& geo, const Vec3& at, const Vec3&
     const LightSampler lights(m, opt.power_light_selection);
     const bool nee = opt.next_event && !lights.empty();
     Rgb sum(0.0);
+    double y_sum = 0, y_sq = 0;  // of each sample's luminance, for y_variance
     size_t rays = 0;
     for (int k = 0; k < samples; ++k) {
         Rng rng(render_detail::sample_seed(seed, 0, uint64_t(k)), 3);
+        Rgb sample(0.0);
         if (nee) {
             LightSample ls = lights.sample_point(rng.uniform(), rng.uniform(), rng.uniform());
             Vec3 d = ls.p - p;
@@ -212,18 +214,25 @@ Rgb path_traced_irradiance(const SceneGeometry& geo, const Vec3& at, const Vec3&
                     if (shadow.tfar <= 0 || !geo.tracer().occluded(shadow)) {
                         double pdf_w = ls.pdf_area * d2 / cl;
                         double w = render_detail::power_heuristic(pdf_w, cosine_hemisphere_pdf(cs));
-                        sum += ls.radiance * (cs * w / pdf_w);
+                        sample += ls.radiance * (cs * w / pdf_w);
                     }
                 }
             }
         }
         // Cosine sampling: L cos / pdf = pi L.
         Vec3 local = sample_cosine_hemisphere(rng.uniform(), rng.uniform());
-        if (local.z <= 0) continue;
-        Ray r{p, to_world(local, n), geo.point_epsilon(), HUGE_VAL};
-        sum += trace_path(geo, lights, opt, nee, r, cosine_hemisphere_pdf(local.z), 1, rng, rays) * kPi;
+        if (local.z > 0) {
+            Ray r{p, to_world(local, n), geo.point_epsilon(), HUGE_VAL};
+            sample += trace_path(geo, lights, opt, nee, r, cosine_hemisphere_pdf(local.z), 1, rng, rays) * kPi;
+        }
+        sum += sample;
+        const double y = luminance_y(sample);
+        y_sum += y;
+        y_sq += y * y;
     }
     if (rays_out) *rays_out += rays;
+    if (y_variance)
+        *y_variance = samples > 1 ? std::max(0.0, (y_sq - y_sum * y_sum / samples) / (samples - 1)) : 0.0;
     return sum / double(std::max(samples, 1));
 }
 

@@ -57,8 +57,10 @@ Image render_path(const SceneGeometry& geo, const Camera& cam, const RenderOptio
 
 // Irradiance at a floating sensor point (p, n) by path tracing: an
 // independent reference for the radiosity sensors (tests and benchmarks).
+// With `y_variance`, also the unbiased sample variance of one sample's
+// luminance (divide by `samples` for the variance of the returned mean's).
 Rgb path_traced_irradiance(const SceneGeometry& geo, const Vec3& p, const Vec3& n, int samples, uint64_t seed,
-                           const RenderOptions& opt, size_t* rays = nullptr);
+                           const RenderOptions& opt, size_t* rays = nullptr, double* y_variance = nullptr);
 
 // Pieces that the path tracer and the final gather share.
 namespace render_detail {

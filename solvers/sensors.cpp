@@ -3,6 +3,7 @@
 #include <tbb/parallel_for.h>
 
 #include <atomic>
+#include <functional>
 
 #include "core/error.h"
 #include "core/progress.h"
@@ -24,11 +25,20 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
     std::vector<std::vector<SensorReading>> out(sets.size());
     const DirectLight lights(geo, true, opt.shaft_culling);
     const LightSampler light_sampler(m, true);
+    // A hit at distance t on patch j is in j's near field.
+    auto near = [&](int j, double t) {
+        return opt.near_field > 0 && !m.reflectance[size_t(j)].is_zero() &&
+               t * t < opt.near_field * opt.near_field * m.area[size_t(j)];
+    };
     // Near field: the reflected radiosity at point x of patch j itself,
     // rho_j (H_direct(x) + H_indirect(x)): the direct part from one light
     // sample, the indirect one from secondary cosine rays into the solution
-    // (their B - M: the emission they reach is the light sample's part).
-    auto reflected_at = [&](const Vec3& x, int j, Rng& rng, size_t& count) {
+    // (their B - M: the emission they reach is the light sample's part). A
+    // secondary ray that lands within the near field of its own patch (in a
+    // corner, the floor at the foot of a wall) goes one level further, up to
+    // near_field_depth levels: each level's error is the next one's times rho.
+    std::function<Rgb(const Vec3&, int, int, Rng&, size_t&)> reflected_at = [&](const Vec3& x, int j, int level,
+                                                                                Rng& rng, size_t& count) -> Rgb {
         const Rgb& rho = m.reflectance[size_t(j)];
         Rgb h = light_sampler.empty()
                     ? Rgb(0.0)
@@ -37,9 +47,14 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
         for (int s = 0; s < opt.near_field_rays; ++s) {
             Ray r2{geo.offset(x, j), to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()), m.normal[size_t(j)]),
                    0.0, HUGE_VAL};
-            const int k = geo.trace(r2);
+            Hit hit;
+            const int k = geo.trace(r2, &hit);
             ++count;
-            if (k >= 0) hi += reflected[size_t(k)];
+            if (k < 0) continue;
+            if (level < opt.near_field_depth && near(k, hit.t))
+                hi += reflected_at(r2.org + r2.dir * hit.t, k, level + 1, rng, count);
+            else
+                hi += reflected[size_t(k)];
         }
         return h + rho * hi / double(std::max(opt.near_field_rays, 1));
     };
@@ -63,7 +78,9 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
                 if (B.empty()) continue;
                 Rgb ind(0.0);
                 if (geo.sees_all_unoccluded(p)) {
-                    // Exact for piecewise-constant radiosity: E = sum_j B_j F_{dA -> j}.
+                    // Exact for piecewise-constant radiosity: E = sum_j B_j F_{dA -> j}. No near field
+                    // here: with its one light sample per hit it cost this sum its exactness (furnace
+                    // sensors 2.0 -> 1.988), and nothing occludes the light in a convex room.
                     for (size_t j = 0; j < m.size(); ++j) {
                         if (reflected[j].is_zero()) continue;
                         const Vec3 tri[3] = {m.vertex(uint32_t(j), 0), m.vertex(uint32_t(j), 1), m.vertex(uint32_t(j), 2)};
@@ -81,9 +98,8 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
                     for (int g = 0; g < opt.gather_rays; ++g) {
                         int j = geo.classify(rv[g], hv[g]);
                         if (j < 0) continue;
-                        if (opt.near_field > 0 && !m.reflectance[size_t(j)].is_zero() &&
-                            hv[g].t * hv[g].t < opt.near_field * opt.near_field * m.area[size_t(j)])
-                            ind += reflected_at(rv[g].org + rv[g].dir * hv[g].t, j, rng, local);
+                        if (near(j, hv[g].t))
+                            ind += reflected_at(rv[g].org + rv[g].dir * hv[g].t, j, 1, rng, local);
                         else
                             ind += reflected[j];
                     }

@@ -8,9 +8,10 @@
 // of a wall or of a block) that mean is the wrong value for the part of the
 // patch the sensor sees, so gather rays that hit a patch within about its own
 // size take the reflected light at the hit point itself, one bounce further
-// (a two-level final gather whose second level uses the patches' means;
+// (a final gather of two or three levels whose last uses the patches' means;
 // SensorOptions::near_field). On the Cornell box a floor sensor 0.1 mm from
-// the short block read 10% high with the mean, 2.7% with the near field.
+// the short block read 10% high with the mean, 2.7% with one level of near
+// field, within 2% with two.
 #pragma once
 #include <vector>
 
@@ -22,7 +23,12 @@ namespace radsim {
 
 struct SensorOptions {
     int gather_rays = 2048;
-    int visibility_rays = 32;  // shadow rays per emitter region (x2), and per patch in a penumbra
+    // Shadow rays per emitter region (x2), and per patch in a penumbra. A
+    // region whose 2x rays all agree is taken as wholly visible or wholly
+    // hidden, so they must be many: a Cornell floor point near the open
+    // front sees 3% of the lamp past the short block, and 64 rays all
+    // blocked (probability 0.97^64 = 14%) dropped its 2% of direct light.
+    int visibility_rays = 128;
     uint64_t seed = 1;
     bool shaft_culling = true;  // no shadow rays where nothing enters a point's shaft to a luminaire
     // Gather hits closer than near_field x the size (sqrt of the area) of the
@@ -31,6 +37,10 @@ struct SensorOptions {
     // patch's mean; 0 turns it off.
     double near_field = 1.0;
     int near_field_rays = 4;
+    // Levels: a secondary ray that lands in its own patch's near field goes
+    // one level further while below this (the floor at the foot of a block:
+    // floor and block face are each in the other's near field).
+    int near_field_depth = 2;
 };
 
 struct SensorReading {

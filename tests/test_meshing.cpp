@@ -106,10 +106,14 @@ TEST(Meshing, FzkHausKeepsItsArea) {
     PatchMesh mesh = mesh_scene(s, mo, &st);
     EXPECT_GT(mesh.size(), 1000u);
     for (size_t i = 0; i < mesh.size(); ++i) ASSERT_LE(mesh.area[i], 0.25 * (1 + 1e-9));
-    // The union of each region loses only what overlapped; the mesh covers the union.
+    // The union of each region loses only what overlapped within it, or what a
+    // coincident surface of another product covers (1.8% here: slab edges flush
+    // with wall faces, rafters on the roof); the mesh covers the rest.
     EXPECT_NEAR(st.mesh_area, st.region_area, 1e-6 * st.region_area);
-    EXPECT_NEAR(st.region_area, st.input_area, 1e-3 * st.input_area)
-        << "input " << st.input_area << " m², regions " << st.region_area << " m²";
+    EXPECT_GT(st.covered_area, 0.01 * st.input_area);
+    EXPECT_LT(st.covered_area, 0.03 * st.input_area);
+    EXPECT_NEAR(st.region_area + st.covered_area, st.input_area, 1e-3 * st.input_area)
+        << "input " << st.input_area << " m², regions " << st.region_area << " m², covered " << st.covered_area;
 }
 
 #include "meshing/adaptive_refine.h"
@@ -203,4 +207,34 @@ TEST(Meshing, NoFloorPatchStraddlesTheFootOfABlock) {
     EXPECT_GT(inside, 0);
     EXPECT_GT(outside, 0);
     expect_good_mesh(m, st, 0.02, 4 + 4 * 0.5 * 0.5);
+}
+
+TEST(Meshing, CoincidentSurfacesOfTwoMaterialsAreMeshedOnce) {
+    // A 2 m x 1 m panel and, flush on it and facing the same way, a 1 m x 1 m
+    // panel of another material overlapping it by half (a window frame on its
+    // wall, a slab's edge on a wall's face): only one surface can be there.
+    // The later one keeps the overlap; the earlier one is cut back to the rest.
+    Scene s;
+    int wall = test::grey(s, "wall", 0.5), frame = test::grey(s, "frame", 0.3);
+    s.add_polygon(test::rect_z(0, 0, 2, 1, 0, true, wall));
+    s.add_polygon(test::rect_z(1.5, 0, 2.5, 1, 0, true, frame));
+    s.add_polygon(test::rect_z(0, 0, 2, 1, 0, false, frame));  // the other face of the sheet: not coincident
+    MeshingOptions mo;
+    mo.max_patch_area = 0.02;
+    MeshingStats st;
+    PatchMesh m = mesh_scene(s, mo, &st);
+    expect_good_mesh(m, st, 0.02, 2.5 + 2.0);
+    EXPECT_NEAR(st.covered_area, 0.5, 1e-9);
+    double wall_area = 0, frame_up = 0, frame_down = 0;
+    for (size_t i = 0; i < m.size(); ++i) {
+        if (m.material[i] == wall) {
+            wall_area += m.area[i];
+            EXPECT_LE(m.centroid[i].x, 1.5) << "wall patch " << i << " under the frame";
+        } else {
+            (m.normal[i].z > 0 ? frame_up : frame_down) += m.area[i];
+        }
+    }
+    EXPECT_NEAR(wall_area, 1.5, 1e-6);
+    EXPECT_NEAR(frame_up, 1.0, 1e-6);
+    EXPECT_NEAR(frame_down, 2.0, 1e-6);
 }

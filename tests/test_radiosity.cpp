@@ -60,6 +60,54 @@ INSTANTIATE_TEST_SUITE_P(AllSolvers, Furnace,
                          ::testing::Combine(::testing::Values("jacobi", "gauss-seidel", "shooting", "bicgstab"),
                                             ::testing::Values(0.5, 0.9, 0.99)));
 
+// A closed room lit by one ceiling lamp, and the same room with a second,
+// coincident copy of part of its floor (another material name, the same
+// reflectance): physically the same room. Counted twice, the copy would
+// receive the lamp's light in full on top of the floor (the lamp's row would
+// sum to more than 1, "escaped" light turns negative) and reciprocity would
+// fail between the two and everything they see.
+TEST(Radiosity, CoincidentCopyOfAFloorChangesNothing) {
+    auto solve = [](bool with_copy, double& floor_b, EnergyBalance& eb, double& covered) {
+        Scene s;
+        int wall = test::grey(s, "wall", 0.5), copy = test::grey(s, "copy", 0.5), lamp = test::grey(s, "lamp", 0, 10);
+        s.add_box({0, 0, 0}, {2, 1.5, 1}, wall, true, "room");
+        s.add_polygon(test::rect_z(0.8, 0.6, 1.2, 0.9, 0.999, false, lamp));
+        if (with_copy) s.add_polygon(test::rect_z(0.5, 0.25, 1.5, 1.25, 0, true, copy));
+        MeshingStats st;
+        MeshingOptions mo;
+        mo.max_patch_area = 0.02;
+        PatchMesh mesh = mesh_scene(s, mo, &st);
+        covered = st.covered_area;
+        SceneGeometry geo(mesh);
+        FormFactorOptions fo;
+        fo.rays_per_patch = 1024;
+        FormFactors ff = compute_form_factors(geo, fo);
+        SolveOptions so;
+        so.tolerance = 1e-7;
+        RadiositySolution sol = solve_radiosity(mesh, ff, so);
+        ASSERT_TRUE(sol.converged);
+        double sum = 0, area = 0;
+        for (size_t i = 0; i < mesh.size(); ++i)
+            if (mesh.normal[i].z > 0.5) {
+                sum += sol.radiosity[i].g * mesh.area[i];
+                area += mesh.area[i];
+            }
+        floor_b = sum / area;
+        eb = energy_balance(mesh, ff, sol.radiosity, sol.irradiance);
+    };
+    double plain = 0, copied = 0, covered_plain = 0, covered = 0;
+    EnergyBalance e_plain, e_copied;
+    solve(false, plain, e_plain, covered_plain);
+    solve(true, copied, e_copied, covered);
+    EXPECT_EQ(covered_plain, 0.0);
+    EXPECT_NEAR(covered, 1.0, 1e-9);
+    EXPECT_NEAR(copied, plain, 0.005 * plain) << "mean floor radiosity";
+    for (const EnergyBalance* e : {&e_plain, &e_copied}) {
+        EXPECT_LT(e->rel_error, 1e-6);
+        EXPECT_NEAR(e->escaped, 0.0, 1e-3 * e->emitted) << "a closed room";
+    }
+}
+
 // Integrating sphere: F_ij = A_j / A, so with one patch emitting E and every
 // patch reflecting rho the others reach rho E A_e / (A (1 - rho)).
 TEST(IntegratingSphere, ConvergesToClosedForm) {

@@ -126,16 +126,31 @@ TEST(Sensors, AMicrometreFromAReflectingEmitterAndOnTheFloor) {
     EXPECT_NEAR(pt1.g, r[0][1].total().g, 0.03 * r[0][1].total().g);
 }
 
+namespace {
+
+// The bundled Cornell box, meshed at its own patch size.
+struct CornellBox {
+    Scene scene = read_scene_file(test::source_path("data/cornell-box/scene.json"));
+    PatchMesh mesh;
+    std::unique_ptr<SceneGeometry> geo;
+    CornellBox() {
+        MeshingOptions mo;
+        mo.max_patch_area = scene.settings.max_patch_area;
+        mesh = mesh_scene(scene, mo);
+        geo = std::make_unique<SceneGeometry>(mesh);
+    }
+};
+
+}  // namespace
+
 TEST(Sensors, APointAtTheFootOfABlockAgreesWithPathTracing) {
     // On the Cornell box's floor, 0.1 mm from the short block's face: half the
     // point's sky is that face, seen from so close that its patches' mean
     // radiosity is the wrong value for what the point sees (the face's foot is
     // darker). The near-field gather takes the light at the hit points instead.
-    Scene scene = read_scene_file(test::source_path("data/cornell-box/scene.json"));
-    MeshingOptions mo;
-    mo.max_patch_area = scene.settings.max_patch_area;
-    PatchMesh mesh = mesh_scene(scene, mo);
-    SceneGeometry geo(mesh);
+    CornellBox box;
+    const SceneGeometry& geo = *box.geo;
+    const PatchMesh& mesh = box.mesh;
     FormFactorOptions fo;
     fo.rays_per_patch = 512;
     SolveOptions so;
@@ -145,12 +160,34 @@ TEST(Sensors, APointAtTheFootOfABlockAgreesWithPathTracing) {
     SensorSet set;
     set.name = "foot";
     set.points = {{{0.19236, 0.001, 0.08388}, {0, 1, 0}}};
-    const double ref = luminance_y(path_traced_irradiance(geo, set.points[0].position, set.points[0].normal, 200000, 3, {}));
+    const double ref = luminance_y(path_traced_irradiance(geo, set.points[0].position, set.points[0].normal, 800000, 3, {}));
     SensorOptions on, off;
     off.near_field = 0;
     const double e_on = luminance_y(compute_sensors(geo, {set}, sol.radiosity, on)[0][0].total());
     const double e_off = luminance_y(compute_sensors(geo, {set}, sol.radiosity, off)[0][0].total());
-    // Measured: +2.7% with the near field, +10% without (path tracing's own noise ~0.3%).
-    EXPECT_NEAR(e_on, ref, 0.04 * ref);
+    // Measured (bench sensors): +0.6% with two levels of near field, +2.7% with one, +10% without
+    // (the path-traced reference's own noise: 0.5% at 800k samples).
+    EXPECT_NEAR(e_on, ref, 0.02 * ref);
     EXPECT_GT(std::fabs(e_off - ref), 0.06 * ref) << "the test no longer tells the near field from the patch mean";
+}
+
+TEST(Sensors, APointThatSeesALittleOfTheLampGetsItsShare) {
+    // On the Cornell box's floor near the open front: the short block hides
+    // all of the lamp but a sliver (about 3%), which is 2% of the point's
+    // light. A unanimous 64-ray group test drops it with probability 14%
+    // (bench sensors' run did: radsim's direct part was 0 there); with the
+    // 64 rays this test's seed gives +13%. The direct part against path
+    // tracing to depth 1.
+    CornellBox box;
+    const SceneGeometry& geo = *box.geo;
+    SensorSet set;
+    set.name = "front";
+    set.points = {{{0.08244, 0.001, 0.02796}, {0, 1, 0}}};
+    RenderOptions direct_only;
+    direct_only.max_depth = 1;
+    const double ref =
+        luminance_y(path_traced_irradiance(geo, set.points[0].position, set.points[0].normal, 400000, 9, direct_only));
+    ASSERT_GT(ref, 0.0);
+    const double got = luminance_y(compute_sensors(geo, {set}, {}, SensorOptions{})[0][0].direct);
+    EXPECT_NEAR(got, ref, 0.05 * ref);
 }
