@@ -165,7 +165,7 @@ void DirectLight::factors(const Vec3& p, const Vec3& n, int skip_region, uint64_
         uint64_t gseed = seed ^ mix64(gi + 1);
         double v = group_visibility(g, p, n, gseed, 2 * vis_rays, agree);
         if (rays) *rays += size_t(2 * vis_rays);
-        if (agree || g.patches.size() == 1) {
+        if ((agree && !(confirm_hidden_ && v == 0)) || g.patches.size() == 1) {
             for (size_t k = start; k < out.size(); ++k) out[k].second *= v;
             continue;
         }

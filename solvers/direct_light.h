@@ -73,6 +73,12 @@ class DirectLight {
     // Of the others, those found certainly blocked (a wall across the whole shaft).
     size_t shafts_blocked() const { return shafts_blocked_.load(); }
 
+    // Where a region's group rays from a point all come back blocked, check
+    // its patches one by one before taking it as hidden (for sensors: the
+    // sliver of a lamp seen past an edge may be all the direct light a point
+    // in a shadow gets, and 256 rays over the whole lamp can miss it).
+    void confirm_hidden(bool on) { confirm_hidden_ = on; }
+
     // Irradiance sum_e M_e F_{p->e} V_e.
     Rgb irradiance(const Vec3& p, const Vec3& n, uint64_t seed, int vis_rays, size_t* rays = nullptr) const;
 
@@ -99,7 +105,7 @@ class DirectLight {
     double group_visibility(const Group& g, const Vec3& p, const Vec3& n, uint64_t seed, int rays, bool& agree) const;
 
     const SceneGeometry& geo_;
-    bool use_convexity_ = true, use_shafts_ = true;
+    bool use_convexity_ = true, use_shafts_ = true, confirm_hidden_ = false;
     mutable std::atomic<size_t> shafts_tested_{0}, shafts_clear_{0}, shafts_blocked_{0};
     std::vector<Group> groups_;
     size_t count_ = 0;

@@ -23,7 +23,8 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
     std::vector<Rgb> reflected(m.size());
     for (size_t j = 0; j < m.size(); ++j) reflected[j] = B.empty() ? Rgb(0.0) : B[j] - m.exitance[j];
     std::vector<std::vector<SensorReading>> out(sets.size());
-    const DirectLight lights(geo, true, opt.shaft_culling);
+    DirectLight lights(geo, true, opt.shaft_culling);
+    lights.confirm_hidden(true);
     const LightSampler light_sampler(m, true);
     // A hit at distance t on patch j is in j's near field.
     auto near = [&](int j, double t) {

@@ -173,11 +173,11 @@ TEST(Sensors, APointAtTheFootOfABlockAgreesWithPathTracing) {
 
 TEST(Sensors, APointThatSeesALittleOfTheLampGetsItsShare) {
     // On the Cornell box's floor near the open front: the short block hides
-    // all of the lamp but a sliver (about 3%), which is 2% of the point's
-    // light. A unanimous 64-ray group test drops it with probability 14%
-    // (bench sensors' run did: radsim's direct part was 0 there); with the
-    // 64 rays this test's seed gives +13%. The direct part against path
-    // tracing to depth 1.
+    // all of the lamp but a sliver, which is 2% of the point's light. Group
+    // tests of 64 and even 256 rays over the whole lamp came back all blocked
+    // for most seeds (radsim's direct part was 0 there); a lamp found hidden
+    // is now checked patch by patch. The direct part, for several seeds,
+    // against path tracing to depth 1.
     CornellBox box;
     const SceneGeometry& geo = *box.geo;
     SensorSet set;
@@ -188,6 +188,14 @@ TEST(Sensors, APointThatSeesALittleOfTheLampGetsItsShare) {
     const double ref =
         luminance_y(path_traced_irradiance(geo, set.points[0].position, set.points[0].normal, 400000, 9, direct_only));
     ASSERT_GT(ref, 0.0);
-    const double got = luminance_y(compute_sensors(geo, {set}, {}, SensorOptions{})[0][0].direct);
-    EXPECT_NEAR(got, ref, 0.05 * ref);
+    double mean = 0;
+    const int seeds = 6;
+    for (int seed = 1; seed <= seeds; ++seed) {
+        SensorOptions so;
+        so.seed = uint64_t(seed);
+        const double got = luminance_y(compute_sensors(geo, {set}, {}, so)[0][0].direct);
+        EXPECT_NEAR(got, ref, 0.15 * ref) << "seed " << seed;
+        mean += got / seeds;
+    }
+    EXPECT_NEAR(mean, ref, 0.05 * ref);
 }
