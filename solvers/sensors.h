@@ -23,11 +23,11 @@ namespace radsim {
 
 struct SensorOptions {
     int gather_rays = 2048;
-    // Shadow rays per emitter region (x2), and per patch in a penumbra. A
-    // region whose 2x rays all agree is taken as wholly visible or wholly
-    // hidden, so they must be many: a Cornell floor point near the open
-    // front sees 3% of the lamp past the short block, and 64 rays all
-    // blocked (probability 0.97^64 = 14%) dropped its 2% of direct light.
+    // Shadow rays per emitter region (x2), then per patch where those disagree
+    // or all come back blocked (DirectLight::confirm_hidden: a Cornell floor
+    // point near the open front sees a sliver of the lamp past the short
+    // block, 2% of its light, which 64 and even 256 rays over the whole lamp
+    // missed for most seeds).
     int visibility_rays = 128;
     uint64_t seed = 1;
     bool shaft_culling = true;  // no shadow rays where nothing enters a point's shaft to a luminaire

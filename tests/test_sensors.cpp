@@ -165,8 +165,8 @@ TEST(Sensors, APointAtTheFootOfABlockAgreesWithPathTracing) {
     off.near_field = 0;
     const double e_on = luminance_y(compute_sensors(geo, {set}, sol.radiosity, on)[0][0].total());
     const double e_off = luminance_y(compute_sensors(geo, {set}, sol.radiosity, off)[0][0].total());
-    // Measured (bench sensors): +0.6% with two levels of near field, +2.7% with one, +10% without
-    // (the path-traced reference's own noise: 0.5% at 800k samples).
+    // Measured (bench sensors, 2.56M samples): +1.7% with two levels of near field, +3.6% with one;
+    // +10% without (the reference here has 0.5% noise at 800k samples).
     EXPECT_NEAR(e_on, ref, 0.02 * ref);
     EXPECT_GT(std::fabs(e_off - ref), 0.06 * ref) << "the test no longer tells the near field from the patch mean";
 }
