@@ -214,6 +214,18 @@ int bench_sensors(const std::string& out, const std::vector<std::string>& scenes
              << "\n";
         double bright = 0;
         for (const PointReference& r : ref) bright = std::max(bright, r.mean());
+        // The direct part's reference (path tracing to depth 1, as many samples
+        // as the point's reference) for the points that fail or stay undecided.
+        std::vector<double> ref_direct(at.size(), -1);
+        tbb::parallel_for(size_t(0), at.size(), [&](size_t k) {
+            const Verdict v = verdict(luminance_y(got[k]), ref[k], bright, limit);
+            if (v != Verdict::Fail && v != Verdict::Undecided) return;
+            RenderOptions direct_only;
+            direct_only.max_depth = 1;
+            ref_direct[k] = luminance_y(path_traced_irradiance(geo, at[k].p, at[k].n,
+                                                               int(std::min(ref[k].samples, 1L << 30)), 0xd1ec7ULL + k,
+                                                               direct_only));
+        });
         size_t count[4] = {0, 0, 0, 0};
         long total_samples = 0;
         double sq = 0, norm = 0, worst = 0;
@@ -233,10 +245,7 @@ int bench_sensors(const std::string& out, const std::vector<std::string>& scenes
                 << "," << a.p.z << "," << a.n.x << "," << a.n.y << "," << a.n.z << "," << y << "," << r << ","
                 << (r > 0 ? ref[k].sigma() / r : 0) << "," << ref[k].samples << "," << e << "," << name_of(v) << "\n";
             if (v == Verdict::Fail || v == Verdict::Undecided) {
-                RenderOptions direct_only;
-                direct_only.max_depth = 1;
-                const double rd = luminance_y(path_traced_irradiance(geo, a.p, a.n, int(std::min(ref[k].samples, 1L << 30)),
-                                                                     0xd1ec7ULL + k, direct_only));
+                const double rd = ref_direct[k];
                 const double yd = luminance_y(got_direct[k]);
                 std::printf("  %s %s[%zu] at (%.4g %.4g %.4g) n (%.2g %.2g %.2g): radsim %.5g, reference %.5g "
                             "+- %.2f%% (%ld samples): %+.2f%%, %s; direct %.5g vs %.5g (%+.2f%%), the rest %.5g vs "
