@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <tuple>
 #include <unordered_map>
 
 #include "core/box_tree.h"
 #include "core/error.h"
+#include "core/polygon2.h"
 #include "meshing/region_mesher.h"
 
 namespace radsim {
@@ -75,42 +77,125 @@ std::vector<Region> find_regions(const Scene& scene, double dist_tol) {
     return regions;
 }
 
-// Where other surfaces touch a region: edges of polygons of other regions that
-// lie in its plane, of polygons standing on its front side (the foot of a
-// block on a floor, of a wall on a slab), in the region's 2D frame, snapped.
+// Where polygon V (unit normal nv) meets region R's plane so that it can hide
+// part of R's front, as 3D segments in R's plane: the edges of V that lie in
+// the plane when V stands on R's front side (the foot of a block on a floor,
+// of a wall on a slab), or the stretches of the line along which V passes
+// through the plane (a wall through a slab, a rafter through a roof: the
+// faces of a solid that passes through a surface outline the part of it the
+// solid buries).
+void plane_contacts(const std::vector<Vec3>& V, const Vec3& nv, const Region& R, double tol, double near,
+                    std::vector<std::array<Vec3, 2>>& out) {
+    const size_t n = V.size();
+    std::vector<double> s(n);
+    double lo = HUGE_VAL, hi = -HUGE_VAL;  // V's extent off R's plane
+    for (size_t k = 0; k < n; ++k) {
+        s[k] = dot(R.n, V[k]) - R.d;
+        lo = std::min(lo, s[k]);
+        hi = std::max(hi, s[k]);
+    }
+    if (std::fabs(dot(nv, R.n)) > 0.99) {
+        // Parallel, close in front (a lamp under a ceiling, a rug on a floor):
+        // its outline, cast straight onto R, is where R's light changes
+        // abruptly. (Coincident ones are cut out instead: find_covers.)
+        if (lo > tol && hi <= near)
+            for (size_t k = 0; k < n; ++k)
+                out.push_back({V[k] - R.n * s[k], V[(k + 1) % n] - R.n * s[(k + 1) % n]});
+        return;
+    }
+    lo = std::min(lo, 0.0);
+    hi = std::max(hi, 0.0);
+    if (hi <= tol) return;  // nothing of V in front of R
+    if (lo >= -tol) {       // standing on R's front: its edges in the plane
+        for (size_t k = 0; k < n; ++k)
+            if (std::fabs(s[k]) <= tol && std::fabs(s[(k + 1) % n]) <= tol) out.push_back({V[k], V[(k + 1) % n]});
+        return;
+    }
+    // Passing through: the points where V's boundary meets the plane, ordered
+    // along the line of the two planes; V covers the stretches between
+    // consecutive points whose middle lies inside V.
+    Vec3 line = cross(R.n, nv);
+    if (length(line) == 0) return;
+    line = normalize(line);
+    std::vector<Vec3> pts;
+    for (size_t k = 0; k < n; ++k) {
+        const double sa = s[k], sb = s[(k + 1) % n];
+        if (std::fabs(sa) <= tol) pts.push_back(V[k] - R.n * sa);
+        else if (std::fabs(sb) > tol && (sa < 0) != (sb < 0))
+            pts.push_back(V[k] + (V[(k + 1) % n] - V[k]) * (sa / (sa - sb)));
+    }
+    std::sort(pts.begin(), pts.end(), [&](const Vec3& a, const Vec3& b) { return dot(a, line) < dot(b, line); });
+    Vec3 t, b;
+    orthonormal_basis(nv, t, b);
+    std::vector<Ring2> ring(1);
+    for (const Vec3& v : V) ring[0].push_back({dot(v, t), dot(v, b)});
+    for (size_t k = 0; k + 1 < pts.size(); ++k) {
+        if (dot(pts[k + 1] - pts[k], line) <= tol) continue;
+        const Vec3 mid = (pts[k] + pts[k + 1]) * 0.5;
+        if (inside_rings(ring, {dot(mid, t), dot(mid, b)})) out.push_back({pts[k], pts[k + 1]});
+    }
+}
+
+// Where other surfaces touch or pass through a region (plane_contacts), in
+// the region's 2D frame, snapped: mesh_region makes them patch edges.
 std::vector<std::vector<std::array<Vec2, 2>>> find_contacts(const Scene& scene, const std::vector<Region>& regions,
-                                                            const BoxTree& tree, double dist_tol, double snap) {
+                                                            const BoxTree& tree, double dist_tol, double near,
+                                                            double snap) {
     std::vector<std::vector<std::array<Vec2, 2>>> out(regions.size());
-    for (size_t ri = 0; ri < regions.size(); ++ri)
+    std::vector<std::array<Vec3, 2>> segs;
+    std::unordered_map<int, size_t> first;  // per region touched by region ri: where ri's segments start
+    for (size_t ri = 0; ri < regions.size(); ++ri) {
+        first.clear();
         for (int pi : regions[ri].polygons) {
             const std::vector<Vec3>& V = scene.polygons[size_t(pi)].vertices;
-            for (size_t k = 0; k < V.size(); ++k) {
-                const Vec3 &a = V[k], &b = V[(k + 1) % V.size()];
-                Box3 eb;
-                eb.extend(a);
-                eb.extend(b);
-                tree.any([&](const Box3& box) { return box.overlaps(eb); },
-                         [&](int rj) {
-                             const Region& R = regions[size_t(rj)];
-                             if (size_t(rj) == ri || std::fabs(dot(R.n, regions[ri].n)) > 0.99) return false;
-                             if (std::fabs(dot(R.n, a) - R.d) > dist_tol || std::fabs(dot(R.n, b) - R.d) > dist_tol)
-                                 return false;
-                             double lo = 0, hi = 0;  // the polygon's extent off R's plane
-                             for (const Vec3& v : V) {
-                                 lo = std::min(lo, dot(R.n, v) - R.d);
-                                 hi = std::max(hi, dot(R.n, v) - R.d);
-                             }
-                             if (lo < -dist_tol || hi <= dist_tol) return false;  // not standing on its front
-                             const Vec3 o = R.n * R.d;
-                             auto flat = [&](const Vec3& p) {
-                                 return Vec2{std::round(dot(p - o, R.t) / snap) * snap,
-                                             std::round(dot(p - o, R.b) / snap) * snap};
-                             };
-                             out[size_t(rj)].push_back({flat(a), flat(b)});
-                             return false;  // all regions the edge touches
-                         });
-            }
+            Box3 pb;
+            for (const Vec3& v : V) pb.extend(v);
+            pb = Box3{pb.lo - Vec3(near, near, near), pb.hi + Vec3(near, near, near)};
+            tree.any([&](const Box3& box) { return box.overlaps(pb); },
+                     [&](int rj) {
+                         const Region& R = regions[size_t(rj)];
+                         if (size_t(rj) == ri) return false;
+                         segs.clear();
+                         plane_contacts(V, regions[ri].n, R, dist_tol, near, segs);
+                         const Vec3 o = R.n * R.d;
+                         auto flat = [&](const Vec3& p) {
+                             return Vec2{std::round(dot(p - o, R.t) / snap) * snap,
+                                         std::round(dot(p - o, R.b) / snap) * snap};
+                         };
+                         if (!segs.empty()) first.emplace(rj, out[size_t(rj)].size());
+                         for (const auto& sg : segs) out[size_t(rj)].push_back({flat(sg[0]), flat(sg[1])});
+                         return false;  // every region the polygon meets
+                     });
         }
+        // An edge that two of ri's polygons share, run in opposite directions,
+        // is inside ri's surface (a triangulated face's diagonal), not an outline.
+        for (const auto& [rj, start] : first) {
+            auto& segs2 = out[size_t(rj)];
+            auto key = [](const std::array<Vec2, 2>& s) {
+                const bool fwd = s[0].x < s[1].x || (s[0].x == s[1].x && s[0].y < s[1].y);
+                return std::make_tuple(fwd ? s[0].x : s[1].x, fwd ? s[0].y : s[1].y, fwd ? s[1].x : s[0].x,
+                                       fwd ? s[1].y : s[0].y, fwd);
+            };
+            std::vector<std::tuple<double, double, double, double, bool>> keys;
+            for (size_t k = start; k < segs2.size(); ++k) keys.push_back(key(segs2[k]));
+            std::vector<size_t> order(keys.size());
+            for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+            std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return keys[a] < keys[b]; });
+            std::vector<uint8_t> drop(keys.size(), 0);
+            for (size_t k = 0; k + 1 < order.size(); ++k) {
+                const auto &a = keys[order[k]], &b = keys[order[k + 1]];
+                if (std::get<0>(a) == std::get<0>(b) && std::get<1>(a) == std::get<1>(b) && std::get<2>(a) == std::get<2>(b) &&
+                    std::get<3>(a) == std::get<3>(b) && std::get<4>(a) != std::get<4>(b) && !drop[order[k]]) {
+                    drop[order[k]] = drop[order[k + 1]] = 1;
+                    ++k;
+                }
+            }
+            size_t w = start;
+            for (size_t k = start; k < segs2.size(); ++k)
+                if (!drop[k - start]) segs2[w++] = segs2[k];
+            segs2.resize(w);
+        }
+    }
     return out;
 }
 
@@ -212,7 +297,10 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
     std::vector<Region> regions = find_regions(scene, dist_tol);
     const std::vector<Box3> boxes = region_boxes(scene, regions, dist_tol);
     const BoxTree tree(boxes);
-    const auto contacts = find_contacts(scene, regions, tree, dist_tol, snap);
+    // Parallel surfaces closer in front of a region than a tenth of a patch edge
+    // outline its patches (their shadow edge is sharp at the scale of a patch;
+    // FZK-Haus: 7% more patches at a tenth, 23% at a quarter).
+    const auto contacts = find_contacts(scene, regions, tree, dist_tol, 0.1 * max_edge, snap);
     const auto covers = find_covers(scene, regions, boxes, tree, dist_tol, snap);
     PatchMesh m;
     m.region_rings.resize(regions.size());

@@ -3,7 +3,9 @@
 // polygons (which repairs overlaps, slivers, T-junctions and duplicate
 // vertices of real exports) less what later coincident surfaces of other
 // materials cover, and the result is remeshed into well-shaped
-// triangles of at most max_patch_area by constrained Delaunay refinement.
+// triangles of at most max_patch_area by constrained Delaunay refinement,
+// with patch edges along the lines where other surfaces stand on the region,
+// pass through it or hang close in front of it.
 #pragma once
 #include <string>
 
@@ -22,7 +24,7 @@ struct MeshingStats {
     size_t size_only_regions = 0;  // regions whose small input angles ruled out the angle bound
     size_t fallback_regions = 0;   // regions meshed without refinement (CGAL could not)
     size_t dropped_polygons = 0;   // degenerate after snapping to the region's plane
-    size_t contact_edges = 0;      // edges where another surface stands on a region, kept as patch edges
+    size_t contact_edges = 0;      // where another surface stands on, passes through or hangs close before a region: patch edges
     double input_area = 0;         // sum of the input polygons
     double region_area = 0;        // area of the unions (overlaps counted once), less covered_area
     double covered_area = 0;       // given up where two surfaces coincide (the later one is kept)

@@ -20,7 +20,7 @@ struct RegionTriangles {
     // clockwise; after simplification, as triangulated): an opaque occluder
     // for the "certainly blocked" shaft test.
     std::vector<Ring2> boundary;
-    size_t contact_edges = 0;  // contact segments that became edges
+    size_t contact_edges = 0;  // contact stretches that became edges
     double covered_area = 0;   // of the union, given up to coincident surfaces (`covered`)
 };
 
@@ -31,10 +31,14 @@ struct RegionTriangles {
 // a fan first. Never throws for geometric reasons.
 // `simplify_tol` drops boundary vertices that deviate less than it from the chord of their neighbours.
 // `contacts`: segments along which other surfaces touch the region (the foot
-// of a block standing on a floor); those lying inside the domain, more than
-// `simplify_tol` from its boundary, become edges of the triangulation, so that
-// no patch straddles the lit floor and the part hidden under the block (a
-// straddling patch averages the two, and every sensor that sees it is off).
+// of a block standing on a floor), pass through it (a wall through a slab) or
+// hang close in front of it (a lamp under a ceiling). Their stretches inside
+// the domain, running on to its boundary where they reach it, become edges of
+// the triangulation, inserted after its refinement, so that no patch
+// straddles the lit floor and the part hidden under the block (a straddling
+// patch averages the two, every sensor that sees it is off, and the light it
+// sends out from its buried part is lost). Stretches far below a patch, or
+// that would meet others at slivers of angles, are left out.
 // `covered`: polygons of other surfaces that lie in the region's plane and
 // face the same way (a slab's edge flush with a wall's face, a window frame
 // flush with its wall). Only one surface can be there: the union of `covered`

@@ -216,6 +216,263 @@ void mark_by_rings(CDT& cdt, const std::vector<Ring2>& rings) {
     }
 }
 
+double point_segment_distance(const Vec2& p, const Vec2& a, const Vec2& b) {
+    const double ex = b.x - a.x, ey = b.y - a.y, l2 = ex * ex + ey * ey;
+    const double t = l2 > 0 ? std::clamp(((p.x - a.x) * ex + (p.y - a.y) * ey) / l2, 0.0, 1.0) : 0.0;
+    return std::hypot(p.x - a.x - t * ex, p.y - a.y - t * ey);
+}
+
+// A stretch of a contact edge inside the domain; an end flagged `on` lies on
+// the domain's boundary (a ring vertex, or a point of a ring edge).
+struct Piece {
+    Vec2 p[2];
+    bool on[2];
+    double length() const { return std::hypot(p[1].x - p[0].x, p[1].y - p[0].y); }
+};
+
+// The stretches of the contact segments that lie inside the domain more than
+// `tol` from its boundary, except where they end on it: a wall through a slab
+// runs on to the slab's edge. An end within `tol` of the boundary is put on
+// it, at the ring's vertex if one is that near.
+std::vector<Piece> clip_contacts(const std::vector<Ring2>& rings, const std::vector<std::array<Vec2, 2>>& contacts,
+                                 double tol) {
+    auto cross2 = [](double ax, double ay, double bx, double by) { return ax * by - ay * bx; };
+    // p put on the boundary: the nearest point of the nearest ring edge, or its vertex within tol.
+    auto onto_boundary = [&](const Vec2& p, Vec2& q) {
+        double best = HUGE_VAL;
+        for (const Ring2& r : rings)
+            for (size_t i = 0; i < r.size(); ++i) {
+                const Vec2 &a = r[i], &b = r[(i + 1) % r.size()];
+                const double ex = b.x - a.x, ey = b.y - a.y, l2 = ex * ex + ey * ey;
+                const double t = l2 > 0 ? std::clamp(((p.x - a.x) * ex + (p.y - a.y) * ey) / l2, 0.0, 1.0) : 0.0;
+                const Vec2 f{a.x + t * ex, a.y + t * ey};
+                const double d = std::hypot(p.x - f.x, p.y - f.y);
+                if (d < best) {
+                    best = d;
+                    const double along = t * std::sqrt(l2);
+                    q = along <= tol ? a : std::sqrt(l2) - along <= tol ? b : f;
+                }
+            }
+        return best;
+    };
+    std::vector<Piece> out;
+    for (const auto& c : contacts) {
+        const double dx = c[1].x - c[0].x, dy = c[1].y - c[0].y, len = std::hypot(dx, dy);
+        if (len <= tol) continue;
+        std::vector<double> ts{0, 1};
+        for (const Ring2& r : rings)
+            for (size_t i = 0; i < r.size(); ++i) {
+                const Vec2 &a = r[i], &b = r[(i + 1) % r.size()];
+                const double ex = b.x - a.x, ey = b.y - a.y;
+                const double den = cross2(dx, dy, ex, ey);
+                if (std::fabs(den) <= 1e-12 * len * std::hypot(ex, ey)) continue;  // parallel
+                const double t = cross2(a.x - c[0].x, a.y - c[0].y, ex, ey) / den;
+                const double u = cross2(a.x - c[0].x, a.y - c[0].y, dx, dy) / den;
+                if (t > 0 && t < 1 && u >= 0 && u <= 1) ts.push_back(t);
+            }
+        std::sort(ts.begin(), ts.end());
+        for (size_t k = 0; k + 1 < ts.size(); ++k) {
+            if ((ts[k + 1] - ts[k]) * len <= tol) continue;
+            const double tm = 0.5 * (ts[k] + ts[k + 1]);
+            const Vec2 mid{c[0].x + tm * dx, c[0].y + tm * dy};
+            if (!inside_rings(rings, mid) || distance_to_rings(rings, mid) <= tol) continue;
+            Piece pc;
+            for (int e = 0; e < 2; ++e) {
+                const double t = ts[k + size_t(e)];
+                pc.p[e] = {c[0].x + t * dx, c[0].y + t * dy};
+                Vec2 q;
+                pc.on[e] = onto_boundary(pc.p[e], q) <= tol;
+                if (pc.on[e]) pc.p[e] = q;
+            }
+            if (pc.length() > tol) out.push_back(pc);
+        }
+    }
+    return out;
+}
+
+// Contact pieces that make patch edges worth having: ends within `weld` of
+// each other (or of a ring vertex) become one, pieces shorter than 8 `weld`
+// go (far below a patch, they would only leave slivers), and the rest are
+// taken longest first, each only if it keeps clear of the ring edges and of
+// the pieces taken: further than `weld` from them except at a shared end, or
+// where it crosses one, at an angle of at least 10° (the CDT inserts the
+// crossing point); an end on the boundary meets its ring edge at 10° or more.
+std::vector<Piece> tidy_contacts(const std::vector<Ring2>& rings, std::vector<Piece> pieces, double weld) {
+    std::vector<Vec2> reps;
+    for (const Ring2& r : rings) reps.insert(reps.end(), r.begin(), r.end());
+    for (Piece& pc : pieces)
+        for (Vec2& p : pc.p) {
+            bool found = false;
+            for (size_t k = 0; k < reps.size() && !found; ++k)
+                if (std::hypot(p.x - reps[k].x, p.y - reps[k].y) <= weld) {
+                    p = reps[k];
+                    found = true;
+                }
+            if (!found) reps.push_back(p);
+        }
+    // Where an end of one piece lies on another (a wall's foot meeting the
+    // foot of the wall it abuts), or two pieces cross, the other piece is
+    // split there, at exactly that point: the pieces then meet at a shared
+    // end and the triangulation never has to construct an intersection.
+    auto cross_point = [](const Piece& a, const Piece& b, Vec2& x) {
+        const double ux = a.p[1].x - a.p[0].x, uy = a.p[1].y - a.p[0].y, vx = b.p[1].x - b.p[0].x, vy = b.p[1].y - b.p[0].y;
+        const double den = ux * vy - uy * vx;
+        if (den == 0) return false;
+        const double wx = b.p[0].x - a.p[0].x, wy = b.p[0].y - a.p[0].y;
+        const double t = (wx * vy - wy * vx) / den, u = (wx * uy - wy * ux) / den;
+        if (!(t > 0 && t < 1 && u > 0 && u < 1)) return false;
+        x = {a.p[0].x + t * ux, a.p[0].y + t * uy};
+        return true;
+    };
+    auto is_end = [](const Piece& q, const Vec2& e) {
+        return (q.p[0].x == e.x && q.p[0].y == e.y) || (q.p[1].x == e.x && q.p[1].y == e.y);
+    };
+    for (int pass = 0; pass < 4; ++pass) {
+        bool changed = false;
+        std::vector<Piece> next;
+        for (size_t i = 0; i < pieces.size(); ++i) {
+            // Points where piece i is to be split: ends of other pieces on it, crossings.
+            std::vector<Vec2> at;
+            const Piece& q = pieces[i];
+            for (size_t j = 0; j < pieces.size(); ++j) {
+                if (j == i) continue;
+                for (const Vec2& e : pieces[j].p)
+                    if (!is_end(q, e) && point_segment_distance(e, q.p[0], q.p[1]) <= weld &&
+                        std::hypot(e.x - q.p[0].x, e.y - q.p[0].y) > weld && std::hypot(e.x - q.p[1].x, e.y - q.p[1].y) > weld)
+                        at.push_back(e);
+                Vec2 x;
+                if (cross_point(q, pieces[j], x)) {
+                    for (const Vec2& r : reps)
+                        if (std::hypot(x.x - r.x, x.y - r.y) <= weld) { x = r; break; }
+                    if (!is_end(q, x)) {
+                        reps.push_back(x);
+                        at.push_back(x);
+                    }
+                }
+            }
+            if (at.empty()) {
+                next.push_back(q);
+                continue;
+            }
+            changed = true;
+            const double ux = q.p[1].x - q.p[0].x, uy = q.p[1].y - q.p[0].y;
+            std::sort(at.begin(), at.end(), [&](const Vec2& a, const Vec2& b) {
+                return (a.x - q.p[0].x) * ux + (a.y - q.p[0].y) * uy < (b.x - q.p[0].x) * ux + (b.y - q.p[0].y) * uy;
+            });
+            Piece cur{{q.p[0], q.p[0]}, {q.on[0], false}};
+            for (const Vec2& x : at) {
+                if (x.x == cur.p[0].x && x.y == cur.p[0].y) continue;
+                cur.p[1] = x;
+                next.push_back(cur);
+                cur = Piece{{x, x}, {false, false}};
+            }
+            cur.p[1] = q.p[1];
+            cur.on[1] = q.on[1];
+            next.push_back(cur);
+        }
+        pieces.swap(next);
+        if (!changed) break;
+    }
+    std::vector<Piece> sorted;
+    for (const Piece& pc : pieces)
+        if (pc.length() > 8 * weld) sorted.push_back(pc);
+    std::sort(sorted.begin(), sorted.end(), [](const Piece& a, const Piece& b) { return a.length() > b.length(); });
+    const double kSin = std::sin(10 * M_PI / 180);
+    auto same = [](const Vec2& a, const Vec2& b) { return a.x == b.x && a.y == b.y; };
+    auto sine = [](const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
+        const double ux = b.x - a.x, uy = b.y - a.y, vx = d.x - c.x, vy = d.y - c.y;
+        return std::fabs(ux * vy - uy * vx) / (std::hypot(ux, uy) * std::hypot(vx, vy));
+    };
+    auto orient = [](const Vec2& o, const Vec2& p, const Vec2& q) {
+        return (p.x - o.x) * (q.y - o.y) - (p.y - o.y) * (q.x - o.x);
+    };
+    auto crosses = [&](const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
+        const double d1 = orient(a, b, c), d2 = orient(a, b, d), d3 = orient(c, d, a), d4 = orient(c, d, b);
+        return ((d1 < 0 && d2 > 0) || (d1 > 0 && d2 < 0)) && ((d3 < 0 && d4 > 0) || (d3 > 0 && d4 < 0));
+    };
+    // Distance between segments (a, b) and (c, d), leaving out ends they share.
+    auto apart = [&](const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
+        double m = HUGE_VAL;
+        if (!same(a, c) && !same(a, d)) m = std::min(m, point_segment_distance(a, c, d));
+        if (!same(b, c) && !same(b, d)) m = std::min(m, point_segment_distance(b, c, d));
+        if (!same(c, a) && !same(c, b)) m = std::min(m, point_segment_distance(c, a, b));
+        if (!same(d, a) && !same(d, b)) m = std::min(m, point_segment_distance(d, a, b));
+        return m;
+    };
+    std::vector<Piece> taken;
+    for (const Piece& pc : sorted) {
+        const Vec2 &a = pc.p[0], &b = pc.p[1];
+        bool ok = true;
+        for (const Ring2& r : rings)
+            for (size_t i = 0; i < r.size() && ok; ++i) {
+                const Vec2 &c = r[i], &d = r[(i + 1) % r.size()];
+                double m = HUGE_VAL;  // clearance, leaving out the ends that lie on this edge
+                bool ends_on = false;
+                for (int e = 0; e < 2; ++e) {
+                    const double de = point_segment_distance(pc.p[e], c, d);
+                    if (pc.on[e] && de <= weld) ends_on = true;
+                    else m = std::min(m, de);
+                }
+                // An end put on this edge may sit a rounding error beyond it: that is no crossing.
+                if (!ends_on && crosses(a, b, c, d)) { ok = false; break; }
+                if (!same(c, a) && !same(c, b)) m = std::min(m, point_segment_distance(c, a, b));
+                if (!same(d, a) && !same(d, b)) m = std::min(m, point_segment_distance(d, a, b));
+                ok = m > weld && (!ends_on || sine(a, b, c, d) >= kSin);
+            }
+        for (size_t k = 0; k < taken.size() && ok; ++k) {
+            const Vec2 &c = taken[k].p[0], &d = taken[k].p[1];
+            if (crosses(a, b, c, d)) ok = sine(a, b, c, d) >= kSin && apart(a, b, c, d) > weld;
+            else if (same(a, c) || same(a, d) || same(b, c) || same(b, d)) {
+                if ((same(a, c) && same(b, d)) || (same(a, d) && same(b, c))) ok = false;  // the same piece
+                else if (sine(a, b, c, d) < kSin) {
+                    // Continuing in line from a shared end is fine; folding back along the other is not.
+                    const Vec2 s = (same(a, c) || same(a, d)) ? a : b;
+                    const Vec2 pa = same(s, a) ? b : a, pcn = same(s, c) ? d : c;
+                    ok = (pa.x - s.x) * (pcn.x - s.x) + (pa.y - s.y) * (pcn.y - s.y) < 0;
+                }
+                ok = ok && apart(a, b, c, d) > weld;
+            } else ok = apart(a, b, c, d) > weld;
+        }
+        if (ok) taken.push_back(pc);
+    }
+    return taken;
+}
+
+// Puts point p, which lies on the domain's boundary, into the refined
+// triangulation: the vertex already there, or a new vertex splitting the
+// constrained edge it lies on (told so explicitly: after rounding p may sit a
+// hair off the edge, and a plain insertion would leave a sliver beside it).
+CDT::Vertex_handle insert_on_boundary(CDT& cdt, const Vec2& p, double weld) {
+    const K::Point_2 P(p.x, p.y);
+    CDT::Locate_type lt;
+    int li;
+    CDT::Face_handle f = cdt.locate(P, lt, li);
+    if (lt == CDT::VERTEX) return f->vertex(li);
+    if (lt == CDT::EDGE) return cdt.insert(P, lt, f, li);
+    // The nearest constrained edge (p may also have fallen a hair outside the
+    // convex hull, where locate's face need not touch it) and its nearer end.
+    CDT::Vertex_handle best_v;
+    double best_vd = HUGE_VAL, best_ed = HUGE_VAL;
+    CDT::Face_handle best_f;
+    int best_i = -1;
+    for (auto e = cdt.finite_edges_begin(); e != cdt.finite_edges_end(); ++e) {
+        if (!cdt.is_constrained(*e)) continue;
+        CDT::Vertex_handle a = e->first->vertex(e->first->cw(e->second)), b = e->first->vertex(e->first->ccw(e->second));
+        const Vec2 pa{a->point().x(), a->point().y()}, pb{b->point().x(), b->point().y()};
+        const double de = point_segment_distance(p, pa, pb);
+        if (de >= best_ed) continue;
+        best_ed = de;
+        best_f = e->first;
+        best_i = e->second;
+        const double da = std::hypot(pa.x - p.x, pa.y - p.y), db = std::hypot(pb.x - p.x, pb.y - p.y);
+        best_vd = std::min(da, db);
+        best_v = da <= db ? a : b;
+    }
+    if (best_vd <= weld) return best_v;
+    if (best_i >= 0 && best_ed <= weld) return cdt.insert(P, CDT::EDGE, best_f, best_i);
+    return cdt.insert(P, lt, f, li);
+}
+
 }  // namespace
 
 RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area, double angle_bound,
@@ -267,19 +524,17 @@ RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area,
         rings.push_back(to_ring(simple[best]));
         out.union_area = std::fabs(ring_area(rings.back()));
     }
-    for (const Ring2& r : rings)
-        if (r.size() >= 3) out.boundary.push_back(r);
-    if (out.boundary.empty()) return out;  // covered entirely, or nothing left after simplification
-    // Contact edges well inside the domain (both ends, and the middle).
-    std::vector<std::array<Vec2, 2>> inner;
-    for (const auto& c : contacts) {
-        const Vec2 mid{0.5 * (c[0].x + c[1].x), 0.5 * (c[0].y + c[1].y)};
-        if (std::hypot(c[1].x - c[0].x, c[1].y - c[0].y) <= simplify_tol) continue;
-        bool ok = true;
-        for (const Vec2& p : {c[0], c[1], mid})
-            ok = ok && inside_rings(out.boundary, p) && distance_to_rings(out.boundary, p) > simplify_tol;
-        if (ok) inner.push_back(c);
+    {
+        std::vector<Ring2> kept;
+        for (Ring2& r : rings)
+            if (r.size() >= 3) kept.push_back(std::move(r));
+        rings.swap(kept);
     }
+    if (rings.empty()) return out;  // covered entirely, or nothing left after simplification
+    // Contact edges: their stretches inside the domain, ending on its boundary where they reach it.
+    const double weld = std::max(simplify_tol, 1e-3 * max_edge);
+    const std::vector<Piece> inner = tidy_contacts(rings, clip_contacts(rings, contacts, weld), weld);
+    out.boundary = rings;
     out.contact_edges = inner.size();
     // 2. Constrained Delaunay triangulation of the boundary rings, refined.
     //    Small input angles can make the angle-bounded refinement cascade; when
@@ -287,7 +542,7 @@ RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area,
     size_t boundary_vertices = 0;
     for (const Ring2& r : rings) boundary_vertices += r.size();
     double expected = out.union_area / (0.25 * max_edge * max_edge) + 1;
-    size_t budget = size_t(8 * expected) + 4 * boundary_vertices + 16 * inner.size() + 64;
+    size_t budget = size_t(8 * expected) + 4 * boundary_vertices + 64;
     CDT cdt;
     auto build = [&] {
         cdt.clear();
@@ -298,17 +553,17 @@ RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area,
             cdt.insert_constraint(pts.begin(), pts.end(), true);
         }
         mark_domain(cdt);
-        if (inner.empty()) return;
-        for (const auto& c : inner) cdt.insert_constraint(K::Point_2(c[0].x, c[0].y), K::Point_2(c[1].x, c[1].y));
-        mark_by_rings(cdt, out.boundary);
     };
     auto refine = [&](double bound) {
         try {
             Mesher mesher(cdt, Criteria(bound, max_area));
             mesher.init(true);
-            while (!mesher.is_refinement_done()) {
+            // A step inserts at most one vertex; CGAL can also step without
+            // end and without inserting (an encroached subsegment it cannot
+            // split): both budgets.
+            for (size_t steps = 0; !mesher.is_refinement_done(); ++steps) {
                 mesher.step_by_step_refine_mesh();
-                if (cdt.number_of_vertices() > budget) return false;
+                if (cdt.number_of_vertices() > budget || steps > 4 * budget) return false;
             }
             return true;
         } catch (const std::exception&) {
@@ -324,8 +579,48 @@ RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area,
             build();
         }
     }
-    if (inner.empty()) mark_domain(cdt);
-    else mark_by_rings(cdt, out.boundary);
+    mark_domain(cdt);
+    // 3. Contact edges go into the refined triangulation, not before its
+    //    refinement: Delaunay refinement splits every constrained subsegment a
+    //    vertex encroaches, and contacts that cross thin regions or end near
+    //    other features made CGAL's refiner step without end or construct
+    //    non-finite points (FZK-Haus stair stringers). Inserting a constraint
+    //    only re-triangulates the faces it crosses, from the vertices around
+    //    it; pieces are split to half a patch edge first so that those faces
+    //    stay patch-sized, and faces still larger than a patch are split at
+    //    their centroids (a point insertion keeps the triangulation conforming).
+    if (!inner.empty()) {
+        for (const Piece& c : inner) {
+            CDT::Vertex_handle ends[2];
+            for (int e = 0; e < 2; ++e)
+                ends[e] = c.on[e] ? insert_on_boundary(cdt, c.p[e], weld) : cdt.insert(K::Point_2(c.p[e].x, c.p[e].y));
+            if (ends[0] == ends[1]) continue;
+            const K::Point_2 p0 = ends[0]->point(), p1 = ends[1]->point();
+            const int parts = std::max(1, int(std::ceil(c.length() / (0.5 * max_edge))));
+            CDT::Vertex_handle prev = ends[0];
+            for (int k = 1; k <= parts; ++k) {
+                const double t = double(k) / parts;
+                CDT::Vertex_handle next =
+                    k == parts ? ends[1]
+                               : cdt.insert(K::Point_2(p0.x() + t * (p1.x() - p0.x()), p0.y() + t * (p1.y() - p0.y())));
+                if (next != prev) cdt.insert_constraint(prev, next);
+                prev = next;
+            }
+        }
+        mark_by_rings(cdt, out.boundary);
+        for (size_t inserted = 0; inserted < budget;) {
+            std::vector<K::Point_2> centres;
+            for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f)
+                if (f->is_in_domain() &&
+                    std::fabs(CGAL::to_double(CGAL::area(f->vertex(0)->point(), f->vertex(1)->point(),
+                                                         f->vertex(2)->point()))) > max_area)
+                    centres.push_back(CGAL::centroid(f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point()));
+            if (centres.empty()) break;
+            for (const auto& p : centres) cdt.insert(p);
+            inserted += centres.size();
+            mark_by_rings(cdt, out.boundary);
+        }
+    }
     // 3. Export the domain's triangles.
     std::map<CDT::Vertex_handle, int> index;
     for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/scene_reader.h"
+#include "meshing/region_mesher.h"
 #include "test_util.h"
 
 using namespace radsim;
@@ -157,56 +158,166 @@ TEST(AdaptiveRefine, SplitsOnlyWhereTheRadiosityVaries) {
     EXPECT_EQ(twins_after, twins_before);
 }
 
-TEST(Meshing, NoFloorPatchStraddlesTheFootOfABlock) {
-    // A 0.5 m block (sides only, as the Cornell box's blocks) standing on a
-    // 2 m floor, turned by 30°: its four bottom edges lie in the floor's plane.
-    // Every floor patch must lie wholly under the block or wholly outside it,
-    // else its radiosity averages the lit floor and the dark part beneath.
+// Every patch of `material` lies wholly inside the convex outline `q`
+// (counter-clockwise seen from above) or wholly outside it, within the
+// snapping grid (1e-7 of the scene; 1e-6 m² of cross product is 2 µm), and
+// there are patches of both kinds.
+void expect_patches_split_by(const PatchMesh& m, int material, const std::array<Vec3, 4>& q) {
+    auto inside = [&](const Vec3& p) {  // > 0 inside: the smallest edge cross product
+        double sign = 1e300;
+        for (size_t k = 0; k < 4; ++k) {
+            const Vec3 e = q[(k + 1) % 4] - q[k], d = p - q[k];
+            sign = std::min(sign, e.x * d.y - e.y * d.x);
+        }
+        return sign;
+    };
+    int in = 0, out = 0;
+    for (size_t i = 0; i < m.size(); ++i) {
+        if (m.material[i] != material) continue;
+        const double centre = inside(m.centroid[i]);
+        (centre > 0 ? in : out)++;
+        for (int k = 0; k < 3; ++k) {
+            const double v = inside(m.vertex(uint32_t(i), k));
+            if (centre > 0) EXPECT_GE(v, -1e-6) << "patch " << i << " inside the outline reaches outside";
+            else EXPECT_LE(v, 1e-6) << "patch " << i << " outside the outline reaches inside";
+        }
+    }
+    EXPECT_GT(in, 0);
+    EXPECT_GT(out, 0);
+}
+
+// A 0.5 m block (sides only) on a 2 m floor, turned by 30°, its sides from
+// z = `bottom` to 0.5 m: every floor patch must lie wholly under the block or
+// wholly outside it, else its radiosity averages the lit floor and the dark
+// part beneath (and the light it sends out from its buried part is lost).
+void expect_floor_split_by_block(double bottom) {
     Scene s;
     int floor = test::grey(s, "floor", 0.5), block = test::grey(s, "block", 0.5);
     s.add_polygon(test::rect_z(0, 0, 2, 2, 0, true, floor));
-    const double c = std::cos(M_PI / 6), sn = std::sin(M_PI / 6), h = 0.5;
-    Vec3 foot[4];
-    for (int k = 0; k < 4; ++k) {
-        const double u = (k == 1 || k == 2) ? 0.25 : -0.25, v = (k >= 2) ? 0.25 : -0.25;
-        foot[k] = {1 + c * u - sn * v, 1 + sn * u + c * v, 0};
-    }
-    for (int k = 0; k < 4; ++k) {  // outward side faces, counter-clockwise seen from outside
-        const Vec3 a = foot[k], b = foot[(k + 1) % 4];
-        InputPolygon p;
-        p.vertices = {a, b, b + Vec3(0, 0, h), a + Vec3(0, 0, h)};
-        p.material = block;
-        p.origin = "block side";
-        s.add_polygon(p);
-    }
+    const auto foot = test::turned_square(1, 1, 0, 0.25, M_PI / 6);
+    test::add_block_sides(s, foot, bottom, 0.5, block);
+    MeshingOptions mo;
+    mo.max_patch_area = 0.02;
+    MeshingStats st;
+    PatchMesh m = mesh_scene(s, mo, &st);
+    EXPECT_GE(st.contact_edges, 4u);
+    expect_patches_split_by(m, floor, foot);
+    expect_good_mesh(m, st, 0.02, 4 + 4 * 0.5 * (0.5 - bottom));
+}
+
+TEST(Meshing, NoFloorPatchStraddlesTheFootOfABlock) {
+    // The block stands on the floor: its four bottom edges lie in the floor's plane.
+    expect_floor_split_by_block(0);
+}
+
+TEST(Meshing, NoFloorPatchStraddlesABlockThatPassesThroughIt) {
+    // The block goes 0.3 m through the floor (a wall through a slab, a column
+    // through a floor: IFC products overlap like this): its sides cross the
+    // floor's plane along the outline of the part of the floor it buries.
+    // (The floor in turn crosses the sides: their parts below it get their own patches.)
+    expect_floor_split_by_block(-0.3);
+}
+
+TEST(Meshing, ALampCloseUnderACeilingOutlinesTheCeilingsPatches) {
+    // A 0.5 m lamp 1 cm under a 2 m ceiling, turned by 30°: the ceiling above
+    // it sees only the lamp's back, the rest sees the room. No ceiling patch
+    // may straddle the lamp's outline cast onto the ceiling.
+    Scene s;
+    int ceiling = test::grey(s, "ceiling", 0.7), lamp = test::grey(s, "lamp", 0, 100);
+    s.add_polygon(test::rect_z(0, 0, 2, 2, 1, false, ceiling));
+    const auto corner = test::turned_square(1, 1, 0.99, 0.25, M_PI / 6);
+    InputPolygon p;
+    p.vertices = {corner[0], corner[3], corner[2], corner[1]};  // facing down
+    p.material = lamp;
+    p.origin = "lamp";
+    s.add_polygon(p);
     MeshingOptions mo;
     mo.max_patch_area = 0.02;
     MeshingStats st;
     PatchMesh m = mesh_scene(s, mo, &st);
     EXPECT_EQ(st.contact_edges, 4u);
-    auto under = [&](const Vec3& p) {  // > 0 inside the footprint: the smallest edge cross product
-        double sign = 0;
-        for (int k = 0; k < 4; ++k) {
-            const Vec3 e = foot[(k + 1) % 4] - foot[k], d = p - foot[k];
-            sign = std::min(sign == 0 ? 1e300 : sign, e.x * d.y - e.y * d.x);
-        }
-        return sign;
+    expect_patches_split_by(m, ceiling, corner);
+    expect_good_mesh(m, st, 0.02, 4 + 0.25);
+}
+
+TEST(Meshing, ContactsAcrossThinSliversEndAndKeepTheArea) {
+    // Two regions of the FZK-Haus' stair (thin slivers, 2 cm by 3.5 m, two
+    // triangles each) with the outlines of the treads that pass through them,
+    // exactly as the mesher hands them over. Refining the slivers with these
+    // contact edges inside made CGAL's refiner step without end (the first)
+    // and construct a non-finite point, a SIGFPE in GMP (the second).
+    struct Case {
+        std::vector<Ring2> rings;
+        std::vector<std::array<Vec2, 2>> contacts;
     };
-    int inside = 0, outside = 0;
-    for (size_t i = 0; i < m.size(); ++i) {
-        if (m.material[i] != floor) continue;
-        const double centre = under(m.centroid[i]);
-        (centre > 0 ? inside : outside)++;
-        for (int k = 0; k < 3; ++k) {
-            const double v = under(m.vertex(uint32_t(i), k));
-            // Within the snapping grid (1e-7 of the scene) of the block's foot; 1e-6 m² of cross product is 2 µm.
-            if (centre > 0) EXPECT_GE(v, -1e-6) << "patch " << i << " under the block reaches outside";
-            else EXPECT_LE(v, 1e-6) << "patch " << i << " outside reaches under the block";
+    const std::vector<Case> cases = {
+        {{{{3.916351318359375, 0.54417228698730469}, {1.0603656768798828, -1.4791278839111328},
+           {1.0717868804931641, -1.4950580596923828}},
+          {{3.916351318359375, 0.54417228698730469}, {3.9049301147460938, 0.56010055541992188},
+           {1.0603656768798828, -1.4791278839111328}}},
+         {{{{1.1551876068115234, -1.4111518859863281}, {1.1662216186523438, -1.4265422821044922}}},
+          {{{1.1662216186523438, -1.4265422821044922}, {1.1774368286132812, -1.4421882629394531}}},
+          {{{1.2149848937988281, -1.3915843963623047}, {1.2039527893066406, -1.3761940002441406}}},
+          {{{1.2262020111083984, -1.4072303771972656}, {1.2149848937988281, -1.3915843963623047}}},
+          {{{1.2039527893066406, -1.3761940002441406}, {1.1551876068115234, -1.4111518859863281}}},
+          {{{1.1774368286132812, -1.4421882629394531}, {1.2259750366210938, -1.4073925018310547}}},
+          {{{1.2259750366210938, -1.4073925018310547}, {1.2262020111083984, -1.4072303771972656}}},
+          {{{1.3152103424072266, -1.3311614990234375}, {1.3268089294433594, -1.3473396301269531}}},
+          {{{1.3755722045898438, -1.3123817443847656}, {1.3639736175537109, -1.29620361328125}}},
+          {{{1.3638553619384766, -1.2960376739501953}, {1.3151664733886719, -1.3309421539306641}}},
+          {{{3.2444324493408203, -4.5257282257080078}, {-0.38001441955566406, 0.53008842468261719}}},
+          {{{-0.38001441955566406, 0.53008842468261719}, {-3.9244308471679688, 5.4742717742919922}}},
+          {{{5.2638320922851562, 1.3936328887939453}, {5.2461185455322266, 1.4892196655273438}}},
+          {{{5.2461185455322266, 1.4892196655273438}, {5.2361946105957031, 1.5427646636962891}}},
+          {{{5.0860404968261719, 1.4351215362548828}, {5.1035976409912109, 1.3403701782226562}}},
+          {{{5.1035976409912109, 1.3403701782226562}, {5.1136760711669922, 1.2859878540039062}}},
+          {{{1.3757686614990234, 2.3717498779296875}, {2.6108684539794922, 0.64888191223144531}}},
+          {{{2.6108684539794922, 0.64888191223144531}, {3.1589221954345703, -0.11561012268066406}}},
+          {{{2.7734146118164062, 0.76540946960449219}, {1.5383148193359375, 2.4882774353027344}}},
+          {{{3.3214683532714844, 0.0009174346923828125}, {2.7734146118164062, 0.76540946960449219}}},
+          {{{4.6069011688232422, 4.0206375122070312}, {5.1316280364990234, 1.1891231536865234}}},
+          {{{5.1316280364990234, 1.1891231536865234}, {5.9689998626708984, -3.3294849395751953}}},
+          {{{5.3193206787109375, 1.3236770629882812}, {4.7945938110351562, 4.1551914215087891}}},
+          {{{6.1566925048828125, -3.1949310302734375}, {5.3193206787109375, 1.3236770629882812}}}}},
+        {{{{5.0369529724121094, 5.3790149688720703}, {5.0235519409179688, 5.3647041320800781},
+           {7.5783233642578125, 2.9723949432373047}},
+          {{5.0369529724121094, 5.3790149688720703}, {7.5783233642578125, 2.9723949432373047},
+           {7.5917243957519531, 2.9867057800292969}}},
+         {{{{2.0668621063232422, 2.2072238922119141}, {5.3875045776367188, 5.7533721923828125}}},
+          {{{5.3875045776367188, 5.7533721923828125}, {9.64288330078125, 10.297735214233398}}},
+          {{{8.8336029052734375, 1.8090400695800781}, {8.9108810424804688, 1.8434944152832031}}},
+          {{{8.7948780059814453, 1.7917747497558594}, {8.8336029052734375, 1.8090400695800781}}},
+          {{{8.7379055023193359, 1.9527816772460938}, {8.6600189208984375, 1.9180564880371094}}},
+          {{{8.7760238647460938, 1.9697761535644531}, {8.7379055023193359, 1.9527816772460938}}},
+          {{{6.9857921600341797, 3.510040283203125}, {6.9747581481933594, 3.4982585906982422}}},
+          {{{6.9934864044189453, 3.5182590484619141}, {6.9857921600341797, 3.510040283203125}}},
+          {{{7.4924468994140625, 3.0510292053222656}, {6.9934864044189453, 3.5182590484619141}}},
+          {{{7.6650257110595703, 2.8894233703613281}, {7.4924468994140625, 3.0510292053222656}}},
+          {{{6.9078559875488281, 3.7194156646728516}, {4.1010074615478516, 0.721954345703125}}},
+          {{{4.2469940185546875, 0.5852508544921875}, {7.0538425445556641, 3.5827121734619141}}},
+          {{{11.19183349609375, 3.0468273162841797}, {7.9628696441650391, 1.6072425842285156}}},
+          {{{7.9628696441650391, 1.6072425842285156}, {3.7237319946289062, -0.28271293640136719}}},
+          {{{8.131439208984375, 1.4493923187255859}, {11.360404968261719, 2.88897705078125}}},
+          {{{3.892303466796875, -0.44056320190429688}, {8.131439208984375, 1.4493923187255859}}}}},
+    };
+    for (const Case& c : cases) {
+        double ring_area = 0;  // the two triangles: their union is the sliver
+        for (const Ring2& r : c.rings)
+            ring_area += 0.5 * std::fabs((r[1].x - r[0].x) * (r[2].y - r[0].y) - (r[2].x - r[0].x) * (r[1].y - r[0].y));
+        const RegionTriangles rt = mesh_region(c.rings, 0.05, 0.125, 3.3980884896942454e-05, c.contacts);
+        ASSERT_FALSE(rt.tri.empty());
+        EXPECT_GT(rt.contact_edges, 0u);
+        double area = 0;
+        for (size_t k = 0; k < rt.tri.size() / 3; ++k) {
+            const Vec2 &a = rt.points[size_t(rt.tri[3 * k])], &b = rt.points[size_t(rt.tri[3 * k + 1])],
+                       &d = rt.points[size_t(rt.tri[3 * k + 2])];
+            const double t = 0.5 * ((b.x - a.x) * (d.y - a.y) - (d.x - a.x) * (b.y - a.y));
+            EXPECT_GT(t, 0.0) << "triangle " << k << " is not counter-clockwise";
+            EXPECT_LE(t, 0.05 * (1 + 1e-9));
+            area += t;
         }
+        EXPECT_NEAR(area, ring_area, 1e-9 * ring_area);
     }
-    EXPECT_GT(inside, 0);
-    EXPECT_GT(outside, 0);
-    expect_good_mesh(m, st, 0.02, 4 + 4 * 0.5 * 0.5);
 }
 
 TEST(Meshing, CoincidentSurfacesOfTwoMaterialsAreMeshedOnce) {

@@ -108,6 +108,54 @@ TEST(Radiosity, CoincidentCopyOfAFloorChangesNothing) {
     }
 }
 
+TEST(Radiosity, ABlockThroughTheFloorIsTheBlockOnTheFloor) {
+    // A closed room with a 0.5 m block (sides and top) turned by 30°,
+    // standing on the floor, and the same block reaching 0.3 m through the
+    // floor (IFC products overlap like this: walls through slabs). Below the
+    // one-sided floor nothing is lit, so the room is physically the same.
+    // Floor patches that straddle the block's outline average the lit floor
+    // with the part the block buries, and send part of their light into the
+    // block, where it is lost: the room's reflected light comes out low.
+    auto solve = [](double bottom, double& floor_power, double& ceiling_power, EnergyBalance& eb) {
+        Scene s;
+        int wall = test::grey(s, "wall", 0.6), block = test::grey(s, "block", 0.6), lamp = test::grey(s, "lamp", 0, 10);
+        s.add_box({0, 0, 0}, {2, 1.5, 1}, wall, true, "room");
+        s.add_polygon(test::rect_z(0.8, 0.6, 1.2, 0.9, 0.999, false, lamp));
+        const auto foot = test::turned_square(1, 0.75, 0.5, 0.25, M_PI / 6);
+        test::add_block_sides(s, foot, bottom, 0.5, block);
+        InputPolygon top;
+        top.vertices.assign(foot.begin(), foot.end());
+        top.material = block;
+        top.origin = "block top";
+        s.add_polygon(top);
+        Solved r = prepare(s, 0.1, 2048);
+        SolveOptions so;
+        so.tolerance = 1e-7;
+        RadiositySolution sol = solve_radiosity(r.mesh, r.ff, so);
+        ASSERT_TRUE(sol.converged);
+        eb = energy_balance(r.mesh, r.ff, sol.radiosity, sol.irradiance);
+        floor_power = ceiling_power = 0;
+        for (size_t i = 0; i < r.mesh.size(); ++i) {
+            if (r.mesh.material[i] != wall) continue;
+            if (r.mesh.normal[i].z > 0.5) floor_power += sol.radiosity[i].g * r.mesh.area[i];
+            if (r.mesh.normal[i].z < -0.5) ceiling_power += sol.radiosity[i].g * r.mesh.area[i];
+        }
+    };
+    double floor_on = 0, ceiling_on = 0, floor_through = 0, ceiling_through = 0;
+    EnergyBalance e_on, e_through;
+    solve(0, floor_on, ceiling_on, e_on);
+    solve(-0.3, floor_through, ceiling_through, e_through);
+    // Measured (seed-to-seed and mesh-to-mesh): within 0.1%. Without the
+    // outline of the crossing, floor -2.4% and ceiling -2.1%, and 0.8% of
+    // the light escaped below the floor through block sides that straddle it.
+    EXPECT_NEAR(floor_through, floor_on, 0.005 * floor_on) << "light the floor reflects";
+    EXPECT_NEAR(ceiling_through, ceiling_on, 0.005 * ceiling_on) << "light the ceiling reflects";
+    for (const EnergyBalance* e : {&e_on, &e_through}) {
+        EXPECT_LT(e->rel_error, 1e-6);
+        EXPECT_NEAR(e->escaped, 0.0, 1e-3 * e->emitted) << "nothing below the floor is lit";
+    }
+}
+
 // Integrating sphere: F_ij = A_j / A, so with one patch emitting E and every
 // patch reflecting rho the others reach rho E A_e / (A (1 - rho)).
 TEST(IntegratingSphere, ConvergesToClosedForm) {

@@ -52,6 +52,31 @@ inline InputPolygon rect_z(double x0, double y0, double x1, double y1, double z,
     return p;
 }
 
+// Corners of a square of side 2 `half` centred on (cx, cy) at height z,
+// turned by `angle` about z, counter-clockwise seen from above.
+inline std::array<Vec3, 4> turned_square(double cx, double cy, double z, double half, double angle) {
+    const double c = std::cos(angle), s = std::sin(angle);
+    std::array<Vec3, 4> q;
+    for (int k = 0; k < 4; ++k) {
+        const double u = (k == 1 || k == 2) ? half : -half, v = (k >= 2) ? half : -half;
+        q[size_t(k)] = {cx + c * u - s * v, cy + s * u + c * v, z};
+    }
+    return q;
+}
+
+// The four outward sides of a block on the footprint `foot` (as turned_square
+// gives it), from height z0 to z1: no bottom, as the Cornell box's blocks.
+inline void add_block_sides(Scene& s, const std::array<Vec3, 4>& foot, double z0, double z1, int mat) {
+    for (size_t k = 0; k < 4; ++k) {  // counter-clockwise seen from outside
+        const Vec3 a{foot[k].x, foot[k].y, 0}, b{foot[(k + 1) % 4].x, foot[(k + 1) % 4].y, 0};
+        InputPolygon p;
+        p.vertices = {a + Vec3(0, 0, z0), b + Vec3(0, 0, z0), b + Vec3(0, 0, z1), a + Vec3(0, 0, z1)};
+        p.material = mat;
+        p.origin = "block side";
+        s.add_polygon(p);
+    }
+}
+
 // Icosphere of radius r, faces pointing inward, `levels` subdivisions.
 inline std::vector<std::vector<Vec3>> icosphere_inward(double r, int levels) {
     const double t = (1 + std::sqrt(5.0)) / 2;
