@@ -591,6 +591,15 @@ RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area,
     //    their centroids (a point insertion keeps the triangulation conforming).
     if (!inner.empty()) {
         for (const Piece& c : inner) {
+            // Refinement vertices a hair from the line would leave slivers
+            // along it: those closer than a fifth of a patch edge make way
+            // (the line's own points, a half edge apart, take their place).
+            std::vector<CDT::Vertex_handle> in_the_way;
+            for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v)
+                if (point_segment_distance({v->point().x(), v->point().y()}, c.p[0], c.p[1]) < 0.2 * max_edge &&
+                    !cdt.are_there_incident_constraints(v))
+                    in_the_way.push_back(v);
+            for (CDT::Vertex_handle v : in_the_way) cdt.remove(v);
             CDT::Vertex_handle ends[2];
             for (int e = 0; e < 2; ++e)
                 ends[e] = c.on[e] ? insert_on_boundary(cdt, c.p[e], weld) : cdt.insert(K::Point_2(c.p[e].x, c.p[e].y));
