@@ -80,10 +80,11 @@ std::vector<Region> find_regions(const Scene& scene, double dist_tol) {
 // Where polygon V (unit normal nv) meets region R's plane so that it can hide
 // part of R's front, as 3D segments in R's plane: the edges of V that lie in
 // the plane when V stands on R's front side (the foot of a block on a floor,
-// of a wall on a slab), or the stretches of the line along which V passes
+// of a wall on a slab), the stretches of the line along which V passes
 // through the plane (a wall through a slab, a rafter through a roof: the
 // faces of a solid that passes through a surface outline the part of it the
-// solid buries).
+// solid buries), or V's edges cast onto the plane when V is parallel to it
+// and no further in front than `near`.
 void plane_contacts(const std::vector<Vec3>& V, const Vec3& nv, const Region& R, double tol, double near,
                     std::vector<std::array<Vec3, 2>>& out) {
     const size_t n = V.size();
@@ -94,11 +95,12 @@ void plane_contacts(const std::vector<Vec3>& V, const Vec3& nv, const Region& R,
         lo = std::min(lo, s[k]);
         hi = std::max(hi, s[k]);
     }
-    if (std::fabs(dot(nv, R.n)) > 0.99) {
-        // Parallel, close in front (a lamp under a ceiling, a rug on a floor):
-        // its outline, cast straight onto R, is where R's light changes
-        // abruptly. (Coincident ones are cut out instead: find_covers.)
-        if (lo > tol && hi <= near)
+    if (std::fabs(dot(nv, R.n)) > 0.99 && lo > tol) {
+        // (Nearly) parallel, wholly and close in front (a lamp under a
+        // ceiling, a rug on a floor): its outline, cast straight onto R, is
+        // where R's light changes abruptly. (Coincident surfaces facing the
+        // same way are cut out instead: find_covers.)
+        if (hi <= near)
             for (size_t k = 0; k < n; ++k)
                 out.push_back({V[k] - R.n * s[k], V[(k + 1) % n] - R.n * s[(k + 1) % n]});
         return;
@@ -136,8 +138,9 @@ void plane_contacts(const std::vector<Vec3>& V, const Vec3& nv, const Region& R,
     }
 }
 
-// Where other surfaces touch or pass through a region (plane_contacts), in
-// the region's 2D frame, snapped: mesh_region makes them patch edges.
+// Where other surfaces stand on, pass through or hang close in front of a
+// region (plane_contacts), in the region's 2D frame, snapped: mesh_region
+// makes them patch edges.
 std::vector<std::vector<std::array<Vec2, 2>>> find_contacts(const Scene& scene, const std::vector<Region>& regions,
                                                             const BoxTree& tree, double dist_tol, double near,
                                                             double snap) {
@@ -176,19 +179,26 @@ std::vector<std::vector<std::array<Vec2, 2>>> find_contacts(const Scene& scene, 
                 return std::make_tuple(fwd ? s[0].x : s[1].x, fwd ? s[0].y : s[1].y, fwd ? s[1].x : s[0].x,
                                        fwd ? s[1].y : s[0].y, fwd);
             };
+            // Equal keys sort together; within a run, as many forward as backward copies cancel.
             std::vector<std::tuple<double, double, double, double, bool>> keys;
             for (size_t k = start; k < segs2.size(); ++k) keys.push_back(key(segs2[k]));
             std::vector<size_t> order(keys.size());
             for (size_t k = 0; k < order.size(); ++k) order[k] = k;
             std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return keys[a] < keys[b]; });
             std::vector<uint8_t> drop(keys.size(), 0);
-            for (size_t k = 0; k + 1 < order.size(); ++k) {
-                const auto &a = keys[order[k]], &b = keys[order[k + 1]];
-                if (std::get<0>(a) == std::get<0>(b) && std::get<1>(a) == std::get<1>(b) && std::get<2>(a) == std::get<2>(b) &&
-                    std::get<3>(a) == std::get<3>(b) && std::get<4>(a) != std::get<4>(b) && !drop[order[k]]) {
-                    drop[order[k]] = drop[order[k + 1]] = 1;
-                    ++k;
-                }
+            auto same_edge = [&](size_t a, size_t b) {
+                return std::get<0>(keys[a]) == std::get<0>(keys[b]) && std::get<1>(keys[a]) == std::get<1>(keys[b]) &&
+                       std::get<2>(keys[a]) == std::get<2>(keys[b]) && std::get<3>(keys[a]) == std::get<3>(keys[b]);
+            };
+            for (size_t k = 0; k < order.size();) {
+                size_t e = k;
+                while (e < order.size() && same_edge(order[k], order[e])) ++e;
+                // [k, e): one edge; sorted by direction, backward copies first.
+                size_t back = 0;
+                while (k + back < e && !std::get<4>(keys[order[k + back]])) ++back;
+                const size_t fwd = e - k - back, pairs = std::min(back, fwd);
+                for (size_t m = 0; m < pairs; ++m) drop[order[k + m]] = drop[order[k + back + m]] = 1;
+                k = e;
             }
             size_t w = start;
             for (size_t k = start; k < segs2.size(); ++k)

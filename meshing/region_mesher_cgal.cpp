@@ -230,10 +230,10 @@ struct Piece {
     double length() const { return std::hypot(p[1].x - p[0].x, p[1].y - p[0].y); }
 };
 
-// The stretches of the contact segments that lie inside the domain more than
-// `tol` from its boundary, except where they end on it: a wall through a slab
-// runs on to the slab's edge. An end within `tol` of the boundary is put on
-// it, at the ring's vertex if one is that near.
+// The stretches of the contact segments between their crossings with the
+// boundary whose middle lies inside the domain, more than `tol` from the
+// boundary: a wall through a slab runs on to the slab's edge. An end within
+// `tol` of the boundary is put on it, at the ring's vertex if one is that near.
 std::vector<Piece> clip_contacts(const std::vector<Ring2>& rings, const std::vector<std::array<Vec2, 2>>& contacts,
                                  double tol) {
     auto cross2 = [](double ax, double ay, double bx, double by) { return ax * by - ay * bx; };
@@ -291,12 +291,13 @@ std::vector<Piece> clip_contacts(const std::vector<Ring2>& rings, const std::vec
 }
 
 // Contact pieces that make patch edges worth having: ends within `weld` of
-// each other (or of a ring vertex) become one, pieces shorter than 8 `weld`
-// go (far below a patch, they would only leave slivers), and the rest are
-// taken longest first, each only if it keeps clear of the ring edges and of
-// the pieces taken: further than `weld` from them except at a shared end, or
-// where it crosses one, at an angle of at least 10° (the CDT inserts the
-// crossing point); an end on the boundary meets its ring edge at 10° or more.
+// each other (or of a ring vertex) become one, pieces are split where others
+// end on them or cross them, pieces shorter than 8 `weld` go (far below a
+// patch, they would only leave slivers), and the rest are taken longest
+// first, each only if it keeps clear of the ring edges and of the pieces
+// taken: further than `weld` from them except at a shared end, meeting them
+// there at 10° or more (or going on in line), and crossing none of them; an
+// end on the boundary meets its ring edge at 10° or more.
 std::vector<Piece> tidy_contacts(const std::vector<Ring2>& rings, std::vector<Piece> pieces, double weld) {
     std::vector<Vec2> reps;
     for (const Ring2& r : rings) reps.insert(reps.end(), r.begin(), r.end());
@@ -342,12 +343,15 @@ std::vector<Piece> tidy_contacts(const std::vector<Ring2>& rings, std::vector<Pi
                         at.push_back(e);
                 Vec2 x;
                 if (cross_point(q, pieces[j], x)) {
+                    bool known = false;
                     for (const Vec2& r : reps)
-                        if (std::hypot(x.x - r.x, x.y - r.y) <= weld) { x = r; break; }
-                    if (!is_end(q, x)) {
-                        reps.push_back(x);
-                        at.push_back(x);
-                    }
+                        if (std::hypot(x.x - r.x, x.y - r.y) <= weld) {
+                            x = r;
+                            known = true;
+                            break;
+                        }
+                    if (!known) reps.push_back(x);
+                    if (!is_end(q, x)) at.push_back(x);
                 }
             }
             if (at.empty()) {
@@ -421,7 +425,7 @@ std::vector<Piece> tidy_contacts(const std::vector<Ring2>& rings, std::vector<Pi
             }
         for (size_t k = 0; k < taken.size() && ok; ++k) {
             const Vec2 &c = taken[k].p[0], &d = taken[k].p[1];
-            if (crosses(a, b, c, d)) ok = sine(a, b, c, d) >= kSin && apart(a, b, c, d) > weld;
+            if (crosses(a, b, c, d)) ok = false;  // left where splitting did not meet: the CDT would construct it
             else if (same(a, c) || same(a, d) || same(b, c) || same(b, d)) {
                 if ((same(a, c) && same(b, d)) || (same(a, d) && same(b, c))) ok = false;  // the same piece
                 else if (sine(a, b, c, d) < kSin) {
@@ -442,6 +446,8 @@ std::vector<Piece> tidy_contacts(const std::vector<Ring2>& rings, std::vector<Pi
 // triangulation: the vertex already there, or a new vertex splitting the
 // constrained edge it lies on (told so explicitly: after rounding p may sit a
 // hair off the edge, and a plain insertion would leave a sliver beside it).
+// The edge is looked for around the face p falls in, within `weld`, and split
+// only if both triangles on it stay counter-clockwise with p in it.
 CDT::Vertex_handle insert_on_boundary(CDT& cdt, const Vec2& p, double weld) {
     const K::Point_2 P(p.x, p.y);
     CDT::Locate_type lt;
@@ -449,27 +455,42 @@ CDT::Vertex_handle insert_on_boundary(CDT& cdt, const Vec2& p, double weld) {
     CDT::Face_handle f = cdt.locate(P, lt, li);
     if (lt == CDT::VERTEX) return f->vertex(li);
     if (lt == CDT::EDGE) return cdt.insert(P, lt, f, li);
-    // The nearest constrained edge (p may also have fallen a hair outside the
-    // convex hull, where locate's face need not touch it) and its nearer end.
     CDT::Vertex_handle best_v;
     double best_vd = HUGE_VAL, best_ed = HUGE_VAL;
     CDT::Face_handle best_f;
     int best_i = -1;
-    for (auto e = cdt.finite_edges_begin(); e != cdt.finite_edges_end(); ++e) {
-        if (!cdt.is_constrained(*e)) continue;
-        CDT::Vertex_handle a = e->first->vertex(e->first->cw(e->second)), b = e->first->vertex(e->first->ccw(e->second));
-        const Vec2 pa{a->point().x(), a->point().y()}, pb{b->point().x(), b->point().y()};
-        const double de = point_segment_distance(p, pa, pb);
-        if (de >= best_ed) continue;
-        best_ed = de;
-        best_f = e->first;
-        best_i = e->second;
-        const double da = std::hypot(pa.x - p.x, pa.y - p.y), db = std::hypot(pb.x - p.x, pb.y - p.y);
-        best_vd = std::min(da, db);
-        best_v = da <= db ? a : b;
+    auto consider = [&](CDT::Face_handle g) {
+        for (int k = 0; k < 3; ++k) {
+            CDT::Vertex_handle v = g->vertex(k);
+            if (cdt.is_infinite(v)) continue;
+            const double dv = std::hypot(v->point().x() - p.x, v->point().y() - p.y);
+            if (dv < best_vd) { best_vd = dv; best_v = v; }
+            CDT::Vertex_handle a = g->vertex(g->cw(k)), b = g->vertex(g->ccw(k));
+            if (cdt.is_infinite(a) || cdt.is_infinite(b) || !cdt.is_constrained(CDT::Edge(g, k))) continue;
+            const double de = point_segment_distance(p, {a->point().x(), a->point().y()}, {b->point().x(), b->point().y()});
+            if (de < best_ed) { best_ed = de; best_f = g; best_i = k; }
+        }
+    };
+    for (int k = 0; k < 3; ++k) {  // the faces around the located face's vertices
+        if (cdt.is_infinite(f->vertex(k))) continue;
+        auto fc = cdt.incident_faces(f->vertex(k)), done = fc;
+        do {
+            if (!cdt.is_infinite(fc)) consider(fc);
+        } while (++fc != done);
     }
     if (best_vd <= weld) return best_v;
-    if (best_i >= 0 && best_ed <= weld) return cdt.insert(P, CDT::EDGE, best_f, best_i);
+    if (best_i >= 0 && best_ed <= weld) {
+        bool valid = true;
+        for (CDT::Face_handle g : {best_f, best_f->neighbor(best_i)}) {
+            if (cdt.is_infinite(g)) continue;
+            const int i = g == best_f ? best_i : g->index(best_f);
+            // g is (c, b, a) counter-clockwise; split at P it becomes (c, b, P) and (c, P, a).
+            const K::Point_2 &a = g->vertex(g->cw(i))->point(), &b = g->vertex(g->ccw(i))->point(),
+                             &c = g->vertex(i)->point();
+            valid = valid && CGAL::orientation(c, b, P) == CGAL::LEFT_TURN && CGAL::orientation(c, P, a) == CGAL::LEFT_TURN;
+        }
+        if (valid) return cdt.insert(P, CDT::EDGE, best_f, best_i);
+    }
     return cdt.insert(P, lt, f, li);
 }
 
@@ -535,7 +556,6 @@ RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area,
     const double weld = std::max(simplify_tol, 1e-3 * max_edge);
     const std::vector<Piece> inner = tidy_contacts(rings, clip_contacts(rings, contacts, weld), weld);
     out.boundary = rings;
-    out.contact_edges = inner.size();
     // 2. Constrained Delaunay triangulation of the boundary rings, refined.
     //    Small input angles can make the angle-bounded refinement cascade; when
     //    it exceeds a budget, refine by size only, and failing that keep the CDT.
@@ -544,7 +564,21 @@ RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area,
     double expected = out.union_area / (0.25 * max_edge * max_edge) + 1;
     size_t budget = size_t(8 * expected) + 4 * boundary_vertices + 64;
     CDT cdt;
-    auto build = [&] {
+    // With contacts, four points of a box well around the rings keep every
+    // ring edge off the convex hull, so that a contact's end a rounding error
+    // outside the boundary still falls in a face, and splitting a boundary
+    // edge there cannot make the hull reflex. They lie outside the domain
+    // (never exported) and, constrained edges between, change nothing inside.
+    double lox = HUGE_VAL, loy = HUGE_VAL, hix = -HUGE_VAL, hiy = -HUGE_VAL;
+    for (const Ring2& r : rings)
+        for (const Vec2& v : r) {
+            lox = std::min(lox, v.x);
+            loy = std::min(loy, v.y);
+            hix = std::max(hix, v.x);
+            hiy = std::max(hiy, v.y);
+        }
+    const double pad = std::hypot(hix - lox, hiy - loy) + max_edge;
+    auto build = [&](bool with_box) {
         cdt.clear();
         for (const Ring2& r : rings) {
             if (r.size() < 3) continue;
@@ -552,6 +586,10 @@ RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area,
             for (const Vec2& v : r) pts.emplace_back(v.x, v.y);
             cdt.insert_constraint(pts.begin(), pts.end(), true);
         }
+        if (with_box)
+            for (const K::Point_2& corner : {K::Point_2(lox - pad, loy - pad), K::Point_2(hix + pad, loy - pad),
+                                            K::Point_2(hix + pad, hiy + pad), K::Point_2(lox - pad, hiy + pad)})
+                cdt.insert(corner);
         mark_domain(cdt);
     };
     auto refine = [&](double bound) {
@@ -570,16 +608,19 @@ RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area,
             return false;
         }
     };
-    build();
-    if (!refine(angle_bound)) {
-        out.angle_bounded = false;
-        build();
-        if (!refine(0.0)) {
-            out.refined = false;
-            build();
+    auto build_and_refine = [&](bool with_box) {
+        build(with_box);
+        if (!refine(angle_bound)) {
+            out.angle_bounded = false;
+            build(with_box);
+            if (!refine(0.0)) {
+                out.refined = false;
+                build(with_box);
+            }
         }
-    }
-    mark_domain(cdt);
+        mark_domain(cdt);
+    };
+    build_and_refine(!inner.empty());
     // 3. Contact edges go into the refined triangulation, not before its
     //    refinement: Delaunay refinement splits every constrained subsegment a
     //    vertex encroaches, and contacts that cross thin regions or end near
@@ -589,7 +630,8 @@ RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area,
     //    it; pieces are split to half a patch edge first so that those faces
     //    stay patch-sized, and faces still larger than a patch are split at
     //    their centroids (a point insertion keeps the triangulation conforming).
-    if (!inner.empty()) {
+    out.contact_edges = 0;
+    if (!inner.empty()) try {
         for (const Piece& c : inner) {
             // Refinement vertices a hair from the line would leave slivers
             // along it: those closer than a fifth of a patch edge make way
@@ -604,6 +646,7 @@ RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area,
             for (int e = 0; e < 2; ++e)
                 ends[e] = c.on[e] ? insert_on_boundary(cdt, c.p[e], weld) : cdt.insert(K::Point_2(c.p[e].x, c.p[e].y));
             if (ends[0] == ends[1]) continue;
+            ++out.contact_edges;
             const K::Point_2 p0 = ends[0]->point(), p1 = ends[1]->point();
             const int parts = std::max(1, int(std::ceil(c.length() / (0.5 * max_edge))));
             CDT::Vertex_handle prev = ends[0];
@@ -629,8 +672,12 @@ RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area,
             inserted += centres.size();
             mark_by_rings(cdt, out.boundary);
         }
+    } catch (const std::exception&) {
+        // CGAL refused a contact (a precondition failed): the region without them.
+        out.contact_edges = 0;
+        build_and_refine(false);
     }
-    // 3. Export the domain's triangles.
+    // 4. Export the domain's triangles.
     std::map<CDT::Vertex_handle, int> index;
     for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
         if (!f->is_in_domain()) continue;

@@ -190,7 +190,7 @@ void expect_patches_split_by(const PatchMesh& m, int material, const std::array<
 // z = `bottom` to 0.5 m: every floor patch must lie wholly under the block or
 // wholly outside it, else its radiosity averages the lit floor and the dark
 // part beneath (and the light it sends out from its buried part is lost).
-void expect_floor_split_by_block(double bottom) {
+void expect_floor_split_by_block(double bottom, size_t contacts) {
     Scene s;
     int floor = test::grey(s, "floor", 0.5), block = test::grey(s, "block", 0.5);
     s.add_polygon(test::rect_z(0, 0, 2, 2, 0, true, floor));
@@ -200,22 +200,30 @@ void expect_floor_split_by_block(double bottom) {
     mo.max_patch_area = 0.02;
     MeshingStats st;
     PatchMesh m = mesh_scene(s, mo, &st);
-    EXPECT_GE(st.contact_edges, 4u);
+    EXPECT_EQ(st.contact_edges, contacts);
     expect_patches_split_by(m, floor, foot);
+    for (size_t i = 0; i < m.size(); ++i) {  // and no side patch reaches both above and below the floor
+        if (m.material[i] != block) continue;
+        const bool above = m.centroid[i].z > 0;
+        for (int k = 0; k < 3; ++k)
+            if (above) EXPECT_GE(m.vertex(uint32_t(i), k).z, -1e-6) << "side patch " << i;
+            else EXPECT_LE(m.vertex(uint32_t(i), k).z, 1e-6) << "side patch " << i;
+    }
     expect_good_mesh(m, st, 0.02, 4 + 4 * 0.5 * (0.5 - bottom));
 }
 
 TEST(Meshing, NoFloorPatchStraddlesTheFootOfABlock) {
     // The block stands on the floor: its four bottom edges lie in the floor's plane.
-    expect_floor_split_by_block(0);
+    expect_floor_split_by_block(0, 4);
 }
 
 TEST(Meshing, NoFloorPatchStraddlesABlockThatPassesThroughIt) {
     // The block goes 0.3 m through the floor (a wall through a slab, a column
     // through a floor: IFC products overlap like this): its sides cross the
     // floor's plane along the outline of the part of the floor it buries.
-    // (The floor in turn crosses the sides: their parts below it get their own patches.)
-    expect_floor_split_by_block(-0.3);
+    // The floor in turn crosses the sides: their parts below it get their own
+    // patches. Four lines on the floor, one on each side.
+    expect_floor_split_by_block(-0.3, 8);
 }
 
 TEST(Meshing, ALampCloseUnderACeilingOutlinesTheCeilingsPatches) {
@@ -225,12 +233,16 @@ TEST(Meshing, ALampCloseUnderACeilingOutlinesTheCeilingsPatches) {
     Scene s;
     int ceiling = test::grey(s, "ceiling", 0.7), lamp = test::grey(s, "lamp", 0, 100);
     s.add_polygon(test::rect_z(0, 0, 2, 2, 1, false, ceiling));
+    // The lamp as two triangles, as exports give it: their shared diagonal is
+    // inside the lamp, not an outline.
     const auto corner = test::turned_square(1, 1, 0.99, 0.25, M_PI / 6);
-    InputPolygon p;
-    p.vertices = {corner[0], corner[3], corner[2], corner[1]};  // facing down
-    p.material = lamp;
-    p.origin = "lamp";
-    s.add_polygon(p);
+    for (const std::array<int, 3>& t : {std::array<int, 3>{0, 3, 2}, std::array<int, 3>{0, 2, 1}}) {  // facing down
+        InputPolygon p;
+        p.vertices = {corner[size_t(t[0])], corner[size_t(t[1])], corner[size_t(t[2])]};
+        p.material = lamp;
+        p.origin = "lamp";
+        s.add_polygon(p);
+    }
     MeshingOptions mo;
     mo.max_patch_area = 0.02;
     MeshingStats st;
@@ -307,6 +319,7 @@ TEST(Meshing, ContactsAcrossThinSliversEndAndKeepTheArea) {
         const RegionTriangles rt = mesh_region(c.rings, 0.05, 0.125, 3.3980884896942454e-05, c.contacts);
         ASSERT_FALSE(rt.tri.empty());
         EXPECT_GT(rt.contact_edges, 0u);
+        EXPECT_TRUE(rt.refined);  // refined before the contacts went in
         double area = 0;
         for (size_t k = 0; k < rt.tri.size() / 3; ++k) {
             const Vec2 &a = rt.points[size_t(rt.tri[3 * k])], &b = rt.points[size_t(rt.tri[3 * k + 1])],
