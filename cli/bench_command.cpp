@@ -212,7 +212,7 @@ int bench_switches(const std::string& out, const std::vector<std::string>& scene
                 so.tolerance = ro.settings.tolerance;
                 RadiositySolution sol = solve_radiosity(mesh, ff, so);
                 SensorOptions sopt;
-                sopt.gather_rays = effort_sensor_rays(ro.settings.tolerance);
+                effort_sensor_gather(ro.settings.tolerance, sopt);
                 sopt.shaft_culling = fo.shaft_culling;
                 sensors = flatten(compute_sensors(geo, scene.sensor_sets, sol.radiosity, sopt, &rays));
                 rays += ff.rays;

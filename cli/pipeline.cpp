@@ -18,8 +18,9 @@ void run_sensors(const Scene& scene, const RunOptions& opt, RunResult& r) {
     auto t = std::chrono::steady_clock::now();
     if (opt.compute_sensors) {
         SensorOptions sopt;
-        sopt.gather_rays = opt.settings.sensor_rays > 0 ? opt.settings.sensor_rays
-                                                        : effort_sensor_rays(opt.settings.tolerance);
+        effort_sensor_gather(opt.settings.tolerance, sopt);
+        if (opt.settings.sensor_rays > 0)  // asked for: exactly that many
+            sopt.gather_rays = sopt.max_gather_rays = opt.settings.sensor_rays;
         sopt.seed = opt.settings.seed;
         r.sensors = compute_sensors(*r.geometry, scene.sensor_sets, r.solution.radiosity, sopt, &r.rays);
     }

@@ -3,9 +3,11 @@
 #include <tbb/parallel_for.h>
 
 #include <atomic>
+#include <cmath>
 #include <functional>
 
 #include "core/error.h"
+#include "core/photometry.h"
 #include "core/progress.h"
 #include "core/sampling.h"
 #include "solvers/direct_light.h"
@@ -59,6 +61,9 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
         }
         return h + rho * hi / double(std::max(opt.near_field_rays, 1));
     };
+    // The gather's rounds (see below): kRounds of them make gather_rays.
+    constexpr int kRounds = 4;
+    const int per_round = std::max(1, opt.gather_rays / kRounds);
     std::atomic<size_t> rays{0};
     size_t total = 0;
     for (auto& set : sets) total += set.points.size();
@@ -67,8 +72,8 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
         const auto& pts = sets[s].points;
         out[s].resize(pts.size());
         tbb::parallel_for(tbb::blocked_range<size_t>(0, pts.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
-            std::vector<Ray> rv(opt.gather_rays);
-            std::vector<Hit> hv(opt.gather_rays);
+            std::vector<Ray> rv(static_cast<size_t>(per_round));
+            std::vector<Hit> hv(static_cast<size_t>(per_round));
             size_t local = 0;
             for (size_t k = r.begin(); k != r.end(); ++k) {
                 if (stop_signal()) return;
@@ -88,24 +93,48 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
                         ind += reflected[j] * point_to_polygon_factor(p, n, tri, 3);
                     }
                 } else {
-                    // Cosine-weighted gather: E = pi * mean(L) = mean(B) over pdf cos/pi.
+                    // Cosine-weighted gather: E = pi * mean(L) = mean(B) over pdf cos/pi, by
+                    // randomised quasi-Monte Carlo: rounds of rays along a (0,2)-sequence, each
+                    // round scrambled afresh, so that the spread of the rounds' means estimates
+                    // the error (Owen 1997, "Monte Carlo variance of scrambled net quadrature").
+                    // At least kRounds rounds (gather_rays in all); more while the indirect
+                    // part's standard error exceeds gather_rel_error of the point's
+                    // irradiance, up to max_gather_rays: a point lit only through a door
+                    // (a small bright patch in a dark hemisphere) gets the rays it needs.
                     Rng rng(seed, 17);
-                    uint32_t s1 = rng.next(), s2 = rng.next();
-                    for (int g = 0; g < opt.gather_rays; ++g) {
-                        Vec3 d = to_world(sample_cosine_hemisphere(van_der_corput(uint32_t(g), s1), sobol2(uint32_t(g), s2)), n);
-                        rv[g] = Ray{p, d, geo.point_epsilon(), HUGE_VAL};
+                    Rgb sum(0.0);
+                    double ys = 0, yss = 0;  // sums of the rounds' mean luminances and their squares
+                    int rounds = 0, total_rays = 0;
+                    const double direct_y = luminance_y(out_k.direct);
+                    for (;;) {
+                        const uint32_t s1 = rng.next(), s2 = rng.next();
+                        for (int g = 0; g < per_round; ++g) {
+                            Vec3 d = to_world(sample_cosine_hemisphere(van_der_corput(uint32_t(g), s1), sobol2(uint32_t(g), s2)), n);
+                            rv[size_t(g)] = Ray{p, d, geo.point_epsilon(), HUGE_VAL};
+                        }
+                        geo.tracer().intersect_batch(rv.data(), rv.size(), hv.data(), true);
+                        Rgb round_sum(0.0);
+                        for (int g = 0; g < per_round; ++g) {
+                            int j = geo.classify(rv[size_t(g)], hv[size_t(g)]);
+                            if (j < 0) continue;
+                            if (near(j, hv[size_t(g)].t))
+                                round_sum += reflected_at(rv[size_t(g)].org + rv[size_t(g)].dir * hv[size_t(g)].t, j, 1, rng, local);
+                            else
+                                round_sum += reflected[size_t(j)];
+                        }
+                        sum += round_sum;
+                        total_rays += per_round;
+                        const double y = luminance_y(round_sum) / per_round;
+                        ys += y;
+                        yss += y * y;
+                        ++rounds;
+                        if (rounds < kRounds) continue;
+                        if (total_rays + per_round > opt.max_gather_rays) break;
+                        const double mean = ys / rounds, var = std::max(0.0, (yss - rounds * mean * mean) / (rounds - 1));
+                        if (std::sqrt(var / rounds) <= opt.gather_rel_error * (direct_y + mean)) break;
                     }
-                    geo.tracer().intersect_batch(rv.data(), rv.size(), hv.data(), true);
-                    for (int g = 0; g < opt.gather_rays; ++g) {
-                        int j = geo.classify(rv[g], hv[g]);
-                        if (j < 0) continue;
-                        if (near(j, hv[g].t))
-                            ind += reflected_at(rv[g].org + rv[g].dir * hv[g].t, j, 1, rng, local);
-                        else
-                            ind += reflected[j];
-                    }
-                    ind = ind / double(opt.gather_rays);
-                    local += size_t(opt.gather_rays);
+                    ind = sum / double(total_rays);
+                    local += size_t(total_rays);
                 }
                 out_k.indirect = ind;
                 progress_add();

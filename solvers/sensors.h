@@ -22,7 +22,14 @@
 namespace radsim {
 
 struct SensorOptions {
+    // Gather rays per point where the patches can occlude one another: at
+    // least gather_rays (in 4 independently scrambled rounds), more rounds
+    // while the gathered part's standard error (from the spread of the
+    // rounds) exceeds gather_rel_error of the point's irradiance, up to
+    // max_gather_rays.
     int gather_rays = 2048;
+    double gather_rel_error = 0.003;
+    int max_gather_rays = 32768;
     // Shadow rays per emitter region (x2), then per patch where those disagree
     // or all come back blocked (DirectLight::confirm_hidden: a Cornell floor
     // point near the open front sees a sliver of the lamp past the short
