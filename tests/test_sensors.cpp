@@ -199,3 +199,64 @@ TEST(Sensors, APointThatSeesALittleOfTheLampGetsItsShare) {
     }
     EXPECT_NEAR(mean, ref, 0.05 * ref);
 }
+
+TEST(Sensors, AGatherThroughADoorGetsTheRaysItNeeds) {
+    // The bundled two rooms: room B is lit through its door, so most of its
+    // points' reading is the gather, and the bright part of their sky is
+    // small. At a fixed 2048 rays their gathered light spreads by up to 1.6%
+    // of the reading from seed to seed; the gather goes on in further rounds
+    // while the rounds' spread says its error is above 0.3%. Same radiosity,
+    // six seeds, 16 of room B's points: the spread, and the mean against path
+    // tracing.
+    Scene scene = read_scene_file(test::source_path("data/two-rooms/scene.json"));
+    MeshingOptions mo;
+    mo.max_patch_area = scene.settings.max_patch_area;
+    PatchMesh mesh = mesh_scene(scene, mo);
+    SceneGeometry geo(mesh);
+    FormFactorOptions fo;
+    fo.rays_per_patch = 1024;
+    SolveOptions so;
+    so.tolerance = 1e-6;
+    RadiositySolution sol = solve_radiosity(mesh, compute_form_factors(geo, fo), so);
+    const SensorSet* room_b = nullptr;
+    for (const SensorSet& s : scene.sensor_sets)
+        if (s.name == "room-b") room_b = &s;
+    ASSERT_NE(room_b, nullptr);
+    SensorSet set = *room_b;
+    set.points.resize(std::min<size_t>(set.points.size(), 16));
+    // Worst over the points of the gathered part's seed-to-seed standard
+    // deviation, relative to the point's reading; `mean` gets the readings' means.
+    auto spread_of = [&](const SensorOptions& base, std::vector<double>& mean) {
+        const int seeds = 6;
+        const size_t n = set.points.size();
+        std::vector<double> g1(n, 0), g2(n, 0), t1(n, 0);
+        for (int seed = 1; seed <= seeds; ++seed) {
+            SensorOptions o = base;
+            o.seed = uint64_t(seed);
+            const auto r = compute_sensors(geo, {set}, sol.radiosity, o);
+            for (size_t k = 0; k < n; ++k) {
+                const double g = luminance_y(r[0][k].indirect);
+                g1[k] += g / seeds;
+                g2[k] += g * g / seeds;
+                t1[k] += luminance_y(r[0][k].total()) / seeds;
+            }
+        }
+        double worst = 0;
+        for (size_t k = 0; k < n; ++k)
+            worst = std::max(worst, std::sqrt(std::max(0.0, g2[k] - g1[k] * g1[k]) * seeds / (seeds - 1)) / t1[k]);
+        mean = t1;
+        return worst;
+    };
+    SensorOptions adaptive, fixed;
+    fixed.max_gather_rays = fixed.gather_rays;
+    std::vector<double> mean, mean_fixed;
+    const double spread = spread_of(adaptive, mean), spread_fixed = spread_of(fixed, mean_fixed);
+    // Measured: 0.55% (1.62% at a fixed 2048 rays; 0.28% at a fixed 32768).
+    EXPECT_LT(spread, 0.008) << "worst seed-to-seed spread of room B's gathered light";
+    EXPECT_GT(spread_fixed, 0.01) << "the test no longer tells the adaptive gather from a fixed one";
+    for (size_t k = 0; k < set.points.size(); k += 5) {
+        const double ref = luminance_y(path_traced_irradiance(geo, set.points[k].position, set.points[k].normal, 200000,
+                                                              40 + k, {}));
+        EXPECT_NEAR(mean[k], ref, 0.03 * ref) << "point " << k;  // the reference: about 1% noise at 200k samples
+    }
+}
