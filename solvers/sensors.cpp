@@ -61,9 +61,9 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
         }
         return h + rho * hi / double(std::max(opt.near_field_rays, 1));
     };
-    // The gather's rounds (see below): kRounds of them make gather_rays.
+    // The gather's rounds (see below): kRounds of them make gather_rays (rounded up to a multiple).
     constexpr int kRounds = 4;
-    const int per_round = std::max(1, opt.gather_rays / kRounds);
+    const int per_round = std::max(1, (opt.gather_rays + kRounds - 1) / kRounds);
     std::atomic<size_t> rays{0};
     size_t total = 0;
     for (auto& set : sets) total += set.points.size();
