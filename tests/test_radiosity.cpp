@@ -15,6 +15,7 @@ namespace {
 
 struct Solved {
     PatchMesh mesh;
+    MeshingStats stats;
     std::unique_ptr<SceneGeometry> geo;
     FormFactors ff;
 };
@@ -23,12 +24,30 @@ Solved prepare(const Scene& s, double patch_area, int rays = 0) {
     Solved r;
     MeshingOptions mo;
     mo.max_patch_area = patch_area;
-    r.mesh = mesh_scene(s, mo);
+    r.mesh = mesh_scene(s, mo, &r.stats);
     r.geo = std::make_unique<SceneGeometry>(r.mesh);
     FormFactorOptions fo;
     fo.rays_per_patch = rays;
     r.ff = compute_form_factors(*r.geo, fo);
     return r;
+}
+
+// A closed 2 x 1.5 x 1 m room of `wall` lit by a small ceiling lamp: the
+// scene of the "changes nothing" tests below, which add to it.
+void add_lamp_lit_room(Scene& s, int wall) {
+    const int lamp = test::grey(s, "lamp", 0, 10);
+    s.add_box({0, 0, 0}, {2, 1.5, 1}, wall, true, "room");
+    s.add_polygon(test::rect_z(0.8, 0.6, 1.2, 0.9, 0.999, false, lamp));
+}
+
+// Solved to 1e-7 (asserting convergence), with its energy balance.
+RadiositySolution solve_tight(const Solved& r, EnergyBalance& eb) {
+    SolveOptions so;
+    so.tolerance = 1e-7;
+    RadiositySolution sol = solve_radiosity(r.mesh, r.ff, so);
+    EXPECT_TRUE(sol.converged);
+    eb = energy_balance(r.mesh, r.ff, sol.radiosity, sol.irradiance);
+    return sol;
 }
 
 }  // namespace
@@ -69,31 +88,19 @@ INSTANTIATE_TEST_SUITE_P(AllSolvers, Furnace,
 TEST(Radiosity, CoincidentCopyOfAFloorChangesNothing) {
     auto solve = [](bool with_copy, double& floor_b, EnergyBalance& eb, double& covered) {
         Scene s;
-        int wall = test::grey(s, "wall", 0.5), copy = test::grey(s, "copy", 0.5), lamp = test::grey(s, "lamp", 0, 10);
-        s.add_box({0, 0, 0}, {2, 1.5, 1}, wall, true, "room");
-        s.add_polygon(test::rect_z(0.8, 0.6, 1.2, 0.9, 0.999, false, lamp));
+        int wall = test::grey(s, "wall", 0.5), copy = test::grey(s, "copy", 0.5);
+        add_lamp_lit_room(s, wall);
         if (with_copy) s.add_polygon(test::rect_z(0.5, 0.25, 1.5, 1.25, 0, true, copy));
-        MeshingStats st;
-        MeshingOptions mo;
-        mo.max_patch_area = 0.02;
-        PatchMesh mesh = mesh_scene(s, mo, &st);
-        covered = st.covered_area;
-        SceneGeometry geo(mesh);
-        FormFactorOptions fo;
-        fo.rays_per_patch = 1024;
-        FormFactors ff = compute_form_factors(geo, fo);
-        SolveOptions so;
-        so.tolerance = 1e-7;
-        RadiositySolution sol = solve_radiosity(mesh, ff, so);
-        ASSERT_TRUE(sol.converged);
+        Solved r = prepare(s, 0.02, 1024);
+        covered = r.stats.covered_area;
+        RadiositySolution sol = solve_tight(r, eb);
         double sum = 0, area = 0;
-        for (size_t i = 0; i < mesh.size(); ++i)
-            if (mesh.normal[i].z > 0.5) {
-                sum += sol.radiosity[i].g * mesh.area[i];
-                area += mesh.area[i];
+        for (size_t i = 0; i < r.mesh.size(); ++i)
+            if (r.mesh.normal[i].z > 0.5) {
+                sum += sol.radiosity[i].g * r.mesh.area[i];
+                area += r.mesh.area[i];
             }
         floor_b = sum / area;
-        eb = energy_balance(mesh, ff, sol.radiosity, sol.irradiance);
     };
     double plain = 0, copied = 0, covered_plain = 0, covered = 0;
     EnergyBalance e_plain, e_copied;
@@ -118,9 +125,8 @@ TEST(Radiosity, ABlockThroughTheFloorIsTheBlockOnTheFloor) {
     // block, where it is lost: the room's reflected light comes out low.
     auto solve = [](double bottom, double& floor_power, double& ceiling_power, EnergyBalance& eb) {
         Scene s;
-        int wall = test::grey(s, "wall", 0.6), block = test::grey(s, "block", 0.6), lamp = test::grey(s, "lamp", 0, 10);
-        s.add_box({0, 0, 0}, {2, 1.5, 1}, wall, true, "room");
-        s.add_polygon(test::rect_z(0.8, 0.6, 1.2, 0.9, 0.999, false, lamp));
+        int wall = test::grey(s, "wall", 0.6), block = test::grey(s, "block", 0.6);
+        add_lamp_lit_room(s, wall);
         const auto foot = test::turned_square(1, 0.75, 0.5, 0.25, M_PI / 6);
         test::add_block_sides(s, foot, bottom, 0.5, block);
         InputPolygon top;
@@ -129,11 +135,7 @@ TEST(Radiosity, ABlockThroughTheFloorIsTheBlockOnTheFloor) {
         top.origin = "block top";
         s.add_polygon(top);
         Solved r = prepare(s, 0.1, 2048);
-        SolveOptions so;
-        so.tolerance = 1e-7;
-        RadiositySolution sol = solve_radiosity(r.mesh, r.ff, so);
-        ASSERT_TRUE(sol.converged);
-        eb = energy_balance(r.mesh, r.ff, sol.radiosity, sol.irradiance);
+        RadiositySolution sol = solve_tight(r, eb);
         floor_power = ceiling_power = 0;
         for (size_t i = 0; i < r.mesh.size(); ++i) {
             if (r.mesh.material[i] != wall) continue;
