@@ -189,16 +189,23 @@ void mark_domain(CDT& cdt) {
         if (!cdt.is_infinite(f)) f->set_in_domain(d % 2 == 1);
 }
 
+// The point of segment (a, b) nearest to p; `t` its parameter along a -> b.
+Vec2 closest_on_segment(const Vec2& p, const Vec2& a, const Vec2& b, double& t) {
+    const double ex = b.x - a.x, ey = b.y - a.y, l2 = ex * ex + ey * ey;
+    t = l2 > 0 ? std::clamp(((p.x - a.x) * ex + (p.y - a.y) * ey) / l2, 0.0, 1.0) : 0.0;
+    return {a.x + t * ex, a.y + t * ey};
+}
+
+double point_segment_distance(const Vec2& p, const Vec2& a, const Vec2& b) {
+    double t;
+    const Vec2 q = closest_on_segment(p, a, b, t);
+    return std::hypot(p.x - q.x, p.y - q.y);
+}
+
 double distance_to_rings(const std::vector<Ring2>& rings, const Vec2& p) {
     double best = HUGE_VAL;
     for (const Ring2& r : rings)
-        for (size_t i = 0; i < r.size(); ++i) {
-            const Vec2& a = r[i];
-            const Vec2& b = r[(i + 1) % r.size()];
-            double ex = b.x - a.x, ey = b.y - a.y, l2 = ex * ex + ey * ey;
-            double t = l2 > 0 ? std::clamp(((p.x - a.x) * ex + (p.y - a.y) * ey) / l2, 0.0, 1.0) : 0.0;
-            best = std::min(best, std::hypot(p.x - a.x - t * ex, p.y - a.y - t * ey));
-        }
+        for (size_t i = 0; i < r.size(); ++i) best = std::min(best, point_segment_distance(p, r[i], r[(i + 1) % r.size()]));
     return best;
 }
 
@@ -214,12 +221,6 @@ void mark_by_rings(CDT& cdt, const std::vector<Ring2>& rings) {
         }
         f->set_in_domain(inside_rings(rings, Vec2{x, y}));
     }
-}
-
-double point_segment_distance(const Vec2& p, const Vec2& a, const Vec2& b) {
-    const double ex = b.x - a.x, ey = b.y - a.y, l2 = ex * ex + ey * ey;
-    const double t = l2 > 0 ? std::clamp(((p.x - a.x) * ex + (p.y - a.y) * ey) / l2, 0.0, 1.0) : 0.0;
-    return std::hypot(p.x - a.x - t * ex, p.y - a.y - t * ey);
 }
 
 // A stretch of a contact edge inside the domain; an end flagged `on` lies on
@@ -243,14 +244,13 @@ std::vector<Piece> clip_contacts(const std::vector<Ring2>& rings, const std::vec
         for (const Ring2& r : rings)
             for (size_t i = 0; i < r.size(); ++i) {
                 const Vec2 &a = r[i], &b = r[(i + 1) % r.size()];
-                const double ex = b.x - a.x, ey = b.y - a.y, l2 = ex * ex + ey * ey;
-                const double t = l2 > 0 ? std::clamp(((p.x - a.x) * ex + (p.y - a.y) * ey) / l2, 0.0, 1.0) : 0.0;
-                const Vec2 f{a.x + t * ex, a.y + t * ey};
+                double t;
+                const Vec2 f = closest_on_segment(p, a, b, t);
                 const double d = std::hypot(p.x - f.x, p.y - f.y);
                 if (d < best) {
                     best = d;
-                    const double along = t * std::sqrt(l2);
-                    q = along <= tol ? a : std::sqrt(l2) - along <= tol ? b : f;
+                    const double len = std::hypot(b.x - a.x, b.y - a.y), along = t * len;
+                    q = along <= tol ? a : len - along <= tol ? b : f;
                 }
             }
         return best;
