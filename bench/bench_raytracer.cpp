@@ -16,7 +16,7 @@
 #include "core/sampling.h"
 #include "core/scene_reader.h"
 #include "meshing/mesher.h"
-#include "solvers/scene_geometry.h"
+#include "solvers/geometry/scene_geometry.h"
 
 using namespace radsim;
 

@@ -29,18 +29,8 @@ struct RenderCommandOptions {
     bool false_colour = false;
 };
 
-std::string bundled_scene_path();
 Scene load_scene(const CommonOptions& o);  // reads the scene and applies the command-line settings
 int run_solve(const CommonOptions& o);
 int run_render(const CommonOptions& o, const RenderCommandOptions& r);
-struct BenchOptions {
-    std::string what = "all";  // solvers | views | switches | effort | scaling | all
-    std::string out = "bench-out";
-    std::string radiance;      // directory of Radiance's binaries (rtrace, oconv) for `effort`
-    std::vector<std::string> scenes;  // bundled scenes for `effort` and `scaling` (empty: their defaults)
-    double tolerance = 0;      // `switches`: run at this --tolerance instead of each scene's (0: the scene's)
-};
-// `radsim bench WHAT`: tables to stdout and OUT/*.csv, charts OUT/*.png.
-int run_bench(const BenchOptions& b);
 
 }  // namespace radsim

@@ -1,18 +1,21 @@
 // radsim: radiosity lighting simulation for architecture. The command line
 // of interface.md; exit statuses 0, 1, 2 (bad input), 3 (limit), 130/143.
+// `radsim bench ...` runs the radsim-bench program beside this one.
 #include <tbb/global_control.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
-#include <csignal>
+#include <cerrno>
 #include <cstdio>
-#include <fstream>
+#include <cstring>
 #include <memory>
-#include <thread>
+#include <string>
+#include <vector>
 
 #include "cli/commands.h"
 #include "cli/html_report.h"
 #include "core/error.h"
+#include "pipeline/exit_status.h"
 #include "viewer/viewer.h"
 
 #ifndef RADSIM_VERSION
@@ -20,39 +23,6 @@
 #endif
 
 namespace {
-
-void on_signal(int sig) { radsim::request_stop(sig); }
-
-double available_memory() {
-    std::ifstream in("/proc/meminfo");
-    std::string key;
-    double kb = 0;
-    while (in >> key >> kb) {
-        if (key == "MemAvailable:") return kb * 1024;
-        in.ignore(256, '\n');
-    }
-    return 0;
-}
-
-// "2G", "512M", "1e9", "100000K" -> bytes; negative on error.
-double parse_bytes(const std::string& s) {
-    if (s.empty()) return -1;
-    size_t pos = 0;
-    double v;
-    try {
-        v = std::stod(s, &pos);
-    } catch (...) {
-        return -1;
-    }
-    std::string suf = s.substr(pos);
-    double mul = 1;
-    if (suf == "" || suf == "B") mul = 1;
-    else if (suf == "K" || suf == "KB" || suf == "KiB") mul = 1024;
-    else if (suf == "M" || suf == "MB" || suf == "MiB") mul = 1024.0 * 1024;
-    else if (suf == "G" || suf == "GB" || suf == "GiB") mul = 1024.0 * 1024 * 1024;
-    else return -1;
-    return v > 0 && std::isfinite(v) ? v * mul : -1;
-}
 
 void add_common(CLI::App* c, radsim::CommonOptions& o, std::string& memory) {
     c->add_option("scene", o.scene, "scene file (JSON); default: the bundled Cornell box");
@@ -67,11 +37,28 @@ void add_common(CLI::App* c, radsim::CommonOptions& o, std::string& memory) {
     c->add_flag("--quiet,-q", o.quiet, "no progress or summary");
 }
 
+// `radsim bench ARGS`: exec radsim-bench from this program's directory, so
+// that the studies' signals and exit statuses are its own.
+int exec_bench(int argc, char** argv) {
+    std::string self(4096, '\0');
+    ssize_t len = ::readlink("/proc/self/exe", self.data(), self.size() - 1);
+    std::string dir = len > 0 ? self.substr(0, size_t(len)) : std::string(argv[0]);
+    dir = dir.find('/') == std::string::npos ? "." : dir.substr(0, dir.rfind('/'));
+    std::string bench = dir + "/radsim-bench";
+    std::vector<char*> args{bench.data()};
+    for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
+    args.push_back(nullptr);
+    ::execv(bench.c_str(), args.data());
+    std::fprintf(stderr, "radsim: bench: cannot run %s: %s (build it: cmake --build --preset release)\n",
+                 bench.c_str(), std::strerror(errno));
+    return 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-    std::signal(SIGINT, on_signal);
-    std::signal(SIGTERM, on_signal);
+    if (argc > 1 && std::string(argv[1]) == "bench") return exec_bench(argc, argv);
+    radsim::install_stop_handlers();
     CLI::App app{"radsim " RADSIM_VERSION " — radiosity lighting simulation for architecture"};
     app.set_version_flag("--version,-V", "radsim " RADSIM_VERSION);
     app.require_subcommand(1);
@@ -98,16 +85,9 @@ int main(int argc, char** argv) {
     render->add_option("--exposure", ropt.exposure, "display exposure in stops");
     render->add_flag("--false-colour", ropt.false_colour, "also write <camera>_luminance.png, false colour in cd/m²");
 
-    radsim::BenchOptions bopt;
-    CLI::App* bench = app.add_subcommand("bench", "benchmarks: run time against error (solvers, views, switches, effort, scaling, direct, sensors, all)");
-    bench->add_option("what", bopt.what, "solvers | views | switches | effort | scaling | direct | sensors | all")
-        ->check(CLI::IsMember({"solvers", "views", "switches", "effort", "scaling", "direct", "sensors", "all"}));
-    bench->add_option("--out", bopt.out, "directory for the CSV tables and PNG charts (default bench-out)");
-    bench->add_option("--radiance", bopt.radiance, "directory of Radiance's rtrace and oconv, for bench effort");
-    bench->add_option("--scenes", bopt.scenes, "bundled scenes for bench switches / effort / scaling / direct / sensors")->delimiter(',');
-    bench->add_option("--tolerance", bopt.tolerance,
-                      "bench switches: solve every scene at this tolerance (and the rays it implies) instead of its own")
-        ->check(CLI::Range(1e-15, 0.999999));
+    // Listed for --help only: main() hands `bench` to radsim-bench before parsing.
+    app.add_subcommand("bench", "benchmarks: run time against error (solvers, views, switches, effort, scaling, "
+                                "direct, sensors, all); see radsim bench --help");
 
     radsim::ViewOptions vopt;
     CLI::App* view = app.add_subcommand("view", "show a patches.vtp (interactive, or --screenshot)");
@@ -134,13 +114,13 @@ int main(int argc, char** argv) {
         return 2;
     }
 
-    try {
+    return radsim::run_with_exit_status("radsim", [&]() -> int {
         if (!memory.empty()) {
-            common.memory_limit = parse_bytes(memory);
+            common.memory_limit = radsim::parse_bytes(memory);
             if (common.memory_limit <= 0)
                 throw radsim::InputError("radsim: --memory-limit: '" + memory + "' is not a size (e.g. 4G, 512M, 1e9)");
         } else {
-            common.memory_limit = available_memory();
+            common.memory_limit = radsim::available_memory();
         }
         std::unique_ptr<tbb::global_control> threads;
         if (common.threads > 0)
@@ -155,26 +135,6 @@ int main(int argc, char** argv) {
         }
         if (*solve) return radsim::run_solve(common);
         if (*render) return radsim::run_render(common, ropt);
-        if (*bench) return radsim::run_bench(bopt);
-    } catch (const radsim::InputError& e) {
-        std::fprintf(stderr, "%s\n", e.what());
-        return 2;
-    } catch (const radsim::LimitError& e) {
-        std::fprintf(stderr, "radsim: limit reached: %s\n", e.what());
-        return 3;
-    } catch (const radsim::Interrupted& e) {
-        std::fprintf(stderr, "radsim: interrupted\n");
-        return 128 + e.signal;
-    } catch (const std::bad_alloc&) {
-        std::fprintf(stderr, "radsim: limit reached: out of memory: raise --max-patch-area or lower --rays-per-patch\n");
-        return 3;
-    } catch (const std::exception& e) {
-        if (int s = radsim::stop_signal()) {
-            std::fprintf(stderr, "radsim: interrupted\n");
-            return 128 + s;
-        }
-        std::fprintf(stderr, "radsim: error: %s\n", e.what());
         return 1;
-    }
-    return 1;
+    });
 }

@@ -11,7 +11,7 @@
 
 #include "cli/commands.h"
 #include "cli/html_report.h"
-#include "cli/pipeline.h"
+#include "pipeline/pipeline.h"
 #include "cli/progress_display.h"
 #include "core/error.h"
 #include "core/bitmap_font.h"
@@ -19,8 +19,8 @@
 #include "core/output_file.h"
 #include "core/photometry.h"
 #include "core/progress.h"
-#include "solvers/final_gather.h"
-#include "solvers/path_tracer.h"
+#include "solvers/views/final_gather.h"
+#include "solvers/views/path_tracer.h"
 #include "viewer/vtk_output.h"
 
 namespace radsim {

@@ -8,17 +8,14 @@
 
 #include "cli/commands.h"
 #include "cli/html_report.h"
-#include "cli/pipeline.h"
+#include "pipeline/bundled_data.h"
+#include "pipeline/pipeline.h"
 #include "cli/progress_display.h"
 #include "core/error.h"
 #include "core/output_file.h"
 #include "core/photometry.h"
 #include "core/scene_reader.h"
 #include "viewer/vtk_output.h"
-
-#ifndef RADSIM_DATA_DIR
-#define RADSIM_DATA_DIR "data"
-#endif
 
 namespace radsim {
 
@@ -65,12 +62,6 @@ std::string csv_number(double v) {
 }
 
 }  // namespace
-
-std::string bundled_scene_path() {
-    const char* env = std::getenv("RADSIM_DATA_DIR");
-    std::string dir = env && *env ? env : RADSIM_DATA_DIR;
-    return dir + "/cornell-box/scene.json";
-}
 
 Scene load_scene(const CommonOptions& o) {
     std::string path = o.scene.empty() ? bundled_scene_path() : o.scene;

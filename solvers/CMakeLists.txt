@@ -1,2 +1,25 @@
-add_library(radsim_solvers scene_geometry.cpp shaft.cpp occluder.cpp near_pairs.cpp form_factors.cpp radiosity_solver.cpp sensors.cpp direct_light.cpp matrix_free.cpp light_sampler.cpp path_tracer.cpp final_gather.cpp)
-target_link_libraries(radsim_solvers PUBLIC radsim_meshing radsim_core Eigen3::Eigen TBB::tbb PRIVATE radsim_warnings)
+# The solvers, one library per family; each links only the families below it,
+# so a dependency the wrong way round fails to link:
+#   geometry <- lights <- radiosity <- sensors
+#   geometry <- lights <- views
+add_library(radsim_geometry geometry/scene_geometry.cpp geometry/visibility.cpp geometry/shaft.cpp
+            geometry/occluder.cpp)
+target_link_libraries(radsim_geometry PUBLIC radsim_meshing radsim_core TBB::tbb PRIVATE radsim_warnings)
+
+add_library(radsim_lights lights/direct_light.cpp lights/light_sampler.cpp lights/next_event.cpp)
+target_link_libraries(radsim_lights PUBLIC radsim_geometry PRIVATE radsim_warnings)
+
+add_library(radsim_radiosity radiosity/form_factors.cpp radiosity/direct_pass.cpp
+            radiosity/hemisphere_rows.cpp radiosity/assembly.cpp radiosity/row_balance.cpp
+            radiosity/near_pairs.cpp radiosity/radiosity_solver.cpp radiosity/matrix_free.cpp)
+target_link_libraries(radsim_radiosity PUBLIC radsim_lights Eigen3::Eigen PRIVATE radsim_warnings)
+
+add_library(radsim_sensors sensors/sensors.cpp)
+target_link_libraries(radsim_sensors PUBLIC radsim_radiosity PRIVATE radsim_warnings)
+
+add_library(radsim_views views/path_tracer.cpp views/final_gather.cpp)
+target_link_libraries(radsim_views PUBLIC radsim_lights PRIVATE radsim_warnings)
+
+# All of them, for the pipeline and the tests.
+add_library(radsim_solvers INTERFACE)
+target_link_libraries(radsim_solvers INTERFACE radsim_sensors radsim_views)

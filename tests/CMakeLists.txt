@@ -4,7 +4,7 @@ include(GoogleTest)
 function(radsim_test name)
   cmake_parse_arguments(T "SERIAL" "" "" ${ARGN})
   add_executable(${name} ${T_UNPARSED_ARGUMENTS})
-  target_link_libraries(${name} PRIVATE radsim_solvers GTest::gtest_main radsim_warnings)
+  target_link_libraries(${name} PRIVATE radsim_pipeline GTest::gtest_main radsim_warnings)
   target_compile_definitions(${name} PRIVATE
     RADSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     RADSIM_BINARY="$<TARGET_FILE:radsim>")
@@ -29,7 +29,7 @@ radsim_test(test_radiance_export test_radiance_export.cpp)
 # Tests that open X connections run one at a time: two OpenGL clients at once
 # on one Xvfb have failed under AddressSanitizer.
 radsim_test(test_cli test_cli.cpp SERIAL)
-add_dependencies(test_cli radsim)
+add_dependencies(test_cli radsim radsim-bench)
 
 if(RADSIM_WITH_VIEWER)
   radsim_test(test_viewer test_viewer.cpp SERIAL)

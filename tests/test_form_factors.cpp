@@ -6,9 +6,9 @@
 #include <cmath>
 
 #include "core/sampling.h"
-#include "solvers/form_factors.h"
-#include "solvers/near_pairs.h"
-#include "solvers/point_polygon.h"
+#include "solvers/radiosity/form_factors.h"
+#include "solvers/radiosity/near_pairs.h"
+#include "solvers/geometry/point_polygon.h"
 #include "test_util.h"
 
 using namespace radsim;

@@ -15,10 +15,10 @@
 #include "core/camera.h"
 #include "core/photometry.h"
 #include "meshing/mesher.h"
-#include "solvers/final_gather.h"
-#include "solvers/path_tracer.h"
-#include "solvers/point_polygon.h"
-#include "solvers/scene_geometry.h"
+#include "solvers/views/final_gather.h"
+#include "solvers/views/path_tracer.h"
+#include "solvers/geometry/point_polygon.h"
+#include "solvers/geometry/scene_geometry.h"
 #include "test_util.h"
 
 namespace radsim {

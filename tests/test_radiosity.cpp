@@ -6,7 +6,7 @@
 
 #include "core/photometry.h"
 #include "core/scene_reader.h"
-#include "solvers/radiosity_solver.h"
+#include "solvers/radiosity/radiosity_solver.h"
 #include "test_util.h"
 
 using namespace radsim;

@@ -3,7 +3,7 @@
 
 #include "core/sampling.h"
 #include "core/scene_reader.h"
-#include "solvers/scene_geometry.h"
+#include "solvers/geometry/scene_geometry.h"
 #include "test_util.h"
 
 using namespace radsim;

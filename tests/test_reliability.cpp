@@ -15,8 +15,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "solvers/radiosity_solver.h"
-#include "solvers/sensors.h"
+#include "solvers/radiosity/radiosity_solver.h"
+#include "solvers/sensors/sensors.h"
 #include "test_util.h"
 
 using namespace radsim;

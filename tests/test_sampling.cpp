@@ -15,7 +15,7 @@
 #include "core/patches.h"
 #include "core/photometry.h"
 #include "core/sampling.h"
-#include "solvers/light_sampler.h"
+#include "solvers/lights/light_sampler.h"
 
 namespace radsim {
 namespace {

@@ -5,10 +5,10 @@
 #include <cmath>
 
 #include "core/scene_reader.h"
-#include "solvers/form_factors.h"
-#include "solvers/path_tracer.h"
-#include "solvers/radiosity_solver.h"
-#include "solvers/sensors.h"
+#include "solvers/radiosity/form_factors.h"
+#include "solvers/views/path_tracer.h"
+#include "solvers/radiosity/radiosity_solver.h"
+#include "solvers/sensors/sensors.h"
 #include "test_util.h"
 
 using namespace radsim;

@@ -5,9 +5,9 @@
 
 #include <random>
 
-#include "solvers/form_factors.h"
-#include "solvers/sensors.h"
-#include "solvers/shaft.h"
+#include "solvers/radiosity/form_factors.h"
+#include "solvers/sensors/sensors.h"
+#include "solvers/geometry/shaft.h"
 #include "test_util.h"
 
 using namespace radsim;

@@ -8,10 +8,10 @@
 
 #include "core/photometry.h"
 #include "core/scene_reader.h"
-#include "solvers/final_gather.h"
-#include "solvers/path_tracer.h"
-#include "solvers/radiosity_solver.h"
-#include "solvers/sensors.h"
+#include "solvers/views/final_gather.h"
+#include "solvers/views/path_tracer.h"
+#include "solvers/radiosity/radiosity_solver.h"
+#include "solvers/sensors/sensors.h"
 #include "test_util.h"
 
 using namespace radsim;

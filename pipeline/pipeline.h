@@ -1,0 +1,48 @@
+// The solve pipeline shared by `radsim solve`, `radsim render` and the
+// benchmarks: load -> mesh -> form factors -> solve -> sensors.
+#pragma once
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/scene.h"
+#include "meshing/adaptive_refine.h"
+#include "meshing/mesher.h"
+#include "solvers/radiosity/form_factors.h"
+#include "solvers/radiosity/matrix_free.h"
+#include "solvers/radiosity/radiosity_solver.h"
+#include "solvers/geometry/scene_geometry.h"
+#include "solvers/sensors/sensors.h"
+
+namespace radsim {
+
+struct RunOptions {
+    Settings settings;            // scene settings overridden by the command line
+    double memory_limit = 0;      // bytes
+    double balance_tolerance = 1e-6;
+    bool compute_sensors = true;
+    std::string checkpoint;       // --checkpoint FILE: resume from it when it exists, keep it up to date
+};
+
+// The geometry refers to the mesh, so a RunResult stays where it was made.
+struct RunResult {
+    RunResult() = default;
+    RunResult(const RunResult&) = delete;
+    RunResult& operator=(const RunResult&) = delete;
+    PatchMesh mesh;
+    MeshingStats mesh_stats;
+    std::vector<RefineStats> refine_stats;  // one per adaptive pass
+    bool matrix_free = false;               // solved without storing the form factors
+    std::unique_ptr<SceneGeometry> geometry;
+    FormFactors ff;
+    RadiositySolution solution;
+    EnergyBalance energy;
+    std::vector<std::vector<SensorReading>> sensors;
+    size_t rays = 0;
+    std::vector<std::pair<std::string, double>> timings;  // stage -> seconds, in order
+};
+
+void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r);
+
+}  // namespace radsim

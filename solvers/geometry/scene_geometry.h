@@ -1,0 +1,74 @@
+// The patch mesh together with its ray-tracing accelerator: what every solver
+// stage traces against.
+#pragma once
+#include <memory>
+
+#include "core/box_tree.h"
+#include "core/patches.h"
+#include "core/ray_tracer.h"
+#include "solvers/geometry/occluder.h"
+
+namespace radsim {
+
+class SceneGeometry {
+  public:
+    // `brute_force` selects the reference tracer (tests only).
+    explicit SceneGeometry(const PatchMesh& mesh, bool brute_force = false);
+
+    const PatchMesh& mesh() const { return mesh_; }
+    const RayTracer& tracer() const { return *tracer_; }
+    // Ray offset that keeps secondary rays off the surface they leave, scaled to the scene.
+    double epsilon() const { return eps_; }
+    // Near end of a ray from a free-floating point (a sensor): no surface of its
+    // own to escape, so only round-off is guarded against. Much smaller than
+    // epsilon(), so that a sensor a micrometre from an emitter or a wall still
+    // sees it (with epsilon() = 2e-6 of the scene diagonal, a room's gather rays
+    // would start beyond such a surface).
+    double point_epsilon() const { return 1e-3 * eps_; }
+    // Where the rays of a sensor at p (facing n) start: p itself, or, when p
+    // lies on a surface facing the same way (a sensor placed on the floor),
+    // epsilon() off it along n — else its shadow and gather rays would stop on
+    // the floor they leave (single-precision Embree reports such hits at up to
+    // ~1e-7 of the scene size).
+    Vec3 sensor_origin(const Vec3& p, const Vec3& n) const;
+    double diagonal() const { return diag_; }
+    // True when no surface can hide one patch from another: every patch
+    // faces into a convex hull (a closed convex room), so visibility rays are skipped.
+    bool convex() const { return convex_; }
+    // In a convex scene, true when p lies in front of every surface's plane:
+    // then nothing can hide any patch from p either.
+    bool sees_all_unoccluded(const Vec3& p) const;
+
+    // Shaft culling (shaft.h): true when no surface other than those of
+    // regions skip_a and skip_b enters the shaft between boxes a and b, so
+    // that nothing can block a segment from a point of a to a point of b.
+    // Surfaces touching the shaft's boundary (within epsilon()) do not count.
+    bool shaft_clear(const Box3& a, const Box3& b, int skip_a, int skip_b) const;
+    // The converse, certain and conservative (occluder.h): true when region
+    // `region` (its boundary PatchMesh::region_rings) has box a strictly on one
+    // side of its plane and box b on the other, and every segment between them
+    // crosses it more than epsilon() inside its boundary: nothing from a reaches b.
+    bool blocks_shaft(int region, const Box3& a, const Box3& b) const;
+    // The tracer's triangles (patch geom_patch[k] for primitive k) in a box tree.
+    const BoxTree& triangles() const { return triangles_; }
+
+    // What a ray sees: a patch id, kMiss when it leaves the scene, kBack when it
+    // hits the back of a one-sided surface (which absorbs it).
+    static constexpr int kMiss = -1, kBack = -2;
+    int trace(const Ray& r, Hit* hit = nullptr) const;
+    int classify(const Ray& r, const Hit& h) const;
+    // Origin for a ray leaving patch `patch` at point p: pushed along the normal.
+    Vec3 offset(const Vec3& p, int patch) const { return p + mesh_.normal[patch] * eps_; }
+    Vec3 sample_point(int patch, double u1, double u2) const;
+
+  private:
+    const PatchMesh& mesh_;
+    std::unique_ptr<RayTracer> tracer_;
+    double eps_ = 1e-6, diag_ = 1;
+    bool convex_ = false;
+    BoxTree triangles_;  // the geometry triangles (tracer primitives), for shafts
+    std::vector<std::pair<Vec3, double>> planes_;  // n·x >= d for the inside of a convex scene
+    std::vector<PlanarOccluder> occluders_;        // by region, from PatchMesh::region_rings
+};
+
+}  // namespace radsim

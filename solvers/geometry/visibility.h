@@ -1,0 +1,35 @@
+// Visibility between a point and emitting surface, by shadow rays on the
+// Embree layer: the V of the direct-light integrand F_{p->e} V_{p,e}, shared by
+// the direct pass of the form factors, the near pairs and the sensors.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "solvers/geometry/scene_geometry.h"
+
+namespace radsim {
+
+// Whether something other than the emitter's own plane (its planar region)
+// blocks the shadow ray: grazing rays from a point a micrometre below a large
+// emitter can hit the emitter itself in single precision.
+bool blocked_short_of(const SceneGeometry& geo, const Ray& ray, int emitter_region);
+
+// Irradiance-weighted visible fraction of triangle e seen from (p, n): the
+// ratio estimator sum w V / sum w with w = cos cos / r² at stratified points.
+double visible_fraction(const SceneGeometry& geo, const Vec3& p, const Vec3& n, int e, int rays, uint64_t seed);
+
+// An emitting surface of several patches (a luminaire): its patches, their
+// cumulative area fractions (for stratified points over all of it) and its region.
+struct EmitterSurface {
+    const std::vector<int>& patches;
+    const std::vector<double>& cdf;
+    int region;
+};
+
+// The same ratio estimator over a whole emitting surface, `rays` stratified
+// points chosen by area; `agree` is false when some rays were blocked and
+// others were not (the point is in a penumbra).
+double surface_visible_fraction(const SceneGeometry& geo, const EmitterSurface& s, const Vec3& p, const Vec3& n,
+                                uint64_t seed, int rays, bool& agree);
+
+}  // namespace radsim

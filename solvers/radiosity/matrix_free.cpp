@@ -1,0 +1,159 @@
+#include "solvers/radiosity/matrix_free.h"
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+
+#include "core/error.h"
+#include "core/progress.h"
+#include "core/sampling.h"
+#include "solvers/lights/direct_light.h"
+
+namespace radsim {
+
+namespace {
+
+// Where the rays of one shot went: patch hits, and counts that left or hit backs.
+struct ShotRays {
+    std::vector<int> hits;
+    int missed = 0, backs = 0;
+};
+
+}  // namespace
+
+MatrixFreeResult solve_matrix_free(const SceneGeometry& geo, const MatrixFreeOptions& opt) {
+    const PatchMesh& m = geo.mesh();
+    const int n = int(m.size());
+    const int R = std::max(1, opt.rays_per_shot);
+    MatrixFreeResult res;
+    RadiositySolution& s = res.solution;
+    s.method = "shooting";  // report.json says matrix_free: true
+    s.radiosity.assign(m.exitance.begin(), m.exitance.end());
+    s.irradiance.assign(n, Rgb(0.0));
+    std::vector<Rgb> unshot(n, Rgb(0.0));
+    Rgb emitted(0.0), absorbed(0.0), escaped(0.0);
+    for (int i = 0; i < n; ++i) emitted += m.exitance[i] * m.area[i];
+    std::atomic<size_t> rays{0};
+
+    // 1. Direct light on every patch from every other luminaire, accurately.
+    const DirectLight lights(geo);
+    progress_begin("direct light", size_t(n), "patches");
+    tbb::enumerable_thread_specific<DirectLight::Scratch> accs([&] { return lights.make_scratch(); });
+    tbb::parallel_for(tbb::blocked_range<int>(0, n, 8), [&](const tbb::blocked_range<int>& range) {
+        DirectLight::Scratch& a = accs.local();
+        size_t local = 0;
+        for (int i = range.begin(); i != range.end(); ++i) {
+            if (stop_signal()) return;
+            lights.patch_factors(i, opt.emitter_points, opt.seed, opt.visibility_rays, a, &local);
+            Rgb h(0.0);
+            for (int e : a.touched) {
+                h += m.exitance[e] * (a.sum[e] / opt.emitter_points);
+                a.sum[e] = 0;
+            }
+            a.touched.clear();
+            s.irradiance[i] = h;
+            progress_add();
+        }
+        rays += local;
+    });
+    check_stop();
+    Rgb received(0.0);
+    for (int i = 0; i < n; ++i) {
+        const Rgb& h = s.irradiance[i];
+        received += h * m.area[i];
+        absorbed += (Rgb(1.0) - m.reflectance[i]) * h * m.area[i];
+        unshot[i] = m.reflectance[i] * h;
+        s.radiosity[i] += unshot[i];
+    }
+    // What the luminaires emitted and no patch received left the scene (or hit backs).
+    escaped += emitted - received;
+
+    // 2. Shoot the unshot power, one hemisphere row per shot.
+    auto power = [&](int i) { return m.area[i] * unshot[i].sum(); };
+    const double total_emitted = emitted.sum();
+    const double stop = total_emitted * std::min(opt.tolerance, opt.balance_tolerance);
+    std::vector<int> shooters;
+    std::vector<ShotRays> shot;
+    std::vector<Rgb> amount;
+    progress_begin("shooting", 1, "sweeps");
+    int sweep = 0;
+    while (sweep < opt.max_sweeps) {
+        double total = 0, peak = 0;
+        for (int i = 0; i < n; ++i) {
+            total += power(i);
+            peak = std::max(peak, power(i));
+        }
+        s.residual = total_emitted > 0 ? total / total_emitted : 0;
+        s.residual_history.push_back(s.residual);
+        if (total <= stop || peak <= 0) { s.converged = true; break; }
+        check_stop();
+        // Every patch with at least half the largest unshot power shoots what it
+        // holds now; rays are traced in parallel, power is applied in order.
+        shooters.clear();
+        for (int j = 0; j < n; ++j)
+            if (power(j) >= 0.5 * peak) shooters.push_back(j);
+        shot.assign(shooters.size(), ShotRays{});
+        amount.resize(shooters.size());
+        for (size_t k = 0; k < shooters.size(); ++k) {
+            amount[k] = unshot[shooters[k]];
+            unshot[shooters[k]] = Rgb(0.0);
+        }
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, shooters.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
+            std::vector<Ray> rv(R);
+            std::vector<Hit> hv(R);
+            for (size_t k = range.begin(); k != range.end(); ++k) {
+                if (stop_signal()) return;
+                const int j = shooters[k];
+                Rng rng(opt.seed ^ mix64(uint64_t(sweep) * 1000003ULL), mix64(uint64_t(j) + 1));
+                uint32_t s1 = rng.next(), s2 = rng.next();
+                for (int q = 0; q < R; ++q) {
+                    Vec3 p = geo.sample_point(j, van_der_corput(uint32_t(q), s1), sobol2(uint32_t(q), s2));
+                    Vec3 d = to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()), m.normal[j]);
+                    rv[q] = Ray{geo.offset(p, j), d, 0, HUGE_VAL};
+                }
+                geo.tracer().intersect_batch(rv.data(), size_t(R), hv.data(), false);
+                ShotRays& out = shot[k];
+                for (int q = 0; q < R; ++q) {
+                    int i = geo.classify(rv[q], hv[q]);
+                    if (i == SceneGeometry::kMiss) ++out.missed;
+                    else if (i == SceneGeometry::kBack || i == j) ++out.backs;
+                    else out.hits.push_back(i);
+                }
+            }
+        });
+        check_stop();  // the sweep is discarded whole if a stop came during it
+        rays += shooters.size() * size_t(R);
+        for (size_t k = 0; k < shooters.size(); ++k) {
+            const int j = shooters[k];
+            // Each ray carries A_j dB_j / R of power; at patch i that is an irradiance of A_j dB_j / (R A_i).
+            const Rgb per_ray = amount[k] * (m.area[j] / R);
+            escaped += per_ray * double(shot[k].missed);
+            absorbed += per_ray * double(shot[k].backs);
+            for (int i : shot[k].hits) {
+                Rgb h = per_ray / m.area[i];
+                s.irradiance[i] += h;
+                Rgb dB = m.reflectance[i] * h;
+                s.radiosity[i] += dB;
+                unshot[i] += dB;
+                absorbed += (Rgb(1.0) - m.reflectance[i]) * per_ray;
+            }
+            ++res.shots;
+        }
+        ++sweep;
+    }
+    s.iterations = int(res.shots);
+    res.rays = rays;
+    // Grey-equivalent watts (the mean of the channels), as energy_balance reports.
+    res.energy.emitted = emitted.sum() / 3;
+    res.energy.absorbed = absorbed.sum() / 3;
+    res.energy.escaped = escaped.sum() / 3;
+    res.energy.rel_error = res.energy.emitted > 0
+                               ? std::fabs(res.energy.emitted - res.energy.absorbed - res.energy.escaped) / res.energy.emitted
+                               : 0;
+    return res;
+}
+
+}  // namespace radsim

@@ -1,0 +1,284 @@
+#include "solvers/radiosity/radiosity_solver.h"
+
+#include <tbb/parallel_for.h>
+
+#include <Eigen/IterativeLinearSolvers>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "core/error.h"
+
+namespace radsim {
+
+namespace {
+
+using Csr = Eigen::SparseMatrix<float, Eigen::RowMajor, int>;
+
+// (G x)_i / A_i for row i, accumulated in double.
+inline Rgb row_gather(const Csr& G, int i, const std::vector<Rgb>& x) {
+    const int* outer = G.outerIndexPtr();
+    const int* col = G.innerIndexPtr();
+    const float* val = G.valuePtr();
+    double r = 0, g = 0, b = 0;
+    for (int k = outer[i]; k < outer[i + 1]; ++k) {
+        const Rgb& v = x[col[k]];
+        double w = val[k];
+        r += w * v.r;
+        g += w * v.g;
+        b += w * v.b;
+    }
+    return {r, g, b};
+}
+
+double emitted_power(const PatchMesh& m) {
+    double e = 0;
+    for (size_t i = 0; i < m.size(); ++i) e += m.area[i] * m.exitance[i].sum();
+    return e;
+}
+
+// Signed and absolute area-weighted residual of B in one matvec.
+void residual_sums(const PatchMesh& m, const FormFactors& ff, const std::vector<Rgb>& B, double& abs_sum,
+                   double& signed_sum) {
+    abs_sum = 0;
+    signed_sum = 0;
+    for (int i = 0; i < int(m.size()); ++i) {
+        Rgb h = row_gather(ff.G, i, B) / m.area[i];
+        Rgb r = m.exitance[i] + m.reflectance[i] * h - B[i];
+        abs_sum += m.area[i] * (std::fabs(r.r) + std::fabs(r.g) + std::fabs(r.b));
+        signed_sum += m.area[i] * r.sum();
+    }
+}
+
+struct Monitor {
+    const PatchMesh& m;
+    const FormFactors& ff;
+    const SolveOptions& opt;
+    double emitted;
+    std::chrono::steady_clock::time_point last_checkpoint = std::chrono::steady_clock::now();
+    // At an iteration boundary: hand the state to the checkpoint when it is due
+    // or a stop was requested, then honour the stop.
+    void boundary(const RadiositySolution& s, long iterations, const std::vector<Rgb>* unshot) {
+        bool due = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint).count() >
+                   opt.checkpoint_interval_s;
+        if (opt.checkpoint && (due || stop_signal())) save(s, iterations, unshot);
+        check_stop();
+    }
+    void save(const RadiositySolution& s, long iterations, const std::vector<Rgb>* unshot) {
+        if (!opt.checkpoint) return;
+        SolverState st;
+        st.method = opt.method;
+        st.iterations = iterations;
+        st.radiosity = s.radiosity;
+        if (unshot) st.unshot = *unshot;
+        opt.checkpoint(st);
+        last_checkpoint = std::chrono::steady_clock::now();
+    }
+    // True when B meets both criteria; records the residual.
+    bool done(const std::vector<Rgb>& B, RadiositySolution& s) {
+        double a, sg;
+        residual_sums(m, ff, B, a, sg);
+        s.residual = emitted > 0 ? a / emitted : 0;
+        s.residual_history.push_back(s.residual);
+        double bal = emitted > 0 ? std::fabs(sg) / emitted : 0;
+        return s.residual <= opt.tolerance && bal <= opt.balance_tolerance;
+    }
+};
+
+void solve_jacobi(const PatchMesh& m, const FormFactors& ff, const SolveOptions& opt, RadiositySolution& s, Monitor& mon) {
+    // Jacobi on radiosity: B^{k+1} = E + rho (G B^k)/A. Equivalent to Jacobi
+    // on power P = A B (the chapter's formulation), since A is diagonal.
+    const int n = int(m.size());
+    std::vector<Rgb> next(n);
+    while (s.iterations < opt.max_iterations) {
+        if (mon.done(s.radiosity, s)) { s.converged = true; return; }
+        mon.boundary(s, s.iterations, nullptr);
+        tbb::parallel_for(tbb::blocked_range<int>(0, n, 256), [&](const tbb::blocked_range<int>& r) {
+            for (int i = r.begin(); i != r.end(); ++i)
+                next[i] = m.exitance[i] + m.reflectance[i] * (row_gather(ff.G, i, s.radiosity) / m.area[i]);
+        });
+        s.radiosity.swap(next);
+        s.iterations++;
+    }
+    s.converged = mon.done(s.radiosity, s);
+}
+
+void solve_gauss_seidel(const PatchMesh& m, const FormFactors& ff, const SolveOptions& opt, RadiositySolution& s,
+                        Monitor& mon) {
+    const int n = int(m.size());
+    while (s.iterations < opt.max_iterations) {
+        if (mon.done(s.radiosity, s)) { s.converged = true; return; }
+        mon.boundary(s, s.iterations, nullptr);
+        for (int i = 0; i < n; ++i)
+            if (!m.reflectance[i].is_zero())
+                s.radiosity[i] = m.exitance[i] + m.reflectance[i] * (row_gather(ff.G, i, s.radiosity) / m.area[i]);
+        s.iterations++;
+    }
+    s.converged = mon.done(s.radiosity, s);
+}
+
+void solve_shooting(const PatchMesh& m, const FormFactors& ff, const SolveOptions& opt, RadiositySolution& s,
+                    Monitor& mon) {
+    // Progressive refinement (Cohen et al. 1988): shoot unshot power;
+    // B_i += rho_i F_ij dB_j A_j / A_i = rho_i G_ji dB_j / A_i by reciprocity,
+    // from row j of the symmetric G. Southwell's order (most unshot power
+    // first) is approximated by sweeps with a halving threshold: every patch
+    // holding at least half the current maximum is shot, which keeps the order
+    // without a priority queue update per receiver.
+    const int n = int(m.size());
+    std::vector<Rgb> unshot(m.exitance.begin(), m.exitance.end());
+    if (opt.resume && opt.resume->unshot.size() == size_t(n)) unshot = opt.resume->unshot;
+    auto power = [&](int i) { return m.area[i] * unshot[i].sum(); };
+    const int* outer = ff.G.outerIndexPtr();
+    const int* col = ff.G.innerIndexPtr();
+    const float* val = ff.G.valuePtr();
+    const double stop = mon.emitted * std::min(opt.tolerance, opt.balance_tolerance) * 0.5;
+    const long max_shots = long(opt.max_iterations) * std::max(n, 1);
+    long shots = opt.resume ? opt.resume->iterations : 0;
+    while (shots < max_shots) {
+        double total = 0, peak = 0;
+        for (int i = 0; i < n; ++i) {
+            double p = power(i);
+            total += p;
+            peak = std::max(peak, p);
+        }
+        s.residual_history.push_back(mon.emitted > 0 ? total / mon.emitted : 0);
+        if (total <= stop) {
+            if (mon.done(s.radiosity, s)) { s.converged = true; break; }
+            s.residual_history.pop_back();
+        }
+        if (peak <= 0) break;
+        mon.boundary(s, shots, &unshot);
+        const double threshold = 0.5 * peak;
+        // The iteration limit is checked between sweeps only, so that every
+        // stop (and checkpoint) falls on a sweep boundary.
+        for (int j = 0; j < n; ++j) {
+            if (power(j) < threshold) continue;
+            Rgb u = unshot[j];
+            unshot[j] = Rgb(0.0);
+            for (int k = outer[j]; k < outer[j + 1]; ++k) {
+                int i = col[k];
+                Rgb dB = m.reflectance[i] * u * (double(val[k]) / m.area[i]);
+                s.radiosity[i] += dB;
+                unshot[i] += dB;
+            }
+            ++shots;
+        }
+    }
+    if (!s.converged) s.converged = mon.done(s.radiosity, s);
+    s.iterations = int(std::min<long>(shots, 2147483647L));
+    mon.save(s, shots, &unshot);
+}
+
+void solve_bicgstab(const PatchMesh& m, const FormFactors& ff, const SolveOptions& opt, RadiositySolution& s,
+                    Monitor& mon) {
+    // Krylov solve of (I - diag(rho/A) G) B = E, one channel at a time (Eigen's BiCGSTAB).
+    const int n = int(m.size());
+    for (int c = 0; c < 3; ++c) {
+        check_stop();
+        // K = I - diag(rho/A) G, written straight into compressed rows (G's
+        // pattern plus the diagonal; 12 bytes per nonzero, no triplets).
+        Eigen::SparseMatrix<double, Eigen::RowMajor, int> K(n, n);
+        K.resizeNonZeros(ff.G.nonZeros() + n);
+        int* ko = K.outerIndexPtr();
+        int* ki = K.innerIndexPtr();
+        double* kv = K.valuePtr();
+        int k = 0;
+        for (int i = 0; i < n; ++i) {
+            ko[i] = k;
+            const double f = m.reflectance[i][c] / m.area[i];
+            bool diagonal = false;
+            for (Csr::InnerIterator it(ff.G, i); it; ++it) {
+                if (!diagonal && it.col() >= i) {
+                    ki[k] = i;
+                    kv[k++] = 1.0;
+                    diagonal = true;
+                }
+                if (it.col() == i) kv[k - 1] -= f * it.value();
+                else ki[k] = it.col(), kv[k++] = -f * it.value();
+            }
+            if (!diagonal) ki[k] = i, kv[k++] = 1.0;
+        }
+        ko[n] = k;
+        K.resizeNonZeros(k);
+        Eigen::BiCGSTAB<Eigen::SparseMatrix<double, Eigen::RowMajor, int>> solver;
+        solver.setTolerance(std::min(opt.tolerance, opt.balance_tolerance) * 1e-2);
+        solver.compute(K);
+        Eigen::VectorXd e(n), x(n);
+        for (int i = 0; i < n; ++i) { e[i] = m.exitance[i][c]; x[i] = s.radiosity[i][c]; }
+        // In chunks of 20 iterations, restarted from the last iterate, so that a stop request is honoured.
+        int done = 0;
+        while (done < opt.max_iterations) {
+            solver.setMaxIterations(std::min(20, opt.max_iterations - done));
+            x = solver.solveWithGuess(e, x);
+            done += int(solver.iterations());
+            if (solver.info() == Eigen::Success || solver.iterations() == 0) break;
+            check_stop();
+        }
+        for (int i = 0; i < n; ++i) s.radiosity[i][c] = x[i];
+        s.iterations = std::max(s.iterations, done);
+    }
+    s.converged = mon.done(s.radiosity, s);
+}
+
+}  // namespace
+
+bool is_solver_name(const std::string& n) {
+    return n == "jacobi" || n == "gauss-seidel" || n == "shooting" || n == "bicgstab";
+}
+
+std::vector<Rgb> gather_irradiance(const PatchMesh& m, const FormFactors& ff, const std::vector<Rgb>& B) {
+    std::vector<Rgb> H(m.size());
+    tbb::parallel_for(tbb::blocked_range<int>(0, int(m.size()), 256), [&](const tbb::blocked_range<int>& r) {
+        for (int i = r.begin(); i != r.end(); ++i) H[i] = row_gather(ff.G, i, B) / m.area[i];
+    });
+    return H;
+}
+
+double relative_residual(const PatchMesh& m, const FormFactors& ff, const std::vector<Rgb>& B) {
+    double a, sg, e = emitted_power(m);
+    residual_sums(m, ff, B, a, sg);
+    return e > 0 ? a / e : 0;
+}
+
+EnergyBalance energy_balance(const PatchMesh& m, const FormFactors& ff, const std::vector<Rgb>& B,
+                             const std::vector<Rgb>& H) {
+    EnergyBalance eb;
+    for (size_t i = 0; i < m.size(); ++i) {
+        eb.emitted += m.area[i] * m.exitance[i].sum();
+        Rgb absorbed = (Rgb(1.0) - m.reflectance[i]) * H[i];
+        eb.absorbed += m.area[i] * absorbed.sum() + m.area[i] * B[i].sum() * ff.back[i];
+        eb.escaped += m.area[i] * B[i].sum() * (1 - ff.row_sum[i] - ff.back[i]);
+    }
+    // Report per-channel sums divided by 3 so the figures are in W of grey-equivalent flux.
+    eb.emitted /= 3;
+    eb.absorbed /= 3;
+    eb.escaped /= 3;
+    eb.rel_error = eb.emitted > 0 ? std::fabs(eb.emitted - eb.absorbed - eb.escaped) / eb.emitted : 0;
+    return eb;
+}
+
+RadiositySolution solve_radiosity(const PatchMesh& m, const FormFactors& ff, const SolveOptions& opt) {
+    if (!is_solver_name(opt.method)) throw InputError("--solver: '" + opt.method + "' is not a solver (jacobi, gauss-seidel, shooting, bicgstab)");
+    RadiositySolution s;
+    s.method = opt.method;
+    s.radiosity.assign(m.exitance.begin(), m.exitance.end());
+    if (opt.resume) {
+        if (opt.resume->method != opt.method || opt.resume->radiosity.size() != m.size())
+            throw InputError("checkpoint: it was written by solver '" + opt.resume->method + "' for " +
+                             std::to_string(opt.resume->radiosity.size()) + " patches, not '" + opt.method + "' for " +
+                             std::to_string(m.size()));
+        s.radiosity = opt.resume->radiosity;
+        s.iterations = int(opt.resume->iterations);
+    }
+    Monitor mon{m, ff, opt, emitted_power(m)};
+    if (opt.method == "jacobi") solve_jacobi(m, ff, opt, s, mon);
+    else if (opt.method == "gauss-seidel") solve_gauss_seidel(m, ff, opt, s, mon);
+    else if (opt.method == "shooting") solve_shooting(m, ff, opt, s, mon);
+    else solve_bicgstab(m, ff, opt, s, mon);
+    if (opt.method != "shooting") mon.save(s, s.iterations, nullptr);
+    s.irradiance = gather_irradiance(m, ff, s.radiosity);
+    return s;
+}
+
+}  // namespace radsim

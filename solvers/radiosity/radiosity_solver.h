@@ -1,0 +1,59 @@
+// Solvers for the radiosity system B_i = E_i + rho_i sum_j F_ij B_j (the
+// chapter's Eq. 16.4 discretised; Cohen & Wallace ch. 5), on the symmetric
+// G_ij = A_i F_ij of form_factors.h. Every solver stops on the true relative
+// residual and never reports convergence it has not reached.
+#pragma once
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/patches.h"
+#include "solvers/radiosity/form_factors.h"
+
+namespace radsim {
+
+// What an iterative solver needs to go on where it stopped; taken only at
+// iteration boundaries, so a resumed solve repeats the uninterrupted one exactly.
+struct SolverState {
+    std::string method;
+    long iterations = 0;          // sweeps, or shots for shooting
+    std::vector<Rgb> radiosity;
+    std::vector<Rgb> unshot;      // shooting only
+};
+
+struct SolveOptions {
+    std::string method = "shooting";  // jacobi | gauss-seidel | shooting | bicgstab
+    double tolerance = 1e-4;          // relative residual: sum_i A_i |E + rho H - B|_1 / emitted power
+    double balance_tolerance = 1e-6;  // and |emitted - absorbed - escaped| / emitted
+    int max_iterations = 100000;      // sweeps (jacobi, gauss-seidel, bicgstab) or shots / N (shooting)
+    const SolverState* resume = nullptr;                 // start from this state (same method and mesh)
+    std::function<void(const SolverState&)> checkpoint;  // called every checkpoint_interval_s, on a stop request, and at the end
+    double checkpoint_interval_s = 30;
+};
+
+struct RadiositySolution {
+    std::vector<Rgb> radiosity;   // B, W/m²
+    std::vector<Rgb> irradiance;  // H = sum_j F_ij B_j, W/m²
+    std::string method;
+    int iterations = 0;           // sweeps, or shots for shooting
+    double residual = 0;          // true relative residual of the returned B
+    std::vector<double> residual_history;
+    bool converged = false;
+};
+
+struct EnergyBalance {
+    double emitted = 0, absorbed = 0, escaped = 0, rel_error = 0;
+};
+
+bool is_solver_name(const std::string& name);
+RadiositySolution solve_radiosity(const PatchMesh& mesh, const FormFactors& ff, const SolveOptions& opt);
+
+// Irradiance H = G B / A for given radiosities.
+std::vector<Rgb> gather_irradiance(const PatchMesh& mesh, const FormFactors& ff, const std::vector<Rgb>& B);
+// Relative residual of B (see SolveOptions::tolerance).
+double relative_residual(const PatchMesh& mesh, const FormFactors& ff, const std::vector<Rgb>& B);
+// emitted = sum A E; absorbed = sum A (1 - rho) H + light absorbed by backs; escaped through openings.
+EnergyBalance energy_balance(const PatchMesh& mesh, const FormFactors& ff, const std::vector<Rgb>& B,
+                             const std::vector<Rgb>& H);
+
+}  // namespace radsim

@@ -1,0 +1,63 @@
+// Irradiance at free-floating sensor points (interface.md, sensors.csv):
+// direct light from the emitters by the closed-form point-to-polygon factor
+// times a visibility fraction, plus the light reflected by the patches,
+// gathered with cosine-distributed rays into the radiosity solution (or, where
+// nothing can occlude, summed exactly with the point-to-patch factors).
+//
+// A patch's radiosity is its mean. Seen from close by (a sensor at the foot
+// of a wall or of a block) that mean is the wrong value for the part of the
+// patch the sensor sees, so gather rays that hit a patch within about its own
+// size take the reflected light at the hit point itself, one bounce further
+// (a final gather of two or three levels whose last uses the patches' means;
+// SensorOptions::near_field). On the Cornell box a floor sensor 0.1 mm from
+// the short block read 10% high with the mean, 2.7% with one level of near
+// field, within 2% with two.
+#pragma once
+#include <vector>
+
+#include "core/scene.h"
+#include "solvers/radiosity/radiosity_solver.h"
+#include "solvers/geometry/scene_geometry.h"
+
+namespace radsim {
+
+struct SensorOptions {
+    // Gather rays per point where the patches can occlude one another: at
+    // least gather_rays (in 4 independently scrambled rounds), more rounds
+    // while the gathered part's standard error (from the spread of the
+    // rounds) exceeds gather_rel_error of the point's irradiance, up to
+    // max_gather_rays.
+    int gather_rays = 2048;
+    double gather_rel_error = 0.003;
+    int max_gather_rays = 32768;
+    // Shadow rays per emitter region (x2), then per patch where those disagree
+    // or all come back blocked (DirectLight::confirm_hidden: a Cornell floor
+    // point near the open front sees a sliver of the lamp past the short
+    // block, 2% of its light, which 64 and even 256 rays over the whole lamp
+    // missed for most seeds).
+    int visibility_rays = 128;
+    uint64_t seed = 1;
+    bool shaft_culling = true;  // no shadow rays where nothing enters a point's shaft to a luminaire
+    // Gather hits closer than near_field x the size (sqrt of the area) of the
+    // patch they hit take the reflected radiosity at the hit point itself (a
+    // light sample and near_field_rays rays one bounce further) instead of the
+    // patch's mean; 0 turns it off.
+    double near_field = 1.0;
+    int near_field_rays = 4;
+    // Levels: a secondary ray that lands in its own patch's near field goes
+    // one level further while below this (the floor at the foot of a block:
+    // floor and block face are each in the other's near field).
+    int near_field_depth = 2;
+};
+
+struct SensorReading {
+    Rgb direct, indirect;
+    Rgb total() const { return direct + indirect; }
+};
+
+// One vector per sensor set, in scene order.
+std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo, const std::vector<SensorSet>& sets,
+                                                        const std::vector<Rgb>& radiosity, const SensorOptions& opt,
+                                                        size_t* rays = nullptr);
+
+}  // namespace radsim
