@@ -1,6 +1,7 @@
 #include "meshing/mesher.h"
 
 #include <algorithm>
+#include <map>
 #include <array>
 #include <cmath>
 #include <tuple>
@@ -303,6 +304,10 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
     // scene, so that coordinates such as 0.5 or 3 stay exact.
     const double snap = std::exp2(std::floor(std::log2(1e-7 * diag)));
     const double max_edge = std::sqrt(4 * opt.max_patch_area / std::sqrt(3.0));  // equilateral of the target area
+    // Patches are refined to a little under max_patch_area: giving the input
+    // vertices back their exact coordinates (below) moves each by up to a
+    // grid step, which changes a triangle's area by at most perimeter x step.
+    const double area_target = opt.max_patch_area - std::min(0.01 * opt.max_patch_area, 3 * max_edge * snap);
 
     std::vector<Region> regions = find_regions(scene, dist_tol);
     const std::vector<Box3> boxes = region_boxes(scene, regions, dist_tol);
@@ -319,18 +324,24 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
         const Region& r = regions[ri];
         const Vec3 origin = r.n * r.d;
         std::vector<Ring2> rings;
+        // Input vertices by their snapped 2D point: a patch vertex that is one
+        // of them gets its exact 3D coordinates back, so that regions meeting
+        // at an edge share its ends bit for bit (through their 2D frames and
+        // the snap they differ by up to a grid step: cracks that rays leak through).
+        std::map<std::pair<double, double>, Vec3> input_vertex;
         for (int pi : r.polygons) {
             Ring2 ring;
             for (const Vec3& v : scene.polygons[pi].vertices) {
                 Vec3 q = v - origin;
                 ring.push_back({std::round(dot(q, r.t) / snap) * snap, std::round(dot(q, r.b) / snap) * snap});
+                input_vertex.emplace(std::make_pair(ring.back().x, ring.back().y), v);
             }
             rings.push_back(std::move(ring));
         }
         // Boundary detail far below the patch size (collinear remnants of slivers, export noise) is dropped.
         RegionTriangles rt;
         try {
-            rt = mesh_region(rings, opt.max_patch_area, opt.min_angle_bound, std::max(10 * snap, 1e-4 * max_edge),
+            rt = mesh_region(rings, area_target, opt.min_angle_bound, std::max(10 * snap, 1e-4 * max_edge),
                              contacts[ri], covers[ri]);
         } catch (const std::exception&) {
             // CGAL could not take this region at all: fan-triangulate its polygons as they are.
@@ -355,7 +366,7 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
         }
         if (!rt.refined) {
             st.fallback_regions++;
-            split_oversize(rt, opt.max_patch_area);
+            split_oversize(rt, area_target);
         }
         st.region_area += rt.union_area;
         st.regions++;
@@ -367,7 +378,10 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
         const Material& mat = scene.materials[r.material];
         for (int side = 0; side < (mat.two_sided ? 2 : 1); ++side) {
             uint32_t base = uint32_t(m.positions.size());
-            for (const Vec2& p : rt.points) m.positions.push_back(origin + r.t * p.x + r.b * p.y);
+            for (const Vec2& p : rt.points) {
+                auto it = input_vertex.find({p.x, p.y});
+                m.positions.push_back(it != input_vertex.end() ? it->second : origin + r.t * p.x + r.b * p.y);
+            }
             size_t first_patch = m.area.size();
             for (size_t k = 0; k < rt.tri.size() / 3; ++k) {
                 uint32_t a = base + rt.tri[3 * k], b = base + rt.tri[3 * k + 1], c = base + rt.tri[3 * k + 2];

@@ -362,3 +362,25 @@ TEST(Meshing, CoincidentSurfacesOfTwoMaterialsAreMeshedOnce) {
     EXPECT_NEAR(frame_up, 1.0, 1e-6);
     EXPECT_NEAR(frame_down, 2.0, 1e-6);
 }
+
+// Regions that meet at an edge (the faces of a closed icosphere, each its own
+// plane) share its ends bit for bit: each region is meshed in its own 2D frame
+// on a snap grid, and vertices that differ by a grid step leave cracks that
+// hemisphere rays leak through (1 in ~10^6 escaped the closed sphere).
+TEST(Meshing, RegionsMeetingAtAnEdgeShareItsEndsExactly) {
+    Scene s;
+    int m = test::grey(s, "wall", 0.5);
+    for (auto& tri : test::icosphere_inward(1.0, 2)) s.add_polygon({tri, m, "sphere"});
+    MeshingOptions mo;
+    mo.max_patch_area = 1.0;
+    PatchMesh mesh = mesh_scene(s, mo);
+    size_t shared = 0, apart = 0;
+    for (size_t i = 0; i < mesh.positions.size(); ++i)
+        for (size_t j = i + 1; j < mesh.positions.size(); ++j) {
+            const double d = length(Vec3(mesh.positions[i]) - Vec3(mesh.positions[j]));
+            if (d == 0) ++shared;
+            else if (d < 1e-3) ++apart;
+        }
+    EXPECT_GT(shared, 0u);
+    EXPECT_EQ(apart, 0u) << "vertex pairs closer than 1 mm but not equal";
+}
