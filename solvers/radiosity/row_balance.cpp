@@ -160,7 +160,12 @@ void balance_rows(const PatchMesh& m, const FormFactorOptions& opt, const RowKin
     if (rescale_emitter_rows(m, opt, kinds, g, closed, ff)) closed_sum = closed_sums(g, n, closed);
     const std::vector<double> target = row_targets(m, computed, rays_per_row, closed_sum, ff);
     cap_poor_rows(m, computed, target, closed_sum, g, closed, ff);
-    if (opt.balance) sinkhorn(n, target, g, closed, ff);
+    if (!opt.balance) return;
+    sinkhorn(n, target, g, closed, ff);
+    // The scaling G <- D G D lifts a capped row by its neighbours' factors
+    // d_j (up to 4): cap it again. Its mirror entries only lower the
+    // neighbours' rows, by at most what the cap removes.
+    cap_poor_rows(m, computed, target, closed_sum, g, closed, ff);
 }
 
 }  // namespace radsim::ff_detail
