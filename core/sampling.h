@@ -91,11 +91,53 @@ inline Vec3 to_world(const Vec3& local, const Vec3& n) {
     return t * local.x + b * local.y + n * local.z;
 }
 
-// Hash for decorrelating per-patch / per-pixel streams.
+// Hash for decorrelating per-patch / per-pixel streams (SplitMix64's finaliser,
+// Steele, Lea & Flood 2014).
 inline uint64_t mix64(uint64_t x) {
     x ^= x >> 30; x *= 0xbf58476d1ce4e5b9ULL;
     x ^= x >> 27; x *= 0x94d049bb133111ebULL;
     return x ^ (x >> 31);
+}
+
+// Named random streams. Every random decision draws from a key made of the
+// run's --seed, the name of the use below and the indices of what it decides
+// for (patch, point, luminaire, sweep), so that no two uses share numbers and
+// every one of them changes with the seed.
+enum class Stream : uint64_t {
+    HemisphereRow = 1,    // form-factor rays of a patch (patch)
+    UnlitProbe,           // probe rays of a patch no wave reached (patch)
+    ReceiverPoints,       // direct pass: stratified points on a receiver (patch)
+    ReceiverVisibility,   // direct pass: shadow rays of a receiver (patch)
+    NearPair,             // near-pair kernel: points and shadow rays (smaller patch, other patch)
+    MatrixFreeShot,       // matrix-free shooting: rays of a shooter (sweep, patch)
+    SensorPoint,          // sensors: direct light and gather at a point (set, point)
+    CameraSample,         // views: one camera sample (pixel, sample)
+    PointSample,          // path-traced irradiance at a point (sample)
+};
+
+// A key derived from `key` for the index-th thing it decides for.
+inline uint64_t derive_key(uint64_t key, uint64_t index) {
+    return mix64(key ^ mix64(index + 0x9e3779b97f4a7c15ULL));
+}
+inline uint64_t stream_key(uint64_t seed, Stream s, uint64_t a = 0, uint64_t b = 0) {
+    return derive_key(derive_key(derive_key(seed, uint64_t(s)), a), b);
+}
+// A PCG32 generator on its own sequence for a key.
+inline Rng stream_rng(uint64_t key) { return Rng(key, mix64(key ^ 0x5851f42d4c957f2dULL)); }
+
+// Two independent 32-bit scrambles for the two dimensions of a (0,2)-sequence
+// (van_der_corput, sobol2): the halves of one hash, each of all 32 bits.
+struct Scramble2 {
+    uint32_t first, second;
+};
+inline Scramble2 scrambles(uint64_t key) {
+    const uint64_t h = mix64(key);
+    return {uint32_t(h), uint32_t(h >> 32)};
+}
+// Point k of the scrambled (0,2)-sequence in [0,1)².
+inline void sample_02(uint32_t k, const Scramble2& s, double& u1, double& u2) {
+    u1 = van_der_corput(k, s.first);
+    u2 = sobol2(k, s.second);
 }
 
 }  // namespace radsim

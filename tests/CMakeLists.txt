@@ -23,11 +23,13 @@ radsim_test(test_radiosity test_radiosity.cpp)
 radsim_test(test_sensors test_sensors.cpp)
 radsim_test(test_shaft test_shaft.cpp)
 radsim_test(test_sampling test_sampling.cpp)
+radsim_test(test_random_streams test_random_streams.cpp)
 radsim_test(test_path_tracer test_path_tracer.cpp)
 radsim_test(test_views test_views.cpp)
 radsim_test(test_radiance_export test_radiance_export.cpp)
 # Tests that open X connections run one at a time: two OpenGL clients at once
 # on one Xvfb have failed under AddressSanitizer.
+radsim_test(test_pipeline test_pipeline.cpp)
 radsim_test(test_cli test_cli.cpp SERIAL)
 add_dependencies(test_cli radsim radsim-bench)
 

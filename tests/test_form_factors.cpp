@@ -81,6 +81,7 @@ double factor_between(const TwoRects& t, const FormFactors& ff) {
     return g / t.area1;
 }
 
+
 }  // namespace
 
 TEST(PointPolygon, CornerOfParallelRectangle) {
@@ -183,7 +184,9 @@ TEST(FormFactors, ClosedSphereRowsSumToOne) {
 
 // The closed-form kernel for near and touching pairs (near_pairs.h): each
 // rectangle is one region of two triangles, every cross pair is near, and
-// the sum of the pair factors is A_1 F_12 of Howell's closed forms.
+// the sum of the pair factors is A_1 F_12 of Howell's closed forms. The
+// kernel's 64 quadrature points leave a seed-to-seed spread of about 1.3% at
+// 0.05 m between 1 m squares; the mean of 16 seeds (0.3%) is held to 1%.
 class NearPairs : public ::testing::TestWithParam<std::tuple<double, double, double, bool>> {};
 
 TEST_P(NearPairs, PairFactorsSumToHowell) {
@@ -192,12 +195,13 @@ TEST_P(NearPairs, PairFactorsSumToHowell) {
     TwoRects t = make_pair(a, b, c, perp, 10 * a * b, false);
     SceneGeometry geo(t.mesh);
     auto near = find_near_pairs(geo);
+    constexpr int kSeeds = 16;
     double g = 0;
     for (int i : t.first) {
         ASSERT_EQ(near[size_t(i)].size(), t.second.size()) << "every patch across is near";
         for (int j : near[size_t(i)]) {
             EXPECT_TRUE(std::binary_search(near[size_t(j)].begin(), near[size_t(j)].end(), i)) << "symmetric";
-            g += near_pair_factor(geo, i, j, 64, 4, 1);
+            for (uint64_t seed = 1; seed <= kSeeds; ++seed) g += near_pair_factor(geo, i, j, 64, 4, seed) / kSeeds;
         }
     }
     for (int i : t.first)
@@ -268,16 +272,12 @@ TEST(FormFactors, AccurateKernelThroughAPartialShadow) {
     EXPECT_LT(worst, 0.05) << "the worst floor patch in the partial shadow";
 }
 
-TEST(FormFactors, DirectLightOfAnAlmostClosedRoomIsNotRescaled) {
-    // A 1 m cube with a lamp under the middle of its ceiling and a hole of the
-    // lamp's size in the floor right below it: of the lamp's light exactly the
-    // fraction F (Howell C-11, directly opposed squares) leaves through the hole,
-    // the rest lands on the room's inner faces, so sum_r A_r F_{r->lamp} =
-    // A_lamp (1 - F). At 16 rays per patch most lamp patches see no escaping ray;
-    // the emitter rows' closed-scene rescaling must not take that as proof that
-    // the room is closed (it once put most of the hole's share back).
+// A 1 m cube with a lamp under the middle of its ceiling and a hole of the
+// lamp's size (0.2 m square) in the floor right below it.
+Scene cube_with_hole(int& lamp) {
     Scene s;
-    int lamp = test::grey(s, "lamp", 0.0, 1.0), wall = test::grey(s, "wall", 0.5);
+    lamp = test::grey(s, "lamp", 0.0, 1.0);
+    int wall = test::grey(s, "wall", 0.5);
     for (const InputPolygon& p : {test::rect_z(0, 0, 1, 0.4, 0, true, wall), test::rect_z(0, 0.6, 1, 1, 0, true, wall),
                                   test::rect_z(0, 0.4, 0.4, 0.6, 0, true, wall),
                                   test::rect_z(0.6, 0.4, 1, 0.6, 0, true, wall), test::rect_z(0, 0, 1, 1, 1, false, wall),
@@ -294,6 +294,19 @@ TEST(FormFactors, DirectLightOfAnAlmostClosedRoomIsNotRescaled) {
         p.origin = "wall";
         s.add_polygon(p);
     }
+    return s;
+}
+
+TEST(FormFactors, DirectLightOfAnAlmostClosedRoomIsNotRescaled) {
+    // A 1 m cube with a lamp under the middle of its ceiling and a hole of the
+    // lamp's size in the floor right below it: of the lamp's light exactly the
+    // fraction F (Howell C-11, directly opposed squares) leaves through the hole,
+    // the rest lands on the room's inner faces, so sum_r A_r F_{r->lamp} =
+    // A_lamp (1 - F). At 16 rays per patch most lamp patches see no escaping ray;
+    // the emitter rows' closed-scene rescaling must not take that as proof that
+    // the room is closed (it once put most of the hole's share back).
+    int lamp = -1;
+    Scene s = cube_with_hole(lamp);
     MeshingOptions mo;
     mo.max_patch_area = 0.01;
     PatchMesh mesh = mesh_scene(s, mo);
@@ -368,4 +381,32 @@ TEST(FormFactors, AccurateKernelUnderATableEdge) {
     // 16 coarse rays: +0.125% and 2.3%.
     EXPECT_NEAR(got, exact, 0.0008 * exact);
     EXPECT_LT(std::sqrt(sq / norm), 0.019) << "area-weighted relative RMS per floor patch";
+}
+
+// Rows too poorly measured to balance (fewer than 64 of their rays stayed in
+// the scene: at 64 rays per patch, any row that saw the hole) are capped to
+// what their own rays allow, A_i (1 - escape_i - back_i); the balancing that
+// scales their neighbours must not lift them past it again.
+TEST(FormFactors, PoorlyMeasuredRowsStayWithinTheirCapAfterBalancing) {
+    int lamp = -1;
+    Scene s = cube_with_hole(lamp);
+    MeshingOptions mo;
+    mo.max_patch_area = 0.01;
+    PatchMesh mesh = mesh_scene(s, mo);
+    SceneGeometry geo(mesh);
+    FormFactorOptions opt;
+    opt.rays_per_patch = 64;
+    FormFactors ff = compute_form_factors(geo, opt);
+    size_t poor = 0, over = 0;
+    double worst = 0;
+    for (size_t i = 0; i < mesh.size(); ++i) {
+        const double share = 1 - ff.escape[i] - ff.back[i];
+        if (mesh.material[i] == lamp || share * opt.rays_per_patch >= 64) continue;
+        ++poor;
+        const double excess = ff.row_sum[i] - share;
+        worst = std::max(worst, excess);
+        over += excess > 1e-5;
+    }
+    ASSERT_GT(poor, 10u);
+    EXPECT_EQ(over, 0u) << "of " << poor << " poorly measured rows; worst row sum over its share by " << worst;
 }

@@ -21,10 +21,12 @@ double visible_fraction(const SceneGeometry& geo, const Vec3& p, const Vec3& n, 
     const PatchMesh& m = geo.mesh();
     const Vec3 a = m.vertex(e, 0), b = m.vertex(e, 1), c = m.vertex(e, 2);
     const Vec3 ne = m.normal[e];
-    uint32_t scramble = uint32_t(mix64(seed));
+    const Scramble2 scramble = scrambles(seed);
     double wsum = 0, vsum = 0;
     for (int k = 0; k < rays; ++k) {
-        Vec3 q = triangle_point(a, b, c, van_der_corput(uint32_t(k), scramble), sobol2(uint32_t(k), scramble >> 7));
+        double u1, u2;
+        sample_02(uint32_t(k), scramble, u1, u2);
+        Vec3 q = triangle_point(a, b, c, u1, u2);
         Vec3 d = q - p;
         double r2 = length2(d);
         if (!(r2 > 0)) continue;
@@ -43,7 +45,8 @@ double visible_fraction(const SceneGeometry& geo, const Vec3& p, const Vec3& n, 
 double surface_visible_fraction(const SceneGeometry& geo, const EmitterSurface& s, const Vec3& p, const Vec3& n,
                                 uint64_t seed, int rays, bool& agree) {
     const PatchMesh& m = geo.mesh();
-    uint32_t s1 = uint32_t(mix64(seed)), s2 = uint32_t(mix64(seed + 1)), s3 = uint32_t(mix64(seed + 2));
+    const uint32_t s1 = uint32_t(mix64(seed));
+    const Scramble2 on_patch = scrambles(derive_key(seed, 1));
     double wsum = 0, vsum = 0;
     int blocked = 0, clear = 0;
     for (int k = 0; k < rays; ++k) {
@@ -51,7 +54,9 @@ double surface_visible_fraction(const SceneGeometry& geo, const EmitterSurface& 
         double u = van_der_corput(uint32_t(k), s1);
         size_t idx = size_t(std::lower_bound(s.cdf.begin(), s.cdf.end(), u) - s.cdf.begin());
         int e = s.patches[std::min(idx, s.patches.size() - 1)];
-        Vec3 q = geo.sample_point(e, sobol2(uint32_t(k), s2), van_der_corput(uint32_t(k), s3));
+        double u1, u2;
+        sample_02(uint32_t(k), on_patch, u1, u2);
+        Vec3 q = geo.sample_point(e, u1, u2);
         Vec3 d = q - p;
         double r2 = length2(d);
         double cp = dot(d, n), ce = -dot(d, m.normal[e]);

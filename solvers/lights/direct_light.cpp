@@ -126,7 +126,7 @@ void DirectLight::factors(const Vec3& p, const Vec3& n, int skip_region, uint64_
             continue;
         }
         bool agree;
-        uint64_t gseed = seed ^ mix64(gi + 1);
+        const uint64_t gseed = derive_key(seed, gi);
         double v = group_visibility(g, p, n, gseed, 2 * vis_rays, agree);
         if (rays) *rays += size_t(2 * vis_rays);
         if ((agree && !(confirm_hidden_ && v == 0)) || g.patches.size() == 1) {
@@ -135,7 +135,7 @@ void DirectLight::factors(const Vec3& p, const Vec3& n, int skip_region, uint64_
         }
         // Penumbra: each patch of the group gets its own shadow rays.
         for (size_t k = start; k < out.size(); ++k) {
-            out[k].second *= visible_fraction(geo_, p, n, out[k].first, vis_rays, gseed ^ mix64(out[k].first + 7));
+            out[k].second *= visible_fraction(geo_, p, n, out[k].first, vis_rays, derive_key(gseed ^ 1, uint64_t(out[k].first)));
             if (rays) *rays += size_t(vis_rays);
         }
     }
@@ -199,21 +199,19 @@ void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& 
             }
         }
         if (!any) continue;
-        uint64_t gseed = seed ^ mix64(gi + 1);
+        const uint64_t gseed = derive_key(seed, gi);
         // Coarse visibility: one ray from each point to a stratified point of the region.
         int blocked = 0, clear = 0;
         if (!unblocked) {
             // At least 64 coarse rays, cycling over the (visibility) points, before
             // a unanimous answer is trusted: where the true visible fraction is
             // T, trusting N unanimous rays biases that receiver by T^N (1 - T)
-            // at most, 2.2% at N = 16 (T = 0.94) and 0.6% at N = 64. (Measured
-            // against brute-force area sampling, office floor: +0.05% in total
-            // and 2.2% per patch at 16, 0.005% and 1.8% at 64; the FZK-Haus paid
-            // +20% rays before walls that certainly block were recognised.)
+            // at most, 2.2% at N = 16 (T = 0.94) and 0.6% at N = 64 (docs/accuracy.md,
+            // `radsim bench direct`).
             const size_t coarse = std::max<size_t>(Kv, 64);
             for (size_t k = 0; k < coarse; ++k) {
                 bool agree;
-                double v = group_visibility(g, points[k % K], n, gseed ^ mix64(k + 101), 1, agree);
+                double v = group_visibility(g, points[k % K], n, derive_key(gseed, k), 1, agree);
                 (v > 0.5 ? clear : blocked)++;
             }
             if (rays) *rays += coarse;
@@ -224,10 +222,9 @@ void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& 
             // points times the visible fraction measured at the first Kv points
             // (a ratio estimator, the closed forms as control variate): shadow
             // rays are what costs, and the closed forms alone carry the factor's
-            // variation across the receiver. (Trusting a
-            // per-point group sample that happened to be unanimous biased the
-            // factor: +7% under a half-hidden lamp, test
-            // AccurateKernelThroughAPartialShadow.)
+            // variation across the receiver. A per-point group sample that
+            // happens to be unanimous is not trusted: it biases the factor
+            // (test AccurateKernelThroughAPartialShadow).
             for (size_t q = 0; q < P; ++q) {
                 const size_t uq = use[q];
                 double all = 0;
@@ -238,7 +235,7 @@ void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& 
                 double seen = 0, vis = 0;
                 size_t cast = 0;
                 auto look = [&](size_t k, double v) {
-                    vis += v * visible_fraction(geo_, points[k], n, e, vis_rays, gseed ^ mix64(uint64_t(e) * 31 + k));
+                    vis += v * visible_fraction(geo_, points[k], n, e, vis_rays, derive_key(derive_key(gseed ^ 1, uint64_t(e)), k));
                     seen += v;
                     ++cast;
                 };
@@ -283,11 +280,15 @@ DirectLight::Scratch DirectLight::make_scratch() const {
 void DirectLight::patch_factors(int r, int points, uint64_t seed, int vis_rays, Scratch& s, size_t* rays,
                                 int vis_points) const {
     const PatchMesh& m = geo_.mesh();
-    uint32_t s1 = uint32_t(mix64(seed ^ (uint64_t(r) * 2654435761ULL))), s2 = uint32_t(mix64(uint64_t(r) + 17));
+    const Scramble2 scramble = scrambles(stream_key(seed, Stream::ReceiverPoints, uint64_t(r)));
     s.points.clear();
-    for (int k = 0; k < points; ++k)
-        s.points.push_back(geo_.offset(geo_.sample_point(r, van_der_corput(uint32_t(k), s1), sobol2(uint32_t(k), s2)), r));
-    receiver_factors(s.points, m.normal[r], m.region[r], seed ^ mix64(uint64_t(r) * 7919), vis_rays, s.sum, s.touched,
+    for (int k = 0; k < points; ++k) {
+        double u1, u2;
+        sample_02(uint32_t(k), scramble, u1, u2);
+        s.points.push_back(geo_.offset(geo_.sample_point(r, u1, u2), r));
+    }
+    receiver_factors(s.points, m.normal[r], m.region[r], stream_key(seed, Stream::ReceiverVisibility, uint64_t(r)),
+                     vis_rays, s.sum, s.touched,
                      rays, size_t(std::max(vis_points, 0)));
 }
 

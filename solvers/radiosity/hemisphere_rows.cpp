@@ -58,7 +58,7 @@ HemisphereRows hemisphere_rows(const SceneGeometry& geo, const FormFactorOptions
         return s;
     });
     auto compute_row = [&](size_t i, RowScratch& s) {
-        Rng rng(opt.seed, mix64(i + 1));
+        Rng rng = stream_rng(stream_key(opt.seed, Stream::HemisphereRow, i));
         uint32_t s1 = rng.next(), s2 = rng.next();
         const Vec3 nrm = m.normal[i];
         for (int k = 0; k < R; ++k) {
@@ -92,7 +92,7 @@ HemisphereRows hemisphere_rows(const SceneGeometry& geo, const FormFactorOptions
     // Probe: does any of a few cosine rays of patch i hit the front of a reached patch?
     constexpr int kProbeRays = 16;
     auto probe = [&](size_t i) {
-        Rng rng(opt.seed ^ 0x5bd1e995u, mix64(i + 1));
+        Rng rng = stream_rng(stream_key(opt.seed, Stream::UnlitProbe, i));
         std::array<Ray, kProbeRays> probe_rays;
         std::array<Hit, kProbeRays> hits;
         for (int k = 0; k < kProbeRays; ++k) {

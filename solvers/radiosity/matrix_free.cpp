@@ -30,7 +30,7 @@ MatrixFreeResult solve_matrix_free(const SceneGeometry& geo, const MatrixFreeOpt
     const int R = std::max(1, opt.rays_per_shot);
     MatrixFreeResult res;
     RadiositySolution& s = res.solution;
-    s.method = "shooting";  // report.json says matrix_free: true
+    s.method = SolverMethod::Shooting;  // report.json says matrix_free: true
     s.radiosity.assign(m.exitance.begin(), m.exitance.end());
     s.irradiance.assign(n, Rgb(0.0));
     std::vector<Rgb> unshot(n, Rgb(0.0));
@@ -107,7 +107,7 @@ MatrixFreeResult solve_matrix_free(const SceneGeometry& geo, const MatrixFreeOpt
             for (size_t k = range.begin(); k != range.end(); ++k) {
                 if (stop_signal()) return;
                 const int j = shooters[k];
-                Rng rng(opt.seed ^ mix64(uint64_t(sweep) * 1000003ULL), mix64(uint64_t(j) + 1));
+                Rng rng = stream_rng(stream_key(opt.seed, Stream::MatrixFreeShot, uint64_t(sweep), uint64_t(j)));
                 uint32_t s1 = rng.next(), s2 = rng.next();
                 for (int q = 0; q < R; ++q) {
                     Vec3 p = geo.sample_point(j, van_der_corput(uint32_t(q), s1), sobol2(uint32_t(q), s2));

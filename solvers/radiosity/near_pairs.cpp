@@ -86,14 +86,17 @@ double near_pair_factor(const SceneGeometry& geo, int i, int j, int points, int 
     int s = m.area[size_t(i)] <= m.area[size_t(j)] ? i : j, o = s == i ? j : i;
     const Vec3 tri[3] = {m.vertex(uint32_t(o), 0), m.vertex(uint32_t(o), 1), m.vertex(uint32_t(o), 2)};
     const Vec3 n = m.normal[size_t(s)];
-    uint32_t s1 = uint32_t(mix64(seed ^ (uint64_t(s) * 0x9E3779B97F4A7C15ULL))), s2 = uint32_t(mix64(uint64_t(o) + seed));
+    const uint64_t key = stream_key(seed, Stream::NearPair, uint64_t(s), uint64_t(o));
+    const Scramble2 scramble = scrambles(key);
     constexpr int kMaxPoints = 64;
     points = std::clamp(points, 1, kMaxPoints);
     std::array<Vec3, kMaxPoints> pts;
     std::array<double, kMaxPoints> f;
     Box3 box;
     for (int k = 0; k < points; ++k) {
-        pts[size_t(k)] = geo.offset(geo.sample_point(s, van_der_corput(uint32_t(k), s1), sobol2(uint32_t(k), s2)), s);
+        double u1, u2;
+        sample_02(uint32_t(k), scramble, u1, u2);
+        pts[size_t(k)] = geo.offset(geo.sample_point(s, u1, u2), s);
         f[size_t(k)] = point_to_polygon_factor(pts[size_t(k)], n, tri, 3);
         box.extend(pts[size_t(k)]);
     }
@@ -105,7 +108,7 @@ double near_pair_factor(const SceneGeometry& geo, int i, int j, int points, int 
         double v = f[size_t(k)];
         if (v <= 0) continue;
         if (!clear) {
-            v *= visible_fraction(geo, pts[size_t(k)], n, o, vis_rays, seed ^ mix64(uint64_t(k) * 131 + uint64_t(s)));
+            v *= visible_fraction(geo, pts[size_t(k)], n, o, vis_rays, derive_key(key, uint64_t(k)));
             if (rays) *rays += size_t(vis_rays);
         }
         sum += v;

@@ -78,7 +78,7 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
             for (size_t k = r.begin(); k != r.end(); ++k) {
                 if (stop_signal()) return;
                 const Vec3 n = pts[k].normal, p = geo.sensor_origin(pts[k].position, n);
-                uint64_t seed = opt.seed ^ mix64((s + 1) * 1000003ULL + k);
+                const uint64_t seed = stream_key(opt.seed, Stream::SensorPoint, s, k);
                 SensorReading& out_k = out[s][k];
                 out_k.direct = lights.irradiance(p, n, seed, opt.visibility_rays, &local);
                 if (B.empty()) continue;
@@ -101,7 +101,7 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
                     // part's standard error exceeds gather_rel_error of the point's
                     // irradiance, up to max_gather_rays: a point lit only through a door
                     // (a small bright patch in a dark hemisphere) gets the rays it needs.
-                    Rng rng(seed, 17);
+                    Rng rng = stream_rng(derive_key(seed, 1));
                     Rgb sum(0.0);
                     double ys = 0, yss = 0;  // sums of the rounds' mean luminances and their squares
                     int rounds = 0, total_rays = 0;

@@ -168,7 +168,7 @@ Rgb path_traced_irradiance(const SceneGeometry& geo, const Vec3& at, const Vec3&
     double y_sum = 0, y_sq = 0;  // of each sample's luminance, for y_variance
     size_t rays = 0;
     for (int k = 0; k < samples; ++k) {
-        Rng rng(render_detail::sample_seed(seed, 0, uint64_t(k)), 3);
+        Rng rng = stream_rng(stream_key(seed, Stream::PointSample, uint64_t(k)));
         Rgb sample(0.0);
         if (nee) {
             LightSample ls = lights.sample_point(rng.uniform(), rng.uniform(), rng.uniform());

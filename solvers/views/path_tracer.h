@@ -67,7 +67,7 @@ namespace render_detail {
 
 // Seed of the random stream of one camera sample.
 inline uint64_t sample_seed(uint64_t seed, uint64_t pixel, uint64_t sample) {
-    return mix64(mix64(mix64(seed ^ 0x9e3779b97f4a7c15ULL) + pixel) + sample);
+    return stream_key(seed, Stream::CameraSample, pixel, sample);
 }
 
 // Radiance estimate of one camera ray; `rays` counts the rays it traces.
