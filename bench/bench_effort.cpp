@@ -343,9 +343,10 @@ void bench_scene(Ctx& c, const std::string& data, const std::string& name) {
         std::snprintf(eff, sizeof eff, "tolerance %g", tol);
         record(c, name, run_radsim(scene, st, "tolerance", eff, ref, bref), pts);
     }
-    for (const char* solver : {"jacobi", "gauss-seidel", "shooting", "bicgstab"}) {
+    for (SolverMethod method : kSolverMethods) {
+        const char* solver = solver_name(method);
         Settings st = base;
-        st.solver = solver;
+        st.solver = method;
         record(c, name, run_radsim(scene, st, std::string("solver ") + solver, "default", ref, bref), pts);
     }
     if (!furnace && !c.radiance.empty()) {

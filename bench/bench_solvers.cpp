@@ -44,7 +44,7 @@ int bench_solvers(const std::string& out) {
         FormFactors ff = compute_form_factors(geo, FormFactorOptions{});
         double tff = now() - t0;
         SolveOptions ref_opt;
-        ref_opt.method = "bicgstab";
+        ref_opt.method = SolverMethod::BiCGSTAB;
         ref_opt.tolerance = 1e-10;
         ref_opt.balance_tolerance = 1e-10;
         RadiositySolution ref = solve_radiosity(mesh, ff, ref_opt);
@@ -55,9 +55,10 @@ int bench_solvers(const std::string& out) {
         for (auto& set : sens)
             for (auto& r : set) flat.push_back(r.total());
         sensor_by_level.push_back(flat);
-        for (const char* m : {"jacobi", "gauss-seidel", "shooting", "bicgstab"}) {
+        for (SolverMethod method : kSolverMethods) {
+            const char* m = solver_name(method);
             SolveOptions opt;
-            opt.method = m;
+            opt.method = method;
             opt.tolerance = 1e-4;
             double t1 = now();
             RadiositySolution sol = solve_radiosity(mesh, ff, opt);

@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
     std::string memory;
     CLI::App* solve = app.add_subcommand("solve", "solve the radiosity of a scene; writes sensors.csv, patches.vtp, report.json");
     add_common(solve, common, memory);
-    solve->add_option("--solver", common.solver, "jacobi | gauss-seidel | shooting | bicgstab");
+    solve->add_option("--solver", common.solver, radsim::solver_names());
     solve->add_option("--tolerance", common.tolerance, "relative residual at which the solver stops")->check(CLI::Range(1e-15, 0.999999));
     solve->add_flag("--matrix-free", common.matrix_free, "never store the form factors: shoot with rows computed on demand");
     solve->add_option("--checkpoint", common.checkpoint, "write the solution to FILE and resume from it when it exists");

@@ -67,7 +67,8 @@ Scene load_scene(const CommonOptions& o) {
     std::string path = o.scene.empty() ? bundled_scene_path() : o.scene;
     Scene s = read_scene_file(path);
     Settings& st = s.settings;
-    if (!o.solver.empty()) st.solver = o.solver;
+    if (!o.solver.empty() && !parse_solver(o.solver, st.solver))
+        throw InputError("radsim: --solver: '" + o.solver + "' is not a solver (" + solver_names() + ")");
     if (o.tolerance > 0) st.tolerance = o.tolerance;
     if (o.max_patch_area > 0) st.max_patch_area = o.max_patch_area;
     if (o.seed >= 0) st.seed = uint64_t(o.seed);
@@ -76,8 +77,6 @@ Scene load_scene(const CommonOptions& o) {
     if (o.sensor_rays > 0) st.sensor_rays = o.sensor_rays;
     if (o.refine >= 0) st.refine_passes = o.refine;
     if (o.matrix_free) st.matrix_free = true;
-    if (!is_solver_name(st.solver))
-        throw InputError("--solver: '" + st.solver + "' is not a solver (jacobi, gauss-seidel, shooting, bicgstab)");
     // Guard against a patch count no machine can hold.
     double patches = s.total_area() / st.max_patch_area;
     if (patches > 5e7)
@@ -125,7 +124,7 @@ int run_solve(const CommonOptions& o) {
     rep["scene"] = scene.name;
     rep["scene_file"] = scene.source;
     rep["patches"] = r.mesh.size();
-    rep["solver"] = r.solution.method;
+    rep["solver"] = solver_name(r.solution.method);
     rep["iterations"] = r.solution.iterations;
     rep["residual"] = r.solution.residual;
     rep["converged"] = r.solution.converged;
@@ -218,7 +217,7 @@ int run_solve(const CommonOptions& o) {
 
     if (!o.quiet) {
         std::printf("radsim solve: %s — %zu patches, solver %s, %d iterations, residual %.2e%s\n", scene.name.c_str(),
-                    r.mesh.size(), r.solution.method.c_str(), r.solution.iterations, r.solution.residual,
+                    r.mesh.size(), solver_name(r.solution.method), r.solution.iterations, r.solution.residual,
                     r.solution.converged ? "" : " (NOT converged)");
         std::printf("  energy: emitted %.6g W, absorbed %.6g W, escaped %.6g W, balance error %.1e\n",
                     r.energy.emitted, r.energy.absorbed, r.energy.escaped, r.energy.rel_error);

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/solver_method.h"
 #include "core/vec.h"
 
 namespace radsim {
@@ -47,7 +48,7 @@ struct Camera {
 // Options that the scene's "settings" and the command line share.
 struct Settings {
     double max_patch_area = 0.05;  // m²
-    std::string solver = "shooting";
+    SolverMethod solver = SolverMethod::Shooting;
     double tolerance = 1e-4;
     uint64_t seed = 1;
     int threads = 0;              // 0: all cores

@@ -44,9 +44,10 @@ uint64_t checkpoint_fingerprint(const PatchMesh& m, const Settings& s) {
 void write_checkpoint(const std::string& path, uint64_t fp, const SolverState& st) {
     std::string out(kMagic, 8);
     put(out, fp);
-    uint32_t ml = uint32_t(st.method.size());
+    const std::string method = solver_name(st.method);  // by name: the file outlives the enum's order
+    uint32_t ml = uint32_t(method.size());
     put(out, ml);
-    out += st.method;
+    out += method;
     put(out, int64_t(st.iterations));
     put(out, uint64_t(st.radiosity.size()));
     for (const Rgb& c : st.radiosity) put(out, c);
@@ -67,10 +68,11 @@ std::optional<SolverState> read_checkpoint(const std::string& path, uint64_t fp)
     if (f != fp)
         throw bad("it belongs to another scene, mesh, seed or rays_per_patch (delete it to start afresh)");
     SolverState st;
-    st.method.resize(ml);
+    std::string method(ml, '\0');
     int64_t it;
     uint64_t n, u;
-    if (!in.read(&st.method[0], ml) || !get(in, it) || !get(in, n) || n > (1ull << 32)) throw bad("truncated header");
+    if (!in.read(&method[0], ml) || !get(in, it) || !get(in, n) || n > (1ull << 32)) throw bad("truncated header");
+    if (!parse_solver(method, st.method)) throw bad("unknown solver '" + method + "'");
     st.iterations = long(it);
     st.radiosity.resize(n);
     for (auto& c : st.radiosity)

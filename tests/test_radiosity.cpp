@@ -62,7 +62,7 @@ TEST_P(Furnace, ClosedBoxGivesEOverOneMinusRho) {
     s.add_box({0, 0, 0}, {2, 1.5, 1}, m, true, "box");
     Solved r = prepare(s, 0.1, 512);
     SolveOptions so;
-    so.method = solver;
+    so.method = test::solver(solver);
     so.tolerance = 1e-7;
     so.max_iterations = 200000;
     RadiositySolution sol = solve_radiosity(r.mesh, r.ff, so);
@@ -238,7 +238,7 @@ TEST(Solvers, AgreeOnTheCornellBox) {
     const double tol = 1e-5;
     for (const char* m : {"jacobi", "gauss-seidel", "shooting", "bicgstab"}) {
         SolveOptions so;
-        so.method = m;
+        so.method = test::solver(m);
         so.tolerance = tol;
         RadiositySolution sol = solve_radiosity(r.mesh, r.ff, so);
         ASSERT_TRUE(sol.converged) << m;
@@ -263,7 +263,7 @@ TEST(Solvers, NeverClaimConvergenceTheyDidNotReach) {
     Solved r = prepare(s, 0.1, 256);
     for (const char* method : {"jacobi", "gauss-seidel", "shooting"}) {
         SolveOptions so;
-        so.method = method;
+        so.method = test::solver(method);
         so.tolerance = 1e-9;
         so.max_iterations = 3;
         RadiositySolution sol = solve_radiosity(r.mesh, r.ff, so);

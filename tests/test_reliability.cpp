@@ -140,7 +140,7 @@ TEST(Stress, NearlyWhiteFurnaceReachesTheAnswerOrSaysSo) {
     Box b = furnace(1.0, 0.999, 0.05);
     for (const char* method : {"jacobi", "gauss-seidel", "shooting", "bicgstab"}) {
         SolveOptions so;
-        so.method = method;
+        so.method = test::solver(method);
         so.tolerance = 1e-7;
         so.max_iterations = 60000;
         RadiositySolution sol = solve_radiosity(b.mesh, b.ff, so);

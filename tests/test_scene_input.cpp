@@ -112,7 +112,7 @@ TEST(SceneInput, EmissionFluxRadianceAndBoxes) {
     ASSERT_EQ(s.sensor_sets[0].points.size(), 6u);
     EXPECT_NEAR(s.sensor_sets[0].points[3].position.x, 1.5, 1e-12);  // index j*nu + i: (1, 1)
     EXPECT_NEAR(s.sensor_sets[0].points[3].position.y, 1.0, 1e-12);
-    EXPECT_EQ(s.settings.solver, "jacobi");
+    EXPECT_EQ(s.settings.solver, SolverMethod::Jacobi);
 }
 
 TEST(SceneInput, ObjReadErrorsNameTheLine) {

@@ -154,7 +154,7 @@ TEST(Sensors, APointAtTheFootOfABlockAgreesWithPathTracing) {
     FormFactorOptions fo;
     fo.rays_per_patch = 512;
     SolveOptions so;
-    so.method = "gauss-seidel";
+    so.method = SolverMethod::GaussSeidel;
     so.tolerance = 1e-6;
     RadiositySolution sol = solve_radiosity(mesh, compute_form_factors(geo, fo), so);
     SensorSet set;

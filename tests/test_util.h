@@ -6,10 +6,20 @@
 #include <string>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "core/scene.h"
+#include "core/solver_method.h"
 #include "meshing/mesher.h"
 
 namespace radsim::test {
+
+// The solver of that name (a test's parameter); fails the test for a name that is none.
+inline SolverMethod solver(const std::string& name) {
+    SolverMethod m = SolverMethod::Shooting;
+    EXPECT_TRUE(parse_solver(name, m)) << name;
+    return m;
+}
 
 inline std::string source_path(const std::string& rel) { return std::string(RADSIM_SOURCE_DIR) + "/" + rel; }
 

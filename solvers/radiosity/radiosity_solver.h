@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/patches.h"
+#include "core/solver_method.h"
 #include "solvers/radiosity/form_factors.h"
 
 namespace radsim {
@@ -15,14 +16,14 @@ namespace radsim {
 // What an iterative solver needs to go on where it stopped; taken only at
 // iteration boundaries, so a resumed solve repeats the uninterrupted one exactly.
 struct SolverState {
-    std::string method;
+    SolverMethod method = SolverMethod::Shooting;
     long iterations = 0;          // sweeps, or shots for shooting
     std::vector<Rgb> radiosity;
     std::vector<Rgb> unshot;      // shooting only
 };
 
 struct SolveOptions {
-    std::string method = "shooting";  // jacobi | gauss-seidel | shooting | bicgstab
+    SolverMethod method = SolverMethod::Shooting;
     double tolerance = 1e-4;          // relative residual: sum_i A_i |E + rho H - B|_1 / emitted power
     double balance_tolerance = 1e-6;  // and |emitted - absorbed - escaped| / emitted
     int max_iterations = 100000;      // sweeps (jacobi, gauss-seidel, bicgstab) or shots / N (shooting)
@@ -34,7 +35,7 @@ struct SolveOptions {
 struct RadiositySolution {
     std::vector<Rgb> radiosity;   // B, W/m²
     std::vector<Rgb> irradiance;  // H = sum_j F_ij B_j, W/m²
-    std::string method;
+    SolverMethod method = SolverMethod::Shooting;
     int iterations = 0;           // sweeps, or shots for shooting
     double residual = 0;          // true relative residual of the returned B
     std::vector<double> residual_history;
@@ -45,7 +46,6 @@ struct EnergyBalance {
     double emitted = 0, absorbed = 0, escaped = 0, rel_error = 0;
 };
 
-bool is_solver_name(const std::string& name);
 RadiositySolution solve_radiosity(const PatchMesh& mesh, const FormFactors& ff, const SolveOptions& opt);
 
 // Irradiance H = G B / A for given radiosities.
