@@ -256,10 +256,6 @@ void read_surface(const Node& item, Scene& scene, double unit, const std::string
         Vec3 lo = bn["min"].vec3() * unit, hi = bn["max"].vec3() * unit;
         for (int c = 0; c < 3; ++c)
             if (!(hi[c] > lo[c])) bn.fail("max must be greater than min in every coordinate");
-        for (int c = 0; c < 3; ++c)
-            if (std::fabs(lo[c] * tf.scale) + std::fabs(tf.translate[c]) > kMaxCoordinate ||
-                std::fabs(hi[c] * tf.scale) + std::fabs(tf.translate[c]) > kMaxCoordinate)
-                bn.fail("coordinate beyond 1e7 m from the origin (after units and transform)");
         bool inward = false;
         if (item.has("faces")) {
             std::string f = item["faces"].string();
@@ -268,10 +264,16 @@ void read_surface(const Node& item, Scene& scene, double unit, const std::string
         }
         Scene tmp;
         tmp.add_box(lo, hi, mat, inward, origin);
-        for (auto& p : tmp.polygons) {
-            for (auto& q : p.vertices) q = tf.apply(q);
-            scene.add_polygon(std::move(p));
-        }
+        // The corners as placed (a rotation moves a corner up to sqrt(3) times
+        // further out than its coordinates were).
+        for (auto& p : tmp.polygons)
+            for (auto& q : p.vertices) {
+                q = tf.apply(q);
+                if (!(std::fabs(q.x) <= kMaxCoordinate && std::fabs(q.y) <= kMaxCoordinate &&
+                      std::fabs(q.z) <= kMaxCoordinate))
+                    bn.fail("coordinate beyond 1e7 m from the origin (after units and transform)");
+            }
+        for (auto& p : tmp.polygons) scene.add_polygon(std::move(p));
     }
 }
 
@@ -349,9 +351,8 @@ void read_settings(const Node& n, Settings& s) {
                      "sensor_rays", "max_iterations", "refine", "refine_threshold", "matrix_free", "comment"});
     if (n.has("max_patch_area")) s.max_patch_area = n["max_patch_area"].positive();
     if (n.has("solver")) {
-        s.solver = n["solver"].string();
-        if (s.solver != "jacobi" && s.solver != "gauss-seidel" && s.solver != "shooting" && s.solver != "bicgstab")
-            n["solver"].fail("'" + s.solver + "' is not a solver (jacobi, gauss-seidel, shooting, bicgstab)");
+        const std::string name = n["solver"].string();
+        if (!parse_solver(name, s.solver)) n["solver"].fail("'" + name + "' is not a solver (" + solver_names() + ")");
     }
     if (n.has("tolerance")) {
         s.tolerance = n["tolerance"].number();
@@ -477,10 +478,7 @@ Scene read_scene_text(const std::string& text, const std::string& file) {
             read_camera(Node{it.value(), "cameras." + it.key(), file}, it.key(), scene, unit);
     }
     if (top.has("settings")) read_settings(top["settings"], scene.settings);
-    scene.resolve_emission();
-    bool any_emitter = false;
-    for (auto& p : scene.polygons) any_emitter = any_emitter || !scene.materials[p.material].exitance.is_zero();
-    (void)any_emitter;  // a dark scene is valid: it solves to zero
+    scene.resolve_emission();  // a scene without emitters is valid: it solves to zero
     return scene;
 }
 
