@@ -14,6 +14,33 @@ double since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+std::string mb(double bytes) { return std::to_string(int64_t(bytes / 1e6)); }
+
+// Bytes the stored form factors of `mesh` may need (estimate_form_factor_bytes).
+double matrix_bytes(const PatchMesh& mesh, int rays, bool krylov) {
+    size_t emitting = 0;
+    for (const Rgb& e : mesh.exitance) emitting += !e.is_zero();
+    return estimate_form_factor_bytes(mesh.size(), rays, emitting, krylov);
+}
+
+// Without the stored matrix radsim can only shoot: what needs the matrix is
+// refused rather than silently ignored. `why_not` is empty when
+// --matrix-free (or the scene's "matrix_free") asked for it, else why it
+// does not fit.
+void refuse_without_matrix(const RunOptions& opt, const std::string& why_not) {
+    const std::string because =
+        why_not.empty() ? "matrix_free was asked for" : "the form-factor matrix would need " + why_not;
+    const std::string fix = why_not.empty() ? "drop --matrix-free" : "raise --memory-limit or --max-patch-area";
+    auto refuse = [&](const std::string& what, const std::string& or_else) {
+        throw InputError("radsim: " + what + " needs the stored form-factor matrix, but " + because + ": " + fix +
+                         ", or " + or_else);
+    };
+    if (opt.settings.refine_passes > 0) refuse("--refine", "solve without refinement");
+    if (!opt.checkpoint.empty()) refuse("--checkpoint", "solve without a checkpoint");
+    if (opt.settings.solver != SolverMethod::Shooting)
+        refuse(std::string("--solver ") + solver_name(opt.settings.solver), "use --solver shooting");
+}
+
 void run_sensors(const Scene& scene, const RunOptions& opt, RunResult& r) {
     auto t = std::chrono::steady_clock::now();
     if (opt.compute_sensors) {
@@ -52,12 +79,11 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
     fo.seed = opt.settings.seed;
     fo.memory_limit = opt.memory_limit;
     const int rays = fo.rays_per_patch;
-    size_t emitting = 0;
-    for (const Rgb& e : r.mesh.exitance) emitting += !e.is_zero();
-    bool fits = opt.memory_limit <= 0 ||
-                estimate_form_factor_bytes(r.mesh.size(), rays, emitting, opt.settings.solver == "bicgstab") <=
-                    opt.memory_limit;
+    const bool krylov = opt.settings.solver == SolverMethod::BiCGSTAB;
+    const double need = matrix_bytes(r.mesh, rays, krylov);
+    const bool fits = opt.memory_limit <= 0 || need <= opt.memory_limit;
     if (opt.settings.matrix_free || !fits) {
+        refuse_without_matrix(opt, fits ? "" : mb(need) + " MB over the memory limit of " + mb(opt.memory_limit) + " MB");
         // The matrix would not fit (or was not wanted): shoot with rows computed on demand.
         r.matrix_free = true;
         MatrixFreeOptions mf;
@@ -96,8 +122,9 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
         resume = read_checkpoint(opt.checkpoint, fp);
         if (resume) {
             if (resume->method != so.method)
-                throw InputError(opt.checkpoint + ": the checkpoint was written by solver '" + resume->method +
-                                 "'; resume with --solver " + resume->method);
+                throw InputError(opt.checkpoint + ": the checkpoint was written by solver '" +
+                                 solver_name(resume->method) + "'; resume with --solver " +
+                                 solver_name(resume->method));
             so.resume = &*resume;
         }
         std::string path = opt.checkpoint;
@@ -116,6 +143,13 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
         PatchMesh finer = refine_patches(r.mesh, r.solution.radiosity, ro, &rs);
         r.refine_stats.push_back(rs);
         if (rs.split_edges == 0) break;
+        // The finer mesh's matrix must fit as the first one did.
+        const double finer_need = matrix_bytes(finer, rays, krylov);
+        if (opt.memory_limit > 0 && finer_need > opt.memory_limit)
+            throw LimitError("refinement pass " + std::to_string(pass + 1) + " makes " +
+                             std::to_string(finer.size()) + " patches, whose form-factor matrix needs about " +
+                             mb(finer_need) + " MB, over the memory limit of " + mb(opt.memory_limit) +
+                             " MB: lower --refine, raise --max-patch-area or raise --memory-limit");
         r.geometry.reset();
         r.mesh = std::move(finer);
         r.geometry = std::make_unique<SceneGeometry>(r.mesh);
