@@ -1,12 +1,15 @@
 #include "solvers/radiosity/radiosity_solver.h"
 
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <Eigen/IterativeLinearSolvers>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 
+#include "core/check.h"
 #include "core/error.h"
 
 namespace radsim {
@@ -37,17 +40,29 @@ double emitted_power(const PatchMesh& m) {
     return e;
 }
 
-// Signed and absolute area-weighted residual of B in one matvec.
-void residual_sums(const PatchMesh& m, const FormFactors& ff, const std::vector<Rgb>& B, double& abs_sum,
-                   double& signed_sum) {
-    abs_sum = 0;
-    signed_sum = 0;
-    for (int i = 0; i < int(m.size()); ++i) {
-        Rgb h = row_gather(ff.G, i, B) / m.area[i];
-        Rgb r = m.exitance[i] + m.reflectance[i] * h - B[i];
-        abs_sum += m.area[i] * (std::fabs(r.r) + std::fabs(r.g) + std::fabs(r.b));
-        signed_sum += m.area[i] * r.sum();
+// Absolute and signed area-weighted sums of a residual r_i = E_i + rho_i H_i - B_i.
+struct ResidualSums {
+    double abs = 0, sgn = 0;
+    void add(double area, const Rgb& r) {
+        abs += area * (std::fabs(r.r) + std::fabs(r.g) + std::fabs(r.b));
+        sgn += area * r.sum();
     }
+    ResidualSums operator+(const ResidualSums& o) const { return {abs + o.abs, sgn + o.sgn}; }
+};
+
+// Rows in fixed chunks, summed in a fixed tree: the same sums for any thread count.
+constexpr int kRowGrain = 1024;
+
+// The residual sums of B in one parallel matvec.
+ResidualSums residual_sums(const PatchMesh& m, const FormFactors& ff, const std::vector<Rgb>& B) {
+    return tbb::parallel_deterministic_reduce(
+        tbb::blocked_range<int>(0, int(m.size()), kRowGrain), ResidualSums{},
+        [&](const tbb::blocked_range<int>& r, ResidualSums acc) {
+            for (int i = r.begin(); i != r.end(); ++i)
+                acc.add(m.area[i], m.exitance[i] + m.reflectance[i] * (row_gather(ff.G, i, B) / m.area[i]) - B[i]);
+            return acc;
+        },
+        std::plus<ResidualSums>());
 }
 
 struct Monitor {
@@ -75,28 +90,36 @@ struct Monitor {
         last_checkpoint = std::chrono::steady_clock::now();
     }
     // True when B meets both criteria; records the residual.
-    bool done(const std::vector<Rgb>& B, RadiositySolution& s) {
-        double a, sg;
-        residual_sums(m, ff, B, a, sg);
-        s.residual = emitted > 0 ? a / emitted : 0;
+    bool done(const std::vector<Rgb>& B, RadiositySolution& s) { return record(residual_sums(m, ff, B), s); }
+    // The same for residual sums computed elsewhere (in a Jacobi sweep).
+    bool record(const ResidualSums& r, RadiositySolution& s) {
+        s.residual = emitted > 0 ? r.abs / emitted : 0;
         s.residual_history.push_back(s.residual);
-        double bal = emitted > 0 ? std::fabs(sg) / emitted : 0;
+        double bal = emitted > 0 ? std::fabs(r.sgn) / emitted : 0;
         return s.residual <= opt.tolerance && bal <= opt.balance_tolerance;
     }
 };
 
 void solve_jacobi(const PatchMesh& m, const FormFactors& ff, const SolveOptions& opt, RadiositySolution& s, Monitor& mon) {
     // Jacobi on radiosity: B^{k+1} = E + rho (G B^k)/A. Equivalent to Jacobi
-    // on power P = A B (the chapter's formulation), since A is diagonal.
+    // on power P = A B (the chapter's formulation), since A is diagonal. The
+    // sweep's own difference B^{k+1} - B^k is the residual of B^k, so one
+    // matvec per sweep gives both.
     const int n = int(m.size());
     std::vector<Rgb> next(n);
     while (s.iterations < opt.max_iterations) {
-        if (mon.done(s.radiosity, s)) { s.converged = true; return; }
+        const ResidualSums res = tbb::parallel_deterministic_reduce(
+            tbb::blocked_range<int>(0, n, kRowGrain), ResidualSums{},
+            [&](const tbb::blocked_range<int>& r, ResidualSums acc) {
+                for (int i = r.begin(); i != r.end(); ++i) {
+                    next[i] = m.exitance[i] + m.reflectance[i] * (row_gather(ff.G, i, s.radiosity) / m.area[i]);
+                    acc.add(m.area[i], next[i] - s.radiosity[i]);
+                }
+                return acc;
+            },
+            std::plus<ResidualSums>());
+        if (mon.record(res, s)) { s.converged = true; return; }
         mon.boundary(s, s.iterations, nullptr);
-        tbb::parallel_for(tbb::blocked_range<int>(0, n, 256), [&](const tbb::blocked_range<int>& r) {
-            for (int i = r.begin(); i != r.end(); ++i)
-                next[i] = m.exitance[i] + m.reflectance[i] * (row_gather(ff.G, i, s.radiosity) / m.area[i]);
-        });
         s.radiosity.swap(next);
         s.iterations++;
     }
@@ -223,10 +246,6 @@ void solve_bicgstab(const PatchMesh& m, const FormFactors& ff, const SolveOption
 
 }  // namespace
 
-bool is_solver_name(const std::string& n) {
-    return n == "jacobi" || n == "gauss-seidel" || n == "shooting" || n == "bicgstab";
-}
-
 std::vector<Rgb> gather_irradiance(const PatchMesh& m, const FormFactors& ff, const std::vector<Rgb>& B) {
     std::vector<Rgb> H(m.size());
     tbb::parallel_for(tbb::blocked_range<int>(0, int(m.size()), 256), [&](const tbb::blocked_range<int>& r) {
@@ -236,9 +255,8 @@ std::vector<Rgb> gather_irradiance(const PatchMesh& m, const FormFactors& ff, co
 }
 
 double relative_residual(const PatchMesh& m, const FormFactors& ff, const std::vector<Rgb>& B) {
-    double a, sg, e = emitted_power(m);
-    residual_sums(m, ff, B, a, sg);
-    return e > 0 ? a / e : 0;
+    const double e = emitted_power(m);
+    return e > 0 ? residual_sums(m, ff, B).abs / e : 0;
 }
 
 EnergyBalance energy_balance(const PatchMesh& m, const FormFactors& ff, const std::vector<Rgb>& B,
@@ -259,25 +277,29 @@ EnergyBalance energy_balance(const PatchMesh& m, const FormFactors& ff, const st
 }
 
 RadiositySolution solve_radiosity(const PatchMesh& m, const FormFactors& ff, const SolveOptions& opt) {
-    if (!is_solver_name(opt.method)) throw InputError("--solver: '" + opt.method + "' is not a solver (jacobi, gauss-seidel, shooting, bicgstab)");
     RadiositySolution s;
     s.method = opt.method;
     s.radiosity.assign(m.exitance.begin(), m.exitance.end());
     if (opt.resume) {
         if (opt.resume->method != opt.method || opt.resume->radiosity.size() != m.size())
-            throw InputError("checkpoint: it was written by solver '" + opt.resume->method + "' for " +
-                             std::to_string(opt.resume->radiosity.size()) + " patches, not '" + opt.method + "' for " +
+            throw InputError("checkpoint: it was written by solver '" + std::string(solver_name(opt.resume->method)) +
+                             "' for " + std::to_string(opt.resume->radiosity.size()) + " patches, not '" +
+                             solver_name(opt.method) + "' for " +
                              std::to_string(m.size()));
         s.radiosity = opt.resume->radiosity;
         s.iterations = int(opt.resume->iterations);
     }
     Monitor mon{m, ff, opt, emitted_power(m)};
-    if (opt.method == "jacobi") solve_jacobi(m, ff, opt, s, mon);
-    else if (opt.method == "gauss-seidel") solve_gauss_seidel(m, ff, opt, s, mon);
-    else if (opt.method == "shooting") solve_shooting(m, ff, opt, s, mon);
-    else solve_bicgstab(m, ff, opt, s, mon);
-    if (opt.method != "shooting") mon.save(s, s.iterations, nullptr);
+    switch (opt.method) {
+        case SolverMethod::Jacobi: solve_jacobi(m, ff, opt, s, mon); break;
+        case SolverMethod::GaussSeidel: solve_gauss_seidel(m, ff, opt, s, mon); break;
+        case SolverMethod::Shooting: solve_shooting(m, ff, opt, s, mon); break;
+        case SolverMethod::BiCGSTAB: solve_bicgstab(m, ff, opt, s, mon); break;
+    }
+    if (opt.method != SolverMethod::Shooting) mon.save(s, s.iterations, nullptr);
     s.irradiance = gather_irradiance(m, ff, s.radiosity);
+    for (size_t i = 0; i < m.size() && RADSIM_DCHECK_ENABLED; ++i)
+        RADSIM_DCHECK(std::isfinite(s.radiosity[i].sum()) && std::isfinite(s.irradiance[i].sum()), "finite radiosity");
     return s;
 }
 
