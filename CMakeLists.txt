@@ -43,6 +43,10 @@ if(RADSIM_NATIVE_ISA AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
 endif()
 # UBSan's vptr check is off: CGAL's arrangement iterators downcast face
 # handles by design (Arrangement_2_iterators.h), which it reports in every run.
+# Invariant checks (core/check.h) in debug and sanitizer builds.
+if(RADSIM_SANITIZE OR CMAKE_BUILD_TYPE STREQUAL "Debug")
+  add_compile_definitions(RADSIM_DCHECKS)
+endif()
 if(RADSIM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize=vptr -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

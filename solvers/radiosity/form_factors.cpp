@@ -5,6 +5,7 @@
 #include <atomic>
 #include <string>
 
+#include "core/check.h"
 #include "core/error.h"
 #include "solvers/radiosity/form_factor_stages.h"
 #include "solvers/radiosity/near_pairs.h"
@@ -106,7 +107,15 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
         double s = 0;
         for (SpMat::InnerIterator it(ff.G, i); it; ++it) s += it.value();
         ff.row_sum[i] = s / m.area[i];
+        // Light a patch sends out lands somewhere at most once (a closed-form
+        // quadrature may overshoot 1 by its own error, well under 5%).
+        RADSIM_DCHECK(ff.row_sum[i] >= 0 && ff.row_sum[i] + ff.back[i] <= 1.05, "row sum of F within [0, 1]");
     }
+#if RADSIM_DCHECK_ENABLED
+    for (int i = 0; i < int(n); ++i)
+        for (SpMat::InnerIterator it(ff.G, i); it; ++it)
+            RADSIM_DCHECK(ff.G.coeff(int(it.col()), i) == it.value(), "G symmetric (reciprocity A_i F_ij = A_j F_ji)");
+#endif
     ff.rays = rays;
     return ff;
 }
