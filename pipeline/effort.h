@@ -1,9 +1,8 @@
 // How many rays radsim spends when the scene and the command line leave it
 // open: the cheapest settings on the Pareto front measured by
 // `radsim bench effort` (sensor irradiance error against time, on the Cornell
-// box, the office, the two rooms and the FZK-Haus; README, "Accuracy and
-// speed, measured"). The requested --tolerance is read as the sensor accuracy
-// wanted:
+// box, the office, the two rooms and the FZK-Haus; docs/performance.md). The
+// requested --tolerance is read as the sensor accuracy wanted:
 //   tolerance >= 1e-2:  64 hemisphere rays per patch, 512 per sensor point —
 //                       measured at most 1.0% relative RMS, 3-22x faster;
 //   tolerance >= 3e-3: 256 rays per patch, 512 per sensor point — at most
@@ -33,7 +32,7 @@ inline int effort_sensor_rays(double tolerance) { return tolerance >= 3e-3 ? 512
 // The sensors' gather: effort_sensor_rays at least, and up to 16 times that
 // where the gathered part's standard error is above the tolerance (at least
 // 0.3%) of the point's irradiance: points lit only indirectly through a small
-// opening (the two rooms' room B: 1.5% seed-to-seed at 2048 rays).
+// opening need many more rays than the rest.
 inline void effort_sensor_gather(double tolerance, SensorOptions& s) {
     s.gather_rays = effort_sensor_rays(tolerance);
     s.max_gather_rays = 16 * s.gather_rays;

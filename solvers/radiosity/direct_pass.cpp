@@ -39,8 +39,7 @@ std::vector<std::vector<Entry>> direct_pass(const SceneGeometry& geo, const Form
             // In a partial shadow, one shadow ray per emitter patch at each of
             // 4x as many points as the 16-point base had (at least 16), not
             // visibility_rays at fewer: the shadow edge across the receiver
-            // is what needs the points (a floor patch under a desk's edge, 3%
-            // lit, came out 10x too bright from 4 points).
+            // is what needs the points (test AccurateKernelUnderATableEdge).
             const int vis_points = std::max(16, 4 * points * 16 / base_points);
             const int vis_rays = std::max(1, opt.visibility_rays / 4);
             lights.patch_factors(int(r), points, opt.seed, vis_rays, a, &local_rays, vis_points);

@@ -76,11 +76,9 @@ struct FormFactors : FormFactorStats {
 int default_rays_per_patch(size_t patches);
 // Receiver points of the direct pass for a scene with this many emitting
 // patches: the closed forms cost points x emitter patches per receiver, and
-// are cheap beside the rays where the luminaires are few patches (256 points:
-// the patch radiosity's seed-to-seed noise 0.72% -> 0.35% on the two rooms,
-// 1.32% -> 1.14% on the office, Cornell (128) 1.95% -> 1.26%, at no measurable
-// cost), dear where one luminaire is hundreds (a luminous ceiling: 4x the time
-// for nothing). A power of two from 16 to 256, about 8192 / emitting patches.
+// are cheap beside the rays where the luminaires are few patches, dear where
+// one luminaire is hundreds (a luminous ceiling). A power of two from 16 to
+// 256, about 8192 / emitting patches (docs/performance.md).
 int auto_emitter_points(size_t emitting_patches);
 // Bytes the matrix may need at most, for the check before anything is
 // allocated: its assembly, the closed-form entries to `emitter_patches`

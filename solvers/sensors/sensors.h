@@ -9,9 +9,8 @@
 // patch the sensor sees, so gather rays that hit a patch within about its own
 // size take the reflected light at the hit point itself, one bounce further
 // (a final gather of two or three levels whose last uses the patches' means;
-// SensorOptions::near_field). On the Cornell box a floor sensor 0.1 mm from
-// the short block read 10% high with the mean, 2.7% with one level of near
-// field, within 2% with two.
+// SensorOptions::near_field; the test APointAtTheFootOfABlockAgreesWithPathTracing
+// holds a floor sensor 0.1 mm from the Cornell box's short block to 2%).
 #pragma once
 #include <vector>
 
@@ -31,10 +30,9 @@ struct SensorOptions {
     double gather_rel_error = 0.003;
     int max_gather_rays = 32768;
     // Shadow rays per emitter region (x2), then per patch where those disagree
-    // or all come back blocked (DirectLight::confirm_hidden: a Cornell floor
-    // point near the open front sees a sliver of the lamp past the short
-    // block, 2% of its light, which 64 and even 256 rays over the whole lamp
-    // missed for most seeds).
+    // or all come back blocked (DirectLight::confirm_hidden: a sliver of a
+    // lamp seen past an edge can be all the direct light a point gets, and
+    // rays spread over the whole lamp miss it).
     int visibility_rays = 128;
     uint64_t seed = 1;
     bool shaft_culling = true;  // no shadow rays where nothing enters a point's shaft to a luminaire
