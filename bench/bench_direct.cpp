@@ -27,6 +27,7 @@
 #include "bench/bench_util.h"
 #include "bench/bench.h"
 #include "pipeline/bundled_data.h"
+#include "core/error.h"
 #include "core/sampling.h"
 #include "core/scene_reader.h"
 #include "meshing/mesher.h"
@@ -59,8 +60,9 @@ DirectFigures compare(const SceneGeometry& geo, const FormFactors& ff, int point
     DirectFigures d;
     if (em.empty()) return d;
     std::vector<double> got(m.size(), 0), mean(m.size(), 0), var(m.size(), 0);
+    // Every parallel loop below polls the stop flag per item (core/error.h).
     tbb::parallel_for(size_t(0), m.size(), [&](size_t r) {
-        if (!m.exitance[r].is_zero()) return;
+        if (!m.exitance[r].is_zero() || stop_signal()) return;
         for (Eigen::SparseMatrix<float, Eigen::RowMajor, int>::InnerIterator it(ff.G, int(r)); it; ++it)
             if (!m.exitance[size_t(it.col())].is_zero()) got[r] += it.value();
         got[r] /= m.area[r];
@@ -87,6 +89,7 @@ DirectFigures compare(const SceneGeometry& geo, const FormFactors& ff, int point
         mean[r] = s / points;
         var[r] = std::max(0.0, s2 / points - mean[r] * mean[r]) / std::max(points - 1, 1);
     });
+    check_stop();
     double var_total = 0, sq = 0, sqn = 0, norm = 0;
     for (size_t r = 0; r < m.size(); ++r) {
         if (!m.exitance[r].is_zero()) continue;
@@ -104,6 +107,7 @@ DirectFigures compare(const SceneGeometry& geo, const FormFactors& ff, int point
     std::vector<double> landed(em.size(), 0);
     const int rays = 65536;
     tbb::parallel_for(size_t(0), em.size(), [&](size_t k) {
+        if (stop_signal()) return;
         const int e = em[k];
         Rng rng(0x5eed, uint64_t(e) + 1);
         int hit = 0;
@@ -116,6 +120,7 @@ DirectFigures compare(const SceneGeometry& geo, const FormFactors& ff, int point
         }
         landed[k] = m.area[size_t(e)] * double(hit) / rays;
     });
+    check_stop();
     for (double v : landed) d.emitters += v;
     return d;
 }

@@ -38,6 +38,7 @@
 #include "bench/bench.h"
 #include "pipeline/bundled_data.h"
 #include "pipeline/pipeline.h"
+#include "core/error.h"
 #include "core/photometry.h"
 #include "core/sampling.h"
 #include "core/scene_reader.h"
@@ -102,6 +103,7 @@ PatchCheck check_patches(const SceneGeometry& geo, const RunResult& run, int cou
     RenderOptions all, direct;
     direct.max_depth = 1;
     tbb::parallel_for(size_t(0), pick.size(), [&](size_t q) {
+        if (stop_signal()) return;
         const int j = pick[q];
         Rgb hd(0.0);  // radsim's direct part: sum over the emitters of G_je M_e / A_j
         for (Eigen::SparseMatrix<float, Eigen::RowMajor, int>::InnerIterator it(run.ff.G, j); it; ++it)
@@ -120,6 +122,7 @@ PatchCheck check_patches(const SceneGeometry& geo, const RunResult& run, int cou
         pd[q] = d / points;
         pr[q] = (t - d) / points;
     });
+    check_stop();
     double srd = 0, spd = 0, srr = 0, spr = 0, s1 = 0, s2 = 0;
     size_t n = 0;
     for (size_t q = 0; q < pick.size(); ++q) {
@@ -187,7 +190,7 @@ int bench_sensors(const std::string& out, const std::vector<std::string>& scenes
         for (int round = 0; round <= rounds; ++round) {
             const int samples = round == 0 ? first : first << (round - 1);
             tbb::parallel_for(size_t(0), at.size(), [&](size_t k) {
-                if (!todo[k]) return;
+                if (!todo[k] || stop_signal()) return;
                 double var = 0;
                 // A seed per point and round, apart from every run's own.
                 const uint64_t seed = 0x5e750000ULL + uint64_t(k) * 64 + uint64_t(round);
@@ -196,6 +199,7 @@ int bench_sensors(const std::string& out, const std::vector<std::string>& scenes
                 ref[k].sq += var * (samples - 1);
                 ref[k].samples += samples;
             });
+            check_stop();
             double bright = 0;
             for (const PointReference& r : ref) bright = std::max(bright, r.mean());
             size_t left = 0;
@@ -220,13 +224,14 @@ int bench_sensors(const std::string& out, const std::vector<std::string>& scenes
         std::vector<double> ref_direct(at.size(), -1);
         tbb::parallel_for(size_t(0), at.size(), [&](size_t k) {
             const Verdict v = verdict(luminance_y(got[k]), ref[k], bright, limit);
-            if (v != Verdict::Fail && v != Verdict::Undecided) return;
+            if ((v != Verdict::Fail && v != Verdict::Undecided) || stop_signal()) return;
             RenderOptions direct_only;
             direct_only.max_depth = 1;
             ref_direct[k] = luminance_y(path_traced_irradiance(geo, at[k].p, at[k].n,
                                                                int(std::min(ref[k].samples, 1L << 30)), 0xd1ec7ULL + k,
                                                                direct_only));
         });
+        check_stop();
         size_t count[4] = {0, 0, 0, 0};
         long total_samples = 0;
         double sq = 0, norm = 0, worst = 0;

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <malloc.h>
+#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -12,6 +13,7 @@
 #include <cstring>
 #include <fstream>
 
+#include "core/error.h"
 #include "core/photometry.h"
 #include "solvers/views/path_tracer.h"
 
@@ -49,7 +51,10 @@ std::vector<Rgb> reference_sensors(const SceneGeometry& geo, const Scene& scene,
     RenderOptions po;
     size_t k = 0;
     for (auto& set : scene.sensor_sets)
-        for (auto& p : set.points) out.push_back(path_traced_irradiance(geo, p.position, p.normal, samples, seed + k++, po));
+        for (auto& p : set.points) {
+            check_stop();
+            out.push_back(path_traced_irradiance(geo, p.position, p.normal, samples, seed + k++, po));
+        }
     return out;
 }
 
@@ -117,6 +122,12 @@ ProcessResult run_process(const std::vector<std::string>& argv, const std::strin
     for (;;) {
         pid_t w = waitpid(pid, &status, WNOHANG);
         if (w == pid || (w < 0 && errno != EINTR)) break;
+        if (int sig = stop_signal()) {  // stop the child with us, then report the stop
+            ::kill(pid, sig);
+            while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+            }
+            check_stop();
+        }
         double rss = process_rss(pid);
         std::ifstream kids("/proc/" + std::to_string(pid) + "/task/" + std::to_string(pid) + "/children");
         for (long c; kids >> c;) rss += process_rss(pid_t(c));

@@ -20,6 +20,7 @@ double rel_max(const std::vector<Rgb>& a, const std::vector<Rgb>& ref);
 
 // Irradiance at every sensor point by path tracing (independent of the
 // radiosity solution): the reference for rooms without a closed form.
+// Polls the stop flag between points (throws Interrupted, core/error.h).
 std::vector<Rgb> reference_sensors(const SceneGeometry& geo, const Scene& scene, int samples, uint64_t seed = 77);
 std::vector<Rgb> flatten(const std::vector<std::vector<SensorReading>>& s);
 
@@ -37,6 +38,8 @@ struct ProcessResult {
 };
 // Runs argv[0] (looked up in PATH) with stdin and stdout redirected to files
 // ("" leaves them alone) and `env` ("NAME=value") added to the environment.
+// A stop request (SIGINT/SIGTERM) is passed on to the program, and throws
+// Interrupted once it has ended.
 ProcessResult run_process(const std::vector<std::string>& argv, const std::string& stdin_path,
                           const std::string& stdout_path, const std::vector<std::string>& env = {});
 
