@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "core/patches.h"
 #include "core/scene.h"
 
 namespace radsim {
@@ -32,5 +33,11 @@ struct RenderCommandOptions {
 Scene load_scene(const CommonOptions& o);  // reads the scene and applies the command-line settings
 int run_solve(const CommonOptions& o);
 int run_render(const CommonOptions& o, const RenderCommandOptions& r);
+
+// The run a solve or a render belongs to (report.json and <camera>_render.json,
+// "run"): checkpoint_fingerprint (pipeline/checkpoint.h) of the mesh and the
+// settings, with rays_per_patch as the pipeline resolved it, in 16 hex digits.
+std::string run_fingerprint(const PatchMesh& mesh, const Settings& settings, int rays_per_patch);
+std::string utc_now();  // "2026-01-31T12:00:00Z"
 
 }  // namespace radsim

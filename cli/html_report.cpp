@@ -61,6 +61,17 @@ std::string num(double v, int prec = 4) {
 
 }  // namespace
 
+std::string run_fingerprint_of(const std::string& json_path) {
+    std::ifstream in(json_path);
+    if (!in) return "";
+    try {
+        const nlohmann::json j = nlohmann::json::parse(in);
+        return j.value("run", nlohmann::json::object()).value("fingerprint", std::string());
+    } catch (const nlohmann::json::exception&) {
+        return "";
+    }
+}
+
 void write_html_report(const std::string& dir) {
     std::ifstream probe(dir + "/report.json");
     if (!probe) return;
@@ -70,6 +81,12 @@ void write_html_report(const std::string& dir) {
     } catch (const nlohmann::json::exception&) {
         return;
     }
+    write_file_atomic(dir + "/report.html", html_report_page(r, dir));
+}
+
+std::string html_report_page(const nlohmann::json& r, const std::string& dir) {
+    const nlohmann::json run = r.value("run", nlohmann::json::object());
+    const std::string fingerprint = run.value("fingerprint", std::string());
     std::ostringstream h;
     std::string name = r.value("scene", std::string("scene"));
     h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>radsim — " << esc(name)
@@ -82,6 +99,9 @@ void write_html_report(const std::string& dir) {
       << r.value("iterations", 0) << " iterations, residual " << num(r.value("residual", 0.0), 3) << " "
       << (r.value("converged", false) ? "<span class=ok>(converged)</span>" : "<span class=bad>(not converged)</span>")
       << ".</p>\n";
+    if (!fingerprint.empty())
+        h << "<p>Run " << esc(fingerprint) << ", finished " << esc(run.value("finished", std::string()))
+          << ".</p>\n";
     h << "<h2>Work planes and measuring points</h2>\n<p>Illuminance as EN 12464-1 asks of a work plane: "
          "minimum, average and maximum, and the uniformity U<sub>0</sub> = E<sub>min</sub>/E<sub>avg</sub>.</p>\n"
          "<table><tr><th>sensor set</th><th>points</th><th>E<sub>min</sub> (lx)</th><th>E<sub>avg</sub> (lx)</th>"
@@ -104,7 +124,8 @@ void write_html_report(const std::string& dir) {
       << num(e.value("emitted_W", 0.0), 6) << "</td><td>" << num(e.value("absorbed_W", 0.0), 6) << "</td><td>"
       << num(e.value("escaped_W", 0.0), 6) << "</td><td>" << num(e.value("balance_rel_error", 0.0), 2)
       << "</td></tr></table>\n";
-    // Pictures: every PNG in the directory, with its render record when there is one.
+    // Pictures: the renders of this run and the PNGs without a render record,
+    // each render with its record's caption.
     std::vector<std::string> pngs;
     if (DIR* d = ::opendir(dir.c_str())) {
         while (dirent* ent = ::readdir(d)) {
@@ -114,11 +135,19 @@ void write_html_report(const std::string& dir) {
         ::closedir(d);
     }
     std::sort(pngs.begin(), pngs.end());
-    if (!pngs.empty()) h << "<h2>Views</h2>\n";
+    bool heading = false;
     for (const std::string& f : pngs) {
         std::string stem = f.substr(0, f.size() - 4);
+        std::string record = dir + "/" + stem + "_render.json";
+        const std::string lum = "_luminance";
+        if (!std::ifstream(record) && stem.size() > lum.size() &&
+            stem.compare(stem.size() - lum.size(), lum.size(), lum) == 0)
+            record = dir + "/" + stem.substr(0, stem.size() - lum.size()) + "_render.json";
+        std::ifstream rj(record);
+        if (rj && run_fingerprint_of(record) != fingerprint) continue;  // a render of another run
+        if (!heading) h << "<h2>Views</h2>\n";
+        heading = true;
         std::string caption = stem;
-        std::ifstream rj(dir + "/" + stem + "_render.json");
         if (rj) {
             try {
                 nlohmann::json j = nlohmann::json::parse(rj);
@@ -130,9 +159,10 @@ void write_html_report(const std::string& dir) {
         h << "<figure><img alt=\"" << esc(stem) << "\" src=\"data:image/png;base64," << base64(read_all(dir + "/" + f))
           << "\"><figcaption>" << esc(caption) << "</figcaption></figure>\n";
     }
-    h << "<p><small>Written by radsim from report.json; timings: total " << num(r["timings_s"].value("total", 0.0), 3)
+    const nlohmann::json timings = r.value("timings_s", nlohmann::json::object());
+    h << "<p><small>Written by radsim from report.json; timings: total " << num(timings.value("total", 0.0), 3)
       << " s.</small></p>\n</body></html>\n";
-    write_file_atomic(dir + "/report.html", h.str());
+    return h.str();
 }
 
 }  // namespace radsim

@@ -19,6 +19,7 @@
 #include "core/output_file.h"
 #include "core/photometry.h"
 #include "core/progress.h"
+#include "pipeline/effort.h"
 #include "solvers/views/final_gather.h"
 #include "solvers/views/path_tracer.h"
 #include "viewer/vtk_output.h"
@@ -146,15 +147,25 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
                           {"samples_per_s", stats.seconds > 0 ? stats.samples / stats.seconds : 0},
                           {"mean_luminance_cd_m2", kLuminousEfficacy * mean},
                           {"invalid_samples", stats.invalid_samples}};
-    write_pfm(out + "/" + cam->name + ".pfm", img);
-    write_png(out + "/" + cam->name + ".png", img.width, img.height, tone_map(img, r.exposure));
+    // The run rendered: the path tracer resolves rays_per_patch as the pipeline would.
+    const int rays = r.method == "path" ? (scene.settings.rays_per_patch > 0
+                                               ? scene.settings.rays_per_patch
+                                               : effort_rays_per_patch(scene.settings.tolerance, run.mesh.size()))
+                                        : run.ff.rays_per_patch;
+    rep["run"] = {{"fingerprint", run_fingerprint(run.mesh, scene.settings, rays)}, {"finished", utc_now()}};
+    // The images are one set, whole or absent, like a solve's outputs.
+    OutputSet files(out);
+    files.write(cam->name + ".pfm", pfm_data(img));
+    files.write(cam->name + ".png", png_data(img.width, img.height, tone_map(img, r.exposure)));
     if (r.false_colour) {
         double lo, hi;
         std::vector<uint8_t> map = luminance_map(img, lo, hi);
-        write_png(out + "/" + cam->name + "_luminance.png", img.width + legend_width(img), img.height, map);
+        files.write(cam->name + "_luminance.png", png_data(img.width + legend_width(img), img.height, map));
         rep["false_colour_cd_m2"] = {{"min", lo}, {"max", hi}, {"scale", "log"}};
     }
-    write_file_atomic(out + "/" + cam->name + "_render.json", rep.dump(2) + "\n");
+    files.write(cam->name + "_render.json", rep.dump(2) + "\n");
+    check_stop();
+    files.commit({cam->name + "_luminance.png"});  // an earlier render's map is not of this one
     write_html_report(out);  // refreshes the page of an earlier solve in the same directory
     if (!o.quiet)
         std::printf("radsim render: %s camera %s, %s, %dx%d at %d spp: %.2f s render (%.3g samples/s), mean %.4g cd/m²\n"

@@ -1,7 +1,10 @@
+#include <dirent.h>
 #include <sys/stat.h>
 
+#include <cinttypes>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -9,6 +12,7 @@
 #include "cli/commands.h"
 #include "cli/html_report.h"
 #include "pipeline/bundled_data.h"
+#include "pipeline/checkpoint.h"
 #include "pipeline/pipeline.h"
 #include "cli/progress_display.h"
 #include "core/error.h"
@@ -61,7 +65,48 @@ std::string csv_number(double v) {
     return b;
 }
 
+bool ends_with(const std::string& s, const std::string& tail) {
+    return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+// What an earlier run left in `dir` that is not of the run `fingerprint`: the
+// sensor files of every set (the new run rewrites those it has), and each
+// render (`<camera>_render.json` with its images) recorded for another run.
+std::vector<std::string> stale_outputs(const std::string& dir, const std::string& fingerprint) {
+    std::vector<std::string> stale;
+    DIR* d = ::opendir(dir.c_str());
+    if (!d) return stale;
+    while (dirent* ent = ::readdir(d)) {
+        const std::string f = ent->d_name;
+        if (f.rfind("sensors_", 0) == 0 && (ends_with(f, ".vts") || ends_with(f, ".vtp"))) {
+            stale.push_back(f);
+        } else if (ends_with(f, "_render.json") && run_fingerprint_of(dir + "/" + f) != fingerprint) {
+            const std::string camera = f.substr(0, f.size() - std::string("_render.json").size());
+            for (const char* ext : {".png", ".pfm", "_luminance.png", "_render.json"}) stale.push_back(camera + ext);
+        }
+    }
+    ::closedir(d);
+    return stale;
+}
+
 }  // namespace
+
+std::string run_fingerprint(const PatchMesh& mesh, const Settings& settings, int rays_per_patch) {
+    Settings used = settings;
+    used.rays_per_patch = rays_per_patch;
+    char b[24];
+    std::snprintf(b, sizeof b, "%016" PRIx64, checkpoint_fingerprint(mesh, used));
+    return b;
+}
+
+std::string utc_now() {
+    const std::time_t t = std::time(nullptr);
+    std::tm tm{};
+    ::gmtime_r(&t, &tm);
+    char b[32];
+    std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%SZ", &tm);
+    return b;
+}
 
 Scene load_scene(const CommonOptions& o) {
     std::string path = o.scene.empty() ? bundled_scene_path() : o.scene;
@@ -121,6 +166,7 @@ int run_solve(const CommonOptions& o) {
         }
     }
 
+    const std::string fingerprint = run_fingerprint(r.mesh, scene.settings, r.ff.rays_per_patch);
     nlohmann::json rep;
     rep["scene"] = scene.name;
     rep["scene_file"] = scene.source;
@@ -187,6 +233,7 @@ int run_solve(const CommonOptions& o) {
                                                   {"radiosity_avg", {rad[mm].r / area[mm], rad[mm].g / area[mm], rad[mm].b / area[mm]}}};
     }
     rep["materials"] = mats;
+    rep["run"] = {{"fingerprint", fingerprint}, {"finished", utc_now()}};
 
     // No output may carry a NaN or an infinity: a non-finite value here is a bug, not a result.
     auto finite = [](const Rgb& c) { return std::isfinite(c.r) && std::isfinite(c.g) && std::isfinite(c.b); };
@@ -199,22 +246,26 @@ int run_solve(const CommonOptions& o) {
             if (!finite(x.total())) throw std::runtime_error("internal error: non-finite sensor value; nothing was written");
     if (!std::isfinite(r.energy.rel_error)) throw std::runtime_error("internal error: non-finite energy balance");
 
-    // Write everything, each file through a temporary beside it.
+    // Write the set in a staging directory, then rename it into place whole,
+    // with what earlier runs left that is not of this run removed.
     check_stop();
-    write_file_atomic(out + "/sensors.csv", csv.str());
+    OutputSet files(out);
+    files.write("sensors.csv", csv.str());
     check_stop();
-    write_patches_vtp(out + "/patches.vtp", r.mesh, r.solution.radiosity, r.solution.irradiance);
+    files.write("patches.vtp", patches_vtp_data(r.mesh, r.solution.radiosity, r.solution.irradiance));
     for (size_t s = 0; s < scene.sensor_sets.size(); ++s) {
         check_stop();
         const SensorSet& set = scene.sensor_sets[s];
         std::vector<Rgb> e;
         for (auto& x : r.sensors[s]) e.push_back(x.total());
-        write_sensors_vtk(out + "/sensors_" + set.name + sensor_file_extension(set), set, e);
+        files.write("sensors_" + set.name + sensor_file_extension(set), sensors_vtk_data(set, e));
     }
     check_stop();
-    write_file_atomic(out + "/report.json", rep.dump(2) + "\n");
-    write_html_report(out);
-    check_stop();  // a stop during the writing still ends with 130/143 (the files written are whole)
+    files.write("report.json", rep.dump(2) + "\n");
+    files.write("report.html", html_report_page(rep, out));
+    check_stop();
+    files.commit(stale_outputs(out, fingerprint));
+    check_stop();  // a stop during the commit still ends with 130/143 (the set is whole)
 
     if (!o.quiet) {
         std::printf("radsim solve: %s — %zu patches, solver %s, %d iterations, residual %.2e%s\n", scene.name.c_str(),

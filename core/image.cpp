@@ -11,7 +11,7 @@
 
 namespace radsim {
 
-void write_pfm(const std::string& path, const Image& img) {
+std::string pfm_data(const Image& img) {
     std::string data = "PF\n" + std::to_string(img.width) + " " + std::to_string(img.height) + "\n-1.0\n";
     size_t header = data.size();
     data.resize(header + size_t(img.width) * img.height * 12);
@@ -22,8 +22,10 @@ void write_pfm(const std::string& path, const Image& img) {
             std::memcpy(out, v, 12);
             out += 12;
         }
-    write_file_atomic(path, data);
+    return data;
 }
+
+void write_pfm(const std::string& path, const Image& img) { write_file_atomic(path, pfm_data(img)); }
 
 Image read_pfm(const std::string& path) {
     std::ifstream in(path, std::ios::binary);

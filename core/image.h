@@ -18,6 +18,7 @@ struct Image {
 };
 
 // Portable float map, little-endian, bottom-to-top rows (as the format says).
+std::string pfm_data(const Image& img);
 void write_pfm(const std::string& path, const Image& img);
 Image read_pfm(const std::string& path);
 

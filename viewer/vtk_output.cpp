@@ -6,7 +6,6 @@
 #include <vtkCellData.h>
 #include <vtkCommand.h>
 #include <vtkDoubleArray.h>
-#include <vtkErrorCode.h>
 #include <vtkExecutive.h>
 #include <vtkImageData.h>
 #include <vtkNew.h>
@@ -16,13 +15,11 @@
 #include <vtkPolyData.h>
 #include <vtkSmartPointer.h>
 #include <vtkStructuredGrid.h>
+#include <vtkUnsignedCharArray.h>
 #include <vtkXMLPolyDataWriter.h>
 #include <vtkXMLStructuredGridWriter.h>
 
-#include <cerrno>
-#include <cstdio>
 #include <cstring>
-#include <filesystem>
 #include <stdexcept>
 
 #include "core/output_file.h"
@@ -31,8 +28,6 @@
 namespace radsim {
 
 namespace {
-
-namespace fs = std::filesystem;
 
 // Keeps the errors a writer reports, so that VTK does not print its multi-line
 // diagnostics; we throw one message of our own instead.
@@ -45,48 +40,29 @@ class ErrorCollector : public vtkCommand {
     std::string message;
 };
 
-// Why a writer failed, for the message. `err` is errno just after the write.
-std::string failure_reason(vtkAlgorithm* writer, const std::string& path, int err) {
-    std::error_code ec;
-    fs::path dir = fs::path(path).parent_path();
-    if (dir.empty()) dir = ".";
-    if (!fs::is_directory(dir, ec)) return "no such directory: " + dir.string();
-    const unsigned long code = writer->GetErrorCode();
-    if (code != 0 && code < vtkErrorCode::FirstVTKErrorCode) return std::strerror(int(code));
-    if (code == vtkErrorCode::OutOfDiskSpaceError) return "out of disk space";
-    if (err != 0) return std::strerror(err);
-    return "the VTK writer failed";
-}
-
-// Runs `write(tmp)` on a temporary path beside `path` and renames it into place
-// (core/output_file.h), so the file is whole or absent.
+// Runs `write()`, a writer's Write() into memory; throws std::runtime_error
+// naming `what` when VTK reports an error.
 template <class WriteFn>
-void write_through_temp(const std::string& path, vtkAlgorithm* writer, WriteFn write) {
-    const std::string tmp = temp_path_for(path);
+void run_writer(const char* what, vtkAlgorithm* writer, WriteFn write) {
     vtkNew<ErrorCollector> errors;
     writer->AddObserver(vtkCommand::ErrorEvent, errors);
     writer->GetExecutive()->AddObserver(vtkCommand::ErrorEvent, errors);  // "returned failure"
-    errno = 0;
-    const bool ok = write(tmp);
-    const int err = errno;
-    if (!ok || writer->GetErrorCode() != 0 || !errors->message.empty()) {
-        std::remove(tmp.c_str());
-        throw std::runtime_error(path + ": cannot write the file (" +
-                                 failure_reason(writer, path, err) + ")");
-    }
-    commit_file(tmp, path);
+    const bool ok = write();
+    if (!ok || writer->GetErrorCode() != 0 || !errors->message.empty())
+        throw std::runtime_error(std::string(what) + ": the VTK writer failed");
 }
 
+// The XML file's bytes, built in memory: VTK never touches the disk, so a
+// full disk is seen by our own writes (core/output_file.h), errno and all.
 template <class Writer>
-void write_xml(const std::string& path, Writer* writer, vtkDataObject* data) {
+std::string xml_data(const char* what, Writer* writer, vtkDataObject* data) {
     writer->SetInputData(data);
     writer->SetDataModeToBinary();
     writer->SetCompressorTypeToZLib();
     writer->SetHeaderTypeToUInt64();  // no 4 GiB limit on a compressed array
-    write_through_temp(path, writer, [&](const std::string& tmp) {
-        writer->SetFileName(tmp.c_str());
-        return writer->Write() == 1;
-    });
+    writer->WriteToOutputStringOn();
+    run_writer(what, writer, [&] { return writer->Write() == 1; });
+    return writer->GetOutputString();
 }
 
 vtkSmartPointer<vtkDoubleArray> new_array(const char* name, int components, vtkIdType n) {
@@ -128,8 +104,8 @@ vtkSmartPointer<vtkDoubleArray> lux_array(const std::vector<Rgb>& e, size_t n,
 
 }  // namespace
 
-void write_patches_vtp(const std::string& path, const PatchMesh& m,
-                       const std::vector<Rgb>& radiosity, const std::vector<Rgb>& irradiance) {
+std::string patches_vtp_data(const PatchMesh& m, const std::vector<Rgb>& radiosity,
+                             const std::vector<Rgb>& irradiance) {
     const char* caller = "write_patches_vtp";
     const size_t n = m.size();
     const size_t nv = m.positions.size();
@@ -188,13 +164,17 @@ void write_patches_vtp(const std::string& path, const PatchMesh& m,
     poly->GetPointData()->AddArray(point_b);
 
     vtkNew<vtkXMLPolyDataWriter> writer;
-    write_xml(path, writer.Get(), poly);
+    return xml_data("patches.vtp", writer.Get(), poly);
+}
+
+void write_patches_vtp(const std::string& path, const PatchMesh& m,
+                       const std::vector<Rgb>& radiosity, const std::vector<Rgb>& irradiance) {
+    write_file_atomic(path, patches_vtp_data(m, radiosity, irradiance));
 }
 
 std::string sensor_file_extension(const SensorSet& s) { return s.nu > 0 ? ".vts" : ".vtp"; }
 
-void write_sensors_vtk(const std::string& path, const SensorSet& s,
-                       const std::vector<Rgb>& irradiance) {
+std::string sensors_vtk_data(const SensorSet& s, const std::vector<Rgb>& irradiance) {
     const char* caller = "write_sensors_vtk";
     const size_t n = s.points.size();
     const bool grid = s.nu > 0;
@@ -223,8 +203,7 @@ void write_sensors_vtk(const std::string& path, const SensorSet& s,
         sg->GetPointData()->AddArray(e);
         sg->GetPointData()->SetActiveScalars("lux");
         vtkNew<vtkXMLStructuredGridWriter> writer;
-        write_xml(path, writer.Get(), sg);
-        return;
+        return xml_data("sensor grid", writer.Get(), sg);
     }
 
     vtkNew<vtkCellArray> verts;
@@ -246,10 +225,15 @@ void write_sensors_vtk(const std::string& path, const SensorSet& s,
     cloud->GetPointData()->SetNormals(normal);
     cloud->GetPointData()->SetActiveScalars("lux");
     vtkNew<vtkXMLPolyDataWriter> writer;
-    write_xml(path, writer.Get(), cloud);
+    return xml_data("sensor points", writer.Get(), cloud);
 }
 
-void write_png(const std::string& path, int w, int h, const std::vector<uint8_t>& rgb8) {
+void write_sensors_vtk(const std::string& path, const SensorSet& s,
+                       const std::vector<Rgb>& irradiance) {
+    write_file_atomic(path, sensors_vtk_data(s, irradiance));
+}
+
+std::string png_data(int w, int h, const std::vector<uint8_t>& rgb8) {
     if (w <= 0 || h <= 0 || rgb8.size() != size_t(w) * size_t(h) * 3)
         throw std::invalid_argument("write_png: " + std::to_string(rgb8.size()) +
                                     " bytes for a " + std::to_string(w) + " x " +
@@ -264,11 +248,18 @@ void write_png(const std::string& path, int w, int h, const std::vector<uint8_t>
 
     vtkNew<vtkPNGWriter> writer;
     writer->SetInputData(image);
-    write_through_temp(path, writer.Get(), [&](const std::string& tmp) {
-        writer->SetFileName(tmp.c_str());
+    writer->WriteToMemoryOn();
+    run_writer("PNG", writer.Get(), [&] {
         writer->Write();
-        return true;  // vtkImageWriter::Write reports failure through the error code
+        return writer->GetResult() != nullptr;  // vtkImageWriter::Write reports failure through the error code
     });
+    vtkUnsignedCharArray* bytes = writer->GetResult();
+    return std::string(reinterpret_cast<const char*>(bytes->GetPointer(0)),
+                       size_t(bytes->GetNumberOfTuples()) * size_t(bytes->GetNumberOfComponents()));
+}
+
+void write_png(const std::string& path, int w, int h, const std::vector<uint8_t>& rgb8) {
+    write_file_atomic(path, png_data(w, h, rgb8));
 }
 
 }  // namespace radsim
