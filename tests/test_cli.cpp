@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -241,4 +242,65 @@ TEST(Cli, BenchBadScenesAndRadianceExitTwo) {
         EXPECT_FALSE(exists(dir + "/switches.csv"));
         EXPECT_FALSE(exists(dir + "/effort.csv"));
     }
+}
+
+// The outputs in --out are one run's: a second solve replaces the whole set
+// (sensor files of a set the scene no longer has, renders of another run go),
+// report.json and each <camera>_render.json name their run, and report.html
+// shows only the renders of its own run. A render of the report's run keeps
+// its place; a render writes its own images as a set.
+TEST(Cli, OutputsInADirectoryAreOneRunsSet) {
+    const std::string dir = ::testing::TempDir() + "radsim_one_set";
+    std::filesystem::remove_all(dir);
+    const std::string a = test::source_path("data/furnace/scene.json");
+    // Scene B: the furnace without its "probes" set, and another seed.
+    nlohmann::json jb = nlohmann::json::parse(std::ifstream(a));
+    jb["sensors"].erase(1);
+    jb["settings"]["seed"] = 9;
+    const std::string b = ::testing::TempDir() + "radsim_one_set_b.json";
+    std::ofstream(b) << jb.dump();
+    auto json_of = [&](const std::string& f) { return nlohmann::json::parse(std::ifstream(dir + "/" + f)); };
+    auto html = [&] {
+        std::ifstream in(dir + "/report.html");
+        std::stringstream ss;
+        ss << in.rdbuf();
+        return ss.str();
+    };
+    auto images = [](const std::string& page) {
+        size_t n = 0;
+        for (size_t at = page.find("data:image/png"); at != std::string::npos; at = page.find("data:image/png", at + 1))
+            ++n;
+        return n;
+    };
+
+    ASSERT_EQ(run("solve " + a + " --quiet --out " + dir).status, 0);
+    Proc r = run("render " + a + " --camera main --spp 1 --false-colour --quiet --out " + dir);
+    ASSERT_EQ(r.status, 0) << r.err;
+    const nlohmann::json run_a = json_of("report.json")["run"];
+    ASSERT_TRUE(run_a.contains("fingerprint") && run_a.contains("finished")) << run_a;
+    EXPECT_EQ(json_of("main_render.json")["run"]["fingerprint"], run_a["fingerprint"]);
+    EXPECT_EQ(images(html()), 2u) << "main.png and main_luminance.png of the report's run";
+    EXPECT_NE(html().find(run_a["fingerprint"].get<std::string>()), std::string::npos) << "the page names its run";
+
+    // The same scene and settings again: the render is of this run and stays.
+    ASSERT_EQ(run("solve " + a + " --quiet --out " + dir).status, 0);
+    EXPECT_EQ(json_of("report.json")["run"]["fingerprint"], run_a["fingerprint"]);
+    EXPECT_TRUE(exists(dir + "/main.png"));
+    EXPECT_EQ(images(html()), 2u);
+
+    // A render without --false-colour leaves no false-colour map of the one before.
+    ASSERT_EQ(run("render " + a + " --camera main --spp 1 --quiet --out " + dir).status, 0);
+    EXPECT_TRUE(exists(dir + "/main.png"));
+    EXPECT_FALSE(exists(dir + "/main_luminance.png"));
+    EXPECT_EQ(images(html()), 1u);
+
+    // Another run: the old set goes whole.
+    ASSERT_EQ(run("solve " + b + " --quiet --out " + dir).status, 0);
+    EXPECT_NE(json_of("report.json")["run"]["fingerprint"], run_a["fingerprint"]);
+    EXPECT_TRUE(exists(dir + "/sensors_mid-plane.vts"));
+    EXPECT_FALSE(exists(dir + "/sensors_probes.vtp")) << "a set scene B does not have";
+    for (const char* f : {"main.png", "main.pfm", "main_render.json"}) EXPECT_FALSE(exists(dir + "/" + f)) << f;
+    EXPECT_EQ(images(html()), 0u) << "report.html shows renders of another run";
+    for (const auto& e : std::filesystem::directory_iterator(dir))
+        EXPECT_EQ(e.path().filename().string().find(".radsim-staging"), std::string::npos) << e.path();
 }

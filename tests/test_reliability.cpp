@@ -7,9 +7,12 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <thread>
 
@@ -95,6 +98,89 @@ TEST_P(Interrupt, StopsWithinASecondAndWritesNothing) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Signals, Interrupt, ::testing::Values(SIGINT, SIGTERM));
+
+// The studies stop on Ctrl-C too, wherever they are. Two seconds in, `bench
+// direct` on the Cornell box is in its brute-force comparison (on the FZK-Haus
+// it would still be in the form factors, which poll), the loop to prove.
+TEST(BenchInterrupt, DirectStopsOnSigint) {
+    std::string out = ::testing::TempDir() + "interrupt_bench_direct";
+    pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+        int devnull = ::open("/dev/null", O_WRONLY);
+        ::dup2(devnull, 1);
+        ::dup2(devnull, 2);
+        ::execl(RADSIM_BINARY, RADSIM_BINARY, "bench", "direct", "--scenes", "cornell-box", "--out", out.c_str(),
+                (char*)nullptr);
+        ::_exit(127);
+    }
+    std::this_thread::sleep_for(std::chrono::seconds(2));
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, WNOHANG), 0) << "the bench ended before the signal, status " << status;
+    auto t0 = std::chrono::steady_clock::now();
+    ::kill(pid, SIGINT);
+    while (::waitpid(pid, &status, WNOHANG) == 0) {
+        if (std::chrono::steady_clock::now() - t0 > std::chrono::seconds(5)) {
+            ::kill(pid, SIGKILL);
+            ::waitpid(pid, &status, 0);
+            FAIL() << "no exit 5 s after SIGINT";
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_LT(waited, 3.0) << "took " << waited << " s to stop";
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 130);
+}
+
+namespace {
+
+// Every entry of `dir` with its bytes ("<dir>" for a directory).
+std::map<std::string, std::string> entries(const std::string& dir) {
+    std::map<std::string, std::string> m;
+    for (const auto& e : std::filesystem::directory_iterator(dir))
+        m[e.path().filename().string()] = e.is_directory() ? "<dir>" : slurp(e.path().string());
+    return m;
+}
+
+std::string names(const std::map<std::string, std::string>& m) {
+    std::string s;
+    for (auto& [k, v] : m) s += " " + k + " (" + std::to_string(v.size()) + " B)";
+    return s;
+}
+
+}  // namespace
+
+// A full disk while writing the outputs: exit 1 with one line that says so and
+// names the file, and the directory keeps the earlier run's complete set, with
+// nothing of the new run beside it (interface.md, "Failure").
+TEST(DiskFull, ExitOneNamesTheFileAndKeepsTheEarlierSet) {
+    if (::geteuid() != 0) GTEST_SKIP() << "mounting a 300 KiB tmpfs needs root";
+    const std::string disk = ::testing::TempDir() + "radsim_full_disk";
+    ::mkdir(disk.c_str(), 0777);
+    if (std::system(("mount -t tmpfs -o size=300k tmpfs " + disk + " 2>/dev/null").c_str()) != 0)
+        GTEST_SKIP() << "cannot mount a tmpfs on " << disk << " (a container without CAP_SYS_ADMIN?)";
+    struct Unmount {
+        std::string at;
+        ~Unmount() { (void)std::system(("umount " + at).c_str()); }
+    } unmount{disk};
+    const std::string out = disk + "/o";
+    // The furnace's outputs (~40 kB) fit; the office's patches.vtp (~330 kB) does not.
+    ASSERT_EQ(run_quiet("solve " + test::source_path("data/furnace/scene.json") + " --quiet --out " + out), 0);
+    const auto before = entries(out);
+    const std::string err = ::testing::TempDir() + "full_disk.err";
+    const std::string cmd = std::string(RADSIM_BINARY) + " solve " + test::source_path("data/office/scene.json") +
+                            " --quiet --out " + out + " 2>" + err;
+    const int st = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(st)) << "killed by signal " << WTERMSIG(st);
+    EXPECT_EQ(WEXITSTATUS(st), 1);
+    const std::string msg = slurp(err);
+    EXPECT_EQ(std::count(msg.begin(), msg.end(), '\n'), 1) << msg;
+    EXPECT_NE(msg.find("no space left on device"), std::string::npos) << msg;
+    EXPECT_NE(msg.find(out + "/patches.vtp"), std::string::npos) << msg;
+    const auto after = entries(out);
+    EXPECT_TRUE(after == before) << "before:" << names(before) << "\nafter: " << names(after);
+}
 
 TEST(Limits, MemoryLimitIsExitThreeAndSaysWhatToChange) {
     std::string out = ::testing::TempDir() + "memlimit";
