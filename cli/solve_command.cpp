@@ -182,7 +182,9 @@ int run_solve(const CommonOptions& o) {
     rep["energy"] = {{"emitted_W", r.energy.emitted},
                      {"absorbed_W", r.energy.absorbed},
                      {"escaped_W", r.energy.escaped},
-                     {"balance_rel_error", r.energy.rel_error}};
+                     {"balance_rel_error", r.energy.rel_error},
+                     {"escaped_by_rays_W", r.energy.escaped_rays},
+                     {"excess_W", r.energy.excess}};
     nlohmann::json tim;
     tim["load"] = t_load;
     for (auto& [k, v] : r.timings) tim[k] = v;
@@ -211,7 +213,17 @@ int run_solve(const CommonOptions& o) {
                            {"shafts_blocked", r.ff.shafts_blocked},
                            {"emitter_patches", r.ff.emitter_patches}, {"emitter_points", r.ff.emitter_points},
                            {"balance_iterations", r.ff.balance_iterations}, {"balance_row_error_max", r.ff.balance_error},
-                           {"balance_row_error_mean", r.ff.balance_mean_error}};
+                           {"balance_row_error_mean", r.ff.balance_mean_error},
+                           {"rows_over_one", r.ff.rows_over_one},
+                           {"excess_area_m2", r.ff.excess_area}};
+    {
+        // The surfaces whose rows summed past conservation, largest first.
+        nlohmann::json by = nlohmann::json::array();
+        for (size_t k = 0; k < r.ff.excess_by_material.size() && k < 10; ++k)
+            by.push_back({{"material", scene.materials[size_t(r.ff.excess_by_material[k].first)].name},
+                          {"excess_area_m2", r.ff.excess_by_material[k].second}});
+        rep["form_factors"]["excess_by_material"] = by;
+    }
     nlohmann::json sets = nlohmann::json::array();
     for (size_t s = 0; s < scene.sensor_sets.size(); ++s) sets.push_back(sensor_summary(scene.sensor_sets[s], r.sensors[s]));
     rep["sensors"] = sets;

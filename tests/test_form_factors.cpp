@@ -6,6 +6,8 @@
 #include <cmath>
 
 #include "core/sampling.h"
+#include "core/scene_reader.h"
+#include "solvers/radiosity/radiosity_solver.h"
 #include "solvers/radiosity/form_factors.h"
 #include "solvers/radiosity/near_pairs.h"
 #include "solvers/geometry/point_polygon.h"
@@ -409,4 +411,36 @@ TEST(FormFactors, PoorlyMeasuredRowsStayWithinTheirCapAfterBalancing) {
     }
     ASSERT_GT(poor, 10u);
     EXPECT_EQ(over, 0u) << "of " << poor << " poorly measured rows; worst row sum over its share by " << worst;
+}
+
+// A real export's rows of form factors never sum past conservation:
+// row_i + back_i + escape_i <= 1 for every patch (light lands at most once),
+// so the energy balance cannot hide an excess. On the FZK-Haus (IFC products
+// passing through each other, lamps under ceilings) the quadratures and the
+// balancing leave thousands of rows past 1 before they are bounded.
+TEST(FormFactors, NoRowOfARealExportSumsPastConservation) {
+    Scene s = read_scene_file(test::source_path("data/fzk-haus/scene.json"));
+    MeshingOptions mo;
+    mo.max_patch_area = 1.0;
+    PatchMesh mesh = mesh_scene(s, mo);
+    SceneGeometry geo(mesh);
+    FormFactorOptions opt;
+    opt.rays_per_patch = 64;
+    FormFactors ff = compute_form_factors(geo, opt);
+    size_t over = 0;
+    double worst = 0;
+    for (size_t i = 0; i < mesh.size(); ++i) {
+        const double total = ff.row_sum[i] + ff.back[i] + ff.escape[i];
+        worst = std::max(worst, total);
+        over += total > 1 + 1e-5;
+    }
+    EXPECT_EQ(over, 0u) << "of " << mesh.size() << " rows; the largest sums to " << worst;
+    EXPECT_GT(ff.rows_over_one, 0u) << "the case no longer tests the bound";
+    // The bounded matrix solves to a balance that closes: nothing created.
+    SolveOptions so;
+    RadiositySolution sol = solve_radiosity(mesh, ff, so);
+    EnergyBalance eb = energy_balance(mesh, ff, sol.radiosity, sol.irradiance);
+    EXPECT_EQ(eb.excess, 0.0);
+    EXPECT_GE(eb.escaped, 0.0);
+    EXPECT_LT(eb.rel_error, 1e-5);
 }

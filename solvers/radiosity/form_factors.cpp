@@ -107,9 +107,9 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
         double s = 0;
         for (SpMat::InnerIterator it(ff.G, i); it; ++it) s += it.value();
         ff.row_sum[i] = s / m.area[i];
-        // Light a patch sends out lands somewhere at most once (a closed-form
-        // quadrature may overshoot 1 by its own error, well under 5%).
-        RADSIM_DCHECK(ff.row_sum[i] >= 0 && ff.row_sum[i] + ff.back[i] <= 1.05, "row sum of F within [0, 1]");
+        // Light a patch sends out lands somewhere at most once (row_balance.cpp, bound_rows).
+        RADSIM_DCHECK(ff.row_sum[i] >= 0 && ff.row_sum[i] + ff.back[i] + ff.escape[i] <= 1 + 1e-5,
+                      "row + back + escape of F within [0, 1]");
     }
 #if RADSIM_DCHECK_ENABLED
     for (int i = 0; i < int(n); ++i)

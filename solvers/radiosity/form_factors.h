@@ -56,6 +56,12 @@ struct FormFactorStats {
     int balance_iterations = 0;
     double balance_error = 0;       // largest relative row-sum error after balancing
     double balance_mean_error = 0;  // sum_i |row_i - target_i| / sum_i target_i
+    // Rows whose factors summed past conservation (row + back + escape > 1),
+    // scaled back to it: how many, and sum_i A_i (row_i + back_i + escape_i - 1)
+    // removed, m², in all and by material (largest first).
+    size_t rows_over_one = 0;
+    double excess_area = 0;
+    std::vector<std::pair<int, double>> excess_by_material;
 };
 
 struct FormFactors : FormFactorStats {

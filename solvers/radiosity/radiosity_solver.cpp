@@ -266,13 +266,24 @@ EnergyBalance energy_balance(const PatchMesh& m, const FormFactors& ff, const st
         eb.emitted += m.area[i] * m.exitance[i].sum();
         Rgb absorbed = (Rgb(1.0) - m.reflectance[i]) * H[i];
         eb.absorbed += m.area[i] * absorbed.sum() + m.area[i] * B[i].sum() * ff.back[i];
-        eb.escaped += m.area[i] * B[i].sum() * (1 - ff.row_sum[i] - ff.back[i]);
+        // A row within float rounding of conservation (row_balance.cpp)
+        // counts as it is; one further past it creates light.
+        const double out = m.area[i] * B[i].sum(), leave = 1 - ff.row_sum[i] - ff.back[i];
+        if (leave >= -1e-5) eb.escaped += out * leave;
+        else eb.excess -= out * leave;
+        eb.escaped_rays += out * ff.escape[i];
     }
     // Report per-channel sums divided by 3 so the figures are in W of grey-equivalent flux.
     eb.emitted /= 3;
     eb.absorbed /= 3;
     eb.escaped /= 3;
+    eb.excess /= 3;
+    eb.escaped_rays /= 3;
     eb.rel_error = eb.emitted > 0 ? std::fabs(eb.emitted - eb.absorbed - eb.escaped) / eb.emitted : 0;
+    // Within the balance's own resolution (1e-6 of the emitted light, the
+    // solvers' balance tolerance) a closed room's escaped light is 0, not
+    // the rounding of its row sums, of either sign.
+    if (std::fabs(eb.escaped) <= 1e-6 * eb.emitted) eb.escaped = 0;
     return eb;
 }
 

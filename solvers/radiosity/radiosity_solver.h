@@ -42,8 +42,14 @@ struct RadiositySolution {
     bool converged = false;
 };
 
+// W, grey-equivalent (the mean of the channels). emitted = absorbed + escaped
+// closes to rel_error; escaped is what the factors let leave the scene
+// (1 - row - back of each patch's light, never negative), escaped_rays what
+// its rays measured leaving; excess is light that rows summing past 1 would
+// create (0 once the rows are bounded, row_balance.cpp).
 struct EnergyBalance {
     double emitted = 0, absorbed = 0, escaped = 0, rel_error = 0;
+    double escaped_rays = 0, excess = 0;
 };
 
 RadiositySolution solve_radiosity(const PatchMesh& mesh, const FormFactors& ff, const SolveOptions& opt);

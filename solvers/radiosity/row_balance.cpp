@@ -3,6 +3,7 @@
 // closed room conserves energy exactly (row + back + escape = 1).
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "core/error.h"
 #include "solvers/radiosity/form_factor_stages.h"
@@ -149,6 +150,35 @@ void sinkhorn(size_t n, const std::vector<double>& target, const Rows& g, const 
             if (!closed[size_t(k)]) g.value[k] = float(double(g.value[k]) * (d[i] * d[size_t(g.inner[k])]));
 }
 
+// Light a patch sends out lands somewhere at most once: row_i + back_i +
+// escape_i <= 1 (energy conservation). Where the quadratures and the
+// balancing leave more (a luminaire's closed-form entries summed over all its
+// receivers, a row whose scale factor clamped), the row and its mirror are
+// scaled back to it; the mirror only lowers the other rows. Rows within
+// kConservationSlack of the bound (float rounding) are left as they are.
+constexpr double kConservationSlack = 1e-5;
+
+void bound_rows(const PatchMesh& m, const Rows& g, FormFactorStats& ff) {
+    std::map<int, double> by_material;
+    for (size_t i = 0; i < m.size(); ++i) {
+        double s = 0;
+        for (int64_t k = g.outer[i]; k < g.outer[i + 1]; ++k) s += g.value[k];
+        const double limit = m.area[i] * std::max(0.0, 1 - ff.back[i] - ff.escape[i]);
+        if (!(s > limit + kConservationSlack * m.area[i])) continue;
+        const double c = limit / s;
+        for (int64_t k = g.outer[i]; k < g.outer[i + 1]; ++k) {
+            g.value[k] = float(g.value[k] * c);
+            if (size_t(g.inner[k]) != i) g.coeff(size_t(g.inner[k]), int(i)) = g.value[k];
+        }
+        ++ff.rows_over_one;
+        ff.excess_area += s - limit;
+        by_material[m.material[i]] += s - limit;
+    }
+    ff.excess_by_material.assign(by_material.begin(), by_material.end());
+    std::sort(ff.excess_by_material.begin(), ff.excess_by_material.end(),
+              [](const auto& a, const auto& b) { return a.second > b.second; });
+}
+
 }  // namespace
 
 void balance_rows(const PatchMesh& m, const FormFactorOptions& opt, const RowKinds& kinds,
@@ -160,12 +190,14 @@ void balance_rows(const PatchMesh& m, const FormFactorOptions& opt, const RowKin
     if (rescale_emitter_rows(m, opt, kinds, g, closed, ff)) closed_sum = closed_sums(g, n, closed);
     const std::vector<double> target = row_targets(m, computed, rays_per_row, closed_sum, ff);
     cap_poor_rows(m, computed, target, closed_sum, g, closed, ff);
-    if (!opt.balance) return;
-    sinkhorn(n, target, g, closed, ff);
-    // The scaling G <- D G D lifts a capped row by its neighbours' factors
-    // d_j (up to 4): cap it again. Its mirror entries only lower the
-    // neighbours' rows, by at most what the cap removes.
-    cap_poor_rows(m, computed, target, closed_sum, g, closed, ff);
+    if (opt.balance) {
+        sinkhorn(n, target, g, closed, ff);
+        // The scaling G <- D G D lifts a capped row by its neighbours' factors
+        // d_j (up to 4): cap it again. Its mirror entries only lower the
+        // neighbours' rows, by at most what the cap removes.
+        cap_poor_rows(m, computed, target, closed_sum, g, closed, ff);
+    }
+    bound_rows(m, g, ff);
 }
 
 }  // namespace radsim::ff_detail
