@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
 # Sets up, builds and runs the whole test suite with CTest:
+#   0. the sources' formatting (.clang-format, scripts/check-format.sh);
 #   1. Release build, every test (under a virtual X server, so the VTK
 #      screenshot tests run too);
 #   2. each libFuzzer harness for a short time on its seed corpus;
@@ -9,6 +10,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode=${1:-all}
+bash scripts/install-deps.sh
+bash scripts/check-format.sh
 # Radiance (pyradiance from PyPI) for the test of the Radiance export; without
 # it (no network) those tests skip and say why; once installed, they must run.
 if bash scripts/install-radiance.sh >/dev/null; then
