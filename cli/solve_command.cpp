@@ -284,6 +284,10 @@ int run_solve(const CommonOptions& o) {
                     r.solution.converged ? "" : " (NOT converged)");
         std::printf("  energy: emitted %.6g W, absorbed %.6g W, escaped %.6g W, balance error %.1e\n",
                     r.energy.emitted, r.energy.absorbed, r.energy.escaped, r.energy.rel_error);
+        if (r.ff.rows_over_one > 0)
+            std::printf("  form factors: %zu rows summed past conservation and were bounded (%.3g m², most on %s)\n",
+                        r.ff.rows_over_one, r.ff.excess_area,
+                        scene.materials[size_t(r.ff.excess_by_material.front().first)].name.c_str());
         for (auto& s : sets)
             std::printf("  sensors %-12s %5zu points  lux min %.4g  avg %.4g  max %.4g  U0 %.3f\n",
                         s["name"].get<std::string>().c_str(), s["points"].get<size_t>(), s["lux_min"].get<double>(),
