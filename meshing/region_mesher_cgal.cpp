@@ -494,16 +494,11 @@ CDT::Vertex_handle insert_on_boundary(CDT& cdt, const Vec2& p, double weld) {
     return cdt.insert(P, lt, f, li);
 }
 
-}  // namespace
 
-RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area, double angle_bound,
-                            double simplify_tol, const std::vector<std::array<Vec2, 2>>& contacts,
-                            const std::vector<Ring2>& covered) {
-    const double max_edge = std::sqrt(4 * max_area / std::sqrt(3.0));
-    RegionTriangles out;
-    // 1. Exact union (minus the covered part). Non-simple rings are split into fan triangles first.
-    std::vector<EPolygon> simple = simple_polygons(polygons), cover = simple_polygons(covered);
-    if (simple.empty()) return out;
+// Stage 1: the exact union of the region's polygons less the covered part, as
+// simplified rings of three or more points. Sets union_area and covered_area.
+std::vector<Ring2> union_rings(const std::vector<EPolygon>& simple, const std::vector<EPolygon>& cover,
+                               double simplify_tol, RegionTriangles& out) {
     std::vector<Ring2> rings;
     try {
         EPolygonSet set;
@@ -545,30 +540,14 @@ RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area,
         rings.push_back(to_ring(simple[best]));
         out.union_area = std::fabs(ring_area(rings.back()));
     }
-    {
-        std::vector<Ring2> kept;
-        for (Ring2& r : rings)
-            if (r.size() >= 3) kept.push_back(std::move(r));
-        rings.swap(kept);
-    }
-    if (rings.empty()) return out;  // covered entirely, or nothing left after simplification
-    // Contact edges: their stretches inside the domain, ending on its boundary where they reach it.
-    const double weld = std::max(simplify_tol, 1e-3 * max_edge);
-    const std::vector<Piece> inner = tidy_contacts(rings, clip_contacts(rings, contacts, weld), weld);
-    out.boundary = rings;
-    // 2. Constrained Delaunay triangulation of the boundary rings, refined.
-    //    Small input angles can make the angle-bounded refinement cascade; when
-    //    it exceeds a budget, refine by size only, and failing that keep the CDT.
-    size_t boundary_vertices = 0;
-    for (const Ring2& r : rings) boundary_vertices += r.size();
-    double expected = out.union_area / (0.25 * max_edge * max_edge) + 1;
-    size_t budget = size_t(8 * expected) + 4 * boundary_vertices + 64;
-    CDT cdt;
-    // With contacts, four points of a box well around the rings keep every
-    // ring edge off the convex hull, so that a contact's end a rounding error
-    // outside the boundary still falls in a face, and splitting a boundary
-    // edge there cannot make the hull reflex. They lie outside the domain
-    // (never exported) and, constrained edges between, change nothing inside.
+    std::vector<Ring2> kept;
+    for (Ring2& r : rings)
+        if (r.size() >= 3) kept.push_back(std::move(r));
+    return kept;
+}
+
+// Four points of a box well around the rings (see triangulate).
+std::array<K::Point_2, 4> padding_box(const std::vector<Ring2>& rings, double max_edge) {
     double lox = HUGE_VAL, loy = HUGE_VAL, hix = -HUGE_VAL, hiy = -HUGE_VAL;
     for (const Ring2& r : rings)
         for (const Vec2& v : r) {
@@ -578,106 +557,123 @@ RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area,
             hiy = std::max(hiy, v.y);
         }
     const double pad = std::hypot(hix - lox, hiy - loy) + max_edge;
-    auto build = [&](bool with_box) {
-        cdt.clear();
-        for (const Ring2& r : rings) {
-            if (r.size() < 3) continue;
-            std::vector<K::Point_2> pts;
-            for (const Vec2& v : r) pts.emplace_back(v.x, v.y);
-            cdt.insert_constraint(pts.begin(), pts.end(), true);
-        }
-        if (with_box)
-            for (const K::Point_2& corner : {K::Point_2(lox - pad, loy - pad), K::Point_2(hix + pad, loy - pad),
-                                            K::Point_2(hix + pad, hiy + pad), K::Point_2(lox - pad, hiy + pad)})
-                cdt.insert(corner);
-        mark_domain(cdt);
-    };
-    auto refine = [&](double bound) {
-        try {
-            Mesher mesher(cdt, Criteria(bound, max_area));
-            mesher.init(true);
-            // A step inserts at most one vertex; CGAL can also step without
-            // end and without inserting (an encroached subsegment it cannot
-            // split): both budgets.
-            for (size_t steps = 0; !mesher.is_refinement_done(); ++steps) {
-                mesher.step_by_step_refine_mesh();
-                if (cdt.number_of_vertices() > budget || steps > 4 * budget) return false;
-            }
-            return true;
-        } catch (const std::exception&) {
-            return false;
-        }
-    };
-    auto build_and_refine = [&](bool with_box) {
-        build(with_box);
-        if (!refine(angle_bound)) {
-            out.angle_bounded = false;
-            build(with_box);
-            if (!refine(0.0)) {
-                out.refined = false;
-                build(with_box);
-            }
-        }
-        mark_domain(cdt);
-    };
-    build_and_refine(!inner.empty());
-    // 3. Contact edges go into the refined triangulation, not before its
-    //    refinement: Delaunay refinement splits every constrained subsegment a
-    //    vertex encroaches, and contacts that cross thin regions or end near
-    //    other features made CGAL's refiner step without end or construct
-    //    non-finite points (FZK-Haus stair stringers). Inserting a constraint
-    //    only re-triangulates the faces it crosses, from the vertices around
-    //    it; pieces are split to half a patch edge first so that those faces
-    //    stay patch-sized, and faces still larger than a patch are split at
-    //    their centroids (a point insertion keeps the triangulation conforming).
-    out.contact_edges = 0;
-    if (!inner.empty()) try {
-        for (const Piece& c : inner) {
-            // Refinement vertices a hair from the line would leave slivers
-            // along it: those closer than a fifth of a patch edge make way
-            // (the line's own points, a half edge apart, take their place).
-            std::vector<CDT::Vertex_handle> in_the_way;
-            for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v)
-                if (point_segment_distance({v->point().x(), v->point().y()}, c.p[0], c.p[1]) < 0.2 * max_edge &&
-                    !cdt.are_there_incident_constraints(v))
-                    in_the_way.push_back(v);
-            for (CDT::Vertex_handle v : in_the_way) cdt.remove(v);
-            CDT::Vertex_handle ends[2];
-            for (int e = 0; e < 2; ++e)
-                ends[e] = c.on[e] ? insert_on_boundary(cdt, c.p[e], weld) : cdt.insert(K::Point_2(c.p[e].x, c.p[e].y));
-            if (ends[0] == ends[1]) continue;
-            ++out.contact_edges;
-            const K::Point_2 p0 = ends[0]->point(), p1 = ends[1]->point();
-            const int parts = std::max(1, int(std::ceil(c.length() / (0.5 * max_edge))));
-            CDT::Vertex_handle prev = ends[0];
-            for (int k = 1; k <= parts; ++k) {
-                const double t = double(k) / parts;
-                CDT::Vertex_handle next =
-                    k == parts ? ends[1]
-                               : cdt.insert(K::Point_2(p0.x() + t * (p1.x() - p0.x()), p0.y() + t * (p1.y() - p0.y())));
-                if (next != prev) cdt.insert_constraint(prev, next);
-                prev = next;
-            }
-        }
-        mark_by_rings(cdt, out.boundary);
-        for (size_t inserted = 0; inserted < budget;) {
-            std::vector<K::Point_2> centres;
-            for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f)
-                if (f->is_in_domain() &&
-                    std::fabs(CGAL::to_double(CGAL::area(f->vertex(0)->point(), f->vertex(1)->point(),
-                                                         f->vertex(2)->point()))) > max_area)
-                    centres.push_back(CGAL::centroid(f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point()));
-            if (centres.empty()) break;
-            for (const auto& p : centres) cdt.insert(p);
-            inserted += centres.size();
-            mark_by_rings(cdt, out.boundary);
-        }
-    } catch (const std::exception&) {
-        // CGAL refused a contact (a precondition failed): the region without them.
-        out.contact_edges = 0;
-        build_and_refine(false);
+    return {K::Point_2(lox - pad, loy - pad), K::Point_2(hix + pad, loy - pad), K::Point_2(hix + pad, hiy + pad),
+            K::Point_2(lox - pad, hiy + pad)};
+}
+
+// The constrained Delaunay triangulation of the rings (and the box's corners), domain marked.
+void build_cdt(CDT& cdt, const std::vector<Ring2>& rings, const std::array<K::Point_2, 4>* box) {
+    cdt.clear();
+    for (const Ring2& r : rings) {
+        if (r.size() < 3) continue;
+        std::vector<K::Point_2> pts;
+        for (const Vec2& v : r) pts.emplace_back(v.x, v.y);
+        cdt.insert_constraint(pts.begin(), pts.end(), true);
     }
-    // 4. Export the domain's triangles.
+    if (box)
+        for (const K::Point_2& corner : *box) cdt.insert(corner);
+    mark_domain(cdt);
+}
+
+// Delaunay refinement to the patch criteria; false if it fails or exceeds `budget` vertices.
+bool refine_cdt(CDT& cdt, double bound, double max_area, size_t budget) {
+    try {
+        Mesher mesher(cdt, Criteria(bound, max_area));
+        mesher.init(true);
+        // A step inserts at most one vertex; CGAL can also step without
+        // end and without inserting (an encroached subsegment it cannot
+        // split): both budgets.
+        for (size_t steps = 0; !mesher.is_refinement_done(); ++steps) {
+            mesher.step_by_step_refine_mesh();
+            if (cdt.number_of_vertices() > budget || steps > 4 * budget) return false;
+        }
+        return true;
+    } catch (const std::exception&) {
+        return false;
+    }
+}
+
+// Stage 2: the rings' CDT, refined. Small input angles can make the
+// angle-bounded refinement cascade; when it exceeds the budget, refine by size
+// only, and failing that keep the CDT. With `box` (when there are contacts),
+// its four corners keep every ring edge off the convex hull, so that a
+// contact's end a rounding error outside the boundary still falls in a face,
+// and splitting a boundary edge there cannot make the hull reflex. They lie
+// outside the domain (never exported) and, constrained edges between, change
+// nothing inside.
+void triangulate(CDT& cdt, const std::vector<Ring2>& rings, const std::array<K::Point_2, 4>* box, double max_area,
+                 double angle_bound, size_t budget, RegionTriangles& out) {
+    build_cdt(cdt, rings, box);
+    if (!refine_cdt(cdt, angle_bound, max_area, budget)) {
+        out.angle_bounded = false;
+        build_cdt(cdt, rings, box);
+        if (!refine_cdt(cdt, 0.0, max_area, budget)) {
+            out.refined = false;
+            build_cdt(cdt, rings, box);
+        }
+    }
+    mark_domain(cdt);
+}
+
+// Stage 3: contact edges go into the refined triangulation, not before its
+// refinement: Delaunay refinement splits every constrained subsegment a
+// vertex encroaches, and contacts that cross thin regions or end near other
+// features made CGAL's refiner step without end or construct non-finite
+// points (FZK-Haus stair stringers). Inserting a constraint only
+// re-triangulates the faces it crosses, from the vertices around it; pieces
+// are split to half a patch edge first so that those faces stay patch-sized,
+// and faces still larger than a patch are split at their centroids (a point
+// insertion keeps the triangulation conforming). Returns the number of
+// contacts that became edges; CGAL's exceptions pass through.
+size_t insert_contacts(CDT& cdt, const std::vector<Piece>& inner, const std::vector<Ring2>& rings, double max_area,
+                       double weld, size_t budget) {
+    const double max_edge = std::sqrt(4 * max_area / std::sqrt(3.0));
+    size_t edges = 0;
+    for (const Piece& c : inner) {
+        // Refinement vertices a hair from the line would leave slivers
+        // along it: those closer than a fifth of a patch edge make way
+        // (the line's own points, a half edge apart, take their place).
+        std::vector<CDT::Vertex_handle> in_the_way;
+        for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v)
+            if (point_segment_distance({v->point().x(), v->point().y()}, c.p[0], c.p[1]) < 0.2 * max_edge &&
+                !cdt.are_there_incident_constraints(v))
+                in_the_way.push_back(v);
+        for (CDT::Vertex_handle v : in_the_way) cdt.remove(v);
+        CDT::Vertex_handle ends[2];
+        for (int e = 0; e < 2; ++e)
+            ends[e] = c.on[e] ? insert_on_boundary(cdt, c.p[e], weld) : cdt.insert(K::Point_2(c.p[e].x, c.p[e].y));
+        if (ends[0] == ends[1]) continue;
+        ++edges;
+        const K::Point_2 p0 = ends[0]->point(), p1 = ends[1]->point();
+        const int parts = std::max(1, int(std::ceil(c.length() / (0.5 * max_edge))));
+        CDT::Vertex_handle prev = ends[0];
+        for (int k = 1; k <= parts; ++k) {
+            const double t = double(k) / parts;
+            CDT::Vertex_handle next =
+                k == parts ? ends[1]
+                           : cdt.insert(K::Point_2(p0.x() + t * (p1.x() - p0.x()), p0.y() + t * (p1.y() - p0.y())));
+            if (next != prev) cdt.insert_constraint(prev, next);
+            prev = next;
+        }
+    }
+    mark_by_rings(cdt, rings);
+    for (size_t inserted = 0; inserted < budget;) {
+        std::vector<K::Point_2> centres;
+        for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f)
+            if (f->is_in_domain() &&
+                std::fabs(CGAL::to_double(CGAL::area(f->vertex(0)->point(), f->vertex(1)->point(),
+                                                     f->vertex(2)->point()))) > max_area)
+                centres.push_back(CGAL::centroid(f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point()));
+        if (centres.empty()) break;
+        for (const auto& p : centres) cdt.insert(p);
+        inserted += centres.size();
+        mark_by_rings(cdt, rings);
+    }
+    return edges;
+}
+
+// Stage 4: the domain's triangles, counter-clockwise, on shared points.
+void export_domain(const CDT& cdt, RegionTriangles& out) {
     std::map<CDT::Vertex_handle, int> index;
     for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
         if (!f->is_in_domain()) continue;
@@ -693,6 +689,40 @@ RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area,
         }
         out.tri.insert(out.tri.end(), ids, ids + 3);
     }
+}
+
+}  // namespace
+
+RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area, double angle_bound,
+                            double simplify_tol, const std::vector<std::array<Vec2, 2>>& contacts,
+                            const std::vector<Ring2>& covered) {
+    const double max_edge = std::sqrt(4 * max_area / std::sqrt(3.0));
+    RegionTriangles out;
+    // Non-simple rings are split into fan triangles first.
+    std::vector<EPolygon> simple = simple_polygons(polygons), cover = simple_polygons(covered);
+    if (simple.empty()) return out;
+    const std::vector<Ring2> rings = union_rings(simple, cover, simplify_tol, out);
+    if (rings.empty()) return out;  // covered entirely, or nothing left after simplification
+    // Contact edges: their stretches inside the domain, ending on its boundary where they reach it.
+    const double weld = std::max(simplify_tol, 1e-3 * max_edge);
+    const std::vector<Piece> inner = tidy_contacts(rings, clip_contacts(rings, contacts, weld), weld);
+    out.boundary = rings;
+    size_t boundary_vertices = 0;
+    for (const Ring2& r : rings) boundary_vertices += r.size();
+    const double expected = out.union_area / (0.25 * max_edge * max_edge) + 1;
+    const size_t budget = size_t(8 * expected) + 4 * boundary_vertices + 64;
+    const std::array<K::Point_2, 4> box = padding_box(rings, max_edge);
+    CDT cdt;
+    triangulate(cdt, rings, inner.empty() ? nullptr : &box, max_area, angle_bound, budget, out);
+    out.contact_edges = 0;
+    if (!inner.empty()) try {
+            out.contact_edges = insert_contacts(cdt, inner, out.boundary, max_area, weld, budget);
+        } catch (const std::exception&) {
+            // CGAL refused a contact (a precondition failed): the region without them.
+            out.contact_edges = 0;
+            triangulate(cdt, rings, nullptr, max_area, angle_bound, budget, out);
+        }
+    export_domain(cdt, out);
     return out;
 }
 
