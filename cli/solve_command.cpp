@@ -160,6 +160,7 @@ int run_solve(const CommonOptions& o) {
                       {"well_shaped_area_fraction", ms.mesh_area > 0 ? ms.well_shaped_area / ms.mesh_area : 0},
                       {"size_only_regions", ms.size_only_regions}, {"contact_edges", ms.contact_edges},
                       {"covered_area_m2", ms.covered_area},
+                      {"recovered_regions", ms.recovered_regions}, {"dropped_area_m2", ms.dropped_area},
                       {"max_patch_area_m2", scene.settings.max_patch_area}};
     {
         nlohmann::json passes = nlohmann::json::array();

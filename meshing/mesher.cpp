@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <string>
 #include <tuple>
 #include <unordered_map>
 
@@ -287,6 +289,16 @@ void split_oversize(RegionTriangles& rt, double max_area) {
     }
 }
 
+// One line on stderr: which region CGAL failed on, what was done instead, what was lost.
+void warn_recovered(const Scene& scene, const Region& r, const RegionTriangles& rt) {
+    std::string what = rt.failure;
+    std::replace(what.begin(), what.end(), '\n', ' ');
+    std::fprintf(stderr, "radsim: warning: meshing the region of material '%s' at %s (%zu polygons): %s; %.3g m\xc2\xb2 left out\n",
+                 scene.materials[size_t(r.material)].name.c_str(),
+                 scene.polygons[size_t(r.polygons[0])].origin.c_str(), r.polygons.size(), what.c_str(),
+                 rt.dropped_area);
+}
+
 }  // namespace
 
 PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats* stats_out) {
@@ -328,24 +340,12 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
             rings.push_back(std::move(ring));
         }
         // Boundary detail far below the patch size (collinear remnants of slivers, export noise) is dropped.
-        RegionTriangles rt;
-        try {
-            rt = mesh_region(rings, opt.max_patch_area, opt.min_angle_bound, std::max(10 * snap, 1e-4 * max_edge),
-                             contacts[ri], covers[ri]);
-        } catch (const std::exception&) {
-            // CGAL could not take this region at all: fan-triangulate its polygons as they are.
-            rt = RegionTriangles{};
-            rt.refined = false;
-            for (const Ring2& ring : rings)
-                for (size_t k = 1; k + 1 < ring.size(); ++k) {
-                    int base = int(rt.points.size());
-                    rt.points.insert(rt.points.end(), {ring[0], ring[k], ring[k + 1]});
-                    double a = 0.5 * ((ring[k].x - ring[0].x) * (ring[k + 1].y - ring[0].y) -
-                                      (ring[k + 1].x - ring[0].x) * (ring[k].y - ring[0].y));
-                    if (a > 0) rt.tri.insert(rt.tri.end(), {base, base + 1, base + 2});
-                    else if (a < 0) rt.tri.insert(rt.tri.end(), {base, base + 2, base + 1});
-                    rt.union_area += std::fabs(a);
-                }
+        RegionTriangles rt = mesh_region(rings, opt.max_patch_area, opt.min_angle_bound,
+                                         std::max(10 * snap, 1e-4 * max_edge), contacts[ri], covers[ri]);
+        if (!rt.failure.empty()) {
+            st.recovered_regions++;
+            st.dropped_area += rt.dropped_area;
+            warn_recovered(scene, r, rt);
         }
         if (!rt.angle_bounded) st.size_only_regions++;
         st.covered_area += rt.covered_area;

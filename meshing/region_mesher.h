@@ -2,6 +2,7 @@
 // that CGAL's headers stay in region_mesher_cgal.cpp.
 #pragma once
 #include <array>
+#include <string>
 #include <vector>
 
 #include "core/vec.h"
@@ -22,13 +23,20 @@ struct RegionTriangles {
     std::vector<Ring2> boundary;
     size_t contact_edges = 0;  // contact stretches that became edges
     double covered_area = 0;   // of the union, given up to coincident surfaces (`covered`)
+    // Where CGAL failed (threw CGAL::Failure_exception) and the region was
+    // meshed another way: what failed and what was done instead, and the
+    // area of input polygons that was left out for it.
+    std::string failure;
+    double dropped_area = 0;
 };
 
 // Union of simple counter-clockwise polygons (coordinates already snapped),
 // triangulated into triangles of area <= max_area, angles bounded by
 // `angle_bound` (CGAL's B = sin² of the smallest angle) wherever a triangle is
 // larger than max_area/16. Polygons that are not simple are triangulated by
-// a fan first. Never throws for geometric reasons.
+// a fan first. Never throws for geometric reasons: where CGAL fails, the
+// region is meshed another way and `failure` says how (std::bad_alloc and
+// everything not CGAL's own passes through).
 // `simplify_tol` drops boundary vertices that deviate less than it from the chord of their neighbours.
 // `contacts`: segments along which other surfaces touch the region (the foot
 // of a block standing on a floor), pass through it (a wall through a slab) or

@@ -10,12 +10,14 @@
 #include <CGAL/Delaunay_mesher_2.h>
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/exceptions.h>
 #include <CGAL/Polygon_set_2.h>
 
 #include <algorithm>
 #include <cmath>
 #include <deque>
 #include <map>
+#include <string>
 #include <unordered_map>
 
 #include "core/polygon2.h"
@@ -495,6 +497,23 @@ CDT::Vertex_handle insert_on_boundary(CDT& cdt, const Vec2& p, double weld) {
 }
 
 
+// The rings of `set`'s polygons with holes, simplified; adds up their area (before simplification).
+void append_rings(const EPolygonSet& set, double simplify_tol, std::vector<Ring2>& rings, double& area) {
+    std::vector<EPwh> pwh;
+    set.polygons_with_holes(std::back_inserter(pwh));
+    for (const EPwh& p : pwh) {
+        if (p.is_unbounded()) continue;
+        Ring2 outer = to_ring(p.outer_boundary());
+        area += std::fabs(ring_area(outer));
+        rings.push_back(simplify(outer, simplify_tol));
+        for (auto h = p.holes_begin(); h != p.holes_end(); ++h) {
+            Ring2 hole = to_ring(*h);
+            area -= std::fabs(ring_area(hole));
+            rings.push_back(simplify(hole, simplify_tol));
+        }
+    }
+}
+
 // Stage 1: the exact union of the region's polygons less the covered part, as
 // simplified rings of three or more points. Sets union_area and covered_area.
 std::vector<Ring2> union_rings(const std::vector<EPolygon>& simple, const std::vector<EPolygon>& cover,
@@ -513,32 +532,28 @@ std::vector<Ring2> union_rings(const std::vector<EPolygon>& simple, const std::v
             set.difference(cut);
             out.covered_area = before;  // minus what is left, below
         }
-        std::vector<EPwh> pwh;
-        set.polygons_with_holes(std::back_inserter(pwh));
-        for (const EPwh& p : pwh) {
-            if (p.is_unbounded()) continue;
-            Ring2 outer = to_ring(p.outer_boundary());
-            out.union_area += std::fabs(ring_area(outer));
-            rings.push_back(simplify(outer, simplify_tol));
-            for (auto h = p.holes_begin(); h != p.holes_end(); ++h) {
-                Ring2 hole = to_ring(*h);
-                out.union_area -= std::fabs(ring_area(hole));
-                rings.push_back(simplify(hole, simplify_tol));
-            }
-        }
+        append_rings(set, simplify_tol, rings, out.union_area);
         if (!cover.empty()) out.covered_area = std::max(0.0, out.covered_area - out.union_area);
-    } catch (const std::exception&) {
-        // CGAL refused the input (a precondition failed): mesh the largest
-        // polygon alone rather than fail; the region is reported as not refined.
+    } catch (const CGAL::Failure_exception& e) {
+        // CGAL refused the union (a failed check): join the polygons one at a
+        // time, leaving out those it refuses (their area is reported) and the
+        // cover (then counted twice).
         rings.clear();
         out.union_area = 0;
         out.covered_area = 0;
-        out.refined = false;
-        size_t best = 0;
-        for (size_t k = 1; k < simple.size(); ++k)
-            if (CGAL::to_double(simple[k].area()) > CGAL::to_double(simple[best].area())) best = k;
-        rings.push_back(to_ring(simple[best]));
-        out.union_area = std::fabs(ring_area(rings.back()));
+        EPolygonSet set;
+        size_t left_out = 0;
+        for (const EPolygon& p : simple) try {
+                EPolygonSet trial = set;
+                trial.join(p);
+                set = std::move(trial);
+            } catch (const CGAL::Failure_exception&) {
+                ++left_out;
+                out.dropped_area += std::fabs(CGAL::to_double(p.area()));
+            }
+        append_rings(set, simplify_tol, rings, out.union_area);
+        out.failure = "CGAL refused the union (" + std::string(e.what()) + "); joined one by one, " +
+                      std::to_string(left_out) + " of " + std::to_string(simple.size()) + " polygons left out";
     }
     std::vector<Ring2> kept;
     for (Ring2& r : rings)
@@ -575,8 +590,9 @@ void build_cdt(CDT& cdt, const std::vector<Ring2>& rings, const std::array<K::Po
     mark_domain(cdt);
 }
 
-// Delaunay refinement to the patch criteria; false if it fails or exceeds `budget` vertices.
-bool refine_cdt(CDT& cdt, double bound, double max_area, size_t budget) {
+// Delaunay refinement to the patch criteria; false if it exceeds `budget`
+// vertices or CGAL fails (then `failure` says so).
+bool refine_cdt(CDT& cdt, double bound, double max_area, size_t budget, std::string& failure) {
     try {
         Mesher mesher(cdt, Criteria(bound, max_area));
         mesher.init(true);
@@ -588,7 +604,8 @@ bool refine_cdt(CDT& cdt, double bound, double max_area, size_t budget) {
             if (cdt.number_of_vertices() > budget || steps > 4 * budget) return false;
         }
         return true;
-    } catch (const std::exception&) {
+    } catch (const CGAL::Failure_exception& e) {
+        failure = "CGAL failed in the refinement (" + std::string(e.what()) + "); refined less";
         return false;
     }
 }
@@ -604,10 +621,10 @@ bool refine_cdt(CDT& cdt, double bound, double max_area, size_t budget) {
 void triangulate(CDT& cdt, const std::vector<Ring2>& rings, const std::array<K::Point_2, 4>* box, double max_area,
                  double angle_bound, size_t budget, RegionTriangles& out) {
     build_cdt(cdt, rings, box);
-    if (!refine_cdt(cdt, angle_bound, max_area, budget)) {
+    if (!refine_cdt(cdt, angle_bound, max_area, budget, out.failure)) {
         out.angle_bounded = false;
         build_cdt(cdt, rings, box);
-        if (!refine_cdt(cdt, 0.0, max_area, budget)) {
+        if (!refine_cdt(cdt, 0.0, max_area, budget, out.failure)) {
             out.refined = false;
             build_cdt(cdt, rings, box);
         }
@@ -691,11 +708,27 @@ void export_domain(const CDT& cdt, RegionTriangles& out) {
     }
 }
 
-}  // namespace
+// The polygons as they are, each a fan of triangles: where CGAL failed
+// outside the stages' own fallbacks. Overlaps are counted twice.
+RegionTriangles fan_triangles(const std::vector<Ring2>& polygons) {
+    RegionTriangles rt;
+    rt.refined = false;
+    for (const Ring2& ring : polygons)
+        for (size_t k = 1; k + 1 < ring.size(); ++k) {
+            int base = int(rt.points.size());
+            rt.points.insert(rt.points.end(), {ring[0], ring[k], ring[k + 1]});
+            double a = 0.5 * ((ring[k].x - ring[0].x) * (ring[k + 1].y - ring[0].y) -
+                              (ring[k + 1].x - ring[0].x) * (ring[k].y - ring[0].y));
+            if (a > 0) rt.tri.insert(rt.tri.end(), {base, base + 1, base + 2});
+            else if (a < 0) rt.tri.insert(rt.tri.end(), {base, base + 2, base + 1});
+            rt.union_area += std::fabs(a);
+        }
+    return rt;
+}
 
-RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area, double angle_bound,
-                            double simplify_tol, const std::vector<std::array<Vec2, 2>>& contacts,
-                            const std::vector<Ring2>& covered) {
+RegionTriangles mesh_region_stages(const std::vector<Ring2>& polygons, double max_area, double angle_bound,
+                                   double simplify_tol, const std::vector<std::array<Vec2, 2>>& contacts,
+                                   const std::vector<Ring2>& covered) {
     const double max_edge = std::sqrt(4 * max_area / std::sqrt(3.0));
     RegionTriangles out;
     // Non-simple rings are split into fan triangles first.
@@ -717,13 +750,28 @@ RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area,
     out.contact_edges = 0;
     if (!inner.empty()) try {
             out.contact_edges = insert_contacts(cdt, inner, out.boundary, max_area, weld, budget);
-        } catch (const std::exception&) {
-            // CGAL refused a contact (a precondition failed): the region without them.
+        } catch (const CGAL::Failure_exception& e) {
+            // CGAL refused a contact (a failed check): the region without them.
+            out.failure = "CGAL refused a contact edge (" + std::string(e.what()) + "); meshed without contact edges";
             out.contact_edges = 0;
             triangulate(cdt, rings, nullptr, max_area, angle_bound, budget, out);
         }
     export_domain(cdt, out);
     return out;
+}
+
+}  // namespace
+
+RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area, double angle_bound,
+                            double simplify_tol, const std::vector<std::array<Vec2, 2>>& contacts,
+                            const std::vector<Ring2>& covered) {
+    try {
+        return mesh_region_stages(polygons, max_area, angle_bound, simplify_tol, contacts, covered);
+    } catch (const CGAL::Failure_exception& e) {
+        RegionTriangles rt = fan_triangles(polygons);
+        rt.failure = "CGAL failed (" + std::string(e.what()) + "); the polygons fan-triangulated as they are";
+        return rt;
+    }
 }
 
 }  // namespace radsim

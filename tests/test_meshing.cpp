@@ -2,7 +2,10 @@
 // robust on the degenerate input real exports carry.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
+#include <new>
 
 #include "core/scene_reader.h"
 #include "meshing/region_mesher.h"
@@ -361,4 +364,68 @@ TEST(Meshing, CoincidentSurfacesOfTwoMaterialsAreMeshedOnce) {
     EXPECT_NEAR(wall_area, 1.5, 1e-6);
     EXPECT_NEAR(frame_up, 1.0, 1e-6);
     EXPECT_NEAR(frame_down, 2.0, 1e-6);
+}
+
+// An allocation that fails is a limit (exit status 3), never a geometric
+// failure: meshing must not swallow std::bad_alloc and carry on with less.
+// The hook below makes the n-th allocation after it is armed fail; the test
+// arms it at every point of meshing a small scene (a union, a cover, contact
+// edges, refinement) and requires that each failure reaches the caller.
+namespace {
+std::atomic<long> fail_in{-1};  // allocations until the one that fails; negative: none
+std::atomic<long> allocations{0};
+std::atomic<bool> failed{false};
+}  // namespace
+
+void* operator new(std::size_t n) {
+    allocations.fetch_add(1, std::memory_order_relaxed);
+    if (fail_in.load(std::memory_order_relaxed) >= 0 && fail_in.fetch_sub(1) == 0) {
+        failed = true;
+        throw std::bad_alloc();
+    }
+    if (void* p = std::malloc(n ? n : 1)) return p;
+    throw std::bad_alloc();
+}
+// (GCC warns of free() on memory from new, not seeing that this new is malloc.)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
+
+TEST(MeshingFailures, AFailedAllocationIsNeverSwallowed) {
+    Scene s;
+    int floor = test::grey(s, "floor", 0.5), rug = test::grey(s, "rug", 0.3), block = test::grey(s, "block", 0.6);
+    s.add_polygon(test::rect_z(0, 0, 2, 1, 0, true, floor));
+    s.add_polygon(test::rect_z(1, 0, 3, 1, 0, true, floor));  // overlaps the first: a union
+    s.add_polygon(test::rect_z(2.5, 0, 3.5, 1, 0, true, rug));  // coincident: a cover
+    test::add_block_sides(s, test::turned_square(1, 0.5, 0, 0.2, 0.3), 0, 0.5, block);  // contact edges
+    MeshingOptions mo;
+    mo.max_patch_area = 0.02;
+    MeshingStats st;
+    mesh_scene(s, mo);  // CGAL's first call allocates once-only state
+    const long before = allocations;
+    const size_t patches = mesh_scene(s, mo, &st).size();
+    const long total = allocations - before;
+    ASSERT_GT(st.contact_edges, 0u);
+    ASSERT_GT(st.covered_area, 0.0);
+    ASSERT_GT(total, 1000);
+    size_t thrown = 0, trials = 0;
+    for (long n = 0; n < total; n += total / 500 + 1, ++trials) {
+        failed = false;
+        fail_in = n;
+        bool threw = false;
+        size_t got = 0;
+        try {
+            got = mesh_scene(s, mo).size();
+        } catch (const std::bad_alloc&) {
+            threw = true;
+        }
+        fail_in = -1;
+        ASSERT_TRUE(failed) << "allocation " << n << " of " << total << " was not reached";
+        EXPECT_TRUE(threw) << "allocation " << n << " of " << total << " failed, and meshing returned " << got
+                           << " patches (" << patches << " without the failure)";
+        thrown += threw;
+    }
+    EXPECT_EQ(thrown, trials);
 }
