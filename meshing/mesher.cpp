@@ -342,9 +342,9 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
         // Boundary detail far below the patch size (collinear remnants of slivers, export noise) is dropped.
         RegionTriangles rt = mesh_region(rings, opt.max_patch_area, opt.min_angle_bound,
                                          std::max(10 * snap, 1e-4 * max_edge), contacts[ri], covers[ri]);
+        st.dropped_area += rt.dropped_area;
         if (!rt.failure.empty()) {
             st.recovered_regions++;
-            st.dropped_area += rt.dropped_area;
             warn_recovered(scene, r, rt);
         }
         if (!rt.angle_bounded) st.size_only_regions++;

@@ -29,7 +29,7 @@ struct MeshingStats {
     double input_area = 0;         // sum of the input polygons
     double region_area = 0;        // area of the unions (overlaps counted once), less covered_area
     double covered_area = 0;       // given up where two surfaces coincide (the later one is kept)
-    double dropped_area = 0;       // of input polygons left out where CGAL failed (recovered_regions)
+    double dropped_area = 0;       // of input polygons left out: slivers thinner than the simplification, and where CGAL failed
     double mesh_area = 0;          // sum of the patch areas (front side)
     double min_angle_deg = 180, max_aspect = 0;
     double well_shaped_area = 0;   // area of patches whose smallest angle is at least 20°

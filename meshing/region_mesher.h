@@ -23,11 +23,10 @@ struct RegionTriangles {
     std::vector<Ring2> boundary;
     size_t contact_edges = 0;  // contact stretches that became edges
     double covered_area = 0;   // of the union, given up to coincident surfaces (`covered`)
-    // Where CGAL failed (threw CGAL::Failure_exception) and the region was
-    // meshed another way: what failed and what was done instead, and the
-    // area of input polygons that was left out for it.
+    // Where CGAL failed (threw CGAL::Failure_exception, or its input was found
+    // unsafe) and the region was meshed another way: what and how.
     std::string failure;
-    double dropped_area = 0;
+    double dropped_area = 0;  // of the input polygons, left out (slivers thinner than simplify_tol, CGAL failures)
 };
 
 // Union of simple counter-clockwise polygons (coordinates already snapped),

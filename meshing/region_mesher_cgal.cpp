@@ -136,8 +136,44 @@ double pwh_area(const EPwh& p) {
 }
 
 // Drops vertices that lie within `tol` of the chord of their neighbours
-// (collinear remnants of slivers and T-junctions on a region's boundary).
-Ring2 simplify(Ring2 r, double tol) {
+// (collinear remnants of slivers and T-junctions on a region's boundary),
+// except where that would make the rings cross: the chord would pass over a
+// point of `others` (the vertices of every ring, sorted by x) inside the
+// triangle of the vertex and its neighbours, or cut a point off that lies on
+// the two edges it replaces where the vertex is convex (the region lies to
+// the left of every ring). A hole that touches the outer ring at a convex
+// vertex thus keeps touching it there instead of poking through the chord.
+// `others` holds the vertices of the other rings (ring index, point), sorted
+// by x; the ring's own are its current ones.
+Ring2 simplify(Ring2 r, double tol, size_t ring, const std::vector<std::pair<size_t, Vec2>>& others) {
+    bool in_own = false;
+    auto blocked = [&](const Vec2& a, const Vec2& v, const Vec2& b) {
+        const K::Point_2 A(a.x, a.y), V(v.x, v.y), B(b.x, b.y);
+        const CGAL::Orientation o = CGAL::orientation(A, V, B);
+        if (o == CGAL::COLLINEAR) return false;  // the boundary does not move
+        const double x0 = std::min({a.x, v.x, b.x}), x1 = std::max({a.x, v.x, b.x});
+        const double y0 = std::min({a.y, v.y, b.y}), y1 = std::max({a.y, v.y, b.y});
+        // p in the triangle, where the chord would make the rings cross.
+        auto crosses = [&](const Vec2& p) {
+            if (p.x < x0 || p.x > x1 || p.y < y0 || p.y > y1) return false;
+            if ((p.x == a.x && p.y == a.y) || (p.x == b.x && p.y == b.y) || (p.x == v.x && p.y == v.y && in_own))
+                return false;
+            const K::Point_2 P(p.x, p.y);
+            const CGAL::Orientation s1 = CGAL::orientation(A, V, P), s2 = CGAL::orientation(V, B, P),
+                                    s3 = CGAL::orientation(B, A, P);
+            if (s1 == -o || s2 == -o || s3 == -o) return false;  // outside the triangle
+            return (s1 == o && s2 == o && s3 == o) || (o == CGAL::LEFT_TURN && s3 != CGAL::COLLINEAR);
+        };
+        auto first = std::lower_bound(others.begin(), others.end(), x0,
+                                      [](const std::pair<size_t, Vec2>& e, double x) { return e.second.x < x; });
+        in_own = false;
+        for (auto it = first; it != others.end() && it->second.x <= x1; ++it)
+            if (it->first != ring && crosses(it->second)) return true;
+        in_own = true;  // the ring's own copy of v is v
+        for (const Vec2& p : r)
+            if (crosses(p)) return true;
+        return false;
+    };
     bool changed = true;
     while (changed && r.size() > 3) {
         changed = false;
@@ -149,7 +185,7 @@ Ring2 simplify(Ring2 r, double tol) {
             double dx = v.x - a.x, dy = v.y - a.y;
             double dist = len > 0 ? std::fabs(cx * dy - cy * dx) / len : std::hypot(dx, dy);
             double along = len > 0 ? (cx * dx + cy * dy) / (len * len) : 0;
-            if (dist <= tol && along >= 0 && along <= 1) {
+            if (dist <= tol && along >= 0 && along <= 1 && !blocked(a, v, b)) {
                 r.erase(r.begin() + long(i));
                 changed = true;
                 --i;
@@ -157,6 +193,12 @@ Ring2 simplify(Ring2 r, double tol) {
         }
     }
     return r;
+}
+
+double ring_perimeter(const Ring2& r) {
+    double p = 0;
+    for (size_t i = 0; i < r.size(); ++i) p += std::hypot(r[(i + 1) % r.size()].x - r[i].x, r[(i + 1) % r.size()].y - r[i].y);
+    return p;
 }
 
 // Faces inside the domain have odd nesting depth: flood from the infinite
@@ -497,21 +539,80 @@ CDT::Vertex_handle insert_on_boundary(CDT& cdt, const Vec2& p, double weld) {
 }
 
 
-// The rings of `set`'s polygons with holes, simplified; adds up their area (before simplification).
-void append_rings(const EPolygonSet& set, double simplify_tol, std::vector<Ring2>& rings, double& area) {
+// The union's rings as the triangulation gets them: simplified without
+// crossing one another (see simplify; the Duplex apartment's SIGSEGV was a
+// hole whose two vertices on the outer boundary the outer ring's
+// simplification dropped: the hole poked 0.9 µm out through it). Rings
+// thinner than `tol` (4 area / perimeter: zero-width seams between coplanar
+// faces) go: holes are filled, outer slivers are left out and counted in
+// dropped_area. Adjusts union_area.
+std::vector<Ring2> clean_rings(const std::vector<Ring2>& raw, double tol, RegionTriangles& out) {
+    std::vector<std::pair<size_t, Vec2>> all;
+    for (size_t k = 0; k < raw.size(); ++k)
+        for (const Vec2& v : raw[k]) all.push_back({k, v});
+    std::sort(all.begin(), all.end(), [](const auto& p, const auto& q) { return p.second.x < q.second.x; });
+    std::vector<Ring2> kept;
+    for (size_t k = 0; k < raw.size(); ++k) {
+        const Ring2& r = raw[k];
+        const double a = ring_area(r);
+        if (4 * std::fabs(a) < tol * ring_perimeter(r)) {
+            out.union_area -= a;  // outer rings counter-clockwise (a > 0), holes clockwise
+            if (a > 0) out.dropped_area += a;
+            continue;
+        }
+        Ring2 s = simplify(r, tol, k, all);
+        if (s.size() >= 3) kept.push_back(std::move(s));
+    }
+    return kept;
+}
+
+// The rings of `set`'s polygons with holes; adds up their area.
+void append_rings(const EPolygonSet& set, std::vector<Ring2>& rings, double& area) {
     std::vector<EPwh> pwh;
     set.polygons_with_holes(std::back_inserter(pwh));
     for (const EPwh& p : pwh) {
         if (p.is_unbounded()) continue;
         Ring2 outer = to_ring(p.outer_boundary());
         area += std::fabs(ring_area(outer));
-        rings.push_back(simplify(outer, simplify_tol));
+        rings.push_back(std::move(outer));
         for (auto h = p.holes_begin(); h != p.holes_end(); ++h) {
             Ring2 hole = to_ring(*h);
             area -= std::fabs(ring_area(hole));
-            rings.push_back(simplify(hole, simplify_tol));
+            rings.push_back(std::move(hole));
         }
     }
+}
+
+// Whether two edges of the rings, as the CDT gets them, cross (exact
+// predicates on the doubles). CGAL's CDT then constructs the crossing point
+// inexactly, a rounding error off both edges, and Delaunay refinement, which
+// splits edges at rounded midpoints, can put a point beyond the sliver that
+// leaves and break the conflict zone it re-triangulates (CGAL's check
+// "n == zone.fh" in Mesh_2/Refine_edges.h in a debug build, SIGSEGV in
+// star_hole in a release build). Touching (a vertex on an edge, collinear
+// overlaps) is exact and safe. Edges are swept in order of their smallest x.
+bool rings_cross(const std::vector<Ring2>& rings) {
+    struct Edge {
+        K::Point_2 a, b;
+        double x0, x1, y0, y1;
+    };
+    std::vector<Edge> edges;
+    for (const Ring2& r : rings)
+        for (size_t i = 0; i < r.size(); ++i) {
+            const Vec2 &a = r[i], &b = r[(i + 1) % r.size()];
+            edges.push_back({K::Point_2(a.x, a.y), K::Point_2(b.x, b.y), std::min(a.x, b.x), std::max(a.x, b.x),
+                             std::min(a.y, b.y), std::max(a.y, b.y)});
+        }
+    std::sort(edges.begin(), edges.end(), [](const Edge& e, const Edge& f) { return e.x0 < f.x0; });
+    for (size_t i = 0; i < edges.size(); ++i)
+        for (size_t j = i + 1; j < edges.size() && edges[j].x0 <= edges[i].x1; ++j) {
+            const Edge &e = edges[i], &f = edges[j];
+            if (f.y0 > e.y1 || e.y0 > f.y1) continue;
+            if (CGAL::orientation(e.a, e.b, f.a) * CGAL::orientation(e.a, e.b, f.b) < 0 &&
+                CGAL::orientation(f.a, f.b, e.a) * CGAL::orientation(f.a, f.b, e.b) < 0)
+                return true;
+        }
+    return false;
 }
 
 // Stage 1: the exact union of the region's polygons less the covered part, as
@@ -532,7 +633,7 @@ std::vector<Ring2> union_rings(const std::vector<EPolygon>& simple, const std::v
             set.difference(cut);
             out.covered_area = before;  // minus what is left, below
         }
-        append_rings(set, simplify_tol, rings, out.union_area);
+        append_rings(set, rings, out.union_area);
         if (!cover.empty()) out.covered_area = std::max(0.0, out.covered_area - out.union_area);
     } catch (const CGAL::Failure_exception& e) {
         // CGAL refused the union (a failed check): join the polygons one at a
@@ -551,14 +652,11 @@ std::vector<Ring2> union_rings(const std::vector<EPolygon>& simple, const std::v
                 ++left_out;
                 out.dropped_area += std::fabs(CGAL::to_double(p.area()));
             }
-        append_rings(set, simplify_tol, rings, out.union_area);
+        append_rings(set, rings, out.union_area);
         out.failure = "CGAL refused the union (" + std::string(e.what()) + "); joined one by one, " +
                       std::to_string(left_out) + " of " + std::to_string(simple.size()) + " polygons left out";
     }
-    std::vector<Ring2> kept;
-    for (Ring2& r : rings)
-        if (r.size() >= 3) kept.push_back(std::move(r));
-    return kept;
+    return clean_rings(rings, simplify_tol, out);
 }
 
 // Four points of a box well around the rings (see triangulate).
@@ -746,6 +844,15 @@ RegionTriangles mesh_region_stages(const std::vector<Ring2>& polygons, double ma
     const size_t budget = size_t(8 * expected) + 4 * boundary_vertices + 64;
     const std::array<K::Point_2, 4> box = padding_box(rings, max_edge);
     CDT cdt;
+    if (rings_cross(rings)) {
+        // Rounded to doubles, the union's rings cross (clean_rings should
+        // leave none): the CDT alone, no refinement or contact edges.
+        build_cdt(cdt, rings, nullptr);
+        out.refined = false;
+        out.failure = "its boundary rings cross after rounding; triangulated without refinement or contact edges";
+        export_domain(cdt, out);
+        return out;
+    }
     triangulate(cdt, rings, inner.empty() ? nullptr : &box, max_area, angle_bound, budget, out);
     out.contact_edges = 0;
     if (!inner.empty()) try {

@@ -6,7 +6,12 @@
 #include <cmath>
 #include <cstdlib>
 #include <new>
+#include <string>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "core/polygon2.h"
 #include "core/scene_reader.h"
 #include "meshing/region_mesher.h"
 #include "test_util.h"
@@ -364,6 +369,74 @@ TEST(Meshing, CoincidentSurfacesOfTwoMaterialsAreMeshedOnce) {
     EXPECT_NEAR(wall_area, 1.5, 1e-6);
     EXPECT_NEAR(frame_up, 1.0, 1e-6);
     EXPECT_NEAR(frame_down, 2.0, 1e-6);
+}
+
+// The buildingSMART Duplex apartment (tests/data/duplex-crash/README.md):
+// eight faces of a bed in one plane, two stacked quads whose shared edge
+// each splits at a different point a micrometre off the straight line. The
+// union's outer ring shares two points with a zero-width hole along that
+// seam; its simplification dropped them, the hole poked 0.9 µm out through
+// the chord, and CGAL's Delaunay refinement on the crossing constraints
+// crashed (SIGSEGV in Constrained_triangulation_2::star_hole). Meshed in a
+// child process first, so that a crash fails this test, not the binary.
+TEST(Meshing, DuplexBedSeamMeshesWithoutCrashing) {
+    const std::string scene = test::source_path("tests/data/duplex-crash/scene.json");
+    pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+        mesh_scene(read_scene_file(scene), MeshingOptions{});
+        ::_exit(0);
+    }
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFEXITED(status)) << "meshing killed by signal " << (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+    ASSERT_EQ(WEXITSTATUS(status), 0);
+    Scene s = read_scene_file(scene);
+    MeshingStats st;
+    PatchMesh m = mesh_scene(s, MeshingOptions{}, &st);
+    EXPECT_EQ(st.recovered_regions, 0u);
+    EXPECT_EQ(st.fallback_regions, 0u);
+    EXPECT_EQ(st.regions, 4u);  // the bed's plane, two slab triangles, the lamp
+    EXPECT_NEAR(st.mesh_area, st.region_area, 1e-6 * st.region_area);
+    EXPECT_NEAR(st.region_area, st.input_area, 1e-6 * st.input_area);
+}
+
+// Simplification may not carry one ring across another: here the outer
+// ring's bottom bulges 2 µm out at x = 0.5 (below the 10 µm simplification
+// tolerance) and a hole reaches 1 µm into the bulge. Dropping the bulge's
+// vertex would leave the hole's apex outside the outer ring.
+TEST(Meshing, SimplificationKeepsHolesInside) {
+    const std::vector<Ring2> polygons{{{0, 0}, {0.5, -2e-6}, {1, 0}, {1, 1}, {0, 1}}};
+    const std::vector<Ring2> covered{{{0.5, -1e-6}, {0.6, 0.5}, {0.4, 0.5}}};
+    RegionTriangles rt = mesh_region(polygons, 0.05, 0.125, 1e-5, {}, covered);
+    EXPECT_TRUE(rt.failure.empty()) << rt.failure;
+    EXPECT_TRUE(rt.refined);
+    ASSERT_EQ(rt.boundary.size(), 2u);
+    const std::vector<Ring2> outer{rt.boundary[0]};
+    for (const Vec2& p : rt.boundary[1]) {
+        const bool on_or_in = inside_rings(outer, p);
+        EXPECT_TRUE(on_or_in) << "hole vertex (" << p.x << ", " << p.y << ") outside the outer ring";
+    }
+    double area = 0;
+    for (size_t k = 0; k < rt.tri.size(); k += 3) {
+        const Vec2 &a = rt.points[rt.tri[k]], &b = rt.points[rt.tri[k + 1]], &c = rt.points[rt.tri[k + 2]];
+        area += 0.5 * ((b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y));
+    }
+    EXPECT_NEAR(area, rt.union_area, 1e-9);
+    EXPECT_NEAR(rt.union_area, 1 + 1e-6 - 0.5 * 0.2 * (0.5 + 1e-6), 1e-12);
+}
+
+// A ring thinner than the simplification tolerance (a zero-width seam, a
+// sliver 1 µm high beside a square) is no surface to light: it goes, and
+// its area is reported as dropped.
+TEST(Meshing, SliversThinnerThanTheToleranceAreDroppedAndReported) {
+    const std::vector<Ring2> polygons{{{0, 0}, {1, 0}, {1, 1}, {0, 1}}, {{2, 0}, {2.1, 0}, {2.05, 1e-6}}};
+    RegionTriangles rt = mesh_region(polygons, 0.05, 0.125, 1e-5);
+    EXPECT_TRUE(rt.failure.empty()) << rt.failure;
+    EXPECT_EQ(rt.boundary.size(), 1u);
+    EXPECT_NEAR(rt.dropped_area, 0.5 * 0.1 * 1e-6, 1e-15);
+    EXPECT_NEAR(rt.union_area, 1.0, 1e-12);
+    for (const Vec2& p : rt.points) EXPECT_LE(p.x, 1.0);
 }
 
 // An allocation that fails is a limit (exit status 3), never a geometric
