@@ -379,18 +379,29 @@ TEST(Meshing, CoincidentSurfacesOfTwoMaterialsAreMeshedOnce) {
 // the chord, and CGAL's Delaunay refinement on the crossing constraints
 // crashed (SIGSEGV in Constrained_triangulation_2::star_hole). Meshed in a
 // child process first, so that a crash fails this test, not the binary.
-TEST(Meshing, DuplexBedSeamMeshesWithoutCrashing) {
-    const std::string scene = test::source_path("tests/data/duplex-crash/scene.json");
+namespace {
+
+// Meshes the scene in a child process: true if it finished, false (with why) if it crashed.
+::testing::AssertionResult meshes_in_a_child(const std::string& scene, const MeshingOptions& mo) {
     pid_t pid = fork();
-    ASSERT_GE(pid, 0);
+    if (pid < 0) return ::testing::AssertionFailure() << "fork failed";
     if (pid == 0) {
-        mesh_scene(read_scene_file(scene), MeshingOptions{});
+        mesh_scene(read_scene_file(scene), mo);
         ::_exit(0);
     }
     int status = 0;
-    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
-    ASSERT_TRUE(WIFEXITED(status)) << "meshing killed by signal " << (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
-    ASSERT_EQ(WEXITSTATUS(status), 0);
+    if (::waitpid(pid, &status, 0) != pid) return ::testing::AssertionFailure() << "waitpid failed";
+    if (WIFSIGNALED(status)) return ::testing::AssertionFailure() << "meshing killed by signal " << WTERMSIG(status);
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+        return ::testing::AssertionFailure() << "meshing exited with " << WEXITSTATUS(status);
+    return ::testing::AssertionSuccess();
+}
+
+}  // namespace
+
+TEST(Meshing, DuplexBedSeamMeshesWithoutCrashing) {
+    const std::string scene = test::source_path("tests/data/duplex-crash/scene.json");
+    ASSERT_TRUE(meshes_in_a_child(scene, MeshingOptions{}));
     Scene s = read_scene_file(scene);
     MeshingStats st;
     PatchMesh m = mesh_scene(s, MeshingOptions{}, &st);
@@ -399,6 +410,22 @@ TEST(Meshing, DuplexBedSeamMeshesWithoutCrashing) {
     EXPECT_EQ(st.regions, 4u);  // the bed's plane, two slab triangles, the lamp
     EXPECT_NEAR(st.mesh_area, st.region_area, 1e-6 * st.region_area);
     EXPECT_NEAR(st.region_area, st.input_area, 1e-6 * st.input_area);
+}
+
+// The whole Duplex apartment (data/duplex/; meshing about 4 s): no region
+// needs CGAL's failure paths, and the patches cover the unions.
+TEST(Meshing, DuplexApartmentMeshesWhole) {
+    const std::string scene = test::source_path("data/duplex/scene.json");
+    MeshingOptions mo;
+    mo.max_patch_area = 0.25;
+    ASSERT_TRUE(meshes_in_a_child(scene, mo));
+    MeshingStats st;
+    PatchMesh m = mesh_scene(read_scene_file(scene), mo, &st);
+    EXPECT_GT(st.regions, 7000u);
+    EXPECT_EQ(st.recovered_regions, 0u);
+    EXPECT_EQ(st.dropped_area, 0.0);
+    for (size_t i = 0; i < m.size(); ++i) ASSERT_LE(m.area[i], 0.25 * (1 + 1e-9)) << "patch " << i;
+    EXPECT_NEAR(st.mesh_area, st.region_area, 1e-6 * st.region_area);
 }
 
 // Simplification may not carry one ring across another: here the outer
