@@ -289,9 +289,10 @@ void split_oversize(RegionTriangles& rt, double max_area) {
     }
 }
 
-// One line on stderr: which region CGAL failed on, what was done instead, what was lost.
-void warn_recovered(const Scene& scene, const Region& r, const RegionTriangles& rt) {
-    std::string what = rt.failure;
+// One line on stderr: the region that lost area or on which CGAL failed,
+// what was done instead, what was lost.
+void warn_region(const Scene& scene, const Region& r, const RegionTriangles& rt) {
+    std::string what = rt.failure.empty() ? "slivers thinner than the simplification tolerance" : rt.failure;
     std::replace(what.begin(), what.end(), '\n', ' ');
     std::fprintf(stderr, "radsim: warning: meshing the region of material '%s' at %s (%zu polygons): %s; %.3g m\xc2\xb2 left out\n",
                  scene.materials[size_t(r.material)].name.c_str(),
@@ -343,10 +344,8 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
         RegionTriangles rt = mesh_region(rings, opt.max_patch_area, opt.min_angle_bound,
                                          std::max(10 * snap, 1e-4 * max_edge), contacts[ri], covers[ri]);
         st.dropped_area += rt.dropped_area;
-        if (!rt.failure.empty()) {
-            st.recovered_regions++;
-            warn_recovered(scene, r, rt);
-        }
+        st.recovered_regions += !rt.failure.empty();
+        if (!rt.failure.empty() || rt.dropped_area > 0) warn_region(scene, r, rt);
         if (!rt.angle_bounded) st.size_only_regions++;
         st.covered_area += rt.covered_area;
         if (rt.tri.empty()) {

@@ -7,6 +7,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -262,4 +263,32 @@ TEST(Limits, MatrixThatDoesNotFitIsSolvedWithoutStoringIt) {
         EXPECT_NEAR(y[i], x[i], 0.03 * x[i] + 0.5) << "sensor " << i;
     }
     EXPECT_LT(diff / sum, 0.01) << "mean relative difference of the sensors";
+}
+
+TEST(Meshing, DroppedAreaIsInTheReportAndWarnedOnce) {
+    // A floor and, in its plane, a sliver 2^-20 m (0.95 µm) high (below the
+    // 34 µm simplification tolerance at 0.05 m² patches; on the snapping
+    // grid, 2^-23 m here): left out, and said so.
+    const std::string dir = ::testing::TempDir() + "dropped";
+    ::mkdir(dir.c_str(), 0755);
+    {
+        std::ofstream f(dir + "/scene.json");
+        f << R"({"radsim": 1, "units": "m",
+                 "materials": {"floor": {"reflectance": 0.5}, "lamp": {"reflectance": 0.5, "emission": {"exitance": 10}}},
+                 "surfaces": [
+                   {"polygon": [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], "material": "floor"},
+                   {"polygon": [[1.5, 0, 0], [1.625, 0, 0], [1.5625, 9.5367431640625e-7, 0]], "material": "floor"},
+                   {"polygon": [[0, 0, 1], [0, 1, 1], [1, 1, 1], [1, 0, 1]], "material": "lamp"}]})";
+    }
+    const std::string cmd = std::string(RADSIM_BINARY) + " solve " + dir + "/scene.json --quiet --out " + dir +
+                            "/out 2>" + dir + "/err";
+    const int st = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(st));
+    ASSERT_EQ(WEXITSTATUS(st), 0);
+    const std::string err = slurp(dir + "/err");
+    EXPECT_NE(err.find("warning: meshing the region of material 'floor'"), std::string::npos) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    const auto report = nlohmann::json::parse(slurp(dir + "/out/report.json"));
+    EXPECT_NEAR(report["meshing"]["dropped_area_m2"].get<double>(), 0.5 * 0.125 * std::ldexp(1.0, -20), 1e-15);
+    EXPECT_EQ(report["meshing"]["recovered_regions"].get<int>(), 0);
 }
