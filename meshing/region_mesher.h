@@ -36,7 +36,9 @@ struct RegionTriangles {
 // a fan first. Never throws for geometric reasons: where CGAL fails, the
 // region is meshed another way and `failure` says how (std::bad_alloc and
 // everything not CGAL's own passes through).
-// `simplify_tol` drops boundary vertices that deviate less than it from the chord of their neighbours.
+// `simplify_tol` drops boundary vertices that deviate less than it from the
+// chord of their neighbours, unless the rings would then cross, and rings
+// thinner than it (outer ones count in dropped_area).
 // `contacts`: segments along which other surfaces touch the region (the foot
 // of a block standing on a floor), pass through it (a wall through a slab) or
 // hang close in front of it (a lamp under a ceiling). Their stretches inside
