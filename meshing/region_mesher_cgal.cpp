@@ -540,12 +540,11 @@ CDT::Vertex_handle insert_on_boundary(CDT& cdt, const Vec2& p, double weld) {
 
 
 // The union's rings as the triangulation gets them: simplified without
-// crossing one another (see simplify; the Duplex apartment's SIGSEGV was a
-// hole whose two vertices on the outer boundary the outer ring's
-// simplification dropped: the hole poked 0.9 µm out through it). Rings
-// thinner than `tol` (4 area / perimeter: zero-width seams between coplanar
-// faces) go: holes are filled, outer slivers are left out and counted in
-// dropped_area. Adjusts union_area.
+// crossing one another (see simplify and rings_cross: a hole whose points on
+// the outer ring that ring's simplification drops pokes out through the
+// chord). Rings thinner than `tol` (4 area / perimeter: zero-width seams
+// between coplanar faces) go: holes are filled, outer slivers are left out
+// and counted in dropped_area. Adjusts union_area.
 std::vector<Ring2> clean_rings(const std::vector<Ring2>& raw, double tol, RegionTriangles& out) {
     std::vector<std::pair<size_t, Vec2>> all;
     for (size_t k = 0; k < raw.size(); ++k)
