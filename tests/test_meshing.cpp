@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <functional>
 #include <new>
 #include <string>
 
@@ -381,12 +382,12 @@ TEST(Meshing, CoincidentSurfacesOfTwoMaterialsAreMeshedOnce) {
 // child process first, so that a crash fails this test, not the binary.
 namespace {
 
-// Meshes the scene in a child process: true if it finished, false (with why) if it crashed.
-::testing::AssertionResult meshes_in_a_child(const std::string& scene, const MeshingOptions& mo) {
+// Runs `work` in a child process: success if it finished, failure (with why) if it crashed.
+::testing::AssertionResult finishes_in_a_child(const std::function<void()>& work) {
     pid_t pid = fork();
     if (pid < 0) return ::testing::AssertionFailure() << "fork failed";
     if (pid == 0) {
-        mesh_scene(read_scene_file(scene), mo);
+        work();
         ::_exit(0);
     }
     int status = 0;
@@ -395,6 +396,10 @@ namespace {
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
         return ::testing::AssertionFailure() << "meshing exited with " << WEXITSTATUS(status);
     return ::testing::AssertionSuccess();
+}
+
+::testing::AssertionResult meshes_in_a_child(const std::string& scene, const MeshingOptions& mo) {
+    return finishes_in_a_child([&] { mesh_scene(read_scene_file(scene), mo); });
 }
 
 }  // namespace
@@ -451,6 +456,32 @@ TEST(Meshing, SimplificationKeepsHolesInside) {
     }
     EXPECT_NEAR(area, rt.union_area, 1e-9);
     EXPECT_NEAR(rt.union_area, 1 + 1e-6 - 0.5 * 0.2 * (0.5 + 1e-6), 1e-12);
+}
+
+// Rings can cross without any simplification: the unit square less a
+// triangle over its bottom edge (whose side meets y = 0 at x ≈ 5/14, rounded
+// to a double 1.8e-17 to the left) and less a hole whose corner is a double
+// 4.4e-17 above y = 0, just inside that side in exact arithmetic and just
+// outside it once x = 5/14 is rounded. (Found by a search over doubles.)
+// CGAL's refinement on these rings segfaulted; they are triangulated without
+// refinement instead, and the region is reported.
+TEST(Meshing, RingsThatCrossAfterRoundingAreNotRefined) {
+    const std::vector<Ring2> square{{{0, 0}, {1, 0}, {1, 1}, {0, 1}}};
+    const std::vector<Ring2> covered{{{0.1, -0.3}, {0.7, 0.4}, {1.5, -0.3}},
+                                     {{0.35714285714285715, 4.423544863740858e-17},
+                                      {0.15714285714285715, 0.3},
+                                      {0.05714285714285715, 0.1}}};
+    ASSERT_TRUE(finishes_in_a_child([&] { mesh_region(square, 0.05, 0.125, 1e-5, {}, covered); }));
+    RegionTriangles rt = mesh_region(square, 0.05, 0.125, 1e-5, {}, covered);
+    EXPECT_NE(rt.failure.find("cross"), std::string::npos) << rt.failure;
+    EXPECT_FALSE(rt.refined);
+    ASSERT_EQ(rt.boundary.size(), 2u);
+    double area = 0;
+    for (size_t k = 0; k < rt.tri.size(); k += 3) {
+        const Vec2 &a = rt.points[rt.tri[k]], &b = rt.points[rt.tri[k + 1]], &c = rt.points[rt.tri[k + 2]];
+        area += 0.5 * ((b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y));
+    }
+    EXPECT_NEAR(area, rt.union_area, 1e-12);
 }
 
 // A ring thinner than the simplification tolerance (a zero-width seam, a
