@@ -4,6 +4,8 @@
 #include <map>
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <string>
 #include <tuple>
 #include <unordered_map>
 
@@ -288,6 +290,17 @@ void split_oversize(RegionTriangles& rt, double max_area) {
     }
 }
 
+// One line on stderr: the region that lost area or on which CGAL failed,
+// what was done instead, what was lost.
+void warn_region(const Scene& scene, const Region& r, const RegionTriangles& rt) {
+    std::string what = rt.failure.empty() ? "slivers thinner than the simplification tolerance" : rt.failure;
+    std::replace(what.begin(), what.end(), '\n', ' ');
+    std::fprintf(stderr, "radsim: warning: meshing the region of material '%s' at %s (%zu polygons): %s; %.3g m\xc2\xb2 left out\n",
+                 scene.materials[size_t(r.material)].name.c_str(),
+                 scene.polygons[size_t(r.polygons[0])].origin.c_str(), r.polygons.size(), what.c_str(),
+                 rt.dropped_area);
+}
+
 }  // namespace
 
 PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats* stats_out) {
@@ -339,25 +352,11 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
             rings.push_back(std::move(ring));
         }
         // Boundary detail far below the patch size (collinear remnants of slivers, export noise) is dropped.
-        RegionTriangles rt;
-        try {
-            rt = mesh_region(rings, area_target, opt.min_angle_bound, std::max(10 * snap, 1e-4 * max_edge),
-                             contacts[ri], covers[ri]);
-        } catch (const std::exception&) {
-            // CGAL could not take this region at all: fan-triangulate its polygons as they are.
-            rt = RegionTriangles{};
-            rt.refined = false;
-            for (const Ring2& ring : rings)
-                for (size_t k = 1; k + 1 < ring.size(); ++k) {
-                    int base = int(rt.points.size());
-                    rt.points.insert(rt.points.end(), {ring[0], ring[k], ring[k + 1]});
-                    double a = 0.5 * ((ring[k].x - ring[0].x) * (ring[k + 1].y - ring[0].y) -
-                                      (ring[k + 1].x - ring[0].x) * (ring[k].y - ring[0].y));
-                    if (a > 0) rt.tri.insert(rt.tri.end(), {base, base + 1, base + 2});
-                    else if (a < 0) rt.tri.insert(rt.tri.end(), {base, base + 2, base + 1});
-                    rt.union_area += std::fabs(a);
-                }
-        }
+        RegionTriangles rt = mesh_region(rings, area_target, opt.min_angle_bound,
+                                         std::max(10 * snap, 1e-4 * max_edge), contacts[ri], covers[ri]);
+        st.dropped_area += rt.dropped_area;
+        st.recovered_regions += !rt.failure.empty();
+        if (!rt.failure.empty() || rt.dropped_area > 0) warn_region(scene, r, rt);
         if (!rt.angle_bounded) st.size_only_regions++;
         st.covered_area += rt.covered_area;
         if (rt.tri.empty()) {

@@ -2,6 +2,7 @@
 // that CGAL's headers stay in region_mesher_cgal.cpp.
 #pragma once
 #include <array>
+#include <string>
 #include <vector>
 
 #include "core/vec.h"
@@ -22,14 +23,22 @@ struct RegionTriangles {
     std::vector<Ring2> boundary;
     size_t contact_edges = 0;  // contact stretches that became edges
     double covered_area = 0;   // of the union, given up to coincident surfaces (`covered`)
+    // Where CGAL failed (threw CGAL::Failure_exception, or its input was found
+    // unsafe) and the region was meshed another way: what and how.
+    std::string failure;
+    double dropped_area = 0;  // of the input polygons, left out (slivers thinner than simplify_tol, CGAL failures)
 };
 
 // Union of simple counter-clockwise polygons (coordinates already snapped),
 // triangulated into triangles of area <= max_area, angles bounded by
 // `angle_bound` (CGAL's B = sin² of the smallest angle) wherever a triangle is
 // larger than max_area/16. Polygons that are not simple are triangulated by
-// a fan first. Never throws for geometric reasons.
-// `simplify_tol` drops boundary vertices that deviate less than it from the chord of their neighbours.
+// a fan first. Never throws for geometric reasons: where CGAL fails, the
+// region is meshed another way and `failure` says how (std::bad_alloc and
+// everything not CGAL's own passes through).
+// `simplify_tol` drops boundary vertices that deviate less than it from the
+// chord of their neighbours, unless the rings would then cross, and rings
+// thinner than it (outer ones count in dropped_area).
 // `contacts`: segments along which other surfaces touch the region (the foot
 // of a block standing on a floor), pass through it (a wall through a slab) or
 // hang close in front of it (a lamp under a ceiling). Their stretches inside

@@ -10,12 +10,14 @@
 #include <CGAL/Delaunay_mesher_2.h>
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/exceptions.h>
 #include <CGAL/Polygon_set_2.h>
 
 #include <algorithm>
 #include <cmath>
 #include <deque>
 #include <map>
+#include <string>
 #include <unordered_map>
 
 #include "core/polygon2.h"
@@ -134,8 +136,44 @@ double pwh_area(const EPwh& p) {
 }
 
 // Drops vertices that lie within `tol` of the chord of their neighbours
-// (collinear remnants of slivers and T-junctions on a region's boundary).
-Ring2 simplify(Ring2 r, double tol) {
+// (collinear remnants of slivers and T-junctions on a region's boundary),
+// except where that would make the rings cross: the chord would pass over a
+// point of `others` (the vertices of every ring, sorted by x) inside the
+// triangle of the vertex and its neighbours, or cut a point off that lies on
+// the two edges it replaces where the vertex is convex (the region lies to
+// the left of every ring). A hole that touches the outer ring at a convex
+// vertex thus keeps touching it there instead of poking through the chord.
+// `others` holds the vertices of the other rings (ring index, point), sorted
+// by x; the ring's own are its current ones.
+Ring2 simplify(Ring2 r, double tol, size_t ring, const std::vector<std::pair<size_t, Vec2>>& others) {
+    bool in_own = false;
+    auto blocked = [&](const Vec2& a, const Vec2& v, const Vec2& b) {
+        const K::Point_2 A(a.x, a.y), V(v.x, v.y), B(b.x, b.y);
+        const CGAL::Orientation o = CGAL::orientation(A, V, B);
+        if (o == CGAL::COLLINEAR) return false;  // the boundary does not move
+        const double x0 = std::min({a.x, v.x, b.x}), x1 = std::max({a.x, v.x, b.x});
+        const double y0 = std::min({a.y, v.y, b.y}), y1 = std::max({a.y, v.y, b.y});
+        // p in the triangle, where the chord would make the rings cross.
+        auto crosses = [&](const Vec2& p) {
+            if (p.x < x0 || p.x > x1 || p.y < y0 || p.y > y1) return false;
+            if ((p.x == a.x && p.y == a.y) || (p.x == b.x && p.y == b.y) || (p.x == v.x && p.y == v.y && in_own))
+                return false;
+            const K::Point_2 P(p.x, p.y);
+            const CGAL::Orientation s1 = CGAL::orientation(A, V, P), s2 = CGAL::orientation(V, B, P),
+                                    s3 = CGAL::orientation(B, A, P);
+            if (s1 == -o || s2 == -o || s3 == -o) return false;  // outside the triangle
+            return (s1 == o && s2 == o && s3 == o) || (o == CGAL::LEFT_TURN && s3 != CGAL::COLLINEAR);
+        };
+        auto first = std::lower_bound(others.begin(), others.end(), x0,
+                                      [](const std::pair<size_t, Vec2>& e, double x) { return e.second.x < x; });
+        in_own = false;
+        for (auto it = first; it != others.end() && it->second.x <= x1; ++it)
+            if (it->first != ring && crosses(it->second)) return true;
+        in_own = true;  // the ring's own copy of v is v
+        for (const Vec2& p : r)
+            if (crosses(p)) return true;
+        return false;
+    };
     bool changed = true;
     while (changed && r.size() > 3) {
         changed = false;
@@ -147,7 +185,7 @@ Ring2 simplify(Ring2 r, double tol) {
             double dx = v.x - a.x, dy = v.y - a.y;
             double dist = len > 0 ? std::fabs(cx * dy - cy * dx) / len : std::hypot(dx, dy);
             double along = len > 0 ? (cx * dx + cy * dy) / (len * len) : 0;
-            if (dist <= tol && along >= 0 && along <= 1) {
+            if (dist <= tol && along >= 0 && along <= 1 && !blocked(a, v, b)) {
                 r.erase(r.begin() + long(i));
                 changed = true;
                 --i;
@@ -155,6 +193,12 @@ Ring2 simplify(Ring2 r, double tol) {
         }
     }
     return r;
+}
+
+double ring_perimeter(const Ring2& r) {
+    double p = 0;
+    for (size_t i = 0; i < r.size(); ++i) p += std::hypot(r[(i + 1) % r.size()].x - r[i].x, r[(i + 1) % r.size()].y - r[i].y);
+    return p;
 }
 
 // Faces inside the domain have odd nesting depth: flood from the infinite
@@ -494,16 +538,86 @@ CDT::Vertex_handle insert_on_boundary(CDT& cdt, const Vec2& p, double weld) {
     return cdt.insert(P, lt, f, li);
 }
 
-}  // namespace
 
-RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area, double angle_bound,
-                            double simplify_tol, const std::vector<std::array<Vec2, 2>>& contacts,
-                            const std::vector<Ring2>& covered) {
-    const double max_edge = std::sqrt(4 * max_area / std::sqrt(3.0));
-    RegionTriangles out;
-    // 1. Exact union (minus the covered part). Non-simple rings are split into fan triangles first.
-    std::vector<EPolygon> simple = simple_polygons(polygons), cover = simple_polygons(covered);
-    if (simple.empty()) return out;
+// The union's rings as the triangulation gets them: simplified without
+// crossing one another (see simplify and rings_cross: a hole whose points on
+// the outer ring that ring's simplification drops pokes out through the
+// chord). Rings thinner than `tol` (4 area / perimeter: zero-width seams
+// between coplanar faces) go: holes are filled, outer slivers are left out
+// and counted in dropped_area. Adjusts union_area.
+std::vector<Ring2> clean_rings(const std::vector<Ring2>& raw, double tol, RegionTriangles& out) {
+    std::vector<std::pair<size_t, Vec2>> all;
+    for (size_t k = 0; k < raw.size(); ++k)
+        for (const Vec2& v : raw[k]) all.push_back({k, v});
+    std::sort(all.begin(), all.end(), [](const auto& p, const auto& q) { return p.second.x < q.second.x; });
+    std::vector<Ring2> kept;
+    for (size_t k = 0; k < raw.size(); ++k) {
+        const Ring2& r = raw[k];
+        const double a = ring_area(r);
+        if (4 * std::fabs(a) < tol * ring_perimeter(r)) {
+            out.union_area -= a;  // outer rings counter-clockwise (a > 0), holes clockwise
+            if (a > 0) out.dropped_area += a;
+            continue;
+        }
+        Ring2 s = simplify(r, tol, k, all);
+        if (s.size() >= 3) kept.push_back(std::move(s));
+    }
+    return kept;
+}
+
+// The rings of `set`'s polygons with holes; adds up their area.
+void append_rings(const EPolygonSet& set, std::vector<Ring2>& rings, double& area) {
+    std::vector<EPwh> pwh;
+    set.polygons_with_holes(std::back_inserter(pwh));
+    for (const EPwh& p : pwh) {
+        if (p.is_unbounded()) continue;
+        Ring2 outer = to_ring(p.outer_boundary());
+        area += std::fabs(ring_area(outer));
+        rings.push_back(std::move(outer));
+        for (auto h = p.holes_begin(); h != p.holes_end(); ++h) {
+            Ring2 hole = to_ring(*h);
+            area -= std::fabs(ring_area(hole));
+            rings.push_back(std::move(hole));
+        }
+    }
+}
+
+// Whether two edges of the rings, as the CDT gets them, cross (exact
+// predicates on the doubles). CGAL's CDT then constructs the crossing point
+// inexactly, a rounding error off both edges, and Delaunay refinement, which
+// splits edges at rounded midpoints, can put a point beyond the sliver that
+// leaves and break the conflict zone it re-triangulates (CGAL's check
+// "n == zone.fh" in Mesh_2/Refine_edges.h in a debug build, SIGSEGV in
+// star_hole in a release build). Touching (a vertex on an edge, collinear
+// overlaps) is exact and safe. Edges are swept in order of their smallest x.
+bool rings_cross(const std::vector<Ring2>& rings) {
+    struct Edge {
+        K::Point_2 a, b;
+        double x0, x1, y0, y1;
+    };
+    std::vector<Edge> edges;
+    for (const Ring2& r : rings)
+        for (size_t i = 0; i < r.size(); ++i) {
+            const Vec2 &a = r[i], &b = r[(i + 1) % r.size()];
+            edges.push_back({K::Point_2(a.x, a.y), K::Point_2(b.x, b.y), std::min(a.x, b.x), std::max(a.x, b.x),
+                             std::min(a.y, b.y), std::max(a.y, b.y)});
+        }
+    std::sort(edges.begin(), edges.end(), [](const Edge& e, const Edge& f) { return e.x0 < f.x0; });
+    for (size_t i = 0; i < edges.size(); ++i)
+        for (size_t j = i + 1; j < edges.size() && edges[j].x0 <= edges[i].x1; ++j) {
+            const Edge &e = edges[i], &f = edges[j];
+            if (f.y0 > e.y1 || e.y0 > f.y1) continue;
+            if (CGAL::orientation(e.a, e.b, f.a) * CGAL::orientation(e.a, e.b, f.b) < 0 &&
+                CGAL::orientation(f.a, f.b, e.a) * CGAL::orientation(f.a, f.b, e.b) < 0)
+                return true;
+        }
+    return false;
+}
+
+// Stage 1: the exact union of the region's polygons less the covered part, as
+// simplified rings of three or more points. Sets union_area and covered_area.
+std::vector<Ring2> union_rings(const std::vector<EPolygon>& simple, const std::vector<EPolygon>& cover,
+                               double simplify_tol, RegionTriangles& out) {
     std::vector<Ring2> rings;
     try {
         EPolygonSet set;
@@ -518,57 +632,34 @@ RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area,
             set.difference(cut);
             out.covered_area = before;  // minus what is left, below
         }
-        std::vector<EPwh> pwh;
-        set.polygons_with_holes(std::back_inserter(pwh));
-        for (const EPwh& p : pwh) {
-            if (p.is_unbounded()) continue;
-            Ring2 outer = to_ring(p.outer_boundary());
-            out.union_area += std::fabs(ring_area(outer));
-            rings.push_back(simplify(outer, simplify_tol));
-            for (auto h = p.holes_begin(); h != p.holes_end(); ++h) {
-                Ring2 hole = to_ring(*h);
-                out.union_area -= std::fabs(ring_area(hole));
-                rings.push_back(simplify(hole, simplify_tol));
-            }
-        }
+        append_rings(set, rings, out.union_area);
         if (!cover.empty()) out.covered_area = std::max(0.0, out.covered_area - out.union_area);
-    } catch (const std::exception&) {
-        // CGAL refused the input (a precondition failed): mesh the largest
-        // polygon alone rather than fail; the region is reported as not refined.
+    } catch (const CGAL::Failure_exception& e) {
+        // CGAL refused the union (a failed check): join the polygons one at a
+        // time, leaving out those it refuses (their area is reported) and the
+        // cover (then counted twice).
         rings.clear();
         out.union_area = 0;
         out.covered_area = 0;
-        out.refined = false;
-        size_t best = 0;
-        for (size_t k = 1; k < simple.size(); ++k)
-            if (CGAL::to_double(simple[k].area()) > CGAL::to_double(simple[best].area())) best = k;
-        rings.push_back(to_ring(simple[best]));
-        out.union_area = std::fabs(ring_area(rings.back()));
+        EPolygonSet set;
+        size_t left_out = 0;
+        for (const EPolygon& p : simple) try {
+                EPolygonSet trial = set;
+                trial.join(p);
+                set = std::move(trial);
+            } catch (const CGAL::Failure_exception&) {
+                ++left_out;
+                out.dropped_area += std::fabs(CGAL::to_double(p.area()));
+            }
+        append_rings(set, rings, out.union_area);
+        out.failure = "CGAL refused the union (" + std::string(e.what()) + "); joined one by one, " +
+                      std::to_string(left_out) + " of " + std::to_string(simple.size()) + " polygons left out";
     }
-    {
-        std::vector<Ring2> kept;
-        for (Ring2& r : rings)
-            if (r.size() >= 3) kept.push_back(std::move(r));
-        rings.swap(kept);
-    }
-    if (rings.empty()) return out;  // covered entirely, or nothing left after simplification
-    // Contact edges: their stretches inside the domain, ending on its boundary where they reach it.
-    const double weld = std::max(simplify_tol, 1e-3 * max_edge);
-    const std::vector<Piece> inner = tidy_contacts(rings, clip_contacts(rings, contacts, weld), weld);
-    out.boundary = rings;
-    // 2. Constrained Delaunay triangulation of the boundary rings, refined.
-    //    Small input angles can make the angle-bounded refinement cascade; when
-    //    it exceeds a budget, refine by size only, and failing that keep the CDT.
-    size_t boundary_vertices = 0;
-    for (const Ring2& r : rings) boundary_vertices += r.size();
-    double expected = out.union_area / (0.25 * max_edge * max_edge) + 1;
-    size_t budget = size_t(8 * expected) + 4 * boundary_vertices + 64;
-    CDT cdt;
-    // With contacts, four points of a box well around the rings keep every
-    // ring edge off the convex hull, so that a contact's end a rounding error
-    // outside the boundary still falls in a face, and splitting a boundary
-    // edge there cannot make the hull reflex. They lie outside the domain
-    // (never exported) and, constrained edges between, change nothing inside.
+    return clean_rings(rings, simplify_tol, out);
+}
+
+// Four points of a box well around the rings (see triangulate).
+std::array<K::Point_2, 4> padding_box(const std::vector<Ring2>& rings, double max_edge) {
     double lox = HUGE_VAL, loy = HUGE_VAL, hix = -HUGE_VAL, hiy = -HUGE_VAL;
     for (const Ring2& r : rings)
         for (const Vec2& v : r) {
@@ -578,106 +669,125 @@ RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area,
             hiy = std::max(hiy, v.y);
         }
     const double pad = std::hypot(hix - lox, hiy - loy) + max_edge;
-    auto build = [&](bool with_box) {
-        cdt.clear();
-        for (const Ring2& r : rings) {
-            if (r.size() < 3) continue;
-            std::vector<K::Point_2> pts;
-            for (const Vec2& v : r) pts.emplace_back(v.x, v.y);
-            cdt.insert_constraint(pts.begin(), pts.end(), true);
-        }
-        if (with_box)
-            for (const K::Point_2& corner : {K::Point_2(lox - pad, loy - pad), K::Point_2(hix + pad, loy - pad),
-                                            K::Point_2(hix + pad, hiy + pad), K::Point_2(lox - pad, hiy + pad)})
-                cdt.insert(corner);
-        mark_domain(cdt);
-    };
-    auto refine = [&](double bound) {
-        try {
-            Mesher mesher(cdt, Criteria(bound, max_area));
-            mesher.init(true);
-            // A step inserts at most one vertex; CGAL can also step without
-            // end and without inserting (an encroached subsegment it cannot
-            // split): both budgets.
-            for (size_t steps = 0; !mesher.is_refinement_done(); ++steps) {
-                mesher.step_by_step_refine_mesh();
-                if (cdt.number_of_vertices() > budget || steps > 4 * budget) return false;
-            }
-            return true;
-        } catch (const std::exception&) {
-            return false;
-        }
-    };
-    auto build_and_refine = [&](bool with_box) {
-        build(with_box);
-        if (!refine(angle_bound)) {
-            out.angle_bounded = false;
-            build(with_box);
-            if (!refine(0.0)) {
-                out.refined = false;
-                build(with_box);
-            }
-        }
-        mark_domain(cdt);
-    };
-    build_and_refine(!inner.empty());
-    // 3. Contact edges go into the refined triangulation, not before its
-    //    refinement: Delaunay refinement splits every constrained subsegment a
-    //    vertex encroaches, and contacts that cross thin regions or end near
-    //    other features made CGAL's refiner step without end or construct
-    //    non-finite points (FZK-Haus stair stringers). Inserting a constraint
-    //    only re-triangulates the faces it crosses, from the vertices around
-    //    it; pieces are split to half a patch edge first so that those faces
-    //    stay patch-sized, and faces still larger than a patch are split at
-    //    their centroids (a point insertion keeps the triangulation conforming).
-    out.contact_edges = 0;
-    if (!inner.empty()) try {
-        for (const Piece& c : inner) {
-            // Refinement vertices a hair from the line would leave slivers
-            // along it: those closer than a fifth of a patch edge make way
-            // (the line's own points, a half edge apart, take their place).
-            std::vector<CDT::Vertex_handle> in_the_way;
-            for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v)
-                if (point_segment_distance({v->point().x(), v->point().y()}, c.p[0], c.p[1]) < 0.2 * max_edge &&
-                    !cdt.are_there_incident_constraints(v))
-                    in_the_way.push_back(v);
-            for (CDT::Vertex_handle v : in_the_way) cdt.remove(v);
-            CDT::Vertex_handle ends[2];
-            for (int e = 0; e < 2; ++e)
-                ends[e] = c.on[e] ? insert_on_boundary(cdt, c.p[e], weld) : cdt.insert(K::Point_2(c.p[e].x, c.p[e].y));
-            if (ends[0] == ends[1]) continue;
-            ++out.contact_edges;
-            const K::Point_2 p0 = ends[0]->point(), p1 = ends[1]->point();
-            const int parts = std::max(1, int(std::ceil(c.length() / (0.5 * max_edge))));
-            CDT::Vertex_handle prev = ends[0];
-            for (int k = 1; k <= parts; ++k) {
-                const double t = double(k) / parts;
-                CDT::Vertex_handle next =
-                    k == parts ? ends[1]
-                               : cdt.insert(K::Point_2(p0.x() + t * (p1.x() - p0.x()), p0.y() + t * (p1.y() - p0.y())));
-                if (next != prev) cdt.insert_constraint(prev, next);
-                prev = next;
-            }
-        }
-        mark_by_rings(cdt, out.boundary);
-        for (size_t inserted = 0; inserted < budget;) {
-            std::vector<K::Point_2> centres;
-            for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f)
-                if (f->is_in_domain() &&
-                    std::fabs(CGAL::to_double(CGAL::area(f->vertex(0)->point(), f->vertex(1)->point(),
-                                                         f->vertex(2)->point()))) > max_area)
-                    centres.push_back(CGAL::centroid(f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point()));
-            if (centres.empty()) break;
-            for (const auto& p : centres) cdt.insert(p);
-            inserted += centres.size();
-            mark_by_rings(cdt, out.boundary);
-        }
-    } catch (const std::exception&) {
-        // CGAL refused a contact (a precondition failed): the region without them.
-        out.contact_edges = 0;
-        build_and_refine(false);
+    return {K::Point_2(lox - pad, loy - pad), K::Point_2(hix + pad, loy - pad), K::Point_2(hix + pad, hiy + pad),
+            K::Point_2(lox - pad, hiy + pad)};
+}
+
+// The constrained Delaunay triangulation of the rings (and the box's corners), domain marked.
+void build_cdt(CDT& cdt, const std::vector<Ring2>& rings, const std::array<K::Point_2, 4>* box) {
+    cdt.clear();
+    for (const Ring2& r : rings) {
+        if (r.size() < 3) continue;
+        std::vector<K::Point_2> pts;
+        for (const Vec2& v : r) pts.emplace_back(v.x, v.y);
+        cdt.insert_constraint(pts.begin(), pts.end(), true);
     }
-    // 4. Export the domain's triangles.
+    if (box)
+        for (const K::Point_2& corner : *box) cdt.insert(corner);
+    mark_domain(cdt);
+}
+
+// Delaunay refinement to the patch criteria; false if it exceeds `budget`
+// vertices or CGAL fails (then `failure` says so).
+bool refine_cdt(CDT& cdt, double bound, double max_area, size_t budget, std::string& failure) {
+    try {
+        Mesher mesher(cdt, Criteria(bound, max_area));
+        mesher.init(true);
+        // A step inserts at most one vertex; CGAL can also step without
+        // end and without inserting (an encroached subsegment it cannot
+        // split): both budgets.
+        for (size_t steps = 0; !mesher.is_refinement_done(); ++steps) {
+            mesher.step_by_step_refine_mesh();
+            if (cdt.number_of_vertices() > budget || steps > 4 * budget) return false;
+        }
+        return true;
+    } catch (const CGAL::Failure_exception& e) {
+        failure = "CGAL failed in the refinement (" + std::string(e.what()) + "); refined less";
+        return false;
+    }
+}
+
+// Stage 2: the rings' CDT, refined. Small input angles can make the
+// angle-bounded refinement cascade; when it exceeds the budget, refine by size
+// only, and failing that keep the CDT. With `box` (when there are contacts),
+// its four corners keep every ring edge off the convex hull, so that a
+// contact's end a rounding error outside the boundary still falls in a face,
+// and splitting a boundary edge there cannot make the hull reflex. They lie
+// outside the domain (never exported) and, constrained edges between, change
+// nothing inside.
+void triangulate(CDT& cdt, const std::vector<Ring2>& rings, const std::array<K::Point_2, 4>* box, double max_area,
+                 double angle_bound, size_t budget, RegionTriangles& out) {
+    build_cdt(cdt, rings, box);
+    if (!refine_cdt(cdt, angle_bound, max_area, budget, out.failure)) {
+        out.angle_bounded = false;
+        build_cdt(cdt, rings, box);
+        if (!refine_cdt(cdt, 0.0, max_area, budget, out.failure)) {
+            out.refined = false;
+            build_cdt(cdt, rings, box);
+        }
+    }
+    mark_domain(cdt);
+}
+
+// Stage 3: contact edges go into the refined triangulation, not before its
+// refinement: Delaunay refinement splits every constrained subsegment a
+// vertex encroaches, and contacts that cross thin regions or end near other
+// features made CGAL's refiner step without end or construct non-finite
+// points (FZK-Haus stair stringers). Inserting a constraint only
+// re-triangulates the faces it crosses, from the vertices around it; pieces
+// are split to half a patch edge first so that those faces stay patch-sized,
+// and faces still larger than a patch are split at their centroids (a point
+// insertion keeps the triangulation conforming). Returns the number of
+// contacts that became edges; CGAL's exceptions pass through.
+size_t insert_contacts(CDT& cdt, const std::vector<Piece>& inner, const std::vector<Ring2>& rings, double max_area,
+                       double weld, size_t budget) {
+    const double max_edge = std::sqrt(4 * max_area / std::sqrt(3.0));
+    size_t edges = 0;
+    for (const Piece& c : inner) {
+        // Refinement vertices a hair from the line would leave slivers
+        // along it: those closer than a fifth of a patch edge make way
+        // (the line's own points, a half edge apart, take their place).
+        std::vector<CDT::Vertex_handle> in_the_way;
+        for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v)
+            if (point_segment_distance({v->point().x(), v->point().y()}, c.p[0], c.p[1]) < 0.2 * max_edge &&
+                !cdt.are_there_incident_constraints(v))
+                in_the_way.push_back(v);
+        for (CDT::Vertex_handle v : in_the_way) cdt.remove(v);
+        CDT::Vertex_handle ends[2];
+        for (int e = 0; e < 2; ++e)
+            ends[e] = c.on[e] ? insert_on_boundary(cdt, c.p[e], weld) : cdt.insert(K::Point_2(c.p[e].x, c.p[e].y));
+        if (ends[0] == ends[1]) continue;
+        ++edges;
+        const K::Point_2 p0 = ends[0]->point(), p1 = ends[1]->point();
+        const int parts = std::max(1, int(std::ceil(c.length() / (0.5 * max_edge))));
+        CDT::Vertex_handle prev = ends[0];
+        for (int k = 1; k <= parts; ++k) {
+            const double t = double(k) / parts;
+            CDT::Vertex_handle next =
+                k == parts ? ends[1]
+                           : cdt.insert(K::Point_2(p0.x() + t * (p1.x() - p0.x()), p0.y() + t * (p1.y() - p0.y())));
+            if (next != prev) cdt.insert_constraint(prev, next);
+            prev = next;
+        }
+    }
+    mark_by_rings(cdt, rings);
+    for (size_t inserted = 0; inserted < budget;) {
+        std::vector<K::Point_2> centres;
+        for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f)
+            if (f->is_in_domain() &&
+                std::fabs(CGAL::to_double(CGAL::area(f->vertex(0)->point(), f->vertex(1)->point(),
+                                                     f->vertex(2)->point()))) > max_area)
+                centres.push_back(CGAL::centroid(f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point()));
+        if (centres.empty()) break;
+        for (const auto& p : centres) cdt.insert(p);
+        inserted += centres.size();
+        mark_by_rings(cdt, rings);
+    }
+    return edges;
+}
+
+// Stage 4: the domain's triangles, counter-clockwise, on shared points.
+void export_domain(const CDT& cdt, RegionTriangles& out) {
     std::map<CDT::Vertex_handle, int> index;
     for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
         if (!f->is_in_domain()) continue;
@@ -693,7 +803,81 @@ RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area,
         }
         out.tri.insert(out.tri.end(), ids, ids + 3);
     }
+}
+
+// The polygons as they are, each a fan of triangles: where CGAL failed
+// outside the stages' own fallbacks. Overlaps are counted twice.
+RegionTriangles fan_triangles(const std::vector<Ring2>& polygons) {
+    RegionTriangles rt;
+    rt.refined = false;
+    for (const Ring2& ring : polygons)
+        for (size_t k = 1; k + 1 < ring.size(); ++k) {
+            int base = int(rt.points.size());
+            rt.points.insert(rt.points.end(), {ring[0], ring[k], ring[k + 1]});
+            double a = 0.5 * ((ring[k].x - ring[0].x) * (ring[k + 1].y - ring[0].y) -
+                              (ring[k + 1].x - ring[0].x) * (ring[k].y - ring[0].y));
+            if (a > 0) rt.tri.insert(rt.tri.end(), {base, base + 1, base + 2});
+            else if (a < 0) rt.tri.insert(rt.tri.end(), {base, base + 2, base + 1});
+            rt.union_area += std::fabs(a);
+        }
+    return rt;
+}
+
+RegionTriangles mesh_region_stages(const std::vector<Ring2>& polygons, double max_area, double angle_bound,
+                                   double simplify_tol, const std::vector<std::array<Vec2, 2>>& contacts,
+                                   const std::vector<Ring2>& covered) {
+    const double max_edge = std::sqrt(4 * max_area / std::sqrt(3.0));
+    RegionTriangles out;
+    // Non-simple rings are split into fan triangles first.
+    std::vector<EPolygon> simple = simple_polygons(polygons), cover = simple_polygons(covered);
+    if (simple.empty()) return out;
+    const std::vector<Ring2> rings = union_rings(simple, cover, simplify_tol, out);
+    if (rings.empty()) return out;  // covered entirely, or nothing left after simplification
+    // Contact edges: their stretches inside the domain, ending on its boundary where they reach it.
+    const double weld = std::max(simplify_tol, 1e-3 * max_edge);
+    const std::vector<Piece> inner = tidy_contacts(rings, clip_contacts(rings, contacts, weld), weld);
+    out.boundary = rings;
+    size_t boundary_vertices = 0;
+    for (const Ring2& r : rings) boundary_vertices += r.size();
+    const double expected = out.union_area / (0.25 * max_edge * max_edge) + 1;
+    const size_t budget = size_t(8 * expected) + 4 * boundary_vertices + 64;
+    const std::array<K::Point_2, 4> box = padding_box(rings, max_edge);
+    CDT cdt;
+    if (rings_cross(rings)) {
+        // Rounded to doubles, the union's rings cross (clean_rings should
+        // leave none): the CDT alone, no refinement or contact edges.
+        build_cdt(cdt, rings, nullptr);
+        out.refined = false;
+        out.failure = "its boundary rings cross after rounding; triangulated without refinement or contact edges";
+        export_domain(cdt, out);
+        return out;
+    }
+    triangulate(cdt, rings, inner.empty() ? nullptr : &box, max_area, angle_bound, budget, out);
+    out.contact_edges = 0;
+    if (!inner.empty()) try {
+            out.contact_edges = insert_contacts(cdt, inner, out.boundary, max_area, weld, budget);
+        } catch (const CGAL::Failure_exception& e) {
+            // CGAL refused a contact (a failed check): the region without them.
+            out.failure = "CGAL refused a contact edge (" + std::string(e.what()) + "); meshed without contact edges";
+            out.contact_edges = 0;
+            triangulate(cdt, rings, nullptr, max_area, angle_bound, budget, out);
+        }
+    export_domain(cdt, out);
     return out;
+}
+
+}  // namespace
+
+RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area, double angle_bound,
+                            double simplify_tol, const std::vector<std::array<Vec2, 2>>& contacts,
+                            const std::vector<Ring2>& covered) {
+    try {
+        return mesh_region_stages(polygons, max_area, angle_bound, simplify_tol, contacts, covered);
+    } catch (const CGAL::Failure_exception& e) {
+        RegionTriangles rt = fan_triangles(polygons);
+        rt.failure = "CGAL failed (" + std::string(e.what()) + "); the polygons fan-triangulated as they are";
+        return rt;
+    }
 }
 
 }  // namespace radsim

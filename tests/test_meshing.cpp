@@ -2,8 +2,17 @@
 // robust on the degenerate input real exports carry.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
+#include <functional>
+#include <new>
+#include <string>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "core/polygon2.h"
 #include "core/scene_reader.h"
 #include "meshing/region_mesher.h"
 #include "test_util.h"
@@ -383,4 +392,193 @@ TEST(Meshing, RegionsMeetingAtAnEdgeShareItsEndsExactly) {
         }
     EXPECT_GT(shared, 0u);
     EXPECT_EQ(apart, 0u) << "vertex pairs closer than 1 mm but not equal";
+}
+
+// The buildingSMART Duplex apartment (tests/data/duplex-crash/README.md):
+// eight faces of a bed in one plane, two stacked quads whose shared edge
+// each splits at a different point a micrometre off the straight line. The
+// union's outer ring shares two points with a zero-width hole along that
+// seam; its simplification dropped them, the hole poked 0.9 µm out through
+// the chord, and CGAL's Delaunay refinement on the crossing constraints
+// crashed (SIGSEGV in Constrained_triangulation_2::star_hole). Meshed in a
+// child process first, so that a crash fails this test, not the binary.
+namespace {
+
+// Runs `work` in a child process: success if it finished, failure (with why) if it crashed.
+::testing::AssertionResult finishes_in_a_child(const std::function<void()>& work) {
+    pid_t pid = fork();
+    if (pid < 0) return ::testing::AssertionFailure() << "fork failed";
+    if (pid == 0) {
+        work();
+        ::_exit(0);
+    }
+    int status = 0;
+    if (::waitpid(pid, &status, 0) != pid) return ::testing::AssertionFailure() << "waitpid failed";
+    if (WIFSIGNALED(status)) return ::testing::AssertionFailure() << "meshing killed by signal " << WTERMSIG(status);
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+        return ::testing::AssertionFailure() << "meshing exited with " << WEXITSTATUS(status);
+    return ::testing::AssertionSuccess();
+}
+
+::testing::AssertionResult meshes_in_a_child(const std::string& scene, const MeshingOptions& mo) {
+    return finishes_in_a_child([&] { mesh_scene(read_scene_file(scene), mo); });
+}
+
+}  // namespace
+
+TEST(Meshing, DuplexBedSeamMeshesWithoutCrashing) {
+    const std::string scene = test::source_path("tests/data/duplex-crash/scene.json");
+    ASSERT_TRUE(meshes_in_a_child(scene, MeshingOptions{}));
+    Scene s = read_scene_file(scene);
+    MeshingStats st;
+    PatchMesh m = mesh_scene(s, MeshingOptions{}, &st);
+    EXPECT_EQ(st.recovered_regions, 0u);
+    EXPECT_EQ(st.fallback_regions, 0u);
+    EXPECT_EQ(st.regions, 4u);  // the bed's plane, two slab triangles, the lamp
+    EXPECT_NEAR(st.mesh_area, st.region_area, 1e-6 * st.region_area);
+    EXPECT_NEAR(st.region_area, st.input_area, 1e-6 * st.input_area);
+}
+
+// The whole Duplex apartment (data/duplex/; meshing about 4 s): no region
+// needs CGAL's failure paths, and the patches cover the unions.
+TEST(Meshing, DuplexApartmentMeshesWhole) {
+    const std::string scene = test::source_path("data/duplex/scene.json");
+    MeshingOptions mo;
+    mo.max_patch_area = 0.25;
+    ASSERT_TRUE(meshes_in_a_child(scene, mo));
+    MeshingStats st;
+    PatchMesh m = mesh_scene(read_scene_file(scene), mo, &st);
+    EXPECT_GT(st.regions, 7000u);
+    EXPECT_EQ(st.recovered_regions, 0u);
+    EXPECT_EQ(st.dropped_area, 0.0);
+    for (size_t i = 0; i < m.size(); ++i) ASSERT_LE(m.area[i], 0.25 * (1 + 1e-9)) << "patch " << i;
+    EXPECT_NEAR(st.mesh_area, st.region_area, 1e-6 * st.region_area);
+}
+
+// Simplification may not carry one ring across another: here the outer
+// ring's bottom bulges 2 µm out at x = 0.5 (below the 10 µm simplification
+// tolerance) and a hole reaches 1 µm into the bulge. Dropping the bulge's
+// vertex would leave the hole's apex outside the outer ring.
+TEST(Meshing, SimplificationKeepsHolesInside) {
+    const std::vector<Ring2> polygons{{{0, 0}, {0.5, -2e-6}, {1, 0}, {1, 1}, {0, 1}}};
+    const std::vector<Ring2> covered{{{0.5, -1e-6}, {0.6, 0.5}, {0.4, 0.5}}};
+    RegionTriangles rt = mesh_region(polygons, 0.05, 0.125, 1e-5, {}, covered);
+    EXPECT_TRUE(rt.failure.empty()) << rt.failure;
+    EXPECT_TRUE(rt.refined);
+    ASSERT_EQ(rt.boundary.size(), 2u);
+    const std::vector<Ring2> outer{rt.boundary[0]};
+    for (const Vec2& p : rt.boundary[1]) {
+        const bool on_or_in = inside_rings(outer, p);
+        EXPECT_TRUE(on_or_in) << "hole vertex (" << p.x << ", " << p.y << ") outside the outer ring";
+    }
+    double area = 0;
+    for (size_t k = 0; k < rt.tri.size(); k += 3) {
+        const Vec2 &a = rt.points[rt.tri[k]], &b = rt.points[rt.tri[k + 1]], &c = rt.points[rt.tri[k + 2]];
+        area += 0.5 * ((b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y));
+    }
+    EXPECT_NEAR(area, rt.union_area, 1e-9);
+    EXPECT_NEAR(rt.union_area, 1 + 1e-6 - 0.5 * 0.2 * (0.5 + 1e-6), 1e-12);
+}
+
+// Rings can cross without any simplification: the unit square less a
+// triangle over its bottom edge (whose side meets y = 0 at x ≈ 5/14, rounded
+// to a double 1.8e-17 to the left) and less a hole whose corner is a double
+// 4.4e-17 above y = 0, just inside that side in exact arithmetic and just
+// outside it once x = 5/14 is rounded. (Found by a search over doubles.)
+// CGAL's refinement on these rings segfaulted; they are triangulated without
+// refinement instead, and the region is reported.
+TEST(Meshing, RingsThatCrossAfterRoundingAreNotRefined) {
+    const std::vector<Ring2> square{{{0, 0}, {1, 0}, {1, 1}, {0, 1}}};
+    const std::vector<Ring2> covered{{{0.1, -0.3}, {0.7, 0.4}, {1.5, -0.3}},
+                                     {{0.35714285714285715, 4.423544863740858e-17},
+                                      {0.15714285714285715, 0.3},
+                                      {0.05714285714285715, 0.1}}};
+    ASSERT_TRUE(finishes_in_a_child([&] { mesh_region(square, 0.05, 0.125, 1e-5, {}, covered); }));
+    RegionTriangles rt = mesh_region(square, 0.05, 0.125, 1e-5, {}, covered);
+    EXPECT_NE(rt.failure.find("cross"), std::string::npos) << rt.failure;
+    EXPECT_FALSE(rt.refined);
+    ASSERT_EQ(rt.boundary.size(), 2u);
+    double area = 0;
+    for (size_t k = 0; k < rt.tri.size(); k += 3) {
+        const Vec2 &a = rt.points[rt.tri[k]], &b = rt.points[rt.tri[k + 1]], &c = rt.points[rt.tri[k + 2]];
+        area += 0.5 * ((b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y));
+    }
+    EXPECT_NEAR(area, rt.union_area, 1e-12);
+}
+
+// A ring thinner than the simplification tolerance (a zero-width seam, a
+// sliver 1 µm high beside a square) is no surface to light: it goes, and
+// its area is reported as dropped.
+TEST(Meshing, SliversThinnerThanTheToleranceAreDroppedAndReported) {
+    const std::vector<Ring2> polygons{{{0, 0}, {1, 0}, {1, 1}, {0, 1}}, {{2, 0}, {2.1, 0}, {2.05, 1e-6}}};
+    RegionTriangles rt = mesh_region(polygons, 0.05, 0.125, 1e-5);
+    EXPECT_TRUE(rt.failure.empty()) << rt.failure;
+    EXPECT_EQ(rt.boundary.size(), 1u);
+    EXPECT_NEAR(rt.dropped_area, 0.5 * 0.1 * 1e-6, 1e-15);
+    EXPECT_NEAR(rt.union_area, 1.0, 1e-12);
+    for (const Vec2& p : rt.points) EXPECT_LE(p.x, 1.0);
+}
+
+// An allocation that fails is a limit (exit status 3), never a geometric
+// failure: meshing must not swallow std::bad_alloc and carry on with less.
+// The hook below makes the n-th allocation after it is armed fail; the test
+// arms it at every point of meshing a small scene (a union, a cover, contact
+// edges, refinement) and requires that each failure reaches the caller.
+namespace {
+std::atomic<long> fail_in{-1};  // allocations until the one that fails; negative: none
+std::atomic<long> allocations{0};
+std::atomic<bool> failed{false};
+}  // namespace
+
+void* operator new(std::size_t n) {
+    allocations.fetch_add(1, std::memory_order_relaxed);
+    if (fail_in.load(std::memory_order_relaxed) >= 0 && fail_in.fetch_sub(1) == 0) {
+        failed = true;
+        throw std::bad_alloc();
+    }
+    if (void* p = std::malloc(n ? n : 1)) return p;
+    throw std::bad_alloc();
+}
+// (GCC warns of free() on memory from new, not seeing that this new is malloc.)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
+
+TEST(MeshingFailures, AFailedAllocationIsNeverSwallowed) {
+    Scene s;
+    int floor = test::grey(s, "floor", 0.5), rug = test::grey(s, "rug", 0.3), block = test::grey(s, "block", 0.6);
+    s.add_polygon(test::rect_z(0, 0, 2, 1, 0, true, floor));
+    s.add_polygon(test::rect_z(1, 0, 3, 1, 0, true, floor));  // overlaps the first: a union
+    s.add_polygon(test::rect_z(2.5, 0, 3.5, 1, 0, true, rug));  // coincident: a cover
+    test::add_block_sides(s, test::turned_square(1, 0.5, 0, 0.2, 0.3), 0, 0.5, block);  // contact edges
+    MeshingOptions mo;
+    mo.max_patch_area = 0.02;
+    MeshingStats st;
+    mesh_scene(s, mo);  // CGAL's first call allocates once-only state
+    const long before = allocations;
+    const size_t patches = mesh_scene(s, mo, &st).size();
+    const long total = allocations - before;
+    ASSERT_GT(st.contact_edges, 0u);
+    ASSERT_GT(st.covered_area, 0.0);
+    ASSERT_GT(total, 1000);
+    size_t thrown = 0, trials = 0;
+    for (long n = 0; n < total; n += total / 500 + 1, ++trials) {
+        failed = false;
+        fail_in = n;
+        bool threw = false;
+        size_t got = 0;
+        try {
+            got = mesh_scene(s, mo).size();
+        } catch (const std::bad_alloc&) {
+            threw = true;
+        }
+        fail_in = -1;
+        ASSERT_TRUE(failed) << "allocation " << n << " of " << total << " was not reached";
+        EXPECT_TRUE(threw) << "allocation " << n << " of " << total << " failed, and meshing returned " << got
+                           << " patches (" << patches << " without the failure)";
+        thrown += threw;
+    }
+    EXPECT_EQ(thrown, trials);
 }
