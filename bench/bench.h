@@ -7,11 +7,14 @@
 namespace radsim {
 
 struct BenchOptions {
-    std::string what = "all";  // solvers | views | switches | effort | scaling | direct | sensors | all
+    std::string what =
+        "all";  // solvers | views | switches | effort | scaling | direct | sensors | all
     std::string out = "bench-out";
-    std::string radiance;      // directory of Radiance's binaries (rtrace, oconv) for `effort`
-    std::vector<std::string> scenes;  // bundled scenes for `effort` and `scaling` (empty: their defaults)
-    double tolerance = 0;      // `switches`: run at this --tolerance instead of each scene's (0: the scene's)
+    std::string radiance;  // directory of Radiance's binaries (rtrace, oconv) for `effort`
+    std::vector<std::string>
+        scenes;  // bundled scenes for `effort` and `scaling` (empty: their defaults)
+    double tolerance =
+        0;  // `switches`: run at this --tolerance instead of each scene's (0: the scene's)
 };
 // `radsim bench WHAT`: tables to stdout and OUT/*.csv, charts OUT/*.png.
 int run_bench(const BenchOptions& b);
@@ -19,8 +22,10 @@ int run_bench(const BenchOptions& b);
 // The studies; each returns an exit status (0: ran).
 int bench_solvers(const std::string& out);
 int bench_views(const std::string& out);
-int bench_switches(const std::string& out, const std::vector<std::string>& scenes, double tolerance);
-int bench_effort(const std::string& out, const std::string& radiance_dir, const std::vector<std::string>& scenes);
+int bench_switches(const std::string& out, const std::vector<std::string>& scenes,
+                   double tolerance);
+int bench_effort(const std::string& out, const std::string& radiance_dir,
+                 const std::vector<std::string>& scenes);
 int bench_scaling(const std::string& out, const std::vector<std::string>& scenes);
 int bench_direct(const std::string& out, const std::vector<std::string>& scenes);
 int bench_sensors(const std::string& out, const std::vector<std::string>& scenes);

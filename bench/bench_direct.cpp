@@ -16,24 +16,24 @@
 // rays), and the per-patch relative RMS difference against the brute force
 // with the brute force's own share of it (its variance), so that what is
 // radsim's follows as sqrt(diff² - noise²). Table: OUT/direct.csv.
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 
-#include <tbb/parallel_for.h>
-
-#include "bench/bench_util.h"
 #include "bench/bench.h"
-#include "pipeline/bundled_data.h"
+#include "bench/bench_util.h"
 #include "core/error.h"
 #include "core/sampling.h"
 #include "core/scene_reader.h"
 #include "meshing/mesher.h"
+#include "pipeline/bundled_data.h"
+#include "solvers/geometry/visibility.h"
 #include "solvers/lights/direct_light.h"
 #include "solvers/radiosity/form_factors.h"
-#include "solvers/geometry/visibility.h"
 
 namespace radsim {
 
@@ -63,20 +63,24 @@ DirectFigures compare(const SceneGeometry& geo, const FormFactors& ff, int point
     // Every parallel loop below polls the stop flag per item (core/error.h).
     tbb::parallel_for(size_t(0), m.size(), [&](size_t r) {
         if (!m.exitance[r].is_zero() || stop_signal()) return;
-        for (Eigen::SparseMatrix<float, Eigen::RowMajor, int>::InnerIterator it(ff.G, int(r)); it; ++it)
+        for (Eigen::SparseMatrix<float, Eigen::RowMajor, int>::InnerIterator it(ff.G, int(r)); it;
+             ++it)
             if (!m.exitance[size_t(it.col())].is_zero()) got[r] += it.value();
         got[r] /= m.area[r];
         Rng rng(0xb27e, r + 1);
         double s = 0, s2 = 0;
         for (int k = 0; k < points; ++k) {
-            const Vec3 p = geo.offset(geo.sample_point(int(r), rng.uniform(), rng.uniform()), int(r));
+            const Vec3 p =
+                geo.offset(geo.sample_point(int(r), rng.uniform(), rng.uniform()), int(r));
             double sk = 0;
             for (int j = 0; j < samples; ++j) {
-                size_t idx = size_t(std::lower_bound(cdf.begin(), cdf.end(), rng.uniform()) - cdf.begin());
+                size_t idx =
+                    size_t(std::lower_bound(cdf.begin(), cdf.end(), rng.uniform()) - cdf.begin());
                 const int e = em[std::min(idx, em.size() - 1)];
                 const Vec3 q = geo.sample_point(e, rng.uniform(), rng.uniform());
                 const Vec3 dv = q - p;
-                const double r2 = length2(dv), cp = dot(dv, m.normal[r]), ce = -dot(dv, m.normal[size_t(e)]);
+                const double r2 = length2(dv), cp = dot(dv, m.normal[r]),
+                             ce = -dot(dv, m.normal[size_t(e)]);
                 if (!(r2 > 0) || cp <= 0 || ce <= 0) continue;
                 Ray ray{p, dv, 0, 1 - geo.epsilon() / std::sqrt(r2)};
                 if (ray.tfar > 0 && blocked_short_of(geo, ray, m.region[size_t(e)])) continue;
@@ -113,7 +117,8 @@ DirectFigures compare(const SceneGeometry& geo, const FormFactors& ff, int point
         int hit = 0;
         for (int i = 0; i < rays; ++i) {
             Vec3 p = geo.offset(geo.sample_point(e, rng.uniform(), rng.uniform()), e);
-            Vec3 dir = to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()), m.normal[size_t(e)]);
+            Vec3 dir = to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()),
+                                m.normal[size_t(e)]);
             Ray ray{p, dir, 0, HUGE_VAL};
             int j = geo.classify(ray, geo.tracer().intersect(ray));
             hit += j >= 0 && m.exitance[size_t(j)].is_zero();
@@ -130,10 +135,12 @@ DirectFigures compare(const SceneGeometry& geo, const FormFactors& ff, int point
 int bench_direct(const std::string& out, const std::vector<std::string>& scenes) {
     using namespace bench;
     std::ofstream csv(out + "/direct.csv");
-    csv << "scene,patches,emitting,points,direct_s,rays,sum_radsim,sum_brute,sum_brute_sigma,sum_emitter_rays,"
+    csv << "scene,patches,emitting,points,direct_s,rays,sum_radsim,sum_brute,sum_brute_sigma,sum_"
+           "emitter_rays,"
            "patch_rel_rms_diff,patch_rel_rms_brute_noise,patch_rel_rms_radsim\n";
-    std::printf("%-16s %8s %5s %6s %8s %11s %11s %11s %9s %11s %8s %8s %8s\n", "scene", "patches", "emit", "points",
-                "direct_s", "rays", "sum_radsim", "sum_brute", "sigma", "sum_emitrays", "diff", "noise", "radsim");
+    std::printf("%-16s %8s %5s %6s %8s %11s %11s %11s %9s %11s %8s %8s %8s\n", "scene", "patches",
+                "emit", "points", "direct_s", "rays", "sum_radsim", "sum_brute", "sigma",
+                "sum_emitrays", "diff", "noise", "radsim");
     std::string data = bundled_scene_path();
     data = data.substr(0, data.rfind("/cornell-box/"));
     for (const std::string& name : scenes) {
@@ -152,7 +159,8 @@ int bench_direct(const std::string& out, const std::vector<std::string>& scenes)
         none.accurate_direct = false;
         auto t0 = std::chrono::steady_clock::now();
         FormFactors base = compute_form_factors(geo, none);
-        double t_rows = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        double t_rows =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         t0 = std::chrono::steady_clock::now();
         FormFactors ff = compute_form_factors(geo, fo);
         double t_all = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -160,18 +168,25 @@ int bench_direct(const std::string& out, const std::vector<std::string>& scenes)
         const size_t rays = ff.rays > base.rays ? ff.rays - base.rays : 0;
         const int points = 128;
         DirectFigures d = compare(geo, ff, points, 64);
-        const double own = std::sqrt(std::max(0.0, d.diff_rms * d.diff_rms - d.noise_rms * d.noise_rms));
-        std::printf("%-16s %8zu %5zu %6d %8.2f %11zu %11.5g %11.5g %9.2g %11.5g %8.4f %8.4f %8.4f\n", name.c_str(),
-                    mesh.size(), ff.emitter_patches, ff.emitter_points, seconds, rays, d.radsim, d.brute, d.brute_sigma,
-                    d.emitters, d.diff_rms, d.noise_rms, own);
-        csv << name << "," << mesh.size() << "," << ff.emitter_patches << "," << ff.emitter_points << "," << seconds
-            << "," << rays << "," << d.radsim << "," << d.brute << "," << d.brute_sigma << "," << d.emitters << ","
-            << d.diff_rms << "," << d.noise_rms << "," << own << "\n";
+        const double own =
+            std::sqrt(std::max(0.0, d.diff_rms * d.diff_rms - d.noise_rms * d.noise_rms));
+        std::printf(
+            "%-16s %8zu %5zu %6d %8.2f %11zu %11.5g %11.5g %9.2g %11.5g %8.4f %8.4f %8.4f\n",
+            name.c_str(), mesh.size(), ff.emitter_patches, ff.emitter_points, seconds, rays,
+            d.radsim, d.brute, d.brute_sigma, d.emitters, d.diff_rms, d.noise_rms, own);
+        csv << name << "," << mesh.size() << "," << ff.emitter_patches << "," << ff.emitter_points
+            << "," << seconds << "," << rays << "," << d.radsim << "," << d.brute << ","
+            << d.brute_sigma << "," << d.emitters << "," << d.diff_rms << "," << d.noise_rms << ","
+            << own << "\n";
         std::fflush(stdout);
     }
-    std::printf("(sums: sum_r A_r F_{r->emitters} in m²; brute force: random points x 64 random emitter points per\n"
-                " patch, sigma its standard error; emitrays: 65536 cosine rays per emitter patch; per-patch columns:\n"
-                " relative RMS, area-weighted, of radsim - brute, of the brute force's own noise, and radsim's part)\n");
+    std::printf(
+        "(sums: sum_r A_r F_{r->emitters} in m²; brute force: random points x 64 random emitter "
+        "points per\n"
+        " patch, sigma its standard error; emitrays: 65536 cosine rays per emitter patch; "
+        "per-patch columns:\n"
+        " relative RMS, area-weighted, of radsim - brute, of the brute force's own noise, and "
+        "radsim's part)\n");
     std::printf("wrote %s/direct.csv\n", out.c_str());
     return 0;
 }

@@ -28,14 +28,14 @@
 #include <fstream>
 #include <sstream>
 
-#include "bench/bench_util.h"
 #include "bench/bench.h"
-#include "pipeline/bundled_data.h"
-#include "pipeline/pipeline.h"
+#include "bench/bench_util.h"
 #include "core/error.h"
 #include "core/photometry.h"
 #include "core/radiance_export.h"
 #include "core/scene_reader.h"
+#include "pipeline/bundled_data.h"
+#include "pipeline/pipeline.h"
 #include "viewer/chart.h"
 
 namespace radsim {
@@ -88,14 +88,16 @@ const RadianceEffort kRadianceLadder[] = {
     {"ab8 ad16384", 8, 16384, 0.01, 1e-5},
 };
 
-std::vector<std::string> rtrace_args(const std::string& bin, const RadianceEffort& e, const std::string& oct) {
+std::vector<std::string> rtrace_args(const std::string& bin, const RadianceEffort& e,
+                                     const std::string& oct) {
     auto s = [](double v) {
         std::ostringstream o;
         o << v;
         return o.str();
     };
-    return {bin + "/rtrace", "-h", "-I+", "-w", "-n", "2", "-ab", s(e.ab), "-ad", s(e.ad), "-aa", "0",
-            "-ds", s(e.ds), "-dj", "0", "-lr", "-12", "-lw", s(e.lw), oct};
+    return {bin + "/rtrace", "-h",  "-I+",   "-w",  "-n",  "2",     "-ab",
+            s(e.ab),         "-ad", s(e.ad), "-aa", "0",   "-ds",   s(e.ds),
+            "-dj",           "0",   "-lr",   "-12", "-lw", s(e.lw), oct};
 }
 
 // Radiance's binaries: --radiance DIR, $RADSIM_RADIANCE, or the copy that
@@ -108,7 +110,8 @@ std::string find_radiance(const std::string& given) {
     // The checkout this radsim was built from, then the working directory.
     std::string root = bundled_scene_path();
     root = root.substr(0, root.rfind("/data/"));
-    for (const std::string& at : {root + "/.venv-radiance/bin-dir", std::string(".venv-radiance/bin-dir")}) {
+    for (const std::string& at :
+         {root + "/.venv-radiance/bin-dir", std::string(".venv-radiance/bin-dir")}) {
         std::ifstream f(at);
         std::string line;
         if (std::getline(f, line)) cand.push_back(line);
@@ -143,19 +146,22 @@ struct Ctx {
 void record(Ctx& c, const std::string& scene, const Point& p, std::vector<Point>& pts) {
     char b[32] = "-";
     if (p.b_rms >= 0) std::snprintf(b, sizeof b, "%9.2e", p.b_rms);
-    std::printf("%-12s %-9s %-20s %-18s %8zu %9.2f %12zu %8.0f %9.2e %9.2e %9s\n", scene.c_str(), p.program.c_str(),
-                p.method.c_str(), p.effort.c_str(), p.patches, p.seconds, p.rays, p.peak_mb, p.rms, p.max, b);
+    std::printf("%-12s %-9s %-20s %-18s %8zu %9.2f %12zu %8.0f %9.2e %9.2e %9s\n", scene.c_str(),
+                p.program.c_str(), p.method.c_str(), p.effort.c_str(), p.patches, p.seconds, p.rays,
+                p.peak_mb, p.rms, p.max, b);
     std::fflush(stdout);
-    c.csv << scene << "," << p.program << "," << p.method << "," << p.effort << "," << p.patches << "," << p.seconds
-          << "," << p.rays << "," << p.peak_mb << "," << p.rms << "," << p.max << ",";
+    c.csv << scene << "," << p.program << "," << p.method << "," << p.effort << "," << p.patches
+          << "," << p.seconds << "," << p.rays << "," << p.peak_mb << "," << p.rms << "," << p.max
+          << ",";
     if (p.b_rms >= 0) c.csv << p.b_rms;
     c.csv << "\n";
     c.csv.flush();
     pts.push_back(p);
 }
 
-Point run_radsim(const Scene& scene, const Settings& st, const std::string& method, const std::string& effort,
-                 const std::vector<Rgb>& ref, const PatchReference& bref) {
+Point run_radsim(const Scene& scene, const Settings& st, const std::string& method,
+                 const std::string& effort, const std::vector<Rgb>& ref,
+                 const PatchReference& bref) {
     RunOptions ro;
     ro.settings = st;
     const double rss0 = reset_peak_memory();
@@ -176,13 +182,14 @@ Point run_radsim(const Scene& scene, const Settings& st, const std::string& meth
 }
 
 // Runs oconv once and rtrace at one effort; false when Radiance failed.
-bool run_radiance(const Ctx& c, const std::string& dir, const RadianceEffort& e, size_t n, const std::vector<Rgb>& ref,
-                  Point& p, std::vector<Rgb>* values = nullptr) {
+bool run_radiance(const Ctx& c, const std::string& dir, const RadianceEffort& e, size_t n,
+                  const std::vector<Rgb>& ref, Point& p, std::vector<Rgb>* values = nullptr) {
     auto env = radiance_env(c.radiance);
-    ProcessResult oc = run_process({c.radiance + "/oconv", dir + "/scene.rad"}, "", dir + "/scene.oct", env);
+    ProcessResult oc =
+        run_process({c.radiance + "/oconv", dir + "/scene.rad"}, "", dir + "/scene.oct", env);
     if (oc.status != 0) return false;
-    ProcessResult rt = run_process(rtrace_args(c.radiance, e, dir + "/scene.oct"), dir + "/sensors.pts",
-                                   dir + "/irradiance.txt", env);
+    ProcessResult rt = run_process(rtrace_args(c.radiance, e, dir + "/scene.oct"),
+                                   dir + "/sensors.pts", dir + "/irradiance.txt", env);
     std::vector<Rgb> v = read_rtrace_output(dir + "/irradiance.txt", n);
     if (rt.status != 0 || v.size() != n) return false;
     p = Point{"radiance", "rtrace -I", e.label};
@@ -202,10 +209,12 @@ void chart(const Ctx& c, const std::string& scene, const std::vector<Point>& pts
     std::vector<std::string> methods;
     // The solvers at default settings are one series of separate points.
     auto series_of = [](const Point& p) {
-        return p.program + " " + (p.method.rfind("solver ", 0) == 0 ? std::string("solvers (default)") : p.method);
+        return p.program + " " +
+               (p.method.rfind("solver ", 0) == 0 ? std::string("solvers (default)") : p.method);
     };
     for (const Point& p : pts)
-        if (std::find(methods.begin(), methods.end(), series_of(p)) == methods.end()) methods.push_back(series_of(p));
+        if (std::find(methods.begin(), methods.end(), series_of(p)) == methods.end())
+            methods.push_back(series_of(p));
     for (const std::string& m : methods) {
         ChartSeries s{m, {}, {}};
         s.markers_only = m.find("solvers") != std::string::npos;
@@ -219,7 +228,8 @@ void chart(const Ctx& c, const std::string& scene, const std::vector<Point>& pts
 }
 
 // The cheapest run of `program` whose error is at most `err`, or null.
-const Point* cheapest_within(const std::vector<Point>& pts, const std::string& program, double err) {
+const Point* cheapest_within(const std::vector<Point>& pts, const std::string& program,
+                             double err) {
     const Point* best = nullptr;
     for (const Point& p : pts)
         if (p.program == program && p.rms <= err && (!best || p.seconds < best->seconds)) best = &p;
@@ -257,8 +267,11 @@ void bench_scene(Ctx& c, const std::string& data, const std::string& name) {
         std::vector<Rgb> b = reference_sensors(geo, scene, c.reference_samples / 2, 7777777);
         ref.resize(n);
         for (size_t i = 0; i < n; ++i) ref[i] = (a[i] + b[i]) * 0.5;
-        std::printf("%s: reference = path tracing, %d samples at each of %zu sensor points, %.1f s; its own noise "
-                    "about %.4f rel RMS\n", name.c_str(), c.reference_samples, n, now() - t0, 0.5 * rel_rms(a, b));
+        std::printf(
+            "%s: reference = path tracing, %d samples at each of %zu sensor points, %.1f s; its "
+            "own noise "
+            "about %.4f rel RMS\n",
+            name.c_str(), c.reference_samples, n, now() - t0, 0.5 * rel_rms(a, b));
     }
     // The patch radiosity's reference on the scene's own mesh: exact for the
     // furnace; elsewhere two independent solves (seeds apart from the runs') at half of
@@ -285,12 +298,14 @@ void bench_scene(Ctx& c, const std::string& data, const std::string& name) {
             solve_at(64, 1, a);
             bref.area = a.mesh.area;
             const Material& m = scene.materials[0];
-            bref.reflected.assign(a.mesh.size(), Rgb(m.exitance.r * m.reflectance.r / (1 - m.reflectance.r),
-                                                     m.exitance.g * m.reflectance.g / (1 - m.reflectance.g),
-                                                     m.exitance.b * m.reflectance.b / (1 - m.reflectance.b)));
+            bref.reflected.assign(a.mesh.size(),
+                                  Rgb(m.exitance.r * m.reflectance.r / (1 - m.reflectance.r),
+                                      m.exitance.g * m.reflectance.g / (1 - m.reflectance.g),
+                                      m.exitance.b * m.reflectance.b / (1 - m.reflectance.b)));
         } else {
             int rays = int(std::clamp(2e8 / double(patches), 4096.0, 16384.0)) / 2;
-            // Seeds apart from the runs' own (base.seed): a run must not share its rays with its reference.
+            // Seeds apart from the runs' own (base.seed): a run must not share its rays with its
+            // reference.
             std::vector<Rgb> ra, rb;
             {
                 RunResult a;
@@ -305,14 +320,18 @@ void bench_scene(Ctx& c, const std::string& data, const std::string& name) {
             }
             bref.reflected.resize(ra.size());
             for (size_t i = 0; i < ra.size(); ++i) bref.reflected[i] = (ra[i] + rb[i]) * 0.5;
-            std::printf("%s: patch reference = two solves at %d rays per patch, %.1f s; its own noise about %.4f rel "
-                        "RMS\n", name.c_str(), rays, now() - t1, 0.5 * rel_rms(ra, rb, &bref.area));
+            std::printf(
+                "%s: patch reference = two solves at %d rays per patch, %.1f s; its own noise "
+                "about %.4f rel "
+                "RMS\n",
+                name.c_str(), rays, now() - t1, 0.5 * rel_rms(ra, rb, &bref.area));
         }
     }
     {
         std::ofstream f(c.out + "/reference-" + name + ".txt");
         f.precision(9);
-        f << "# sensor irradiance R G B (W/m2), in the order of sensors.csv: the reference of bench effort\n";
+        f << "# sensor irradiance R G B (W/m2), in the order of sensors.csv: the reference of "
+             "bench effort\n";
         for (const Rgb& v : ref) f << v.r << " " << v.g << " " << v.b << "\n";
     }
     std::vector<Point> pts;
@@ -347,7 +366,8 @@ void bench_scene(Ctx& c, const std::string& data, const std::string& name) {
         const char* solver = solver_name(method);
         Settings st = base;
         st.solver = method;
-        record(c, name, run_radsim(scene, st, std::string("solver ") + solver, "default", ref, bref), pts);
+        record(c, name,
+               run_radsim(scene, st, std::string("solver ") + solver, "default", ref, bref), pts);
     }
     if (!furnace && !c.radiance.empty()) {
         std::string dir = c.out + "/radiance-" + name;
@@ -358,15 +378,18 @@ void bench_scene(Ctx& c, const std::string& data, const std::string& name) {
             if (big && e.ab > 6) continue;
             Point p;
             if (!run_radiance(c, dir, e, n, ref, p)) {
-                std::printf("%s: Radiance failed at %s (see %s)\n", name.c_str(), e.label, dir.c_str());
+                std::printf("%s: Radiance failed at %s (see %s)\n", name.c_str(), e.label,
+                            dir.c_str());
                 break;
             }
             record(c, name, p, pts);
         }
         if (!pts.empty() && pts.back().program == "radiance")
-            std::printf("%s: Radiance's longest run (%s) against the path-traced reference: rel RMS %.4f, max %.4f "
-                        "(the two independent estimators agree to that)\n", name.c_str(), pts.back().effort.c_str(),
-                        pts.back().rms, pts.back().max);
+            std::printf(
+                "%s: Radiance's longest run (%s) against the path-traced reference: rel RMS %.4f, "
+                "max %.4f "
+                "(the two independent estimators agree to that)\n",
+                name.c_str(), pts.back().effort.c_str(), pts.back().rms, pts.back().max);
     }
     chart(c, name, pts);
     // The figure users ask for: for each Radiance run, the cheapest radsim run
@@ -376,30 +399,39 @@ void bench_scene(Ctx& c, const std::string& data, const std::string& name) {
             if (rad.program != "radiance") continue;
             const Point* rs = cheapest_within(pts, "radsim", rad.rms);
             if (rs)
-                std::printf("%s: Radiance %s %.4f in %.2f s; radsim %s %.4f in %.2f s: %.3g of Radiance's time\n",
-                            name.c_str(), rad.effort.c_str(), rad.rms, rad.seconds, rs->effort.c_str(), rs->rms,
-                            rs->seconds, rs->seconds / rad.seconds);
+                std::printf(
+                    "%s: Radiance %s %.4f in %.2f s; radsim %s %.4f in %.2f s: %.3g of Radiance's "
+                    "time\n",
+                    name.c_str(), rad.effort.c_str(), rad.rms, rad.seconds, rs->effort.c_str(),
+                    rs->rms, rs->seconds, rs->seconds / rad.seconds);
         }
 }
 
 }  // namespace
 
-int bench_effort(const std::string& out, const std::string& radiance_dir, const std::vector<std::string>& scenes) {
+int bench_effort(const std::string& out, const std::string& radiance_dir,
+                 const std::vector<std::string>& scenes) {
     Ctx c;
     c.out = out;
     c.radiance = find_radiance(radiance_dir);
     if (!radiance_dir.empty() && c.radiance != radiance_dir)
-        throw InputError("radsim bench: --radiance " + radiance_dir + ": no rtrace there (bash scripts/install-radiance.sh prints the directory)");
+        throw InputError(
+            "radsim bench: --radiance " + radiance_dir +
+            ": no rtrace there (bash scripts/install-radiance.sh prints the directory)");
     if (c.radiance.empty())
-        std::printf("Radiance not found (--radiance DIR, $RADSIM_RADIANCE, or bash scripts/install-radiance.sh): "
-                    "radsim only\n");
+        std::printf(
+            "Radiance not found (--radiance DIR, $RADSIM_RADIANCE, or bash "
+            "scripts/install-radiance.sh): "
+            "radsim only\n");
     else
         std::printf("Radiance: %s\n", c.radiance.c_str());
     c.csv.open(out + "/effort.csv");
-    c.csv << "scene,program,method,effort,patches,seconds,rays,memory_mb,sensor_rel_rms,sensor_rel_max,"
+    c.csv << "scene,program,method,effort,patches,seconds,rays,memory_mb,sensor_rel_rms,sensor_rel_"
+             "max,"
              "radiosity_rel_rms\n";
-    std::printf("%-12s %-9s %-20s %-18s %8s %9s %12s %8s %9s %9s %9s\n", "scene", "program", "method", "effort",
-                "patches", "seconds", "rays", "mem_MB", "E_relrms", "E_relmax", "B_relrms");
+    std::printf("%-12s %-9s %-20s %-18s %8s %9s %12s %8s %9s %9s %9s\n", "scene", "program",
+                "method", "effort", "patches", "seconds", "rays", "mem_MB", "E_relrms", "E_relmax",
+                "B_relrms");
     std::string data = bundled_scene_path();
     data = data.substr(0, data.rfind("/cornell-box/"));
     for (const std::string& s : scenes) bench_scene(c, data, s);

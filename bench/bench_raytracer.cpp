@@ -47,12 +47,16 @@ Fixture& fixture(const std::string& name) {
     rtcSetSceneFlags(f->scene, RTC_SCENE_FLAG_ROBUST);
     RTCGeometry g = rtcNewGeometry(f->dev, RTC_GEOMETRY_TYPE_TRIANGLE);
     size_t nt = f->mesh.geom_patch.size();
-    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12, 3 * nt));
-    auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, nt));
+    auto* v = static_cast<float*>(
+        rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12, 3 * nt));
+    auto* idx = static_cast<unsigned*>(
+        rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, nt));
     for (size_t k = 0; k < nt; ++k)
         for (int c = 0; c < 3; ++c) {
             Vec3 p = f->mesh.vertex(f->mesh.geom_patch[k], c);
-            v[9 * k + 3 * c] = float(p.x); v[9 * k + 3 * c + 1] = float(p.y); v[9 * k + 3 * c + 2] = float(p.z);
+            v[9 * k + 3 * c] = float(p.x);
+            v[9 * k + 3 * c + 1] = float(p.y);
+            v[9 * k + 3 * c + 2] = float(p.z);
             idx[3 * k + c] = unsigned(3 * k + c);
         }
     rtcSetGeometryBuildQuality(g, RTC_BUILD_QUALITY_HIGH);
@@ -67,10 +71,12 @@ Fixture& fixture(const std::string& name) {
     for (size_t k = 0; k < N; ++k) {
         int p = int(rng.next() % f->mesh.size());
         Vec3 o = f->geo->offset(f->geo->sample_point(p, rng.uniform(), rng.uniform()), p);
-        Vec3 d = to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()), f->mesh.normal[p]);
+        Vec3 d =
+            to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()), f->mesh.normal[p]);
         f->incoherent.push_back({o, d, 0, HUGE_VAL});
-        Vec3 dc = to_world(sample_cosine_hemisphere(van_der_corput(uint32_t(k), 0), sobol2(uint32_t(k), 0)),
-                           f->mesh.normal[f->mesh.size() / 2]);
+        Vec3 dc = to_world(
+            sample_cosine_hemisphere(van_der_corput(uint32_t(k), 0), sobol2(uint32_t(k), 0)),
+            f->mesh.normal[f->mesh.size() / 2]);
         f->coherent.push_back({centre, dc, 0, HUGE_VAL});
     }
     return *f;
@@ -86,13 +92,17 @@ void BM_Interface(benchmark::State& st) {
     std::vector<uint8_t> out(rays.size());
     for (auto _ : st) {
         arena.execute([&] {
-            tbb::parallel_for(tbb::blocked_range<size_t>(0, rays.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
-                f.geo->tracer().occluded_batch(rays.data() + r.begin(), r.size(), out.data() + r.begin(), st.range(1) != 0);
-            });
+            tbb::parallel_for(tbb::blocked_range<size_t>(0, rays.size(), 4096),
+                              [&](const tbb::blocked_range<size_t>& r) {
+                                  f.geo->tracer().occluded_batch(rays.data() + r.begin(), r.size(),
+                                                                 out.data() + r.begin(),
+                                                                 st.range(1) != 0);
+                              });
         });
         benchmark::DoNotOptimize(out.data());
     }
-    st.counters["Mrays/s"] = benchmark::Counter(double(rays.size()) * st.iterations() / 1e6, benchmark::Counter::kIsRate);
+    st.counters["Mrays/s"] = benchmark::Counter(double(rays.size()) * st.iterations() / 1e6,
+                                                benchmark::Counter::kIsRate);
 }
 
 void BM_EmbreeDirect(benchmark::State& st) {
@@ -102,35 +112,51 @@ void BM_EmbreeDirect(benchmark::State& st) {
     std::vector<uint8_t> out(rays.size());
     for (auto _ : st) {
         arena.execute([&] {
-            tbb::parallel_for(tbb::blocked_range<size_t>(0, rays.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
-                RTCIntersectContext ctx;
-                rtcInitIntersectContext(&ctx);
-                ctx.flags = st.range(1) ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
-                RTCRay buf[256];
-                for (size_t s = r.begin(); s < r.end(); s += 256) {
-                    size_t m = std::min<size_t>(256, r.end() - s);
-                    for (size_t i = 0; i < m; ++i) {
-                        const Ray& q = rays[s + i];
-                        RTCRay& o = buf[i];
-                        o.org_x = float(q.org.x); o.org_y = float(q.org.y); o.org_z = float(q.org.z);
-                        o.dir_x = float(q.dir.x); o.dir_y = float(q.dir.y); o.dir_z = float(q.dir.z);
-                        o.tnear = 0; o.tfar = INFINITY; o.time = 0; o.mask = ~0u; o.id = 0; o.flags = 0;
-                    }
-                    rtcOccluded1M(f.scene, &ctx, buf, unsigned(m), sizeof(RTCRay));
-                    for (size_t i = 0; i < m; ++i) out[s + i] = buf[i].tfar < 0;
-                }
-            });
+            tbb::parallel_for(tbb::blocked_range<size_t>(0, rays.size(), 4096),
+                              [&](const tbb::blocked_range<size_t>& r) {
+                                  RTCIntersectContext ctx;
+                                  rtcInitIntersectContext(&ctx);
+                                  ctx.flags = st.range(1) ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
+                                                          : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+                                  RTCRay buf[256];
+                                  for (size_t s = r.begin(); s < r.end(); s += 256) {
+                                      size_t m = std::min<size_t>(256, r.end() - s);
+                                      for (size_t i = 0; i < m; ++i) {
+                                          const Ray& q = rays[s + i];
+                                          RTCRay& o = buf[i];
+                                          o.org_x = float(q.org.x);
+                                          o.org_y = float(q.org.y);
+                                          o.org_z = float(q.org.z);
+                                          o.dir_x = float(q.dir.x);
+                                          o.dir_y = float(q.dir.y);
+                                          o.dir_z = float(q.dir.z);
+                                          o.tnear = 0;
+                                          o.tfar = INFINITY;
+                                          o.time = 0;
+                                          o.mask = ~0u;
+                                          o.id = 0;
+                                          o.flags = 0;
+                                      }
+                                      rtcOccluded1M(f.scene, &ctx, buf, unsigned(m),
+                                                    sizeof(RTCRay));
+                                      for (size_t i = 0; i < m; ++i) out[s + i] = buf[i].tfar < 0;
+                                  }
+                              });
         });
         benchmark::DoNotOptimize(out.data());
     }
-    st.counters["Mrays/s"] = benchmark::Counter(double(rays.size()) * st.iterations() / 1e6, benchmark::Counter::kIsRate);
+    st.counters["Mrays/s"] = benchmark::Counter(double(rays.size()) * st.iterations() / 1e6,
+                                                benchmark::Counter::kIsRate);
 }
 
 void args(benchmark::internal::Benchmark* b) {
     for (int s : {0, 1})
         for (int c : {1, 0})
             for (int t : {1, 2}) b->Args({s, c, t});
-    b->ArgNames({"scene", "coherent", "threads"})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(0.5);
+    b->ArgNames({"scene", "coherent", "threads"})
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime()
+        ->MinTime(0.5);
 }
 
 }  // namespace

@@ -11,11 +11,11 @@
 #include <cstdio>
 #include <fstream>
 
-#include "bench/bench_util.h"
 #include "bench/bench.h"
+#include "bench/bench_util.h"
+#include "core/scene_reader.h"
 #include "pipeline/bundled_data.h"
 #include "pipeline/pipeline.h"
-#include "core/scene_reader.h"
 #include "viewer/chart.h"
 
 namespace radsim {
@@ -23,9 +23,10 @@ namespace radsim {
 int bench_scaling(const std::string& out, const std::vector<std::string>& scenes) {
     using namespace bench;
     std::ofstream csv(out + "/scaling.csv");
-    csv << "scene,max_patch_area,patches,mesh_s,form_factor_s,solve_s,sensors_s,total_s,rays,nonzeros,memory_mb\n";
-    std::printf("%-10s %10s %8s %8s %8s %8s %8s %9s %12s %11s %8s\n", "scene", "area_m2", "patches", "mesh_s", "ff_s",
-                "solve_s", "sens_s", "total_s", "rays", "nnz", "mem_MB");
+    csv << "scene,max_patch_area,patches,mesh_s,form_factor_s,solve_s,sensors_s,total_s,rays,"
+           "nonzeros,memory_mb\n";
+    std::printf("%-10s %10s %8s %8s %8s %8s %8s %9s %12s %11s %8s\n", "scene", "area_m2", "patches",
+                "mesh_s", "ff_s", "solve_s", "sens_s", "total_s", "rays", "nnz", "mem_MB");
     std::string data = bundled_scene_path();
     data = data.substr(0, data.rfind("/cornell-box/"));
     ChartSpec time_chart{"time and memory against patch count", "patches", "seconds / GB", {}};
@@ -66,26 +67,30 @@ int bench_scaling(const std::string& out, const std::vector<std::string>& scenes
                     if (k == s) return v;
                 return 0.0;
             };
-            std::printf("%-10s %10.4g %8zu %8.2f %8.2f %8.2f %8.2f %9.2f %12zu %11ld %8.0f\n", name.c_str(),
-                        st.max_patch_area, r.mesh.size(), stage("mesh"), stage("form_factors"), stage("solve"),
-                        stage("sensors"), t, r.rays, long(r.ff.G.nonZeros()), mem / 1e6);
+            std::printf("%-10s %10.4g %8zu %8.2f %8.2f %8.2f %8.2f %9.2f %12zu %11ld %8.0f\n",
+                        name.c_str(), st.max_patch_area, r.mesh.size(), stage("mesh"),
+                        stage("form_factors"), stage("solve"), stage("sensors"), t, r.rays,
+                        long(r.ff.G.nonZeros()), mem / 1e6);
             std::fflush(stdout);
-            csv << name << "," << st.max_patch_area << "," << r.mesh.size() << "," << stage("mesh") << ","
-                << stage("form_factors") << "," << stage("solve") << "," << stage("sensors") << "," << t << ","
-                << r.rays << "," << r.ff.G.nonZeros() << "," << mem / 1e6 << "\n";
+            csv << name << "," << st.max_patch_area << "," << r.mesh.size() << "," << stage("mesh")
+                << "," << stage("form_factors") << "," << stage("solve") << "," << stage("sensors")
+                << "," << t << "," << r.rays << "," << r.ff.G.nonZeros() << "," << mem / 1e6
+                << "\n";
             patches.push_back(double(r.mesh.size()));
             total.push_back(t);
             ff_time.push_back(stage("form_factors"));
             memory.push_back(mem / 1e9);
         }
-        std::printf("%s: %.0f to %.0f patches: time ~ n^%.2f (form factors n^%.2f), peak memory ~ n^%.2f\n",
-                    name.c_str(), patches.front(), patches.back(), loglog_slope(patches, total),
-                    loglog_slope(patches, ff_time), loglog_slope(patches, memory));
+        std::printf(
+            "%s: %.0f to %.0f patches: time ~ n^%.2f (form factors n^%.2f), peak memory ~ n^%.2f\n",
+            name.c_str(), patches.front(), patches.back(), loglog_slope(patches, total),
+            loglog_slope(patches, ff_time), loglog_slope(patches, memory));
         time_chart.series.push_back({name + " time (s)", patches, total});
         time_chart.series.push_back({name + " peak memory (GB)", patches, memory});
     }
     std::string why = write_loglog_chart(out + "/scaling.png", time_chart);
-    std::printf(why.empty() ? "wrote %s/scaling.png\n" : "no chart %s/scaling.png: %s\n", out.c_str(), why.c_str());
+    std::printf(why.empty() ? "wrote %s/scaling.png\n" : "no chart %s/scaling.png: %s\n",
+                out.c_str(), why.c_str());
     std::printf("wrote %s/scaling.csv\n", out.c_str());
     return 0;
 }

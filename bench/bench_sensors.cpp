@@ -27,21 +27,21 @@
 // part against path tracing to depth 1 (light sampling and emitter hits from
 // the point itself, same samples), the rest against the difference.
 // Table: OUT/sensors.csv, one line per point.
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 
-#include <tbb/parallel_for.h>
-
-#include "bench/bench_util.h"
 #include "bench/bench.h"
-#include "pipeline/bundled_data.h"
-#include "pipeline/pipeline.h"
+#include "bench/bench_util.h"
 #include "core/error.h"
 #include "core/photometry.h"
 #include "core/sampling.h"
 #include "core/scene_reader.h"
+#include "pipeline/bundled_data.h"
+#include "pipeline/pipeline.h"
 #include "solvers/views/path_tracer.h"
 
 namespace radsim {
@@ -49,8 +49,8 @@ namespace radsim {
 namespace {
 
 struct PointReference {
-    double sum = 0;     // of the batch means x their samples (luminance)
-    double sq = 0;      // of the samples' luminance variance x (samples - 1)
+    double sum = 0;  // of the batch means x their samples (luminance)
+    double sq = 0;   // of the samples' luminance variance x (samples - 1)
     long samples = 0;
     double mean() const { return samples > 0 ? sum / samples : 0; }
     // Standard error of the mean, pooled over the batches (the batches'
@@ -71,34 +71,41 @@ Verdict verdict(double radsim, const PointReference& r, double bright, double li
 
 const char* name_of(Verdict v) {
     switch (v) {
-        case Verdict::Pass: return "pass";
-        case Verdict::Fail: return "fail";
-        case Verdict::Undecided: return "undecided";
-        default: return "dim";
+        case Verdict::Pass:
+            return "pass";
+        case Verdict::Fail:
+            return "fail";
+        case Verdict::Undecided:
+            return "undecided";
+        default:
+            return "dim";
     }
 }
 
 struct PatchCheck {
     size_t patches = 0;
-    double direct = 0, rest = 0;     // sum radsim / sum path-traced
-    double mean = 0, mean_se = 0;    // per-patch ratio of B - M
+    double direct = 0, rest = 0;   // sum radsim / sum path-traced
+    double mean = 0, mean_se = 0;  // per-patch ratio of B - M
 };
 
 PatchCheck check_patches(const SceneGeometry& geo, const RunResult& run, int count) {
     const PatchMesh& m = geo.mesh();
     const std::vector<Rgb>& B = run.solution.radiosity;
     PatchCheck c;
-    if (B.size() != m.size() || size_t(run.ff.G.rows()) != m.size()) return c;  // matrix-free: no stored rows
+    if (B.size() != m.size() || size_t(run.ff.G.rows()) != m.size())
+        return c;  // matrix-free: no stored rows
     std::vector<double> cdf(m.size());
     double acc = 0;
     for (size_t j = 0; j < m.size(); ++j) {
-        if (m.exitance[j].is_zero() && !m.reflectance[j].is_zero()) acc += m.area[j] * luminance_y(B[j]);
+        if (m.exitance[j].is_zero() && !m.reflectance[j].is_zero())
+            acc += m.area[j] * luminance_y(B[j]);
         cdf[j] = acc;
     }
     if (!(acc > 0)) return c;
     Rng pick_rng(0x9a7c4, 1);
     std::vector<int> pick(static_cast<size_t>(count));
-    for (int& j : pick) j = int(std::lower_bound(cdf.begin(), cdf.end(), pick_rng.uniform() * acc) - cdf.begin());
+    for (int& j : pick)
+        j = int(std::lower_bound(cdf.begin(), cdf.end(), pick_rng.uniform() * acc) - cdf.begin());
     std::vector<double> rd(pick.size()), rr(pick.size()), pd(pick.size()), pr(pick.size());
     RenderOptions all, direct;
     direct.max_depth = 1;
@@ -106,7 +113,8 @@ PatchCheck check_patches(const SceneGeometry& geo, const RunResult& run, int cou
         if (stop_signal()) return;
         const int j = pick[q];
         Rgb hd(0.0);  // radsim's direct part: sum over the emitters of G_je M_e / A_j
-        for (Eigen::SparseMatrix<float, Eigen::RowMajor, int>::InnerIterator it(run.ff.G, j); it; ++it)
+        for (Eigen::SparseMatrix<float, Eigen::RowMajor, int>::InnerIterator it(run.ff.G, j); it;
+             ++it)
             hd += m.exitance[size_t(it.col())] * double(it.value());
         rd[q] = luminance_y(m.reflectance[j] * hd) / m.area[j];
         rr[q] = luminance_y(B[j] - m.exitance[j]) - rd[q];
@@ -116,8 +124,10 @@ PatchCheck check_patches(const SceneGeometry& geo, const RunResult& run, int cou
         for (int k = 0; k < points; ++k) {
             const Vec3 x = geo.sample_point(j, rng.uniform(), rng.uniform());
             const uint64_t seed = 0x9a7c60000ULL + q * points + uint64_t(k);
-            t += luminance_y(m.reflectance[j] * path_traced_irradiance(geo, x, m.normal[j], samples, seed, all));
-            d += luminance_y(m.reflectance[j] * path_traced_irradiance(geo, x, m.normal[j], samples, ~seed, direct));
+            t += luminance_y(m.reflectance[j] *
+                             path_traced_irradiance(geo, x, m.normal[j], samples, seed, all));
+            d += luminance_y(m.reflectance[j] *
+                             path_traced_irradiance(geo, x, m.normal[j], samples, ~seed, direct));
         }
         pd[q] = d / points;
         pr[q] = (t - d) / points;
@@ -153,9 +163,10 @@ int bench_sensors(const std::string& out, const std::vector<std::string>& scenes
     const int first = 40000, rounds = 6;  // 40k, then doubled up to 64 x 40k
     std::ofstream csv(out + "/sensors.csv"), pcsv(out + "/sensor_patches.csv");
     pcsv << "scene,patches,direct_ratio,rest_ratio,mean_ratio,mean_ratio_se\n";
-    csv << "scene,set,index,x,y,z,nx,ny,nz,radsim_Y,reference_Y,reference_rel_sigma,samples,rel_error,verdict\n";
-    std::printf("%-12s %6s %6s %6s %9s %6s %10s %9s %9s %8s %8s\n", "scene", "points", "pass", "fail", "undecided",
-                "dim", "samples", "rel_rms", "max_err", "radsim_s", "ref_s");
+    csv << "scene,set,index,x,y,z,nx,ny,nz,radsim_Y,reference_Y,reference_rel_sigma,samples,rel_"
+           "error,verdict\n";
+    std::printf("%-12s %6s %6s %6s %9s %6s %10s %9s %9s %8s %8s\n", "scene", "points", "pass",
+                "fail", "undecided", "dim", "samples", "rel_rms", "max_err", "radsim_s", "ref_s");
     std::string data = bundled_scene_path();
     data = data.substr(0, data.rfind("/cornell-box/"));
     for (const std::string& name : scenes) {
@@ -177,7 +188,8 @@ int bench_sensors(const std::string& out, const std::vector<std::string>& scenes
         std::vector<At> at;
         for (size_t s = 0; s < scene.sensor_sets.size(); ++s)
             for (size_t i = 0; i < scene.sensor_sets[s].points.size(); ++i)
-                at.push_back({s, i, scene.sensor_sets[s].points[i].position, scene.sensor_sets[s].points[i].normal});
+                at.push_back({s, i, scene.sensor_sets[s].points[i].position,
+                              scene.sensor_sets[s].points[i].normal});
         if (at.empty()) continue;
 
         // The reference on the run's own geometry: the surfaces are the
@@ -194,7 +206,8 @@ int bench_sensors(const std::string& out, const std::vector<std::string>& scenes
                 double var = 0;
                 // A seed per point and round, apart from every run's own.
                 const uint64_t seed = 0x5e750000ULL + uint64_t(k) * 64 + uint64_t(round);
-                const Rgb e = path_traced_irradiance(geo, at[k].p, at[k].n, samples, seed, po, nullptr, &var);
+                const Rgb e =
+                    path_traced_irradiance(geo, at[k].p, at[k].n, samples, seed, po, nullptr, &var);
                 ref[k].sum += luminance_y(e) * samples;
                 ref[k].sq += var * (samples - 1);
                 ref[k].samples += samples;
@@ -212,11 +225,13 @@ int bench_sensors(const std::string& out, const std::vector<std::string>& scenes
         const double t_ref = now() - t0;
         const PatchCheck pc = check_patches(geo, run, 1000);
         if (pc.patches)
-            std::printf("  %s: %zu patches, reflected radiosity radsim / path traced: direct %.4f, the rest %.4f; per "
-                        "patch %.4f +- %.4f\n",
-                        name.c_str(), pc.patches, pc.direct, pc.rest, pc.mean, pc.mean_se);
-        pcsv << name << "," << pc.patches << "," << pc.direct << "," << pc.rest << "," << pc.mean << "," << pc.mean_se
-             << "\n";
+            std::printf(
+                "  %s: %zu patches, reflected radiosity radsim / path traced: direct %.4f, the "
+                "rest %.4f; per "
+                "patch %.4f +- %.4f\n",
+                name.c_str(), pc.patches, pc.direct, pc.rest, pc.mean, pc.mean_se);
+        pcsv << name << "," << pc.patches << "," << pc.direct << "," << pc.rest << "," << pc.mean
+             << "," << pc.mean_se << "\n";
         double bright = 0;
         for (const PointReference& r : ref) bright = std::max(bright, r.mean());
         // The direct part's reference (path tracing to depth 1, as many samples
@@ -227,9 +242,9 @@ int bench_sensors(const std::string& out, const std::vector<std::string>& scenes
             if ((v != Verdict::Fail && v != Verdict::Undecided) || stop_signal()) return;
             RenderOptions direct_only;
             direct_only.max_depth = 1;
-            ref_direct[k] = luminance_y(path_traced_irradiance(geo, at[k].p, at[k].n,
-                                                               int(std::min(ref[k].samples, 1L << 30)), 0xd1ec7ULL + k,
-                                                               direct_only));
+            ref_direct[k] = luminance_y(path_traced_irradiance(
+                geo, at[k].p, at[k].n, int(std::min(ref[k].samples, 1L << 30)), 0xd1ec7ULL + k,
+                direct_only));
         });
         check_stop();
         size_t count[4] = {0, 0, 0, 0};
@@ -247,30 +262,37 @@ int bench_sensors(const std::string& out, const std::vector<std::string>& scenes
                 worst = std::max(worst, std::fabs(e));
             }
             const At& a = at[k];
-            csv << name << "," << scene.sensor_sets[a.set].name << "," << a.index << "," << a.p.x << "," << a.p.y
-                << "," << a.p.z << "," << a.n.x << "," << a.n.y << "," << a.n.z << "," << y << "," << r << ","
-                << (r > 0 ? ref[k].sigma() / r : 0) << "," << ref[k].samples << "," << e << "," << name_of(v) << "\n";
+            csv << name << "," << scene.sensor_sets[a.set].name << "," << a.index << "," << a.p.x
+                << "," << a.p.y << "," << a.p.z << "," << a.n.x << "," << a.n.y << "," << a.n.z
+                << "," << y << "," << r << "," << (r > 0 ? ref[k].sigma() / r : 0) << ","
+                << ref[k].samples << "," << e << "," << name_of(v) << "\n";
             if (v == Verdict::Fail || v == Verdict::Undecided) {
                 const double rd = ref_direct[k];
                 const double yd = luminance_y(got_direct[k]);
-                std::printf("  %s %s[%zu] at (%.4g %.4g %.4g) n (%.2g %.2g %.2g): radsim %.5g, reference %.5g "
-                            "+- %.2f%% (%ld samples): %+.2f%%, %s; direct %.5g vs %.5g (%+.2f%%), the rest %.5g vs "
-                            "%.5g (%+.2f%%)\n",
-                            name.c_str(), scene.sensor_sets[a.set].name.c_str(), a.index, a.p.x, a.p.y, a.p.z, a.n.x,
-                            a.n.y, a.n.z, y, r, 100 * ref[k].sigma() / r, ref[k].samples, 100 * e, name_of(v), yd, rd,
-                            rd > 0 ? 100 * (yd - rd) / rd : 0.0, y - yd, r - rd,
-                            r - rd > 0 ? 100 * ((y - yd) - (r - rd)) / (r - rd) : 0.0);
+                std::printf(
+                    "  %s %s[%zu] at (%.4g %.4g %.4g) n (%.2g %.2g %.2g): radsim %.5g, reference "
+                    "%.5g "
+                    "+- %.2f%% (%ld samples): %+.2f%%, %s; direct %.5g vs %.5g (%+.2f%%), the rest "
+                    "%.5g vs "
+                    "%.5g (%+.2f%%)\n",
+                    name.c_str(), scene.sensor_sets[a.set].name.c_str(), a.index, a.p.x, a.p.y,
+                    a.p.z, a.n.x, a.n.y, a.n.z, y, r, 100 * ref[k].sigma() / r, ref[k].samples,
+                    100 * e, name_of(v), yd, rd, rd > 0 ? 100 * (yd - rd) / rd : 0.0, y - yd,
+                    r - rd, r - rd > 0 ? 100 * ((y - yd) - (r - rd)) / (r - rd) : 0.0);
             }
         }
-        std::printf("%-12s %6zu %6zu %6zu %9zu %6zu %10ld %9.4f %9.4f %8.1f %8.1f\n", name.c_str(), at.size(), count[0],
-                    count[1], count[2], count[3], total_samples, norm > 0 ? std::sqrt(sq / norm) : 0.0, worst,
-                    t_radsim, t_ref);
+        std::printf("%-12s %6zu %6zu %6zu %9zu %6zu %10ld %9.4f %9.4f %8.1f %8.1f\n", name.c_str(),
+                    at.size(), count[0], count[1], count[2], count[3], total_samples,
+                    norm > 0 ? std::sqrt(sq / norm) : 0.0, worst, t_radsim, t_ref);
         std::fflush(stdout);
         csv.flush();
     }
-    std::printf("(per point: pass when |error| + 3 sigma <= 2%%, fail when |error| - 3 sigma >= 2%%, sigma the\n"
-                " path-traced reference's relative standard error; 40k samples per point, doubled for undecided\n"
-                " points up to 64x; dim: below 1e-3 of the brightest point, not judged)\n");
+    std::printf(
+        "(per point: pass when |error| + 3 sigma <= 2%%, fail when |error| - 3 sigma >= 2%%, sigma "
+        "the\n"
+        " path-traced reference's relative standard error; 40k samples per point, doubled for "
+        "undecided\n"
+        " points up to 64x; dim: below 1e-3 of the brightest point, not judged)\n");
     std::printf("wrote %s/sensors.csv and %s/sensor_patches.csv\n", out.c_str(), out.c_str());
     return 0;
 }

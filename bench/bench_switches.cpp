@@ -4,19 +4,21 @@
 // error against path-traced references.
 #include <sys/stat.h>
 #include <tbb/global_control.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <string>
-#include "bench/bench_util.h"
+
 #include "bench/bench.h"
-#include "pipeline/bundled_data.h"
-#include "pipeline/pipeline.h"
+#include "bench/bench_util.h"
 #include "core/error.h"
 #include "core/photometry.h"
 #include "core/scene_reader.h"
+#include "pipeline/bundled_data.h"
 #include "pipeline/effort.h"
+#include "pipeline/pipeline.h"
 #include "solvers/views/final_gather.h"
 #include "solvers/views/path_tracer.h"
 
@@ -24,11 +26,12 @@ namespace radsim {
 
 using namespace bench;
 
-int bench_switches(const std::string& out, const std::vector<std::string>& scenes, double tolerance) {
+int bench_switches(const std::string& out, const std::vector<std::string>& scenes,
+                   double tolerance) {
     std::ofstream csv(out + "/switches.csv");
     csv << "scene,switch,state,patches,seconds,rays,sensor_rel_rms,radiosity_noise\n";
-    std::printf("%-12s %-18s %-4s %8s %9s %11s %10s %9s\n", "scene", "switch", "on", "patches", "seconds", "rays", "E_relrms",
-                "B_noise");
+    std::printf("%-12s %-18s %-4s %8s %9s %11s %10s %9s\n", "scene", "switch", "on", "patches",
+                "seconds", "rays", "E_relrms", "B_noise");
     std::string data = bundled_scene_path();
     data = data.substr(0, data.rfind("/cornell-box/"));
     for (const std::string& scene_name : scenes) {
@@ -40,10 +43,14 @@ int bench_switches(const std::string& out, const std::vector<std::string>& scene
         PatchMesh mesh = mesh_scene(scene, mo);
         SceneGeometry geo(mesh);
         std::vector<Rgb> ref = reference_sensors(geo, scene, 20000);
-        struct Case { const char* name; bool on; };
-        for (Case c : {Case{"baseline", true}, Case{"skip_visibility", false}, Case{"shaft_culling", false},
-                       Case{"accurate_direct", false}, Case{"near_pairs", true},
-                       Case{"balance_rows", false}, Case{"skip_unlit", false}, Case{"refine", true}}) {
+        struct Case {
+            const char* name;
+            bool on;
+        };
+        for (Case c :
+             {Case{"baseline", true}, Case{"skip_visibility", false}, Case{"shaft_culling", false},
+              Case{"accurate_direct", false}, Case{"near_pairs", true}, Case{"balance_rows", false},
+              Case{"skip_unlit", false}, Case{"refine", true}}) {
             RunOptions ro;
             ro.settings = scene.settings;
             if (std::string(c.name) == "refine") ro.settings.refine_passes = 1;
@@ -76,7 +83,8 @@ int bench_switches(const std::string& out, const std::vector<std::string>& scene
                 SensorOptions sopt;
                 effort_sensor_gather(ro.settings.tolerance, sopt);
                 sopt.shaft_culling = fo.shaft_culling;
-                sensors = flatten(compute_sensors(geo, scene.sensor_sets, sol.radiosity, sopt, &rays));
+                sensors =
+                    flatten(compute_sensors(geo, scene.sensor_sets, sol.radiosity, sopt, &rays));
                 rays += ff.rays;
                 patches = mesh.size();
                 // The patch radiosity's own Monte Carlo noise: a second run with
@@ -96,14 +104,18 @@ int bench_switches(const std::string& out, const std::vector<std::string>& scene
             double t = now() - t0;
             double e = rel_rms(sensors, ref);
             std::printf("%-12s %-18s %-4s %8zu %9.3f %11zu %10.4f %9s\n", name, c.name,
-                        std::string(c.name) == "baseline" ? "-" : (c.on ? "on" : "off"), patches, t, rays, e,
-                        noise < 0 ? "-" : std::to_string(noise).substr(0, 7).c_str());
-            csv << name << "," << c.name << "," << (c.on ? "on" : "off") << "," << patches << "," << t << "," << rays
-                << "," << e << "," << (noise < 0 ? std::string() : std::to_string(noise)) << "\n";
+                        std::string(c.name) == "baseline" ? "-" : (c.on ? "on" : "off"), patches, t,
+                        rays, e, noise < 0 ? "-" : std::to_string(noise).substr(0, 7).c_str());
+            csv << name << "," << c.name << "," << (c.on ? "on" : "off") << "," << patches << ","
+                << t << "," << rays << "," << e << ","
+                << (noise < 0 ? std::string() : std::to_string(noise)) << "\n";
         }
     }
-    std::printf("(sensor error against path tracing with 20000 samples per point, itself about 1%% noisy in dim corners;\n"
-                " B_noise: reflected patch radiosity's rel. RMS difference between two seeds / sqrt 2, area-weighted)\n");
+    std::printf(
+        "(sensor error against path tracing with 20000 samples per point, itself about 1%% noisy "
+        "in dim corners;\n"
+        " B_noise: reflected patch radiosity's rel. RMS difference between two seeds / sqrt 2, "
+        "area-weighted)\n");
     std::printf("wrote %s/switches.csv\n", out.c_str());
     return 0;
 }

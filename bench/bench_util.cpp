@@ -22,10 +22,12 @@ extern char** environ;
 namespace radsim::bench {
 
 double now() {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
 }
 
-double rel_rms(const std::vector<Rgb>& a, const std::vector<Rgb>& ref, const std::vector<double>* w) {
+double rel_rms(const std::vector<Rgb>& a, const std::vector<Rgb>& ref,
+               const std::vector<double>* w) {
     double num = 0, den = 0;
     for (size_t i = 0; i < a.size(); ++i) {
         double wi = w ? (*w)[i] : 1.0;
@@ -46,14 +48,16 @@ double rel_max(const std::vector<Rgb>& a, const std::vector<Rgb>& ref) {
     return mx;
 }
 
-std::vector<Rgb> reference_sensors(const SceneGeometry& geo, const Scene& scene, int samples, uint64_t seed) {
+std::vector<Rgb> reference_sensors(const SceneGeometry& geo, const Scene& scene, int samples,
+                                   uint64_t seed) {
     std::vector<Rgb> out;
     RenderOptions po;
     size_t k = 0;
     for (auto& set : scene.sensor_sets)
         for (auto& p : set.points) {
             check_stop();
-            out.push_back(path_traced_irradiance(geo, p.position, p.normal, samples, seed + k++, po));
+            out.push_back(
+                path_traced_irradiance(geo, p.position, p.normal, samples, seed + k++, po));
         }
     return out;
 }
@@ -76,7 +80,9 @@ double status_field(const std::string& file, const char* key) {
     return 0;
 }
 
-double process_rss(pid_t pid) { return status_field("/proc/" + std::to_string(pid) + "/status", "VmRSS:"); }
+double process_rss(pid_t pid) {
+    return status_field("/proc/" + std::to_string(pid) + "/status", "VmRSS:");
+}
 
 }  // namespace
 
@@ -97,9 +103,11 @@ ProcessResult run_process(const std::vector<std::string>& argv, const std::strin
     ProcessResult res;
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
-    if (!stdin_path.empty()) posix_spawn_file_actions_addopen(&fa, 0, stdin_path.c_str(), O_RDONLY, 0);
+    if (!stdin_path.empty())
+        posix_spawn_file_actions_addopen(&fa, 0, stdin_path.c_str(), O_RDONLY, 0);
     if (!stdout_path.empty())
-        posix_spawn_file_actions_addopen(&fa, 1, stdout_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        posix_spawn_file_actions_addopen(&fa, 1, stdout_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                         0644);
     std::vector<std::string> envs(env);
     for (char** e = environ; *e; ++e) envs.emplace_back(*e);
     std::vector<char*> cargv, cenv;
@@ -112,7 +120,8 @@ ProcessResult run_process(const std::vector<std::string>& argv, const std::strin
     int rc = posix_spawnp(&pid, cargv[0], &fa, nullptr, cargv.data(), cenv.data());
     posix_spawn_file_actions_destroy(&fa);
     if (rc != 0) {
-        std::fprintf(stderr, "radsim bench: cannot run %s: %s\n", argv[0].c_str(), std::strerror(rc));
+        std::fprintf(stderr, "radsim bench: cannot run %s: %s\n", argv[0].c_str(),
+                     std::strerror(rc));
         return res;
     }
     // Peak memory: sum of the resident sets of the process and its children
@@ -129,7 +138,8 @@ ProcessResult run_process(const std::vector<std::string>& argv, const std::strin
             check_stop();
         }
         double rss = process_rss(pid);
-        std::ifstream kids("/proc/" + std::to_string(pid) + "/task/" + std::to_string(pid) + "/children");
+        std::ifstream kids("/proc/" + std::to_string(pid) + "/task/" + std::to_string(pid) +
+                           "/children");
         for (long c; kids >> c;) rss += process_rss(pid_t(c));
         res.max_rss = std::max(res.max_rss, rss);
         ::usleep(10000);

@@ -14,14 +14,16 @@ namespace radsim::bench {
 double now();  // seconds, steady clock
 
 // sqrt(sum w (Y(a)-Y(ref))² / sum w Y(ref)²), on the luminance Y.
-double rel_rms(const std::vector<Rgb>& a, const std::vector<Rgb>& ref, const std::vector<double>* w = nullptr);
+double rel_rms(const std::vector<Rgb>& a, const std::vector<Rgb>& ref,
+               const std::vector<double>* w = nullptr);
 // Largest |Y(a)-Y(ref)|/Y(ref) over points brighter than 1e-3 of the brightest reference.
 double rel_max(const std::vector<Rgb>& a, const std::vector<Rgb>& ref);
 
 // Irradiance at every sensor point by path tracing (independent of the
 // radiosity solution): the reference for rooms without a closed form.
 // Polls the stop flag between points (throws Interrupted, core/error.h).
-std::vector<Rgb> reference_sensors(const SceneGeometry& geo, const Scene& scene, int samples, uint64_t seed = 77);
+std::vector<Rgb> reference_sensors(const SceneGeometry& geo, const Scene& scene, int samples,
+                                   uint64_t seed = 77);
 std::vector<Rgb> flatten(const std::vector<std::vector<SensorReading>>& s);
 
 // Peak resident memory of this process since the last reset (Linux VmHWM;
@@ -32,9 +34,9 @@ double reset_peak_memory();
 double peak_memory_bytes();
 
 struct ProcessResult {
-    int status = -1;        // exit status, or -1 when it could not start or was killed
-    double seconds = 0;     // wall time
-    double max_rss = 0;     // bytes, the largest of the process and its children
+    int status = -1;     // exit status, or -1 when it could not start or was killed
+    double seconds = 0;  // wall time
+    double max_rss = 0;  // bytes, the largest of the process and its children
 };
 // Runs argv[0] (looked up in PATH) with stdin and stdout redirected to files
 // ("" leaves them alone) and `env` ("NAME=value") added to the environment.

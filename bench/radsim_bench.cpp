@@ -30,35 +30,42 @@ int run_bench(const BenchOptions& b) {
     for (const std::string& name : b.scenes) {
         struct stat st {};
         if (::stat((data + "/" + name + "/scene.json").c_str(), &st) != 0)
-            throw InputError("radsim bench: --scenes: '" + name + "' is not a bundled scene (a folder of " + data + ")");
+            throw InputError("radsim bench: --scenes: '" + name +
+                             "' is not a bundled scene (a folder of " + data + ")");
         (void)read_scene_file(data + "/" + name + "/scene.json");
     }
     ::mkdir(b.out.c_str(), 0777);
     const std::string& what = b.what;
     std::vector<std::string> effort_scenes = b.scenes;
-    if (effort_scenes.empty()) effort_scenes = {"furnace", "cornell-box", "office", "two-rooms", "fzk-haus"};
+    if (effort_scenes.empty())
+        effort_scenes = {"furnace", "cornell-box", "office", "two-rooms", "fzk-haus"};
     std::vector<std::string> scaling_scenes = b.scenes;
     if (scaling_scenes.empty()) scaling_scenes = {"office", "fzk-haus"};
     if (what == "solvers") return bench_solvers(b.out);
     if (what == "views") return bench_views(b.out);
     std::vector<std::string> switch_scenes = b.scenes;
     if (switch_scenes.empty())
-        switch_scenes = {"furnace", "luminous-ceiling", "cornell-box", "office", "two-rooms", "fzk-haus"};
+        switch_scenes = {"furnace", "luminous-ceiling", "cornell-box",
+                         "office",  "two-rooms",        "fzk-haus"};
     if (what == "switches") return bench_switches(b.out, switch_scenes, b.tolerance);
     if (what == "effort") return bench_effort(b.out, b.radiance, effort_scenes);
     if (what == "scaling") return bench_scaling(b.out, scaling_scenes);
     std::vector<std::string> direct_scenes = b.scenes;
-    if (direct_scenes.empty()) direct_scenes = {"cornell-box", "office", "two-rooms", "luminous-ceiling", "fzk-haus"};
+    if (direct_scenes.empty())
+        direct_scenes = {"cornell-box", "office", "two-rooms", "luminous-ceiling", "fzk-haus"};
     if (what == "direct") return bench_direct(b.out, direct_scenes);
     std::vector<std::string> sensor_scenes = b.scenes;
     if (sensor_scenes.empty()) sensor_scenes = {"cornell-box", "office", "two-rooms", "fzk-haus"};
     if (what == "sensors") return bench_sensors(b.out, sensor_scenes);
     if (what == "all")
-        return bench_solvers(b.out) | bench_views(b.out) | bench_switches(b.out, switch_scenes, b.tolerance) |
-               bench_effort(b.out, b.radiance, effort_scenes) | bench_scaling(b.out, scaling_scenes) |
-               bench_direct(b.out, direct_scenes) | bench_sensors(b.out, sensor_scenes);
+        return bench_solvers(b.out) | bench_views(b.out) |
+               bench_switches(b.out, switch_scenes, b.tolerance) |
+               bench_effort(b.out, b.radiance, effort_scenes) |
+               bench_scaling(b.out, scaling_scenes) | bench_direct(b.out, direct_scenes) |
+               bench_sensors(b.out, sensor_scenes);
     std::fprintf(stderr,
-                 "radsim bench: '%s' is not a benchmark (solvers, views, switches, effort, scaling, direct, sensors, "
+                 "radsim bench: '%s' is not a benchmark (solvers, views, switches, effort, "
+                 "scaling, direct, sensors, "
                  "all)\n",
                  what.c_str());
     return 2;
@@ -71,14 +78,20 @@ int main(int argc, char** argv) {
     CLI::App app{"radsim bench — run time against error (radsim-bench)"};
     app.name("radsim bench");
     radsim::BenchOptions b;
-    app.add_option("what", b.what, "solvers | views | switches | effort | scaling | direct | sensors | all")
-        ->check(CLI::IsMember({"solvers", "views", "switches", "effort", "scaling", "direct", "sensors", "all"}));
-    app.add_option("--out", b.out, "directory for the CSV tables and PNG charts (default bench-out)");
-    app.add_option("--radiance", b.radiance, "directory of Radiance's rtrace and oconv, for bench effort");
-    app.add_option("--scenes", b.scenes, "bundled scenes for bench switches / effort / scaling / direct / sensors")
+    app.add_option("what", b.what,
+                   "solvers | views | switches | effort | scaling | direct | sensors | all")
+        ->check(CLI::IsMember(
+            {"solvers", "views", "switches", "effort", "scaling", "direct", "sensors", "all"}));
+    app.add_option("--out", b.out,
+                   "directory for the CSV tables and PNG charts (default bench-out)");
+    app.add_option("--radiance", b.radiance,
+                   "directory of Radiance's rtrace and oconv, for bench effort");
+    app.add_option("--scenes", b.scenes,
+                   "bundled scenes for bench switches / effort / scaling / direct / sensors")
         ->delimiter(',');
     app.add_option("--tolerance", b.tolerance,
-                   "bench switches: solve every scene at this tolerance (and the rays it implies) instead of its own")
+                   "bench switches: solve every scene at this tolerance (and the rays it implies) "
+                   "instead of its own")
         ->check(CLI::Range(1e-15, 0.999999));
     try {
         app.parse(argc, argv);

@@ -27,13 +27,23 @@ namespace {
 void add_common(CLI::App* c, radsim::CommonOptions& o, std::string& memory) {
     c->add_option("scene", o.scene, "scene file (JSON); default: the bundled Cornell box");
     c->add_option("--out", o.out, "output directory (default ./radsim-out/<scene name>)");
-    c->add_option("--max-patch-area", o.max_patch_area, "largest patch area in m²")->check(CLI::PositiveNumber);
-    c->add_option("--seed", o.seed, "random seed (same seed and threads: same output)")->check(CLI::NonNegativeNumber);
-    c->add_option("--threads", o.threads, "worker threads (0: all cores)")->check(CLI::Range(0, 1024));
-    c->add_option("--rays-per-patch", o.rays_per_patch, "hemisphere rays per patch for the form factors")->check(CLI::Range(1, 1 << 24));
-    c->add_option("--sensor-rays", o.sensor_rays, "gather rays per sensor point")->check(CLI::Range(1, 1 << 24));
-    c->add_option("--refine", o.refine, "adaptive subdivision passes where the radiosity varies (0-8)")->check(CLI::Range(0, 8));
-    c->add_option("--memory-limit", memory, "stop with exit 3 beyond this many bytes (K, M, G suffixes; default: available memory)");
+    c->add_option("--max-patch-area", o.max_patch_area, "largest patch area in m²")
+        ->check(CLI::PositiveNumber);
+    c->add_option("--seed", o.seed, "random seed (same seed and threads: same output)")
+        ->check(CLI::NonNegativeNumber);
+    c->add_option("--threads", o.threads, "worker threads (0: all cores)")
+        ->check(CLI::Range(0, 1024));
+    c->add_option("--rays-per-patch", o.rays_per_patch,
+                  "hemisphere rays per patch for the form factors")
+        ->check(CLI::Range(1, 1 << 24));
+    c->add_option("--sensor-rays", o.sensor_rays, "gather rays per sensor point")
+        ->check(CLI::Range(1, 1 << 24));
+    c->add_option("--refine", o.refine,
+                  "adaptive subdivision passes where the radiosity varies (0-8)")
+        ->check(CLI::Range(0, 8));
+    c->add_option(
+        "--memory-limit", memory,
+        "stop with exit 3 beyond this many bytes (K, M, G suffixes; default: available memory)");
     c->add_flag("--quiet,-q", o.quiet, "no progress or summary");
 }
 
@@ -49,7 +59,8 @@ int exec_bench(int argc, char** argv) {
     for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
     args.push_back(nullptr);
     ::execv(bench.c_str(), args.data());
-    std::fprintf(stderr, "radsim: bench: cannot run %s: %s (build it: cmake --build --preset release)\n",
+    std::fprintf(stderr,
+                 "radsim: bench: cannot run %s: %s (build it: cmake --build --preset release)\n",
                  bench.c_str(), std::strerror(errno));
     return 1;
 }
@@ -65,32 +76,46 @@ int main(int argc, char** argv) {
 
     radsim::CommonOptions common;
     std::string memory;
-    CLI::App* solve = app.add_subcommand("solve", "solve the radiosity of a scene; writes sensors.csv, patches.vtp, report.json");
+    CLI::App* solve = app.add_subcommand(
+        "solve", "solve the radiosity of a scene; writes sensors.csv, patches.vtp, report.json");
     add_common(solve, common, memory);
     solve->add_option("--solver", common.solver, radsim::solver_names());
-    solve->add_option("--tolerance", common.tolerance, "relative residual at which the solver stops")->check(CLI::Range(1e-15, 0.999999));
-    solve->add_flag("--matrix-free", common.matrix_free, "never store the form factors: shoot with rows computed on demand");
-    solve->add_option("--checkpoint", common.checkpoint, "write the solution to FILE and resume from it when it exists");
+    solve
+        ->add_option("--tolerance", common.tolerance, "relative residual at which the solver stops")
+        ->check(CLI::Range(1e-15, 0.999999));
+    solve->add_flag("--matrix-free", common.matrix_free,
+                    "never store the form factors: shoot with rows computed on demand");
+    solve->add_option("--checkpoint", common.checkpoint,
+                      "write the solution to FILE and resume from it when it exists");
 
     radsim::RenderCommandOptions ropt;
-    CLI::App* render = app.add_subcommand("render", "render a camera of a scene: <camera>.pfm and <camera>.png");
+    CLI::App* render =
+        app.add_subcommand("render", "render a camera of a scene: <camera>.pfm and <camera>.png");
     add_common(render, common, memory);
     render->add_option("--camera", ropt.camera, "camera name from the scene")->required();
-    render->add_option("--method", ropt.method, "gather (radiosity + final gather) or path (path tracer)")
+    render
+        ->add_option("--method", ropt.method,
+                     "gather (radiosity + final gather) or path (path tracer)")
         ->check(CLI::IsMember({"gather", "path", "radiosity"}));
     render->add_option("--spp", ropt.spp, "samples per pixel")->check(CLI::Range(1, 1 << 20));
     render->add_option("--solver", common.solver, "radiosity solver for --method gather");
-    render->add_option("--light-selection", ropt.light_selection, "power | uniform")->check(CLI::IsMember({"power", "uniform"}));
-    render->add_flag("--no-russian-roulette", ropt.no_russian_roulette, "trace every path to the depth limit");
+    render->add_option("--light-selection", ropt.light_selection, "power | uniform")
+        ->check(CLI::IsMember({"power", "uniform"}));
+    render->add_flag("--no-russian-roulette", ropt.no_russian_roulette,
+                     "trace every path to the depth limit");
     render->add_option("--exposure", ropt.exposure, "display exposure in stops");
-    render->add_flag("--false-colour", ropt.false_colour, "also write <camera>_luminance.png, false colour in cd/m²");
+    render->add_flag("--false-colour", ropt.false_colour,
+                     "also write <camera>_luminance.png, false colour in cd/m²");
 
     // Listed for --help only: main() hands `bench` to radsim-bench before parsing.
-    app.add_subcommand("bench", "benchmarks: run time against error (solvers, views, switches, effort, scaling, "
-                                "direct, sensors, all); see radsim bench --help");
+    app.add_subcommand(
+        "bench",
+        "benchmarks: run time against error (solvers, views, switches, effort, scaling, "
+        "direct, sensors, all); see radsim bench --help");
 
     radsim::ViewOptions vopt;
-    CLI::App* view = app.add_subcommand("view", "show a patches.vtp (interactive, or --screenshot)");
+    CLI::App* view =
+        app.add_subcommand("view", "show a patches.vtp (interactive, or --screenshot)");
     view->add_option("file", vopt.file, "a patches.vtp written by radsim solve")->required();
     view->add_option("--array", vopt.array, "cell array to colour by (default lux)");
     view->add_option("--screenshot", vopt.screenshot, "render offscreen to this PNG and exit");
@@ -118,18 +143,21 @@ int main(int argc, char** argv) {
         if (!memory.empty()) {
             common.memory_limit = radsim::parse_bytes(memory);
             if (common.memory_limit <= 0)
-                throw radsim::InputError("radsim: --memory-limit: '" + memory + "' is not a size (e.g. 4G, 512M, 1e9)");
+                throw radsim::InputError("radsim: --memory-limit: '" + memory +
+                                         "' is not a size (e.g. 4G, 512M, 1e9)");
         } else {
             common.memory_limit = radsim::available_memory();
         }
         std::unique_ptr<tbb::global_control> threads;
         if (common.threads > 0)
-            threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, common.threads);
+            threads = std::make_unique<tbb::global_control>(
+                tbb::global_control::max_allowed_parallelism, common.threads);
         if (*view) {
             int status = radsim::run_view(vopt);
             if (status == 0 && !vopt.screenshot.empty()) {
                 size_t slash = vopt.screenshot.find_last_of('/');
-                radsim::write_html_report(slash == std::string::npos ? "." : vopt.screenshot.substr(0, slash));
+                radsim::write_html_report(
+                    slash == std::string::npos ? "." : vopt.screenshot.substr(0, slash));
             }
             return status;
         }

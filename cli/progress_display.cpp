@@ -33,15 +33,19 @@ void ProgressDisplay::run() {
         std::this_thread::sleep_for(std::chrono::milliseconds(200));
         ProgressState& p = progress();
         const char* stage = p.stage.load();
-        if (stage != last_stage) { last_stage = stage; start = clock::now(); }
+        if (stage != last_stage) {
+            last_stage = stage;
+            start = clock::now();
+        }
         size_t done = p.done.load(), total = p.total.load();
         double el = std::chrono::duration<double>(clock::now() - start).count();
-        if (!stage || !*stage || total == 0 || el < 1.0) continue;  // only stages that take over a second
+        if (!stage || !*stage || total == 0 || el < 1.0)
+            continue;  // only stages that take over a second
         double frac = std::min(1.0, double(done) / double(total));
         double rate = done / std::max(el, 1e-9);
         double left = rate > 0 ? (total - std::min(done, total)) / rate : 0;
-        std::fprintf(stderr, "\r\033[K%-14s %5.1f%%  %.3g %s/s  %.0f s left", stage, 100 * frac, rate,
-                     p.unit.load(), left);
+        std::fprintf(stderr, "\r\033[K%-14s %5.1f%%  %.3g %s/s  %.0f s left", stage, 100 * frac,
+                     rate, p.unit.load(), left);
         std::fflush(stderr);
     }
 }

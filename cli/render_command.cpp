@@ -11,15 +11,15 @@
 
 #include "cli/commands.h"
 #include "cli/html_report.h"
-#include "pipeline/pipeline.h"
 #include "cli/progress_display.h"
-#include "core/error.h"
 #include "core/bitmap_font.h"
+#include "core/error.h"
 #include "core/image.h"
 #include "core/output_file.h"
 #include "core/photometry.h"
 #include "core/progress.h"
 #include "pipeline/effort.h"
+#include "pipeline/pipeline.h"
 #include "solvers/views/final_gather.h"
 #include "solvers/views/path_tracer.h"
 #include "viewer/vtk_output.h"
@@ -47,7 +47,8 @@ std::vector<uint8_t> luminance_map(const Image& img, double& lo, double& hi) {
     const int width = img.width + legend;
     std::vector<double> canvas(size_t(width) * img.height, 0.0);
     for (int y = 0; y < img.height; ++y) {
-        for (int x = 0; x < img.width; ++x) canvas[size_t(y) * width + x] = lum[size_t(y) * img.width + x];
+        for (int x = 0; x < img.width; ++x)
+            canvas[size_t(y) * width + x] = lum[size_t(y) * img.width + x];
         double t = 1.0 - double(y) / std::max(1, img.height - 1);
         for (int x = img.width + 2 * scale; x < img.width + 2 * scale + bar; ++x)
             canvas[size_t(y) * width + x] = lo * std::pow(hi / lo, t);
@@ -73,9 +74,11 @@ std::vector<uint8_t> luminance_map(const Image& img, double& lo, double& hi) {
         for (int x = img.width + 2 * scale; x < img.width + 2 * scale + bar / 3; ++x)
             for (int dy = 0; dy < scale; ++dy)
                 if (y + dy < img.height)
-                    for (int c = 0; c < 3; ++c) rgb[(size_t(y + dy) * width + x) * 3 + c] = black[c];
+                    for (int c = 0; c < 3; ++c)
+                        rgb[(size_t(y + dy) * width + x) * 3 + c] = black[c];
     }
-    draw_text(rgb, width, img.height, img.width + 4 * scale + bar, img.height / 8 - 3 * scale, "cd/m2", scale, white);
+    draw_text(rgb, width, img.height, img.width + 4 * scale + bar, img.height / 8 - 3 * scale,
+              "cd/m2", scale, white);
     return rgb;
 }
 
@@ -95,7 +98,8 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
     if (!cam) {
         std::string names;
         for (auto& c : scene.cameras) names += (names.empty() ? "" : ", ") + c.name;
-        throw InputError(scene.source + ": cameras." + r.camera + ": no such camera (the scene has: " +
+        throw InputError(scene.source + ": cameras." + r.camera +
+                         ": no such camera (the scene has: " +
                          (names.empty() ? std::string("none") : names) + ")");
     }
     std::string out = o.out.empty() ? "radsim-out/" + scene.name : o.out;
@@ -130,8 +134,11 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
         }
         check_stop();
         progress_begin("render", 1, "tiles");
-        if (r.method == "path") img = render_path(*run.geometry, *cam, ro, &stats);
-        else img = render_gather(*run.geometry, *cam, run.solution.radiosity, ro, r.method == "gather", &stats);
+        if (r.method == "path")
+            img = render_path(*run.geometry, *cam, ro, &stats);
+        else
+            img = render_gather(*run.geometry, *cam, run.solution.radiosity, ro,
+                                r.method == "gather", &stats);
     }
     check_stop();
     double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -139,20 +146,29 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
     double mean = 0;
     for (const Rgb& p : img.pixels) mean += luminance_y(p);
     mean /= std::max<size_t>(1, img.pixels.size());
-    nlohmann::json rep = {{"scene", scene.name}, {"camera", cam->name}, {"method", r.method},
-                          {"width", img.width}, {"height", img.height}, {"spp", ro.spp},
+    nlohmann::json rep = {{"scene", scene.name},
+                          {"camera", cam->name},
+                          {"method", r.method},
+                          {"width", img.width},
+                          {"height", img.height},
+                          {"spp", ro.spp},
                           {"russian_roulette", ro.russian_roulette},
-                          {"light_selection", r.light_selection}, {"samples", stats.samples},
-                          {"rays", stats.rays}, {"render_s", stats.seconds}, {"total_s", total},
+                          {"light_selection", r.light_selection},
+                          {"samples", stats.samples},
+                          {"rays", stats.rays},
+                          {"render_s", stats.seconds},
+                          {"total_s", total},
                           {"samples_per_s", stats.seconds > 0 ? stats.samples / stats.seconds : 0},
                           {"mean_luminance_cd_m2", kLuminousEfficacy * mean},
                           {"invalid_samples", stats.invalid_samples}};
     // The run rendered: the path tracer resolves rays_per_patch as the pipeline would.
-    const int rays = r.method == "path" ? (scene.settings.rays_per_patch > 0
-                                               ? scene.settings.rays_per_patch
-                                               : effort_rays_per_patch(scene.settings.tolerance, run.mesh.size()))
-                                        : run.ff.rays_per_patch;
-    rep["run"] = {{"fingerprint", run_fingerprint(run.mesh, scene.settings, rays)}, {"finished", utc_now()}};
+    const int rays = r.method == "path"
+                         ? (scene.settings.rays_per_patch > 0
+                                ? scene.settings.rays_per_patch
+                                : effort_rays_per_patch(scene.settings.tolerance, run.mesh.size()))
+                         : run.ff.rays_per_patch;
+    rep["run"] = {{"fingerprint", run_fingerprint(run.mesh, scene.settings, rays)},
+                  {"finished", utc_now()}};
     // The images are one set, whole or absent, like a solve's outputs.
     OutputSet files(out);
     files.write(cam->name + ".pfm", pfm_data(img));
@@ -160,7 +176,8 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
     if (r.false_colour) {
         double lo, hi;
         std::vector<uint8_t> map = luminance_map(img, lo, hi);
-        files.write(cam->name + "_luminance.png", png_data(img.width + legend_width(img), img.height, map));
+        files.write(cam->name + "_luminance.png",
+                    png_data(img.width + legend_width(img), img.height, map));
         rep["false_colour_cd_m2"] = {{"min", lo}, {"max", hi}, {"scale", "log"}};
     }
     files.write(cam->name + "_render.json", rep.dump(2) + "\n");
@@ -168,11 +185,13 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
     files.commit({cam->name + "_luminance.png"});  // an earlier render's map is not of this one
     write_html_report(out);  // refreshes the page of an earlier solve in the same directory
     if (!o.quiet)
-        std::printf("radsim render: %s camera %s, %s, %dx%d at %d spp: %.2f s render (%.3g samples/s), mean %.4g cd/m²\n"
-                    "  wrote %s/%s.{pfm,png}\n",
-                    scene.name.c_str(), cam->name.c_str(), r.method.c_str(), img.width, img.height, ro.spp,
-                    stats.seconds, stats.seconds > 0 ? stats.samples / stats.seconds : 0.0,
-                    kLuminousEfficacy * mean, out.c_str(), cam->name.c_str());
+        std::printf(
+            "radsim render: %s camera %s, %s, %dx%d at %d spp: %.2f s render (%.3g samples/s), "
+            "mean %.4g cd/m²\n"
+            "  wrote %s/%s.{pfm,png}\n",
+            scene.name.c_str(), cam->name.c_str(), r.method.c_str(), img.width, img.height, ro.spp,
+            stats.seconds, stats.seconds > 0 ? stats.samples / stats.seconds : 0.0,
+            kLuminousEfficacy * mean, out.c_str(), cam->name.c_str());
     return 0;
 }
 

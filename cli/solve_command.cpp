@@ -11,21 +11,19 @@
 
 #include "cli/commands.h"
 #include "cli/html_report.h"
-#include "pipeline/bundled_data.h"
-#include "pipeline/checkpoint.h"
-#include "pipeline/pipeline.h"
 #include "cli/progress_display.h"
 #include "core/error.h"
 #include "core/output_file.h"
 #include "core/photometry.h"
 #include "core/scene_reader.h"
+#include "pipeline/bundled_data.h"
+#include "pipeline/checkpoint.h"
+#include "pipeline/pipeline.h"
 #include "viewer/vtk_output.h"
 
 namespace radsim {
 
-namespace {
-
-}  // namespace
+namespace {}  // namespace
 
 void make_output_dir(const std::string& dir) {
     std::string cur;
@@ -36,7 +34,8 @@ void make_output_dir(const std::string& dir) {
         if (part.empty()) continue;
         cur += part + "/";
         if (::mkdir(cur.c_str(), 0777) != 0 && errno != EEXIST)
-            throw InputError(dir + ": cannot create the output directory (" + std::strerror(errno) + ")");
+            throw InputError(dir + ": cannot create the output directory (" + std::strerror(errno) +
+                             ")");
     }
     struct stat st;
     if (::stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
@@ -55,8 +54,8 @@ nlohmann::json sensor_summary(const SensorSet& set, const std::vector<SensorRead
         sum += l;
     }
     double avg = r.empty() ? 0 : sum / double(r.size());
-    return {{"name", set.name}, {"points", r.size()}, {"lux_min", r.empty() ? 0 : mn}, {"lux_avg", avg},
-            {"lux_max", mx}, {"uniformity_U0", avg > 0 ? mn / avg : 0}};
+    return {{"name", set.name}, {"points", r.size()}, {"lux_min", r.empty() ? 0 : mn},
+            {"lux_avg", avg},   {"lux_max", mx},      {"uniformity_U0", avg > 0 ? mn / avg : 0}};
 }
 
 std::string csv_number(double v) {
@@ -80,9 +79,11 @@ std::vector<std::string> stale_outputs(const std::string& dir, const std::string
         const std::string f = ent->d_name;
         if (f.rfind("sensors_", 0) == 0 && (ends_with(f, ".vts") || ends_with(f, ".vtp"))) {
             stale.push_back(f);
-        } else if (ends_with(f, "_render.json") && run_fingerprint_of(dir + "/" + f) != fingerprint) {
+        } else if (ends_with(f, "_render.json") &&
+                   run_fingerprint_of(dir + "/" + f) != fingerprint) {
             const std::string camera = f.substr(0, f.size() - std::string("_render.json").size());
-            for (const char* ext : {".png", ".pfm", "_luminance.png", "_render.json"}) stale.push_back(camera + ext);
+            for (const char* ext : {".png", ".pfm", "_luminance.png", "_render.json"})
+                stale.push_back(camera + ext);
         }
     }
     ::closedir(d);
@@ -113,7 +114,8 @@ Scene load_scene(const CommonOptions& o) {
     Scene s = read_scene_file(path);
     Settings& st = s.settings;
     if (!o.solver.empty() && !parse_solver(o.solver, st.solver))
-        throw InputError("radsim: --solver: '" + o.solver + "' is not a solver (" + solver_names() + ")");
+        throw InputError("radsim: --solver: '" + o.solver + "' is not a solver (" + solver_names() +
+                         ")");
     if (o.tolerance > 0) st.tolerance = o.tolerance;
     if (o.max_patch_area > 0) st.max_patch_area = o.max_patch_area;
     if (o.seed >= 0) st.seed = uint64_t(o.seed);
@@ -125,8 +127,9 @@ Scene load_scene(const CommonOptions& o) {
     // Guard against a patch count no machine can hold.
     double patches = s.total_area() / st.max_patch_area;
     if (patches > 5e7)
-        throw InputError((o.scene.empty() ? path : o.scene) + ": max_patch_area " + csv_number(st.max_patch_area) +
-                         " m² would make about " + csv_number(patches) + " patches (limit 5e7); raise it");
+        throw InputError((o.scene.empty() ? path : o.scene) + ": max_patch_area " +
+                         csv_number(st.max_patch_area) + " m² would make about " +
+                         csv_number(patches) + " patches (limit 5e7); raise it");
     return s;
 }
 
@@ -158,8 +161,8 @@ int run_solve(const CommonOptions& o) {
             const SensorPoint& p = set.points[k];
             Rgb e = r.sensors[s][k].total();
             csv << set.name << ',' << k;
-            for (double v : {p.position.x, p.position.y, p.position.z, p.normal.x, p.normal.y, p.normal.z, e.r, e.g,
-                             e.b, to_photometric(e)})
+            for (double v : {p.position.x, p.position.y, p.position.z, p.normal.x, p.normal.y,
+                             p.normal.z, e.r, e.g, e.b, to_photometric(e)})
                 csv << ',' << csv_number(v);
             csv << '\n';
         }
@@ -177,7 +180,8 @@ int run_solve(const CommonOptions& o) {
     rep["tolerance"] = scene.settings.tolerance;
     rep["rays"] = r.rays;
     rep["residual_history"] = r.solution.residual_history.size() > 200
-                                  ? std::vector<double>(r.solution.residual_history.end() - 200, r.solution.residual_history.end())
+                                  ? std::vector<double>(r.solution.residual_history.end() - 200,
+                                                        r.solution.residual_history.end())
                                   : r.solution.residual_history;
     rep["energy"] = {{"emitted_W", r.energy.emitted},
                      {"absorbed_W", r.energy.absorbed},
@@ -191,29 +195,45 @@ int run_solve(const CommonOptions& o) {
     tim["total"] = total;
     rep["timings_s"] = tim;
     const MeshingStats& ms = r.mesh_stats;
-    rep["meshing"] = {{"input_polygons", ms.input_polygons}, {"regions", ms.regions}, {"patches", ms.patches},
-                      {"vertices", ms.vertices}, {"fallback_regions", ms.fallback_regions},
-                      {"input_area_m2", ms.input_area}, {"region_area_m2", ms.region_area},
-                      {"mesh_area_m2", ms.mesh_area}, {"min_angle_deg", ms.min_angle_deg},
-                      {"well_shaped_area_fraction", ms.mesh_area > 0 ? ms.well_shaped_area / ms.mesh_area : 0},
-                      {"size_only_regions", ms.size_only_regions}, {"contact_edges", ms.contact_edges},
-                      {"covered_area_m2", ms.covered_area},
-                      {"recovered_regions", ms.recovered_regions}, {"dropped_area_m2", ms.dropped_area},
-                      {"max_patch_area_m2", scene.settings.max_patch_area}};
+    rep["meshing"] = {
+        {"input_polygons", ms.input_polygons},
+        {"regions", ms.regions},
+        {"patches", ms.patches},
+        {"vertices", ms.vertices},
+        {"fallback_regions", ms.fallback_regions},
+        {"input_area_m2", ms.input_area},
+        {"region_area_m2", ms.region_area},
+        {"mesh_area_m2", ms.mesh_area},
+        {"min_angle_deg", ms.min_angle_deg},
+        {"well_shaped_area_fraction", ms.mesh_area > 0 ? ms.well_shaped_area / ms.mesh_area : 0},
+        {"size_only_regions", ms.size_only_regions},
+        {"contact_edges", ms.contact_edges},
+        {"covered_area_m2", ms.covered_area},
+        {"recovered_regions", ms.recovered_regions},
+        {"dropped_area_m2", ms.dropped_area},
+        {"max_patch_area_m2", scene.settings.max_patch_area}};
     {
         nlohmann::json passes = nlohmann::json::array();
         for (auto& rs : r.refine_stats)
-            passes.push_back({{"marked", rs.marked}, {"split_edges", rs.split_edges},
-                              {"patches_before", rs.patches_before}, {"patches_after", rs.patches_after}});
+            passes.push_back({{"marked", rs.marked},
+                              {"split_edges", rs.split_edges},
+                              {"patches_before", rs.patches_before},
+                              {"patches_after", rs.patches_after}});
         rep["refinement"] = passes;
     }
-    rep["form_factors"] = {{"rays_per_patch", r.ff.rays_per_patch}, {"matrix_free", r.matrix_free}, {"nonzeros", r.ff.G.nonZeros()},
-                           {"skipped_rows", r.ff.skipped_rows}, {"unlit_rows", r.ff.unlit_rows},
+    rep["form_factors"] = {{"rays_per_patch", r.ff.rays_per_patch},
+                           {"matrix_free", r.matrix_free},
+                           {"nonzeros", r.ff.G.nonZeros()},
+                           {"skipped_rows", r.ff.skipped_rows},
+                           {"unlit_rows", r.ff.unlit_rows},
                            {"visibility_skipped", r.ff.visibility_skipped},
-                           {"shafts_tested", r.ff.shafts_tested}, {"shafts_clear", r.ff.shafts_clear},
+                           {"shafts_tested", r.ff.shafts_tested},
+                           {"shafts_clear", r.ff.shafts_clear},
                            {"shafts_blocked", r.ff.shafts_blocked},
-                           {"emitter_patches", r.ff.emitter_patches}, {"emitter_points", r.ff.emitter_points},
-                           {"balance_iterations", r.ff.balance_iterations}, {"balance_row_error_max", r.ff.balance_error},
+                           {"emitter_patches", r.ff.emitter_patches},
+                           {"emitter_points", r.ff.emitter_points},
+                           {"balance_iterations", r.ff.balance_iterations},
+                           {"balance_row_error_max", r.ff.balance_error},
                            {"balance_row_error_mean", r.ff.balance_mean_error},
                            {"rows_over_one", r.ff.rows_over_one},
                            {"excess_area_m2", r.ff.excess_area}};
@@ -221,12 +241,14 @@ int run_solve(const CommonOptions& o) {
         // The surfaces whose rows summed past conservation, largest first.
         nlohmann::json by = nlohmann::json::array();
         for (size_t k = 0; k < r.ff.excess_by_material.size() && k < 10; ++k)
-            by.push_back({{"material", scene.materials[size_t(r.ff.excess_by_material[k].first)].name},
-                          {"excess_area_m2", r.ff.excess_by_material[k].second}});
+            by.push_back(
+                {{"material", scene.materials[size_t(r.ff.excess_by_material[k].first)].name},
+                 {"excess_area_m2", r.ff.excess_by_material[k].second}});
         rep["form_factors"]["excess_by_material"] = by;
     }
     nlohmann::json sets = nlohmann::json::array();
-    for (size_t s = 0; s < scene.sensor_sets.size(); ++s) sets.push_back(sensor_summary(scene.sensor_sets[s], r.sensors[s]));
+    for (size_t s = 0; s < scene.sensor_sets.size(); ++s)
+        sets.push_back(sensor_summary(scene.sensor_sets[s], r.sensors[s]));
     rep["sensors"] = sets;
     // Area-weighted averages per material.
     nlohmann::json mats = nlohmann::json::object();
@@ -241,22 +263,30 @@ int run_solve(const CommonOptions& o) {
         }
         for (size_t mm = 0; mm < area.size(); ++mm)
             if (area[mm] > 0)
-                mats[scene.materials[mm].name] = {{"area_m2", area[mm]}, {"lux_avg", lux[mm] / area[mm]},
-                                                  {"radiosity_avg", {rad[mm].r / area[mm], rad[mm].g / area[mm], rad[mm].b / area[mm]}}};
+                mats[scene.materials[mm].name] = {
+                    {"area_m2", area[mm]},
+                    {"lux_avg", lux[mm] / area[mm]},
+                    {"radiosity_avg",
+                     {rad[mm].r / area[mm], rad[mm].g / area[mm], rad[mm].b / area[mm]}}};
     }
     rep["materials"] = mats;
     rep["run"] = {{"fingerprint", fingerprint}, {"finished", utc_now()}};
 
     // No output may carry a NaN or an infinity: a non-finite value here is a bug, not a result.
-    auto finite = [](const Rgb& c) { return std::isfinite(c.r) && std::isfinite(c.g) && std::isfinite(c.b); };
+    auto finite = [](const Rgb& c) {
+        return std::isfinite(c.r) && std::isfinite(c.g) && std::isfinite(c.b);
+    };
     for (size_t i = 0; i < r.mesh.size(); ++i)
         if (!finite(r.solution.radiosity[i]) || !finite(r.solution.irradiance[i]))
-            throw std::runtime_error("internal error: non-finite radiosity at patch " + std::to_string(i) +
-                                     "; nothing was written");
+            throw std::runtime_error("internal error: non-finite radiosity at patch " +
+                                     std::to_string(i) + "; nothing was written");
     for (auto& set : r.sensors)
         for (auto& x : set)
-            if (!finite(x.total())) throw std::runtime_error("internal error: non-finite sensor value; nothing was written");
-    if (!std::isfinite(r.energy.rel_error)) throw std::runtime_error("internal error: non-finite energy balance");
+            if (!finite(x.total()))
+                throw std::runtime_error(
+                    "internal error: non-finite sensor value; nothing was written");
+    if (!std::isfinite(r.energy.rel_error))
+        throw std::runtime_error("internal error: non-finite energy balance");
 
     // Write the set in a staging directory, then rename it into place whole,
     // with what earlier runs left that is not of this run removed.
@@ -264,7 +294,8 @@ int run_solve(const CommonOptions& o) {
     OutputSet files(out);
     files.write("sensors.csv", csv.str());
     check_stop();
-    files.write("patches.vtp", patches_vtp_data(r.mesh, r.solution.radiosity, r.solution.irradiance));
+    files.write("patches.vtp",
+                patches_vtp_data(r.mesh, r.solution.radiosity, r.solution.irradiance));
     for (size_t s = 0; s < scene.sensor_sets.size(); ++s) {
         check_stop();
         const SensorSet& set = scene.sensor_sets[s];
@@ -280,29 +311,39 @@ int run_solve(const CommonOptions& o) {
     check_stop();  // a stop during the commit still ends with 130/143 (the set is whole)
 
     if (!o.quiet) {
-        std::printf("radsim solve: %s — %zu patches, solver %s, %d iterations, residual %.2e%s\n", scene.name.c_str(),
-                    r.mesh.size(), solver_name(r.solution.method), r.solution.iterations, r.solution.residual,
+        std::printf("radsim solve: %s — %zu patches, solver %s, %d iterations, residual %.2e%s\n",
+                    scene.name.c_str(), r.mesh.size(), solver_name(r.solution.method),
+                    r.solution.iterations, r.solution.residual,
                     r.solution.converged ? "" : " (NOT converged)");
-        std::printf("  energy: emitted %.6g W, absorbed %.6g W, escaped %.6g W, balance error %.1e\n",
-                    r.energy.emitted, r.energy.absorbed, r.energy.escaped, r.energy.rel_error);
+        std::printf(
+            "  energy: emitted %.6g W, absorbed %.6g W, escaped %.6g W, balance error %.1e\n",
+            r.energy.emitted, r.energy.absorbed, r.energy.escaped, r.energy.rel_error);
         if (r.ff.rows_over_one > 0)
-            std::printf("  form factors: %zu rows summed past conservation and were bounded (%.3g m², most on %s)\n",
-                        r.ff.rows_over_one, r.ff.excess_area,
-                        scene.materials[size_t(r.ff.excess_by_material.front().first)].name.c_str());
+            std::printf(
+                "  form factors: %zu rows summed past conservation and were bounded (%.3g m², most "
+                "on %s)\n",
+                r.ff.rows_over_one, r.ff.excess_area,
+                scene.materials[size_t(r.ff.excess_by_material.front().first)].name.c_str());
         for (auto& s : sets)
             std::printf("  sensors %-12s %5zu points  lux min %.4g  avg %.4g  max %.4g  U0 %.3f\n",
-                        s["name"].get<std::string>().c_str(), s["points"].get<size_t>(), s["lux_min"].get<double>(),
-                        s["lux_avg"].get<double>(), s["lux_max"].get<double>(), s["uniformity_U0"].get<double>());
-        std::printf("  time: %.2f s (mesh %.2f, form factors %.2f, solve %.2f, sensors %.2f); %zu rays\n", total,
-                    tim["mesh"].get<double>(), tim["form_factors"].get<double>(), tim["solve"].get<double>(),
-                    tim["sensors"].get<double>(), r.rays);
-        std::printf("  wrote %s/{sensors.csv, patches.vtp, report.json, report.html}\n", out.c_str());
+                        s["name"].get<std::string>().c_str(), s["points"].get<size_t>(),
+                        s["lux_min"].get<double>(), s["lux_avg"].get<double>(),
+                        s["lux_max"].get<double>(), s["uniformity_U0"].get<double>());
+        std::printf(
+            "  time: %.2f s (mesh %.2f, form factors %.2f, solve %.2f, sensors %.2f); %zu rays\n",
+            total, tim["mesh"].get<double>(), tim["form_factors"].get<double>(),
+            tim["solve"].get<double>(), tim["sensors"].get<double>(), r.rays);
+        std::printf("  wrote %s/{sensors.csv, patches.vtp, report.json, report.html}\n",
+                    out.c_str());
     }
     if (!r.solution.converged) {
         std::fprintf(stderr,
-                     "radsim: %s: the solver reached max_iterations (%d) at residual %.2e without meeting the tolerance "
-                     "%.1e and the 1e-6 energy balance: raise settings.max_iterations or try --solver bicgstab\n",
-                     scene.source.c_str(), scene.settings.max_iterations, r.solution.residual, scene.settings.tolerance);
+                     "radsim: %s: the solver reached max_iterations (%d) at residual %.2e without "
+                     "meeting the tolerance "
+                     "%.1e and the 1e-6 energy balance: raise settings.max_iterations or try "
+                     "--solver bicgstab\n",
+                     scene.source.c_str(), scene.settings.max_iterations, r.solution.residual,
+                     scene.settings.tolerance);
         return 3;
     }
     return 0;

@@ -25,18 +25,21 @@ struct LeafNode : BuildNode {
 };
 
 void* create_node(RTCThreadLocalAllocator alloc, unsigned children, void*) {
-    if (children != 2) throw std::logic_error("box tree: the builder asked for a node of arity other than 2");
+    if (children != 2)
+        throw std::logic_error("box tree: the builder asked for a node of arity other than 2");
     auto* n = static_cast<InnerNode*>(rtcThreadLocalAlloc(alloc, sizeof(InnerNode), 16));
     n->leaf = false;
     return n;
 }
 void set_children(void* node, void** child, unsigned count, void*) {
-    for (unsigned k = 0; k < count; ++k) static_cast<InnerNode*>(node)->child[k] = static_cast<BuildNode*>(child[k]);
+    for (unsigned k = 0; k < count; ++k)
+        static_cast<InnerNode*>(node)->child[k] = static_cast<BuildNode*>(child[k]);
 }
 void set_bounds(void* node, const RTCBounds** b, unsigned count, void*) {
     for (unsigned k = 0; k < count; ++k) static_cast<InnerNode*>(node)->bounds[k] = *b[k];
 }
-void* create_leaf(RTCThreadLocalAllocator alloc, const RTCBuildPrimitive* prims, size_t count, void*) {
+void* create_leaf(RTCThreadLocalAllocator alloc, const RTCBuildPrimitive* prims, size_t count,
+                  void*) {
     auto* n = static_cast<LeafNode*>(rtcThreadLocalAlloc(alloc, sizeof(LeafNode) + 4 * count, 16));
     n->leaf = true;
     n->count = uint32_t(count);
@@ -70,8 +73,12 @@ BoxTree::BoxTree(const std::vector<Box3>& boxes) {
         const Box3& b = boxes[k];
         if (b.empty()) continue;
         RTCBuildPrimitive p;
-        p.lower_x = down(b.lo.x); p.lower_y = down(b.lo.y); p.lower_z = down(b.lo.z);
-        p.upper_x = up(b.hi.x); p.upper_y = up(b.hi.y); p.upper_z = up(b.hi.z);
+        p.lower_x = down(b.lo.x);
+        p.lower_y = down(b.lo.y);
+        p.lower_z = down(b.lo.z);
+        p.upper_x = up(b.hi.x);
+        p.upper_y = up(b.hi.y);
+        p.upper_z = up(b.hi.z);
         p.geomID = 0;
         p.primID = unsigned(k);
         prims.push_back(p);

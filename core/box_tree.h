@@ -12,11 +12,18 @@ namespace radsim {
 
 struct Box3 {
     Vec3 lo{HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi{-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
-    void extend(const Vec3& p) { lo = vmin(lo, p); hi = vmax(hi, p); }
-    void extend(const Box3& b) { lo = vmin(lo, b.lo); hi = vmax(hi, b.hi); }
+    void extend(const Vec3& p) {
+        lo = vmin(lo, p);
+        hi = vmax(hi, p);
+    }
+    void extend(const Box3& b) {
+        lo = vmin(lo, b.lo);
+        hi = vmax(hi, b.hi);
+    }
     bool empty() const { return !(lo.x <= hi.x); }
     bool overlaps(const Box3& b) const {
-        return lo.x <= b.hi.x && b.lo.x <= hi.x && lo.y <= b.hi.y && b.lo.y <= hi.y && lo.z <= b.hi.z && b.lo.z <= hi.z;
+        return lo.x <= b.hi.x && b.lo.x <= hi.x && lo.y <= b.hi.y && b.lo.y <= hi.y &&
+               lo.z <= b.hi.z && b.lo.z <= hi.z;
     }
 };
 
@@ -37,7 +44,8 @@ class BoxTree {
   private:
     struct Node {
         Box3 box;
-        uint32_t index = 0;  // inner: the second child (the first follows this node); leaf: first of prims_
+        uint32_t index =
+            0;  // inner: the second child (the first follows this node); leaf: first of prims_
         uint32_t count = 0;  // 0 for an inner node, else the number of primitives
     };
     std::vector<Node> nodes_;

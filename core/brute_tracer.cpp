@@ -27,7 +27,8 @@ class BruteForceTracer final : public RayTracer {
     bool occluded(const Ray& r) const override {
         for (size_t k = 0; k * 3 < pos_.size(); ++k) {
             double t, u, v;
-            if (intersect_triangle(r, pos_[3 * k], pos_[3 * k + 1], pos_[3 * k + 2], t, u, v)) return true;
+            if (intersect_triangle(r, pos_[3 * k], pos_[3 * k + 1], pos_[3 * k + 2], t, u, v))
+                return true;
         }
         return false;
     }

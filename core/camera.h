@@ -50,6 +50,8 @@ inline Ray camera_ray(const CameraFrame& f, double px, double py) {
     return r;
 }
 
-inline Ray camera_ray(const Camera& c, double px, double py) { return camera_ray(make_camera_frame(c), px, py); }
+inline Ray camera_ray(const Camera& c, double px, double py) {
+    return camera_ray(make_camera_frame(c), px, py);
+}
 
 }  // namespace radsim

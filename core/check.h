@@ -7,8 +7,10 @@
 #include <cstdlib>
 
 namespace radsim::detail {
-[[noreturn]] inline void check_failed(const char* cond, const char* what, const char* file, int line) {
-    std::fprintf(stderr, "radsim: internal check failed at %s:%d: %s (%s)\n", file, line, cond, what);
+[[noreturn]] inline void check_failed(const char* cond, const char* what, const char* file,
+                                      int line) {
+    std::fprintf(stderr, "radsim: internal check failed at %s:%d: %s (%s)\n", file, line, cond,
+                 what);
     std::abort();
 }
 }  // namespace radsim::detail

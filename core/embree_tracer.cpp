@@ -38,8 +38,12 @@ RTCDevice device() { return embree_device(); }
 inline float clamp_far(double t) { return std::isfinite(t) && t < 3e38 ? float(t) : INFINITY; }
 
 inline void to_rtc(const Ray& r, RTCRay& o) {
-    o.org_x = float(r.org.x); o.org_y = float(r.org.y); o.org_z = float(r.org.z);
-    o.dir_x = float(r.dir.x); o.dir_y = float(r.dir.y); o.dir_z = float(r.dir.z);
+    o.org_x = float(r.org.x);
+    o.org_y = float(r.org.y);
+    o.org_z = float(r.org.z);
+    o.dir_x = float(r.dir.x);
+    o.dir_y = float(r.dir.y);
+    o.dir_z = float(r.dir.z);
     o.tnear = float(r.tnear);
     o.tfar = clamp_far(r.tfar);
     o.time = 0;
@@ -57,13 +61,15 @@ class EmbreeTracer final : public RayTracer {
         size_t ntri = pos.size() / 3;
         if (ntri > 0) {
             RTCGeometry g = rtcNewGeometry(device(), RTC_GEOMETRY_TYPE_TRIANGLE);
-            auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                                  3 * sizeof(float), pos.size()));
-            auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                                       3 * sizeof(unsigned), ntri));
+            auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+                g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), pos.size()));
+            auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+                g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), ntri));
             if (!v || !idx) throw std::runtime_error("Embree could not allocate the geometry");
             for (size_t i = 0; i < pos.size(); ++i) {
-                v[3 * i] = float(pos[i].x); v[3 * i + 1] = float(pos[i].y); v[3 * i + 2] = float(pos[i].z);
+                v[3 * i] = float(pos[i].x);
+                v[3 * i + 1] = float(pos[i].y);
+                v[3 * i + 2] = float(pos[i].z);
                 idx[i] = unsigned(i);
             }
             rtcSetGeometryBuildQuality(g, RTC_BUILD_QUALITY_HIGH);
@@ -98,7 +104,8 @@ class EmbreeTracer final : public RayTracer {
         RTCRayHit buf[kChunk];
         RTCIntersectContext ctx;
         rtcInitIntersectContext(&ctx);
-        ctx.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+        ctx.flags =
+            coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
         for (size_t s = 0; s < n; s += kChunk) {
             size_t m = std::min(kChunk, n - s);
             for (size_t i = 0; i < m; ++i) {
@@ -115,7 +122,8 @@ class EmbreeTracer final : public RayTracer {
         RTCRay buf[kChunk];
         RTCIntersectContext ctx;
         rtcInitIntersectContext(&ctx);
-        ctx.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+        ctx.flags =
+            coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
         for (size_t s = 0; s < n; s += kChunk) {
             size_t m = std::min(kChunk, n - s);
             for (size_t i = 0; i < m; ++i) to_rtc(rays[s + i], buf[i]);

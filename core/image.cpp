@@ -12,7 +12,8 @@
 namespace radsim {
 
 std::string pfm_data(const Image& img) {
-    std::string data = "PF\n" + std::to_string(img.width) + " " + std::to_string(img.height) + "\n-1.0\n";
+    std::string data =
+        "PF\n" + std::to_string(img.width) + " " + std::to_string(img.height) + "\n-1.0\n";
     size_t header = data.size();
     data.resize(header + size_t(img.width) * img.height * 12);
     char* out = &data[header];
@@ -25,7 +26,9 @@ std::string pfm_data(const Image& img) {
     return data;
 }
 
-void write_pfm(const std::string& path, const Image& img) { write_file_atomic(path, pfm_data(img)); }
+void write_pfm(const std::string& path, const Image& img) {
+    write_file_atomic(path, pfm_data(img));
+}
 
 Image read_pfm(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
@@ -34,7 +37,8 @@ Image read_pfm(const std::string& path) {
     double scale = 0;
     in >> magic >> w >> h >> scale;
     in.get();
-    if (!in || magic != "PF" || w <= 0 || h <= 0 || scale >= 0) throw std::runtime_error(path + ": not a PFM file");
+    if (!in || magic != "PF" || w <= 0 || h <= 0 || scale >= 0)
+        throw std::runtime_error(path + ": not a PFM file");
     Image img(w, h);
     for (int y = h - 1; y >= 0; --y)
         for (int x = 0; x < w; ++x) {
@@ -70,25 +74,30 @@ std::vector<uint8_t> tone_map(const Image& img, double exposure_ev) {
         // Reinhard Eq. 4: L (1 + L/Lwhite²) / (1 + L), applied to luminance, colour kept.
         double ld = l * (1 + l / (lwhite * lwhite)) / (1 + l);
         double k = l > 0 ? ld / l * scale : 0;
-        for (int c = 0; c < 3; ++c) out[3 * i + c] = uint8_t(std::lround(255 * srgb_encode(p[c] * k)));
+        for (int c = 0; c < 3; ++c)
+            out[3 * i + c] = uint8_t(std::lround(255 * srgb_encode(p[c] * k)));
     }
     return out;
 }
 
-std::vector<uint8_t> false_colour(const std::vector<double>& values, int width, int height, double lo, double hi,
-                                  bool log_scale) {
+std::vector<uint8_t> false_colour(const std::vector<double>& values, int width, int height,
+                                  double lo, double hi, bool log_scale) {
     // Ramp stops: dark blue, cyan, green, yellow, red.
-    static const double stops[5][3] = {{0.05, 0.05, 0.5}, {0.0, 0.7, 0.9}, {0.1, 0.75, 0.2}, {0.95, 0.9, 0.1}, {0.85, 0.1, 0.1}};
+    static const double stops[5][3] = {
+        {0.05, 0.05, 0.5}, {0.0, 0.7, 0.9}, {0.1, 0.75, 0.2}, {0.95, 0.9, 0.1}, {0.85, 0.1, 0.1}};
     std::vector<uint8_t> out(size_t(width) * height * 3);
     for (size_t i = 0; i < out.size() / 3 && i < values.size(); ++i) {
         double v = values[i], t;
-        if (log_scale) t = (std::log10(std::max(v, lo)) - std::log10(lo)) / (std::log10(hi) - std::log10(lo));
-        else t = (v - lo) / (hi - lo);
+        if (log_scale)
+            t = (std::log10(std::max(v, lo)) - std::log10(lo)) / (std::log10(hi) - std::log10(lo));
+        else
+            t = (v - lo) / (hi - lo);
         t = std::isfinite(t) ? std::clamp(t, 0.0, 1.0) * 4 : 0;
         int k = std::min(3, int(t));
         double f = t - k;
         for (int c = 0; c < 3; ++c)
-            out[3 * i + c] = uint8_t(std::lround(255 * ((1 - f) * stops[k][c] + f * stops[k + 1][c])));
+            out[3 * i + c] =
+                uint8_t(std::lround(255 * ((1 - f) * stops[k][c] + f * stops[k + 1][c])));
     }
     return out;
 }

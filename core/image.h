@@ -31,7 +31,7 @@ double srgb_encode(double linear);
 
 // False colour for a scalar map (e.g. luminance in cd/m²): a perceptual
 // blue-green-yellow-red ramp from lo to hi (log scale when log_scale).
-std::vector<uint8_t> false_colour(const std::vector<double>& values, int width, int height, double lo, double hi,
-                                  bool log_scale);
+std::vector<uint8_t> false_colour(const std::vector<double>& values, int width, int height,
+                                  double lo, double hi, bool log_scale);
 
 }  // namespace radsim

@@ -83,13 +83,14 @@ struct ObjParser {
         char* end = nullptr;
         errno = 0;
         long v = std::strtol(idx.c_str(), &end, 10);
-        if (idx.empty() || *end != '\0' || errno == ERANGE) fail("face vertex '" + tok + "' is not an index");
+        if (idx.empty() || *end != '\0' || errno == ERANGE)
+            fail("face vertex '" + tok + "' is not an index");
         long n = long(verts.size());
         if (v == 0) fail("face vertex index 0 is not allowed (indices start at 1)");
         long i = v > 0 ? v - 1 : n + v;
         if (i < 0 || i >= n)
-            fail("face vertex index " + std::to_string(v) + " is out of range (" + std::to_string(n) +
-                 " vertices so far)");
+            fail("face vertex index " + std::to_string(v) + " is out of range (" +
+                 std::to_string(n) + " vertices so far)");
         return int(i);
     }
 
@@ -107,7 +108,8 @@ struct ObjParser {
             current_material = m;
             current_name.clear();
         }
-        if (current_material < 0) fail("face has no material: no usemtl, and the surface gives no \"material\"");
+        if (current_material < 0)
+            fail("face has no material: no usemtl, and the surface gives no \"material\"");
         return current_material;
     }
 
@@ -115,7 +117,8 @@ struct ObjParser {
         Vec3 s = p * opt.scale;
         const double* r = opt.rotation;
         return Vec3(r[0] * s.x + r[1] * s.y + r[2] * s.z, r[3] * s.x + r[4] * s.y + r[5] * s.z,
-                    r[6] * s.x + r[7] * s.y + r[8] * s.z) + opt.translation;
+                    r[6] * s.x + r[7] * s.y + r[8] * s.z) +
+               opt.translation;
     }
 
     void emit_polygon(std::vector<Vec3> pts, int material) {
@@ -128,7 +131,8 @@ struct ObjParser {
         double size = 0;
         for (auto& p : pts) size = std::fmax(size, length(p - pts[0]));
         bool planar = true;
-        for (auto& p : pts) planar = planar && std::fabs(dot(p - pts[0], n)) <= 1e-6 * std::fmax(size, 1e-3);
+        for (auto& p : pts)
+            planar = planar && std::fabs(dot(p - pts[0], n)) <= 1e-6 * std::fmax(size, 1e-3);
         std::string origin = path + ":" + std::to_string(line_no);
         if (planar || pts.size() == 3) {
             scene.add_polygon({std::move(pts), material, origin});
@@ -152,16 +156,19 @@ struct ObjParser {
             std::vector<std::string> tok;
             for (std::string t; ss >> t;) tok.push_back(t);
             if (key == "v") {
-                if (tok.size() < 3 || tok.size() > 7) fail("'v' needs 3 coordinates, got " + std::to_string(tok.size()));
+                if (tok.size() < 3 || tok.size() > 7)
+                    fail("'v' needs 3 coordinates, got " + std::to_string(tok.size()));
                 Vec3 p;
                 for (int c = 0; c < 3; ++c)
-                    if (!parse_number(tok[c], p[c])) fail("vertex coordinate '" + tok[c] + "' is not a finite number");
+                    if (!parse_number(tok[c], p[c]))
+                        fail("vertex coordinate '" + tok[c] + "' is not a finite number");
                 Vec3 q = transform(p);
                 if (!(std::fabs(q.x) <= 1e7 && std::fabs(q.y) <= 1e7 && std::fabs(q.z) <= 1e7))
                     fail("vertex beyond 1e7 m from the origin (after units and transform)");
                 verts.push_back(q);
             } else if (key == "f") {
-                if (tok.size() < 3) fail("a face needs at least 3 vertices, got " + std::to_string(tok.size()));
+                if (tok.size() < 3)
+                    fail("a face needs at least 3 vertices, got " + std::to_string(tok.size()));
                 std::vector<Vec3> pts;
                 for (auto& t : tok) pts.push_back(verts[resolve_index(t)]);
                 emit_polygon(std::move(pts), face_material());
@@ -174,8 +181,9 @@ struct ObjParser {
                 for (auto& t : tok) load_mtl(t);
             } else if (key == "o" || key == "g") {
                 group = tok.empty() ? std::string() : tok[0];
-            } else if (key == "vn" || key == "vt" || key == "vp" || key == "s" || key == "l" || key == "p" ||
-                       key == "cstype" || key == "deg" || key == "curv" || key == "end" || key == "mg") {
+            } else if (key == "vn" || key == "vt" || key == "vp" || key == "s" || key == "l" ||
+                       key == "p" || key == "cstype" || key == "deg" || key == "curv" ||
+                       key == "end" || key == "mg") {
                 // normals, texture coordinates, smoothing groups, lines, points: not needed
             } else {
                 fail("unknown OBJ statement '" + key.substr(0, 32) + "'");
@@ -195,7 +203,8 @@ ObjStats read_obj(const std::string& path, const ObjOptions& opt, Scene& scene) 
     return p.stats;
 }
 
-ObjStats read_obj_text(const std::string& text, const std::string& path, const ObjOptions& opt, Scene& scene) {
+ObjStats read_obj_text(const std::string& text, const std::string& path, const ObjOptions& opt,
+                       Scene& scene) {
     std::istringstream in(text);
     ObjParser p(path, opt, scene);
     p.run(in);

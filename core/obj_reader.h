@@ -23,6 +23,7 @@ struct ObjStats {
 // up in the scene, then in the OBJ's MTL libraries (Kd, Ke), which are added.
 ObjStats read_obj(const std::string& path, const ObjOptions& opt, Scene& scene);
 // The same for OBJ text in memory, reported as if read from `path`.
-ObjStats read_obj_text(const std::string& text, const std::string& path, const ObjOptions& opt, Scene& scene);
+ObjStats read_obj_text(const std::string& text, const std::string& path, const ObjOptions& opt,
+                       Scene& scene);
 
 }  // namespace radsim

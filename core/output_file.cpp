@@ -45,7 +45,8 @@ void write_bytes(const std::string& path, const std::string& data, const std::st
         p += n;
         left -= size_t(n);
     }
-    if (err == 0 && ::fsync(fd) != 0 && errno != EINVAL) err = errno;  // EINVAL: a file that cannot sync
+    if (err == 0 && ::fsync(fd) != 0 && errno != EINVAL)
+        err = errno;  // EINVAL: a file that cannot sync
     if (::close(fd) != 0 && err == 0) err = errno;
     if (err != 0) {
         ::unlink(path.c_str());
@@ -95,7 +96,8 @@ void OutputSet::write(const std::string& name, const std::string& data) {
 void OutputSet::commit(const std::vector<std::string>& stale) {
     for (const std::string& name : names_) {
         const std::string to = dir_ + "/" + name;
-        if (std::rename((staging_ + "/" + name).c_str(), to.c_str()) != 0) throw write_error(to, errno);
+        if (std::rename((staging_ + "/" + name).c_str(), to.c_str()) != 0)
+            throw write_error(to, errno);
     }
     for (const std::string& name : stale)
         if (std::find(names_.begin(), names_.end(), name) == names_.end())

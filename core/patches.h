@@ -23,8 +23,8 @@ struct PatchMesh {
     std::vector<double> area;
     std::vector<Rgb> reflectance, exitance;  // exitance: emitted W/m²
     std::vector<int> material;
-    std::vector<int> region;     // planar region id (coplanar, same material)
-    std::vector<int> twin;       // back-side patch of a two-sided triangle, or -1
+    std::vector<int> region;       // planar region id (coplanar, same material)
+    std::vector<int> twin;         // back-side patch of a two-sided triangle, or -1
     std::vector<uint8_t> is_twin;  // 1 for the back-side copy (not in the ray-tracing geometry)
 
     // The ray-tracing geometry: triangle k of the accelerator is patch geom_patch[k].

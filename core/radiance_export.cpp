@@ -12,7 +12,8 @@ namespace {
 // Radiance identifiers may not contain white space.
 std::string rad_name(const std::string& s, size_t index) {
     std::string out = "m" + std::to_string(index) + "_";
-    for (char c : s) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-') ? c : '_';
+    for (char c : s)
+        out += (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-') ? c : '_';
     return out;
 }
 
@@ -37,16 +38,19 @@ void write_radiance_scene(const Scene& scene, const std::string& path) {
         if (mat.emits()) {
             // Radiance's light is one-sided (black from behind), as radsim's emitters.
             Rgb L = mat.exitance / M_PI;
-            f << "void light " << names.back() << "\n0\n0\n3 " << L.r << " " << L.g << " " << L.b << "\n\n";
+            f << "void light " << names.back() << "\n0\n0\n3 " << L.r << " " << L.g << " " << L.b
+              << "\n\n";
             continue;
         }
         const Rgb& r = mat.reflectance;
         const std::string front = mat.two_sided ? names.back() : names.back() + "_front";
-        f << "void plastic " << front << "\n0\n0\n5 " << r.r << " " << r.g << " " << r.b << " 0 0\n\n";
+        f << "void plastic " << front << "\n0\n0\n5 " << r.r << " " << r.g << " " << r.b
+          << " 0 0\n\n";
         // One-sided: the plastic where the ray meets the front (Rdot > 0), black
         // behind, through Radiance's mixfunc on the ray's cosine.
         if (!mat.two_sided)
-            f << "void mixfunc " << names.back() << "\n4 " << front << " radsim_black if(Rdot,1,0) .\n0\n0\n\n";
+            f << "void mixfunc " << names.back() << "\n4 " << front
+              << " radsim_black if(Rdot,1,0) .\n0\n0\n\n";
     }
     size_t k = 0;
     for (const InputPolygon& p : scene.polygons) {
@@ -62,8 +66,8 @@ void write_radiance_sensors(const Scene& scene, const std::string& path) {
     std::ofstream f = open_out(path);
     for (const SensorSet& set : scene.sensor_sets)
         for (const SensorPoint& p : set.points)
-            f << p.position.x << " " << p.position.y << " " << p.position.z << " " << p.normal.x << " " << p.normal.y
-              << " " << p.normal.z << "\n";
+            f << p.position.x << " " << p.position.y << " " << p.position.z << " " << p.normal.x
+              << " " << p.normal.y << " " << p.normal.z << "\n";
     if (!f.flush()) throw std::runtime_error(path + ": write failed");
 }
 

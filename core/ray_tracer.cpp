@@ -12,8 +12,8 @@ void RayTracer::occluded_batch(const Ray* rays, size_t n, uint8_t* out, bool) co
     for (size_t i = 0; i < n; ++i) out[i] = occluded(rays[i]);
 }
 
-bool intersect_triangle(const Ray& r, const Vec3& a, const Vec3& b, const Vec3& c, double& t, double& u,
-                        double& v) {
+bool intersect_triangle(const Ray& r, const Vec3& a, const Vec3& b, const Vec3& c, double& t,
+                        double& u, double& v) {
     Vec3 e1 = b - a, e2 = c - a;
     Vec3 p = cross(r.dir, e2);
     double det = dot(e1, p);

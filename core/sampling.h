@@ -60,12 +60,19 @@ inline Vec3 sample_cosine_hemisphere(double u1, double u2) {
     // Concentric disk mapping (Shirley & Chiu 1997) keeps strata compact.
     double a = 2 * u1 - 1, b = 2 * u2 - 1, r, phi;
     if (a == 0 && b == 0) return {0, 0, 1};
-    if (a * a > b * b) { r = a; phi = (kPi / 4) * (b / a); }
-    else { r = b; phi = kPi / 2 - (kPi / 4) * (a / b); }
+    if (a * a > b * b) {
+        r = a;
+        phi = (kPi / 4) * (b / a);
+    } else {
+        r = b;
+        phi = kPi / 2 - (kPi / 4) * (a / b);
+    }
     double x = r * std::cos(phi), y = r * std::sin(phi);
     return {x, y, std::sqrt(std::fmax(0.0, 1 - x * x - y * y))};
 }
-inline double cosine_hemisphere_pdf(double cos_theta) { return cos_theta > 0 ? cos_theta * kInvPi : 0; }
+inline double cosine_hemisphere_pdf(double cos_theta) {
+    return cos_theta > 0 ? cos_theta * kInvPi : 0;
+}
 
 // Uniform point on a triangle (Heitz 2019, "A Low-Distortion Map Between
 // Triangle and Square"): barycentrics (b0, b1), pdf = 1/area.
@@ -94,8 +101,10 @@ inline Vec3 to_world(const Vec3& local, const Vec3& n) {
 // Hash for decorrelating per-patch / per-pixel streams (SplitMix64's finaliser,
 // Steele, Lea & Flood 2014).
 inline uint64_t mix64(uint64_t x) {
-    x ^= x >> 30; x *= 0xbf58476d1ce4e5b9ULL;
-    x ^= x >> 27; x *= 0x94d049bb133111ebULL;
+    x ^= x >> 30;
+    x *= 0xbf58476d1ce4e5b9ULL;
+    x ^= x >> 27;
+    x *= 0x94d049bb133111ebULL;
     return x ^ (x >> 31);
 }
 
@@ -104,15 +113,15 @@ inline uint64_t mix64(uint64_t x) {
 // for (patch, point, luminaire, sweep), so that no two uses share numbers and
 // every one of them changes with the seed.
 enum class Stream : uint64_t {
-    HemisphereRow = 1,    // form-factor rays of a patch (patch)
-    UnlitProbe,           // probe rays of a patch no wave reached (patch)
-    ReceiverPoints,       // direct pass: stratified points on a receiver (patch)
-    ReceiverVisibility,   // direct pass: shadow rays of a receiver (patch)
-    NearPair,             // near-pair kernel: points and shadow rays (smaller patch, other patch)
-    MatrixFreeShot,       // matrix-free shooting: rays of a shooter (sweep, patch)
-    SensorPoint,          // sensors: direct light and gather at a point (set, point)
-    CameraSample,         // views: one camera sample (pixel, sample)
-    PointSample,          // path-traced irradiance at a point (sample)
+    HemisphereRow = 1,   // form-factor rays of a patch (patch)
+    UnlitProbe,          // probe rays of a patch no wave reached (patch)
+    ReceiverPoints,      // direct pass: stratified points on a receiver (patch)
+    ReceiverVisibility,  // direct pass: shadow rays of a receiver (patch)
+    NearPair,            // near-pair kernel: points and shadow rays (smaller patch, other patch)
+    MatrixFreeShot,      // matrix-free shooting: rays of a shooter (sweep, patch)
+    SensorPoint,         // sensors: direct light and gather at a point (set, point)
+    CameraSample,        // views: one camera sample (pixel, sample)
+    PointSample,         // path-traced irradiance at a point (sample)
 };
 
 // A key derived from `key` for the index-th thing it decides for.

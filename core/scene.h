@@ -13,9 +13,10 @@ namespace radsim {
 
 struct Material {
     std::string name;
-    Rgb reflectance;          // diffuse, each channel in [0, 1)
-    Rgb exitance;             // emitted exitance M = pi L in W/m², resolved from radiance/exitance/flux
-    std::optional<Rgb> flux;  // emission given as total flux (W) over all surfaces using the material
+    Rgb reflectance;  // diffuse, each channel in [0, 1)
+    Rgb exitance;     // emitted exitance M = pi L in W/m², resolved from radiance/exitance/flux
+    std::optional<Rgb>
+        flux;  // emission given as total flux (W) over all surfaces using the material
     bool two_sided = false;
     bool emits() const { return !exitance.is_zero() || (flux && !flux->is_zero()); }
 };
@@ -24,7 +25,8 @@ struct Material {
 struct InputPolygon {
     std::vector<Vec3> vertices;
     int material = -1;
-    std::string origin;  // where it came from, for messages: "scene.json: surfaces[2]" or "room.obj:14"
+    std::string
+        origin;  // where it came from, for messages: "scene.json: surfaces[2]" or "room.obj:14"
 };
 
 struct SensorPoint {
@@ -51,12 +53,15 @@ struct Settings {
     SolverMethod solver = SolverMethod::Shooting;
     double tolerance = 1e-4;
     uint64_t seed = 1;
-    int threads = 0;              // 0: all cores
-    int rays_per_patch = 0;       // hemisphere rays for form factors; 0: chosen from the tolerance and patch count
-    int sensor_rays = 0;          // gather rays per sensor point; 0: chosen from the tolerance (solvers/effort.h)
+    int threads = 0;  // 0: all cores
+    int rays_per_patch =
+        0;  // hemisphere rays for form factors; 0: chosen from the tolerance and patch count
+    int sensor_rays =
+        0;  // gather rays per sensor point; 0: chosen from the tolerance (solvers/effort.h)
     int max_iterations = 100000;
-    bool matrix_free = false;       // never store the form factors (chosen anyway when they would not fit)
-    int refine_passes = 0;          // adaptive subdivision passes where the radiosity varies
+    bool matrix_free =
+        false;              // never store the form factors (chosen anyway when they would not fit)
+    int refine_passes = 0;  // adaptive subdivision passes where the radiosity varies
     double refine_threshold = 0.2;  // relative luminance step between neighbours that splits them
 };
 
@@ -69,7 +74,8 @@ class Scene {
     int find_material(const std::string& name) const;  // -1 when absent
     void add_polygon(InputPolygon p) { polygons.push_back(std::move(p)); }
     // Six rectangles of an axis-aligned box; inward faces make a room.
-    void add_box(const Vec3& lo, const Vec3& hi, int material, bool inward, const std::string& origin);
+    void add_box(const Vec3& lo, const Vec3& hi, int material, bool inward,
+                 const std::string& origin);
 
     // Turns flux emission into exitance by the total area of the polygons that use it.
     void resolve_emission();
@@ -83,6 +89,7 @@ class Scene {
 };
 
 double polygon_area(const std::vector<Vec3>& v);
-Vec3 polygon_normal(const std::vector<Vec3>& v);  // Newell's method, unit length (zero if degenerate)
+Vec3 polygon_normal(
+    const std::vector<Vec3>& v);  // Newell's method, unit length (zero if degenerate)
 
 }  // namespace radsim

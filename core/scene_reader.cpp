@@ -25,7 +25,8 @@ struct Node {
     const std::string& file;
 
     [[noreturn]] void fail(const std::string& what) const {
-        throw InputError(file + ": " + (path.empty() ? std::string("(top level)") : path) + ": " + what);
+        throw InputError(file + ": " + (path.empty() ? std::string("(top level)") : path) + ": " +
+                         what);
     }
     Node operator[](const char* key) const {
         if (!j.is_object()) fail("must be an object, got " + describe());
@@ -62,7 +63,8 @@ struct Node {
     }
     double number_in(double lo, double hi, bool hi_open, const char* allowed) const {
         double v = number();
-        if (v < lo || v > hi || (hi_open && v >= hi)) fail(fmt(v) + " is out of range (allowed: " + allowed + ")");
+        if (v < lo || v > hi || (hi_open && v >= hi))
+            fail(fmt(v) + " is out of range (allowed: " + allowed + ")");
         return v;
     }
     double positive() const {
@@ -73,7 +75,8 @@ struct Node {
     long integer(long lo, long hi) const {
         double v = number();
         if (v != std::floor(v) || v < lo || v > hi)
-            fail(fmt(v) + " must be a whole number from " + std::to_string(lo) + " to " + std::to_string(hi));
+            fail(fmt(v) + " must be a whole number from " + std::to_string(lo) + " to " +
+                 std::to_string(hi));
         return long(v);
     }
     std::string string() const {
@@ -85,7 +88,8 @@ struct Node {
         return j.get<bool>();
     }
     Vec3 vec3() const {
-        if (!j.is_array() || j.size() != 3) fail("must be an array of 3 numbers, got " + describe());
+        if (!j.is_array() || j.size() != 3)
+            fail("must be an array of 3 numbers, got " + describe());
         return {at(0).number(), at(1).number(), at(2).number()};
     }
     static std::string fmt(double v) {
@@ -103,8 +107,10 @@ std::string dir_of(const std::string& path) {
 // One number or three, each checked by `check`.
 Rgb read_rgb(const Node& n, double lo, double hi, bool hi_open, const char* allowed) {
     if (n.j.is_number()) return Rgb(n.number_in(lo, hi, hi_open, allowed));
-    if (!n.j.is_array() || n.j.size() != 3) n.fail("must be a number or an array of 3 numbers, got " + n.describe());
-    return Rgb(n.at(0).number_in(lo, hi, hi_open, allowed), n.at(1).number_in(lo, hi, hi_open, allowed),
+    if (!n.j.is_array() || n.j.size() != 3)
+        n.fail("must be a number or an array of 3 numbers, got " + n.describe());
+    return Rgb(n.at(0).number_in(lo, hi, hi_open, allowed),
+               n.at(1).number_in(lo, hi, hi_open, allowed),
                n.at(2).number_in(lo, hi, hi_open, allowed));
 }
 
@@ -121,9 +127,12 @@ Material read_material(const Node& n, const std::string& name) {
             if (v < 0) c.fail(Node::fmt(v) + " is negative (reflectance must be in [0, 1))");
             return v;
         };
-        if (r.j.is_number()) m.reflectance = Rgb(check(r));
-        else if (r.j.is_array() && r.j.size() == 3) m.reflectance = Rgb(check(r.at(0)), check(r.at(1)), check(r.at(2)));
-        else r.fail("must be a number or an array of 3 numbers, got " + r.describe());
+        if (r.j.is_number())
+            m.reflectance = Rgb(check(r));
+        else if (r.j.is_array() && r.j.size() == 3)
+            m.reflectance = Rgb(check(r.at(0)), check(r.at(1)), check(r.at(2)));
+        else
+            r.fail("must be a number or an array of 3 numbers, got " + r.describe());
     }
     if (n.has("two_sided")) m.two_sided = n["two_sided"].boolean();
     if (n.has("emission")) {
@@ -132,8 +141,10 @@ Material read_material(const Node& n, const std::string& name) {
         int count = e.has("radiance") + e.has("exitance") + e.has("flux");
         if (count != 1) e.fail("give exactly one of radiance, exitance or flux");
         const double inf = HUGE_VAL;
-        if (e.has("radiance")) m.exitance = read_rgb(e["radiance"], 0, inf, false, "radiance >= 0 in W/(m²·sr)") * kPi;
-        if (e.has("exitance")) m.exitance = read_rgb(e["exitance"], 0, inf, false, "exitance >= 0 in W/m²");
+        if (e.has("radiance"))
+            m.exitance = read_rgb(e["radiance"], 0, inf, false, "radiance >= 0 in W/(m²·sr)") * kPi;
+        if (e.has("exitance"))
+            m.exitance = read_rgb(e["exitance"], 0, inf, false, "exitance >= 0 in W/m²");
         if (e.has("flux")) m.flux = read_rgb(e["flux"], 0, inf, false, "flux >= 0 in W");
     }
     return m;
@@ -142,11 +153,17 @@ Material read_material(const Node& n, const std::string& name) {
 // Rotation matrix R = Rz Ry Rx (rotations about x, then y, then z).
 void rotation_matrix(const Vec3& deg, double r[9]) {
     double ax = deg.x * kPi / 180, ay = deg.y * kPi / 180, az = deg.z * kPi / 180;
-    double cx = std::cos(ax), sx = std::sin(ax), cy = std::cos(ay), sy = std::sin(ay), cz = std::cos(az),
-           sz = std::sin(az);
-    double m[9] = {cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx,
-                   sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx,
-                   -sy,     cy * sx,                cy * cx};
+    double cx = std::cos(ax), sx = std::sin(ax), cy = std::cos(ay), sy = std::sin(ay),
+           cz = std::cos(az), sz = std::sin(az);
+    double m[9] = {cz * cy,
+                   cz * sy * sx - sz * cx,
+                   cz * sy * cx + sz * sx,
+                   sz * cy,
+                   sz * sy * sx + cz * cx,
+                   sz * sy * cx - cz * sx,
+                   -sy,
+                   cy * sx,
+                   cy * cx};
     for (int i = 0; i < 9; ++i) r[i] = m[i];
 }
 
@@ -155,8 +172,10 @@ struct Transform {
     Vec3 translate;
     Vec3 apply(const Vec3& p) const {  // scale first, then rotate, then translate
         Vec3 s = p * scale;
-        return Vec3(rot[0] * s.x + rot[1] * s.y + rot[2] * s.z, rot[3] * s.x + rot[4] * s.y + rot[5] * s.z,
-                    rot[6] * s.x + rot[7] * s.y + rot[8] * s.z) + translate;
+        return Vec3(rot[0] * s.x + rot[1] * s.y + rot[2] * s.z,
+                    rot[3] * s.x + rot[4] * s.y + rot[5] * s.z,
+                    rot[6] * s.x + rot[7] * s.y + rot[8] * s.z) +
+               translate;
     }
 };
 
@@ -176,9 +195,12 @@ constexpr double kMaxCoordinate = 1e7;
 // degenerate and simple (no edge crosses another).
 void check_polygon(const Node& n, const std::vector<Vec3>& v) {
     if (v.size() < 3) n.fail("a polygon needs at least 3 points, got " + std::to_string(v.size()));
-    if (v.size() > 4096) n.fail("a polygon may have at most 4096 points, got " + std::to_string(v.size()) + " (split it)");
+    if (v.size() > 4096)
+        n.fail("a polygon may have at most 4096 points, got " + std::to_string(v.size()) +
+               " (split it)");
     for (size_t i = 0; i < v.size(); ++i)
-        if (!(std::fabs(v[i].x) <= kMaxCoordinate && std::fabs(v[i].y) <= kMaxCoordinate && std::fabs(v[i].z) <= kMaxCoordinate))
+        if (!(std::fabs(v[i].x) <= kMaxCoordinate && std::fabs(v[i].y) <= kMaxCoordinate &&
+              std::fabs(v[i].z) <= kMaxCoordinate))
             n.at(i).fail("coordinate beyond 1e7 m from the origin (after units and transform)");
     double size = 0;
     for (auto& p : v) size = std::fmax(size, length(p - v[0]));
@@ -194,15 +216,20 @@ void check_polygon(const Node& n, const std::vector<Vec3>& v) {
     orthonormal_basis(nn, t, b);
     std::vector<Vec2> q;
     for (auto& p : v) q.push_back({dot(p - v[0], t), dot(p - v[0], b)});
-    auto orient = [](Vec2 a, Vec2 b2, Vec2 c) { return (b2.x - a.x) * (c.y - a.y) - (b2.y - a.y) * (c.x - a.x); };
+    auto orient = [](Vec2 a, Vec2 b2, Vec2 c) {
+        return (b2.x - a.x) * (c.y - a.y) - (b2.y - a.y) * (c.x - a.x);
+    };
     size_t m = q.size();
     for (size_t i = 0; i < m; ++i)
         for (size_t j = i + 1; j < m; ++j) {
             if (j == i + 1 || (i == 0 && j == m - 1)) continue;
             Vec2 a = q[i], a2 = q[(i + 1) % m], c = q[j], c2 = q[(j + 1) % m];
-            double d1 = orient(a, a2, c), d2 = orient(a, a2, c2), d3 = orient(c, c2, a), d4 = orient(c, c2, a2);
-            if (((d1 > 0) != (d2 > 0)) && ((d3 > 0) != (d4 > 0)) && d1 != 0 && d2 != 0 && d3 != 0 && d4 != 0)
-                n.fail("the polygon is not simple: edge " + std::to_string(i) + " crosses edge " + std::to_string(j));
+            double d1 = orient(a, a2, c), d2 = orient(a, a2, c2), d3 = orient(c, c2, a),
+                   d4 = orient(c, c2, a2);
+            if (((d1 > 0) != (d2 > 0)) && ((d3 > 0) != (d4 > 0)) && d1 != 0 && d2 != 0 && d3 != 0 &&
+                d4 != 0)
+                n.fail("the polygon is not simple: edge " + std::to_string(i) + " crosses edge " +
+                       std::to_string(j));
         }
 }
 
@@ -259,7 +286,8 @@ void read_surface(const Node& item, Scene& scene, double unit, const std::string
         bool inward = false;
         if (item.has("faces")) {
             std::string f = item["faces"].string();
-            if (f != "inward" && f != "outward") item["faces"].fail("'" + f + "' is not \"inward\" or \"outward\"");
+            if (f != "inward" && f != "outward")
+                item["faces"].fail("'" + f + "' is not \"inward\" or \"outward\"");
             inward = f == "inward";
         }
         Scene tmp;
@@ -289,22 +317,28 @@ void read_sensor_set(const Node& n, Scene& scene, double unit, size_t index) {
     s.name = n.has("name") ? n["name"].string() : "sensors" + std::to_string(index);
     // The name goes into sensors.csv and into a file name (sensors_<name>.vts).
     bool bad = s.name.empty() || s.name == "." || s.name == ".." || s.name.size() > 128;
-    for (char c : s.name) bad = bad || c == ',' || c == '"' || c == '/' || c == '\\' || (unsigned char)c < 0x20;
+    for (char c : s.name)
+        bad = bad || c == ',' || c == '"' || c == '/' || c == '\\' || (unsigned char)c < 0x20;
     const Node& where = n.has("name") ? n["name"] : n;
-    if (bad) where.fail("must be a name of 1 to 128 characters without commas, quotes, slashes or control characters");
+    if (bad)
+        where.fail(
+            "must be a name of 1 to 128 characters without commas, quotes, slashes or control "
+            "characters");
     for (auto& other : scene.sensor_sets)
         if (other.name == s.name) where.fail("sensor set '" + s.name + "' is defined twice");
     if (n.has("points") == n.has("grid")) n.fail("needs exactly one of \"points\" or \"grid\"");
     if (n.has("points")) {
         Node pts = n["points"];
-        if (!pts.j.is_array() || pts.j.empty()) pts.fail("must be a non-empty array of [x, y, z, nx, ny, nz]");
+        if (!pts.j.is_array() || pts.j.empty())
+            pts.fail("must be a non-empty array of [x, y, z, nx, ny, nz]");
         for (size_t i = 0; i < pts.j.size(); ++i) {
             Node p = pts.at(i);
             if (!p.j.is_array() || p.j.size() != 6)
                 p.fail("must be [x, y, z, nx, ny, nz] (6 numbers), got " + p.describe());
             Vec3 pos(p.at(0).number(), p.at(1).number(), p.at(2).number());
             Vec3 nor(p.at(3).number(), p.at(4).number(), p.at(5).number());
-            if (!(length(pos * unit) <= kMaxCoordinate)) p.fail("point beyond 1e7 m from the origin");
+            if (!(length(pos * unit) <= kMaxCoordinate))
+                p.fail("point beyond 1e7 m from the origin");
             s.points.push_back({pos * unit, unit_normal(p, nor)});
         }
     } else {
@@ -316,12 +350,17 @@ void read_sensor_set(const Node& n, Scene& scene, double unit, size_t index) {
         s.v = g["v"].vec3() * unit;
         s.nu = int(g["nu"].integer(1, 100000));
         s.nv = int(g["nv"].integer(1, 100000));
-        if (double(s.nu) * s.nv > 1e6) g.fail("more than a million sensor points (" + std::to_string(s.nu) + " x " + std::to_string(s.nv) + ")");
-        if (!(length(cross(s.u, s.v)) > 0)) g.fail("u and v must span a plane (not parallel, not zero)");
-        Vec3 nor = g.has("normal") ? unit_normal(g["normal"], g["normal"].vec3()) : normalize(cross(s.u, s.v));
+        if (double(s.nu) * s.nv > 1e6)
+            g.fail("more than a million sensor points (" + std::to_string(s.nu) + " x " +
+                   std::to_string(s.nv) + ")");
+        if (!(length(cross(s.u, s.v)) > 0))
+            g.fail("u and v must span a plane (not parallel, not zero)");
+        Vec3 nor = g.has("normal") ? unit_normal(g["normal"], g["normal"].vec3())
+                                   : normalize(cross(s.u, s.v));
         for (int j = 0; j < s.nv; ++j)
             for (int i = 0; i < s.nu; ++i)
-                s.points.push_back({s.origin + s.u * ((i + 0.5) / s.nu) + s.v * ((j + 0.5) / s.nv), nor});
+                s.points.push_back(
+                    {s.origin + s.u * ((i + 0.5) / s.nu) + s.v * ((j + 0.5) / s.nv), nor});
     }
     scene.sensor_sets.push_back(std::move(s));
 }
@@ -334,7 +373,8 @@ void read_camera(const Node& n, const std::string& name, Scene& scene, double un
     c.target = n["target"].vec3() * unit;
     if (n.has("up")) c.up = n["up"].vec3();
     if (n.has("fov_deg")) c.fov_deg = n["fov_deg"].number();
-    if (!(c.fov_deg > 0 && c.fov_deg < 180)) n["fov_deg"].fail(Node::fmt(c.fov_deg) + " is not between 0 and 180 degrees");
+    if (!(c.fov_deg > 0 && c.fov_deg < 180))
+        n["fov_deg"].fail(Node::fmt(c.fov_deg) + " is not between 0 and 180 degrees");
     if (n.has("width")) c.width = int(n["width"].integer(1, 16384));
     if (n.has("height")) c.height = int(n["height"].integer(1, 16384));
     Vec3 dir = c.target - c.eye;
@@ -348,11 +388,13 @@ void read_camera(const Node& n, const std::string& name, Scene& scene, double un
 
 void read_settings(const Node& n, Settings& s) {
     n.expect_object({"max_patch_area", "solver", "tolerance", "seed", "threads", "rays_per_patch",
-                     "sensor_rays", "max_iterations", "refine", "refine_threshold", "matrix_free", "comment"});
+                     "sensor_rays", "max_iterations", "refine", "refine_threshold", "matrix_free",
+                     "comment"});
     if (n.has("max_patch_area")) s.max_patch_area = n["max_patch_area"].positive();
     if (n.has("solver")) {
         const std::string name = n["solver"].string();
-        if (!parse_solver(name, s.solver)) n["solver"].fail("'" + name + "' is not a solver (" + solver_names() + ")");
+        if (!parse_solver(name, s.solver))
+            n["solver"].fail("'" + name + "' is not a solver (" + solver_names() + ")");
     }
     if (n.has("tolerance")) {
         s.tolerance = n["tolerance"].number();
@@ -365,7 +407,8 @@ void read_settings(const Node& n, Settings& s) {
     if (n.has("max_iterations")) s.max_iterations = int(n["max_iterations"].integer(1, 1L << 30));
     if (n.has("matrix_free")) s.matrix_free = n["matrix_free"].boolean();
     if (n.has("refine")) s.refine_passes = int(n["refine"].integer(0, 8));
-    if (n.has("refine_threshold")) s.refine_threshold = n["refine_threshold"].number_in(1e-3, 10, false, "1e-3 to 10");
+    if (n.has("refine_threshold"))
+        s.refine_threshold = n["refine_threshold"].number_in(1e-3, 10, false, "1e-3 to 10");
 }
 
 }  // namespace
@@ -380,12 +423,16 @@ size_t excessive_nesting(const std::string& text, int limit) {
         char c = text[i];
         if (c == '\n') ++line;
         if (in_string) {
-            if (c == '\\') ++i;
-            else if (c == '"') in_string = false;
-        } else if (c == '"') in_string = true;
+            if (c == '\\')
+                ++i;
+            else if (c == '"')
+                in_string = false;
+        } else if (c == '"')
+            in_string = true;
         else if (c == '[' || c == '{') {
             if (++depth > limit) return line;
-        } else if (c == ']' || c == '}') --depth;
+        } else if (c == ']' || c == '}')
+            --depth;
     }
     return 0;
 }
@@ -400,7 +447,11 @@ Scene read_scene_text(const std::string& text, const std::string& file) {
         // Turn the byte offset into a line and column.
         size_t line = 1, col = 1;
         for (size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
-            if (text[i] == '\n') { ++line; col = 1; } else ++col;
+            if (text[i] == '\n') {
+                ++line;
+                col = 1;
+            } else
+                ++col;
         }
         std::string what = e.what();
         size_t p = what.find("syntax error");
@@ -412,26 +463,32 @@ Scene read_scene_text(const std::string& text, const std::string& file) {
         size_t line = 1;
         for (size_t i = 0; i < text.size(); ++i) {
             if (text[i] == '\n') ++line;
-            bool start = (text[i] == '-' || std::isdigit((unsigned char)text[i])) &&
-                         (i == 0 || !(std::isalnum((unsigned char)text[i - 1]) || text[i - 1] == '.'));
+            bool start =
+                (text[i] == '-' || std::isdigit((unsigned char)text[i])) &&
+                (i == 0 || !(std::isalnum((unsigned char)text[i - 1]) || text[i - 1] == '.'));
             if (!start) continue;
             size_t j = i + 1;
-            while (j < text.size() && (std::isdigit((unsigned char)text[j]) || std::strchr(".eE+-", text[j]))) ++j;
+            while (j < text.size() &&
+                   (std::isdigit((unsigned char)text[j]) || std::strchr(".eE+-", text[j])))
+                ++j;
             std::string tok = text.substr(i, j - i);
             if (std::isinf(std::strtod(tok.c_str(), nullptr)))
-                throw InputError(file + ":" + std::to_string(line) + ": number " + tok.substr(0, 24) +
-                                 " is out of range (numbers must be finite)");
+                throw InputError(file + ":" + std::to_string(line) + ": number " +
+                                 tok.substr(0, 24) + " is out of range (numbers must be finite)");
             i = j - 1;
         }
         std::string what = e.what();
         size_t p = what.find("] ");
-        throw InputError(file + ": invalid JSON: " + (p == std::string::npos ? what : what.substr(p + 2)));
+        throw InputError(file +
+                         ": invalid JSON: " + (p == std::string::npos ? what : what.substr(p + 2)));
     }
     Node top{root, "", file};
-    top.expect_object({"radsim", "name", "units", "materials", "surfaces", "sensors", "cameras", "settings",
-                       "comment", "description"});
+    top.expect_object({"radsim", "name", "units", "materials", "surfaces", "sensors", "cameras",
+                       "settings", "comment", "description"});
     if (!top.has("radsim")) top.fail("missing \"radsim\": 1 (the format version)");
-    if (top["radsim"].number() != 1) top["radsim"].fail("format version " + top["radsim"].describe() + " is not supported (only 1)");
+    if (top["radsim"].number() != 1)
+        top["radsim"].fail("format version " + top["radsim"].describe() +
+                           " is not supported (only 1)");
 
     Scene scene;
     scene.source = file;
@@ -439,18 +496,21 @@ Scene read_scene_text(const std::string& text, const std::string& file) {
     {
         size_t s = file.find_last_of('/');
         std::string base = s == std::string::npos ? file : file.substr(s + 1);
-        if (base.size() > 5 && base.substr(base.size() - 5) == ".json") base = base.substr(0, base.size() - 5);
+        if (base.size() > 5 && base.substr(base.size() - 5) == ".json")
+            base = base.substr(0, base.size() - 5);
         if (!base.empty()) scene.name = base;
     }
     if (top.has("name")) {
         scene.name = top["name"].string();
-        if (scene.name.empty() || scene.name.find_first_of("/\\\"\n") != std::string::npos || scene.name == "." || scene.name == "..")
+        if (scene.name.empty() || scene.name.find_first_of("/\\\"\n") != std::string::npos ||
+            scene.name == "." || scene.name == "..")
             top["name"].fail("must be a non-empty name without slashes, quotes or newlines");
     }
     double unit = 1.0;
     if (top.has("units")) {
         std::string u = top["units"].string();
-        if (!unit_scale(u, unit)) top["units"].fail("'" + u + "' is not a unit (mm, cm, m, in, ft)");
+        if (!unit_scale(u, unit))
+            top["units"].fail("'" + u + "' is not a unit (mm, cm, m, in, ft)");
     }
     if (top.has("materials")) {
         Node mats = top["materials"];
@@ -489,7 +549,8 @@ Scene read_scene_file(const std::string& path) {
     ss << in.rdbuf();
     if (in.bad()) throw InputError(path + ": cannot read the scene file");
     std::string text = ss.str();
-    if (text.size() > (size_t(1) << 30)) throw InputError(path + ": the scene file is larger than 1 GiB");
+    if (text.size() > (size_t(1) << 30))
+        throw InputError(path + ": the scene file is larger than 1 GiB");
     return read_scene_text(text, path);
 }
 

@@ -14,21 +14,26 @@ enum class SolverMethod {
 
 inline const char* solver_name(SolverMethod m) {
     switch (m) {
-        case SolverMethod::Jacobi: return "jacobi";
-        case SolverMethod::GaussSeidel: return "gauss-seidel";
-        case SolverMethod::Shooting: return "shooting";
-        case SolverMethod::BiCGSTAB: return "bicgstab";
+        case SolverMethod::Jacobi:
+            return "jacobi";
+        case SolverMethod::GaussSeidel:
+            return "gauss-seidel";
+        case SolverMethod::Shooting:
+            return "shooting";
+        case SolverMethod::BiCGSTAB:
+            return "bicgstab";
     }
     return "?";
 }
 
-constexpr SolverMethod kSolverMethods[] = {SolverMethod::Jacobi, SolverMethod::GaussSeidel, SolverMethod::Shooting,
-                                           SolverMethod::BiCGSTAB};
+constexpr SolverMethod kSolverMethods[] = {SolverMethod::Jacobi, SolverMethod::GaussSeidel,
+                                           SolverMethod::Shooting, SolverMethod::BiCGSTAB};
 
 // "jacobi, gauss-seidel, shooting, bicgstab", for messages.
 inline std::string solver_names() {
     std::string s;
-    for (SolverMethod m : kSolverMethods) s += (s.empty() ? "" : ", ") + std::string(solver_name(m));
+    for (SolverMethod m : kSolverMethods)
+        s += (s.empty() ? "" : ", ") + std::string(solver_name(m));
     return s;
 }
 

@@ -26,12 +26,18 @@ std::string to_string(const Rgb& c) {
 }
 
 bool unit_scale(const std::string& name, double& metres) {
-    if (name == "m") metres = 1.0;
-    else if (name == "cm") metres = 0.01;
-    else if (name == "mm") metres = 0.001;
-    else if (name == "in") metres = 0.0254;
-    else if (name == "ft") metres = 0.3048;
-    else return false;
+    if (name == "m")
+        metres = 1.0;
+    else if (name == "cm")
+        metres = 0.01;
+    else if (name == "mm")
+        metres = 0.001;
+    else if (name == "in")
+        metres = 0.0254;
+    else if (name == "ft")
+        metres = 0.3048;
+    else
+        return false;
     return true;
 }
 

@@ -16,9 +16,24 @@ struct Vec3 {
     Vec3 operator-() const { return {-x, -y, -z}; }
     Vec3 operator*(double s) const { return {x * s, y * s, z * s}; }
     Vec3 operator/(double s) const { return {x / s, y / s, z / s}; }
-    Vec3& operator+=(const Vec3& b) { x += b.x; y += b.y; z += b.z; return *this; }
-    Vec3& operator-=(const Vec3& b) { x -= b.x; y -= b.y; z -= b.z; return *this; }
-    Vec3& operator*=(double s) { x *= s; y *= s; z *= s; return *this; }
+    Vec3& operator+=(const Vec3& b) {
+        x += b.x;
+        y += b.y;
+        z += b.z;
+        return *this;
+    }
+    Vec3& operator-=(const Vec3& b) {
+        x -= b.x;
+        y -= b.y;
+        z -= b.z;
+        return *this;
+    }
+    Vec3& operator*=(double s) {
+        x *= s;
+        y *= s;
+        z *= s;
+        return *this;
+    }
     bool operator==(const Vec3& b) const { return x == b.x && y == b.y && z == b.z; }
 };
 inline Vec3 operator*(double s, const Vec3& v) { return v * s; }
@@ -28,10 +43,19 @@ inline Vec3 cross(const Vec3& a, const Vec3& b) {
 }
 inline double length(const Vec3& a) { return std::sqrt(dot(a, a)); }
 inline double length2(const Vec3& a) { return dot(a, a); }
-inline Vec3 normalize(const Vec3& a) { double l = length(a); return l > 0 ? a / l : a; }
-inline bool isfinite(const Vec3& a) { return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z); }
-inline Vec3 vmin(const Vec3& a, const Vec3& b) { return {std::fmin(a.x, b.x), std::fmin(a.y, b.y), std::fmin(a.z, b.z)}; }
-inline Vec3 vmax(const Vec3& a, const Vec3& b) { return {std::fmax(a.x, b.x), std::fmax(a.y, b.y), std::fmax(a.z, b.z)}; }
+inline Vec3 normalize(const Vec3& a) {
+    double l = length(a);
+    return l > 0 ? a / l : a;
+}
+inline bool isfinite(const Vec3& a) {
+    return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z);
+}
+inline Vec3 vmin(const Vec3& a, const Vec3& b) {
+    return {std::fmin(a.x, b.x), std::fmin(a.y, b.y), std::fmin(a.z, b.z)};
+}
+inline Vec3 vmax(const Vec3& a, const Vec3& b) {
+    return {std::fmax(a.x, b.x), std::fmax(a.y, b.y), std::fmax(a.z, b.z)};
+}
 
 // Orthonormal basis around a unit normal (Duff et al., "Building an Orthonormal
 // Basis, Revisited", JCGT 2017).
@@ -60,8 +84,18 @@ struct Rgb {
     Rgb operator*(const Rgb& o) const { return {r * o.r, g * o.g, b * o.b}; }
     Rgb operator*(double s) const { return {r * s, g * s, b * s}; }
     Rgb operator/(double s) const { return {r / s, g / s, b / s}; }
-    Rgb& operator+=(const Rgb& o) { r += o.r; g += o.g; b += o.b; return *this; }
-    Rgb& operator*=(double s) { r *= s; g *= s; b *= s; return *this; }
+    Rgb& operator+=(const Rgb& o) {
+        r += o.r;
+        g += o.g;
+        b += o.b;
+        return *this;
+    }
+    Rgb& operator*=(double s) {
+        r *= s;
+        g *= s;
+        b *= s;
+        return *this;
+    }
     double sum() const { return r + g + b; }
     double max() const { return std::fmax(r, std::fmax(g, b)); }
     bool is_zero() const { return r == 0 && g == 0 && b == 0; }

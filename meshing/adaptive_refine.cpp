@@ -1,7 +1,6 @@
 #include "meshing/adaptive_refine.h"
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
-
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -20,7 +19,8 @@ struct Traits : public OpenMesh::DefaultTraits {
 using TriMesh = OpenMesh::TriMesh_ArrayKernelT<Traits>;
 
 // Appends patch `src`'s attributes for a new triangle (a, b, c) of `out`.
-void add_patch(PatchMesh& out, const PatchMesh& in, int src, uint32_t a, uint32_t b, uint32_t c, bool twin) {
+void add_patch(PatchMesh& out, const PatchMesh& in, int src, uint32_t a, uint32_t b, uint32_t c,
+               bool twin) {
     Vec3 pa = out.positions[a], pb = out.positions[b], pc = out.positions[c];
     double area = 0.5 * length(cross(pb - pa, pc - pa));
     out.tri.insert(out.tri.end(), {a, b, c});
@@ -46,7 +46,8 @@ void link_twins(PatchMesh& out, size_t first_back) {
 
 }  // namespace
 
-PatchMesh refine_patches(const PatchMesh& in, const std::vector<Rgb>& B, const RefineOptions& opt, RefineStats* stats) {
+PatchMesh refine_patches(const PatchMesh& in, const std::vector<Rgb>& B, const RefineOptions& opt,
+                         RefineStats* stats) {
     RefineStats st;
     st.patches_before = in.size();
     double ymax = 0;
@@ -58,7 +59,8 @@ PatchMesh refine_patches(const PatchMesh& in, const std::vector<Rgb>& B, const R
         if (!in.is_twin[i]) by_region[in.region[i]].push_back(int(i));
 
     PatchMesh out;
-    out.region_rings = in.region_rings;  // splitting patches leaves the regions' boundaries as they were
+    out.region_rings =
+        in.region_rings;  // splitting patches leaves the regions' boundaries as they were
     for (auto& [region, patches] : by_region) {
         TriMesh tm;
         OpenMesh::FPropHandleT<int> origin;
@@ -77,7 +79,10 @@ PatchMesh refine_patches(const PatchMesh& in, const std::vector<Rgb>& B, const R
                 vh[k] = it->second;
             }
             TriMesh::FaceHandle fh = tm.add_face(vh[0], vh[1], vh[2]);
-            if (!fh.is_valid()) { manifold = false; break; }
+            if (!fh.is_valid()) {
+                manifold = false;
+                break;
+            }
             tm.property(origin, fh) = p;
         }
         if (manifold) {
@@ -90,7 +95,9 @@ PatchMesh refine_patches(const PatchMesh& in, const std::vector<Rgb>& B, const R
                 for (TriMesh::FaceHandle g : tm.ff_range(f)) {
                     double yg = luminance_y(B[tm.property(origin, g)]);
                     double scale = std::max({yp, yg, floor});
-                    if (scale > 0 && std::fabs(yp - yg) > opt.threshold * scale && std::max(yp, yg) > floor) marked = true;
+                    if (scale > 0 && std::fabs(yp - yg) > opt.threshold * scale &&
+                        std::max(yp, yg) > floor)
+                        marked = true;
                 }
                 if (!marked || in.area[p] <= opt.min_area) continue;
                 ++st.marked;
@@ -99,13 +106,17 @@ PatchMesh refine_patches(const PatchMesh& in, const std::vector<Rgb>& B, const R
                 double len = -1;
                 for (TriMesh::HalfedgeHandle h : tm.fh_range(f)) {
                     double l = tm.calc_edge_length(h);
-                    if (l > len) { len = l; best = tm.edge_handle(h); }
+                    if (l > len) {
+                        len = l;
+                        best = tm.edge_handle(h);
+                    }
                 }
                 split.insert(best);
             }
             for (TriMesh::EdgeHandle e : split) {
                 TriMesh::HalfedgeHandle h = tm.halfedge_handle(e, 0);
-                TriMesh::Point mid = (tm.point(tm.from_vertex_handle(h)) + tm.point(tm.to_vertex_handle(h))) * 0.5;
+                TriMesh::Point mid =
+                    (tm.point(tm.from_vertex_handle(h)) + tm.point(tm.to_vertex_handle(h))) * 0.5;
                 tm.split_copy(e, tm.add_vertex(mid));  // copies the face property to the new faces
                 ++st.split_edges;
             }
@@ -123,7 +134,8 @@ PatchMesh refine_patches(const PatchMesh& in, const std::vector<Rgb>& B, const R
                 size_t first = out.size();
                 for (TriMesh::FaceHandle f : tm.faces()) {
                     uint32_t id[3], k = 0;
-                    for (TriMesh::VertexHandle v : tm.fv_range(f)) id[k++] = base + uint32_t(v.idx());
+                    for (TriMesh::VertexHandle v : tm.fv_range(f))
+                        id[k++] = base + uint32_t(v.idx());
                     int src = tm.property(origin, f);
                     if (side == 1) std::swap(id[1], id[2]);
                     add_patch(out, in, src, id[0], id[1], id[2], side == 1);

@@ -1,10 +1,10 @@
 #include "meshing/mesher.h"
 
 #include <algorithm>
-#include <map>
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <string>
 #include <tuple>
 #include <unordered_map>
@@ -32,7 +32,8 @@ struct Key {
 };
 struct KeyHash {
     size_t operator()(const Key& k) const {
-        return (size_t(k.m) * 73856093u) ^ (size_t(k.x) * 19349663u) ^ (size_t(k.y) * 83492791u) ^ (size_t(k.z) * 2654435761u);
+        return (size_t(k.m) * 73856093u) ^ (size_t(k.x) * 19349663u) ^ (size_t(k.y) * 83492791u) ^
+               (size_t(k.z) * 2654435761u);
     }
 };
 
@@ -50,7 +51,8 @@ std::vector<Region> find_regions(const Scene& scene, double dist_tol) {
         Vec3 c;
         for (auto& v : p.vertices) c += v;
         c = c / double(p.vertices.size());
-        int qx = int(std::lround(n.x * kQuant)), qy = int(std::lround(n.y * kQuant)), qz = int(std::lround(n.z * kQuant));
+        int qx = int(std::lround(n.x * kQuant)), qy = int(std::lround(n.y * kQuant)),
+            qz = int(std::lround(n.z * kQuant));
         int found = -1;
         for (int dx = -1; dx <= 1 && found < 0; ++dx)
             for (int dy = -1; dy <= 1 && found < 0; ++dy)
@@ -61,8 +63,12 @@ std::vector<Region> find_regions(const Scene& scene, double dist_tol) {
                         const Region& r = regions[ri];
                         if (dot(r.n, n) < kCosTol) continue;
                         bool on = true;
-                        for (auto& v : p.vertices) on = on && std::fabs(dot(r.n, v) - r.d) <= dist_tol;
-                        if (on) { found = ri; break; }
+                        for (auto& v : p.vertices)
+                            on = on && std::fabs(dot(r.n, v) - r.d) <= dist_tol;
+                        if (on) {
+                            found = ri;
+                            break;
+                        }
                     }
                 }
         if (found < 0) {
@@ -88,8 +94,8 @@ std::vector<Region> find_regions(const Scene& scene, double dist_tol) {
 // faces of a solid that passes through a surface outline the part of it the
 // solid buries), or V's edges cast onto the plane when V is parallel to it
 // and no further in front than `near`.
-void plane_contacts(const std::vector<Vec3>& V, const Vec3& nv, const Region& R, double tol, double near,
-                    std::vector<std::array<Vec3, 2>>& out) {
+void plane_contacts(const std::vector<Vec3>& V, const Vec3& nv, const Region& R, double tol,
+                    double near, std::vector<std::array<Vec3, 2>>& out) {
     const size_t n = V.size();
     std::vector<double> s(n);
     double lo = HUGE_VAL, hi = -HUGE_VAL;  // V's extent off R's plane
@@ -113,7 +119,8 @@ void plane_contacts(const std::vector<Vec3>& V, const Vec3& nv, const Region& R,
     if (hi <= tol) return;  // nothing of V in front of R
     if (lo >= -tol) {       // standing on R's front: its edges in the plane
         for (size_t k = 0; k < n; ++k)
-            if (std::fabs(s[k]) <= tol && std::fabs(s[(k + 1) % n]) <= tol) out.push_back({V[k], V[(k + 1) % n]});
+            if (std::fabs(s[k]) <= tol && std::fabs(s[(k + 1) % n]) <= tol)
+                out.push_back({V[k], V[(k + 1) % n]});
         return;
     }
     // Passing through: the points where V's boundary meets the plane, ordered
@@ -125,11 +132,13 @@ void plane_contacts(const std::vector<Vec3>& V, const Vec3& nv, const Region& R,
     std::vector<Vec3> pts;
     for (size_t k = 0; k < n; ++k) {
         const double sa = s[k], sb = s[(k + 1) % n];
-        if (std::fabs(sa) <= tol) pts.push_back(V[k] - R.n * sa);
+        if (std::fabs(sa) <= tol)
+            pts.push_back(V[k] - R.n * sa);
         else if (std::fabs(sb) > tol && (sa < 0) != (sb < 0))
             pts.push_back(V[k] + (V[(k + 1) % n] - V[k]) * (sa / (sa - sb)));
     }
-    std::sort(pts.begin(), pts.end(), [&](const Vec3& a, const Vec3& b) { return dot(a, line) < dot(b, line); });
+    std::sort(pts.begin(), pts.end(),
+              [&](const Vec3& a, const Vec3& b) { return dot(a, line) < dot(b, line); });
     Vec3 t, b;
     orthonormal_basis(nv, t, b);
     std::vector<Ring2> ring(1);
@@ -144,12 +153,14 @@ void plane_contacts(const std::vector<Vec3>& V, const Vec3& nv, const Region& R,
 // Where other surfaces stand on, pass through or hang close in front of a
 // region (plane_contacts), in the region's 2D frame, snapped: mesh_region
 // makes them patch edges.
-std::vector<std::vector<std::array<Vec2, 2>>> find_contacts(const Scene& scene, const std::vector<Region>& regions,
-                                                            const BoxTree& tree, double dist_tol, double near,
-                                                            double snap) {
+std::vector<std::vector<std::array<Vec2, 2>>> find_contacts(const Scene& scene,
+                                                            const std::vector<Region>& regions,
+                                                            const BoxTree& tree, double dist_tol,
+                                                            double near, double snap) {
     std::vector<std::vector<std::array<Vec2, 2>>> out(regions.size());
     std::vector<std::array<Vec3, 2>> segs;
-    std::unordered_map<int, size_t> first;  // per region touched by region ri: where ri's segments start
+    std::unordered_map<int, size_t>
+        first;  // per region touched by region ri: where ri's segments start
     for (size_t ri = 0; ri < regions.size(); ++ri) {
         first.clear();
         for (int pi : regions[ri].polygons) {
@@ -169,7 +180,8 @@ std::vector<std::vector<std::array<Vec2, 2>>> find_contacts(const Scene& scene, 
                                          std::round(dot(p - o, R.b) / snap) * snap};
                          };
                          if (!segs.empty()) first.emplace(rj, out[size_t(rj)].size());
-                         for (const auto& sg : segs) out[size_t(rj)].push_back({flat(sg[0]), flat(sg[1])});
+                         for (const auto& sg : segs)
+                             out[size_t(rj)].push_back({flat(sg[0]), flat(sg[1])});
                          return false;  // every region the polygon meets
                      });
         }
@@ -179,19 +191,22 @@ std::vector<std::vector<std::array<Vec2, 2>>> find_contacts(const Scene& scene, 
             auto& segs2 = out[size_t(rj)];
             auto key = [](const std::array<Vec2, 2>& s) {
                 const bool fwd = s[0].x < s[1].x || (s[0].x == s[1].x && s[0].y < s[1].y);
-                return std::make_tuple(fwd ? s[0].x : s[1].x, fwd ? s[0].y : s[1].y, fwd ? s[1].x : s[0].x,
-                                       fwd ? s[1].y : s[0].y, fwd);
+                return std::make_tuple(fwd ? s[0].x : s[1].x, fwd ? s[0].y : s[1].y,
+                                       fwd ? s[1].x : s[0].x, fwd ? s[1].y : s[0].y, fwd);
             };
             // Equal keys sort together; within a run, as many forward as backward copies cancel.
             std::vector<std::tuple<double, double, double, double, bool>> keys;
             for (size_t k = start; k < segs2.size(); ++k) keys.push_back(key(segs2[k]));
             std::vector<size_t> order(keys.size());
             for (size_t k = 0; k < order.size(); ++k) order[k] = k;
-            std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return keys[a] < keys[b]; });
+            std::sort(order.begin(), order.end(),
+                      [&](size_t a, size_t b) { return keys[a] < keys[b]; });
             std::vector<uint8_t> drop(keys.size(), 0);
             auto same_edge = [&](size_t a, size_t b) {
-                return std::get<0>(keys[a]) == std::get<0>(keys[b]) && std::get<1>(keys[a]) == std::get<1>(keys[b]) &&
-                       std::get<2>(keys[a]) == std::get<2>(keys[b]) && std::get<3>(keys[a]) == std::get<3>(keys[b]);
+                return std::get<0>(keys[a]) == std::get<0>(keys[b]) &&
+                       std::get<1>(keys[a]) == std::get<1>(keys[b]) &&
+                       std::get<2>(keys[a]) == std::get<2>(keys[b]) &&
+                       std::get<3>(keys[a]) == std::get<3>(keys[b]);
             };
             for (size_t k = 0; k < order.size();) {
                 size_t e = k;
@@ -200,7 +215,8 @@ std::vector<std::vector<std::array<Vec2, 2>>> find_contacts(const Scene& scene, 
                 size_t back = 0;
                 while (k + back < e && !std::get<4>(keys[order[k + back]])) ++back;
                 const size_t fwd = e - k - back, pairs = std::min(back, fwd);
-                for (size_t m = 0; m < pairs; ++m) drop[order[k + m]] = drop[order[k + back + m]] = 1;
+                for (size_t m = 0; m < pairs; ++m)
+                    drop[order[k + m]] = drop[order[k + back + m]] = 1;
                 k = e;
             }
             size_t w = start;
@@ -218,7 +234,9 @@ std::vector<Box3> region_boxes(const Scene& scene, const std::vector<Region>& re
     for (size_t ri = 0; ri < regions.size(); ++ri) {
         for (int pi : regions[ri].polygons)
             for (const Vec3& v : scene.polygons[size_t(pi)].vertices) boxes[ri].extend(v);
-        if (!boxes[ri].empty()) boxes[ri] = Box3{boxes[ri].lo - Vec3(pad, pad, pad), boxes[ri].hi + Vec3(pad, pad, pad)};
+        if (!boxes[ri].empty())
+            boxes[ri] =
+                Box3{boxes[ri].lo - Vec3(pad, pad, pad), boxes[ri].hi + Vec3(pad, pad, pad)};
     }
     return boxes;
 }
@@ -229,8 +247,8 @@ std::vector<Box3> region_boxes(const Scene& scene, const std::vector<Region>& re
 // coat of paint would. Per region, the polygons of the later coincident
 // regions, in its 2D frame, snapped: mesh_region cuts them out.
 std::vector<std::vector<Ring2>> find_covers(const Scene& scene, const std::vector<Region>& regions,
-                                            const std::vector<Box3>& boxes, const BoxTree& tree, double dist_tol,
-                                            double snap) {
+                                            const std::vector<Box3>& boxes, const BoxTree& tree,
+                                            double dist_tol, double snap) {
     const double kCosTol = std::cos(0.25 * M_PI / 180);
     std::vector<std::vector<Ring2>> out(regions.size());
     for (size_t ri = 0; ri < regions.size(); ++ri) {
@@ -244,7 +262,8 @@ std::vector<std::vector<Ring2>> find_covers(const Scene& scene, const std::vecto
                      for (int pi : c.polygons) {
                          const std::vector<Vec3>& V = scene.polygons[size_t(pi)].vertices;
                          bool on = true;
-                         for (const Vec3& v : V) on = on && std::fabs(dot(r.n, v) - r.d) <= dist_tol;
+                         for (const Vec3& v : V)
+                             on = on && std::fabs(dot(r.n, v) - r.d) <= dist_tol;
                          if (!on) continue;
                          Ring2 ring;
                          for (const Vec3& v : V)
@@ -273,18 +292,25 @@ void split_oversize(RegionTriangles& rt, double max_area) {
         for (int guard = 0; guard < 64; ++guard) {
             int* t = &rt.tri[3 * k];
             Vec2 p[3] = {rt.points[t[0]], rt.points[t[1]], rt.points[t[2]]};
-            double area = 0.5 * std::fabs((p[1].x - p[0].x) * (p[2].y - p[0].y) - (p[2].x - p[0].x) * (p[1].y - p[0].y));
+            double area = 0.5 * std::fabs((p[1].x - p[0].x) * (p[2].y - p[0].y) -
+                                          (p[2].x - p[0].x) * (p[1].y - p[0].y));
             if (area <= max_area) break;
             int e = 0;
             double best = -1;
             for (int i = 0; i < 3; ++i) {
                 double l = std::hypot(p[(i + 1) % 3].x - p[i].x, p[(i + 1) % 3].y - p[i].y);
-                if (l > best) { best = l; e = i; }
+                if (l > best) {
+                    best = l;
+                    e = i;
+                }
             }
             int a = t[e], b = t[(e + 1) % 3], c = t[(e + 2) % 3];
             int m = int(rt.points.size());
-            rt.points.push_back({0.5 * (rt.points[a].x + rt.points[b].x), 0.5 * (rt.points[a].y + rt.points[b].y)});
-            rt.tri[3 * k] = a; rt.tri[3 * k + 1] = m; rt.tri[3 * k + 2] = c;
+            rt.points.push_back(
+                {0.5 * (rt.points[a].x + rt.points[b].x), 0.5 * (rt.points[a].y + rt.points[b].y)});
+            rt.tri[3 * k] = a;
+            rt.tri[3 * k + 1] = m;
+            rt.tri[3 * k + 2] = c;
             rt.tri.insert(rt.tri.end(), {m, b, c});
         }
     }
@@ -293,12 +319,15 @@ void split_oversize(RegionTriangles& rt, double max_area) {
 // One line on stderr: the region that lost area or on which CGAL failed,
 // what was done instead, what was lost.
 void warn_region(const Scene& scene, const Region& r, const RegionTriangles& rt) {
-    std::string what = rt.failure.empty() ? "slivers thinner than the simplification tolerance" : rt.failure;
+    std::string what =
+        rt.failure.empty() ? "slivers thinner than the simplification tolerance" : rt.failure;
     std::replace(what.begin(), what.end(), '\n', ' ');
-    std::fprintf(stderr, "radsim: warning: meshing the region of material '%s' at %s (%zu polygons): %s; %.3g m\xc2\xb2 left out\n",
+    std::fprintf(stderr,
+                 "radsim: warning: meshing the region of material '%s' at %s (%zu polygons): %s; "
+                 "%.3g m\xc2\xb2 left out\n",
                  scene.materials[size_t(r.material)].name.c_str(),
-                 scene.polygons[size_t(r.polygons[0])].origin.c_str(), r.polygons.size(), what.c_str(),
-                 rt.dropped_area);
+                 scene.polygons[size_t(r.polygons[0])].origin.c_str(), r.polygons.size(),
+                 what.c_str(), rt.dropped_area);
 }
 
 }  // namespace
@@ -309,18 +338,23 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
     Vec3 lo(HUGE_VAL, HUGE_VAL, HUGE_VAL), hi = -lo;
     for (const auto& p : scene.polygons) {
         st.input_area += polygon_area(p.vertices);
-        for (auto& v : p.vertices) { lo = vmin(lo, v); hi = vmax(hi, v); }
+        for (auto& v : p.vertices) {
+            lo = vmin(lo, v);
+            hi = vmax(hi, v);
+        }
     }
     double diag = std::max(length(hi - lo), 1e-9);
     const double dist_tol = 1e-5 * diag;  // how far a polygon may sit off its region's plane
     // 2D grid that merges near-duplicate vertices: a power of two near 1e-7 of the
     // scene, so that coordinates such as 0.5 or 3 stay exact.
     const double snap = std::exp2(std::floor(std::log2(1e-7 * diag)));
-    const double max_edge = std::sqrt(4 * opt.max_patch_area / std::sqrt(3.0));  // equilateral of the target area
+    const double max_edge =
+        std::sqrt(4 * opt.max_patch_area / std::sqrt(3.0));  // equilateral of the target area
     // Patches are refined to a little under max_patch_area: giving the input
     // vertices back their exact coordinates (below) moves each by up to a
     // grid step, which changes a triangle's area by at most perimeter x step.
-    const double area_target = opt.max_patch_area - std::min(0.01 * opt.max_patch_area, 3 * max_edge * snap);
+    const double area_target =
+        opt.max_patch_area - std::min(0.01 * opt.max_patch_area, 3 * max_edge * snap);
 
     std::vector<Region> regions = find_regions(scene, dist_tol);
     const std::vector<Box3> boxes = region_boxes(scene, regions, dist_tol);
@@ -346,14 +380,17 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
             Ring2 ring;
             for (const Vec3& v : scene.polygons[pi].vertices) {
                 Vec3 q = v - origin;
-                ring.push_back({std::round(dot(q, r.t) / snap) * snap, std::round(dot(q, r.b) / snap) * snap});
+                ring.push_back(
+                    {std::round(dot(q, r.t) / snap) * snap, std::round(dot(q, r.b) / snap) * snap});
                 input_vertex.emplace(std::make_pair(ring.back().x, ring.back().y), v);
             }
             rings.push_back(std::move(ring));
         }
-        // Boundary detail far below the patch size (collinear remnants of slivers, export noise) is dropped.
-        RegionTriangles rt = mesh_region(rings, area_target, opt.min_angle_bound,
-                                         std::max(10 * snap, 1e-4 * max_edge), contacts[ri], covers[ri]);
+        // Boundary detail far below the patch size (collinear remnants of slivers, export noise) is
+        // dropped.
+        RegionTriangles rt =
+            mesh_region(rings, area_target, opt.min_angle_bound,
+                        std::max(10 * snap, 1e-4 * max_edge), contacts[ri], covers[ri]);
         st.dropped_area += rt.dropped_area;
         st.recovered_regions += !rt.failure.empty();
         if (!rt.failure.empty() || rt.dropped_area > 0) warn_region(scene, r, rt);
@@ -372,18 +409,21 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
         st.contact_edges += rt.contact_edges;
         for (const Ring2& ring : rt.boundary) {
             m.region_rings[ri].emplace_back();
-            for (const Vec2& p : ring) m.region_rings[ri].back().push_back(origin + r.t * p.x + r.b * p.y);
+            for (const Vec2& p : ring)
+                m.region_rings[ri].back().push_back(origin + r.t * p.x + r.b * p.y);
         }
         const Material& mat = scene.materials[r.material];
         for (int side = 0; side < (mat.two_sided ? 2 : 1); ++side) {
             uint32_t base = uint32_t(m.positions.size());
             for (const Vec2& p : rt.points) {
                 auto it = input_vertex.find({p.x, p.y});
-                m.positions.push_back(it != input_vertex.end() ? it->second : origin + r.t * p.x + r.b * p.y);
+                m.positions.push_back(it != input_vertex.end() ? it->second
+                                                               : origin + r.t * p.x + r.b * p.y);
             }
             size_t first_patch = m.area.size();
             for (size_t k = 0; k < rt.tri.size() / 3; ++k) {
-                uint32_t a = base + rt.tri[3 * k], b = base + rt.tri[3 * k + 1], c = base + rt.tri[3 * k + 2];
+                uint32_t a = base + rt.tri[3 * k], b = base + rt.tri[3 * k + 1],
+                         c = base + rt.tri[3 * k + 2];
                 if (side == 1) std::swap(b, c);
                 Vec3 pa = m.positions[a], pb = m.positions[b], pc = m.positions[c];
                 double area = 0.5 * length(cross(pb - pa, pc - pa));
@@ -405,7 +445,8 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
                     st.min_angle_deg = std::min(st.min_angle_deg, ang);
                     if (ang >= 20) st.well_shaped_area += area;
                     double lmax = std::max({length(pb - pa), length(pc - pb), length(pa - pc)});
-                    st.max_aspect = std::max(st.max_aspect, lmax * lmax * std::sqrt(3.0) / (4 * area));
+                    st.max_aspect =
+                        std::max(st.max_aspect, lmax * lmax * std::sqrt(3.0) / (4 * area));
                 }
             }
             if (side == 1) {  // link front and back patches of the same triangle

@@ -15,24 +15,27 @@
 namespace radsim {
 
 struct MeshingOptions {
-    double max_patch_area = 0.05;   // m²
-    double min_angle_bound = 0.125; // CGAL's B = sin²(min angle): 0.125 -> 20.7°
+    double max_patch_area = 0.05;    // m²
+    double min_angle_bound = 0.125;  // CGAL's B = sin²(min angle): 0.125 -> 20.7°
 };
 
 struct MeshingStats {
     size_t input_polygons = 0, regions = 0, patches = 0, vertices = 0;
     size_t size_only_regions = 0;  // regions whose small input angles ruled out the angle bound
     size_t fallback_regions = 0;   // regions meshed without refinement (CGAL could not)
-    size_t recovered_regions = 0;  // regions on which CGAL failed, meshed another way (a warning each on stderr)
-    size_t dropped_polygons = 0;   // degenerate after snapping to the region's plane
-    size_t contact_edges = 0;      // where another surface stands on, passes through or hangs close before a region: patch edges
-    double input_area = 0;         // sum of the input polygons
-    double region_area = 0;        // area of the unions (overlaps counted once), less covered_area
-    double covered_area = 0;       // given up where two surfaces coincide (the later one is kept)
-    double dropped_area = 0;       // of input polygons left out: slivers thinner than the simplification, and where CGAL failed
-    double mesh_area = 0;          // sum of the patch areas (front side)
+    size_t recovered_regions =
+        0;  // regions on which CGAL failed, meshed another way (a warning each on stderr)
+    size_t dropped_polygons = 0;  // degenerate after snapping to the region's plane
+    size_t contact_edges = 0;     // where another surface stands on, passes through or hangs close
+                                  // before a region: patch edges
+    double input_area = 0;        // sum of the input polygons
+    double region_area = 0;       // area of the unions (overlaps counted once), less covered_area
+    double covered_area = 0;      // given up where two surfaces coincide (the later one is kept)
+    double dropped_area = 0;      // of input polygons left out: slivers thinner than the
+                                  // simplification, and where CGAL failed
+    double mesh_area = 0;         // sum of the patch areas (front side)
     double min_angle_deg = 180, max_aspect = 0;
-    double well_shaped_area = 0;   // area of patches whose smallest angle is at least 20°
+    double well_shaped_area = 0;  // area of patches whose smallest angle is at least 20°
 };
 
 PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats* stats = nullptr);

@@ -26,7 +26,8 @@ struct RegionTriangles {
     // Where CGAL failed (threw CGAL::Failure_exception, or its input was found
     // unsafe) and the region was meshed another way: what and how.
     std::string failure;
-    double dropped_area = 0;  // of the input polygons, left out (slivers thinner than simplify_tol, CGAL failures)
+    double dropped_area =
+        0;  // of the input polygons, left out (slivers thinner than simplify_tol, CGAL failures)
 };
 
 // Union of simple counter-clockwise polygons (coordinates already snapped),
@@ -55,7 +56,8 @@ struct RegionTriangles {
 // once (two coincident patches would each receive it in full, and reciprocity
 // between them and the rest of the scene fails).
 RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area, double angle_bound,
-                            double simplify_tol, const std::vector<std::array<Vec2, 2>>& contacts = {},
+                            double simplify_tol,
+                            const std::vector<std::array<Vec2, 2>>& contacts = {},
                             const std::vector<Ring2>& covered = {});
 
 }  // namespace radsim

@@ -10,8 +10,8 @@
 #include <CGAL/Delaunay_mesher_2.h>
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/exceptions.h>
 #include <CGAL/Polygon_set_2.h>
+#include <CGAL/exceptions.h>
 
 #include <algorithm>
 #include <cmath>
@@ -50,12 +50,16 @@ class PatchCriteria : public CGAL::Delaunay_mesh_size_criteria_2<CDT> {
 
   public:
     PatchCriteria(double aspect_bound, double max_area)
-        : CGAL::Delaunay_mesh_criteria_2<CDT>(aspect_bound), Base(aspect_bound, 0), max_area_(max_area) {}
+        : CGAL::Delaunay_mesh_criteria_2<CDT>(aspect_bound),
+          Base(aspect_bound, 0),
+          max_area_(max_area) {}
 
     class Is_bad : public Base::Is_bad {
       public:
         Is_bad(double B, double max_area, const CDT::Geom_traits& t)
-            : Base::Is_bad(B, 0, t), max_area_(max_area), max_edge2_(4 * 4 * max_area / std::sqrt(3.0)) {}
+            : Base::Is_bad(B, 0, t),
+              max_area_(max_area),
+              max_edge2_(4 * 4 * max_area / std::sqrt(3.0)) {}
         CGAL::Mesh_2::Face_badness operator()(const Base::Quality q) const {
             if (q.size() > 1) return CGAL::Mesh_2::IMPERATIVELY_BAD;
             return q.sine() < this->B ? CGAL::Mesh_2::BAD : CGAL::Mesh_2::NOT_BAD;
@@ -64,7 +68,8 @@ class PatchCriteria : public CGAL::Delaunay_mesh_size_criteria_2<CDT> {
             const K::Point_2& a = fh->vertex(0)->point();
             const K::Point_2& b = fh->vertex(1)->point();
             const K::Point_2& c = fh->vertex(2)->point();
-            double e[3] = {CGAL::to_double(CGAL::squared_distance(b, c)), CGAL::to_double(CGAL::squared_distance(c, a)),
+            double e[3] = {CGAL::to_double(CGAL::squared_distance(b, c)),
+                           CGAL::to_double(CGAL::squared_distance(c, a)),
                            CGAL::to_double(CGAL::squared_distance(a, b))};
             std::sort(e, e + 3);
             double area = std::fabs(CGAL::to_double(CGAL::area(a, b, c)));
@@ -131,7 +136,8 @@ std::vector<EPolygon> simple_polygons(const std::vector<Ring2>& polygons) {
 double pwh_area(const EPwh& p) {
     if (p.is_unbounded()) return 0;
     double a = std::fabs(CGAL::to_double(p.outer_boundary().area()));
-    for (auto h = p.holes_begin(); h != p.holes_end(); ++h) a -= std::fabs(CGAL::to_double(h->area()));
+    for (auto h = p.holes_begin(); h != p.holes_end(); ++h)
+        a -= std::fabs(CGAL::to_double(h->area()));
     return a;
 }
 
@@ -145,7 +151,8 @@ double pwh_area(const EPwh& p) {
 // vertex thus keeps touching it there instead of poking through the chord.
 // `others` holds the vertices of the other rings (ring index, point), sorted
 // by x; the ring's own are its current ones.
-Ring2 simplify(Ring2 r, double tol, size_t ring, const std::vector<std::pair<size_t, Vec2>>& others) {
+Ring2 simplify(Ring2 r, double tol, size_t ring,
+               const std::vector<std::pair<size_t, Vec2>>& others) {
     bool in_own = false;
     auto blocked = [&](const Vec2& a, const Vec2& v, const Vec2& b) {
         const K::Point_2 A(a.x, a.y), V(v.x, v.y), B(b.x, b.y);
@@ -156,16 +163,20 @@ Ring2 simplify(Ring2 r, double tol, size_t ring, const std::vector<std::pair<siz
         // p in the triangle, where the chord would make the rings cross.
         auto crosses = [&](const Vec2& p) {
             if (p.x < x0 || p.x > x1 || p.y < y0 || p.y > y1) return false;
-            if ((p.x == a.x && p.y == a.y) || (p.x == b.x && p.y == b.y) || (p.x == v.x && p.y == v.y && in_own))
+            if ((p.x == a.x && p.y == a.y) || (p.x == b.x && p.y == b.y) ||
+                (p.x == v.x && p.y == v.y && in_own))
                 return false;
             const K::Point_2 P(p.x, p.y);
-            const CGAL::Orientation s1 = CGAL::orientation(A, V, P), s2 = CGAL::orientation(V, B, P),
+            const CGAL::Orientation s1 = CGAL::orientation(A, V, P),
+                                    s2 = CGAL::orientation(V, B, P),
                                     s3 = CGAL::orientation(B, A, P);
             if (s1 == -o || s2 == -o || s3 == -o) return false;  // outside the triangle
-            return (s1 == o && s2 == o && s3 == o) || (o == CGAL::LEFT_TURN && s3 != CGAL::COLLINEAR);
+            return (s1 == o && s2 == o && s3 == o) ||
+                   (o == CGAL::LEFT_TURN && s3 != CGAL::COLLINEAR);
         };
-        auto first = std::lower_bound(others.begin(), others.end(), x0,
-                                      [](const std::pair<size_t, Vec2>& e, double x) { return e.second.x < x; });
+        auto first = std::lower_bound(
+            others.begin(), others.end(), x0,
+            [](const std::pair<size_t, Vec2>& e, double x) { return e.second.x < x; });
         in_own = false;
         for (auto it = first; it != others.end() && it->second.x <= x1; ++it)
             if (it->first != ring && crosses(it->second)) return true;
@@ -197,7 +208,8 @@ Ring2 simplify(Ring2 r, double tol, size_t ring, const std::vector<std::pair<siz
 
 double ring_perimeter(const Ring2& r) {
     double p = 0;
-    for (size_t i = 0; i < r.size(); ++i) p += std::hypot(r[(i + 1) % r.size()].x - r[i].x, r[(i + 1) % r.size()].y - r[i].y);
+    for (size_t i = 0; i < r.size(); ++i)
+        p += std::hypot(r[(i + 1) % r.size()].x - r[i].x, r[(i + 1) % r.size()].y - r[i].y);
     return p;
 }
 
@@ -221,7 +233,8 @@ void mark_domain(CDT& cdt) {
             for (int i = 0; i < 3; ++i) {
                 CDT::Face_handle n = f->neighbor(i);
                 if (level.count(n)) continue;
-                if (cdt.is_constrained(CDT::Edge(f, i))) border.push_back({n, depth + 1});
+                if (cdt.is_constrained(CDT::Edge(f, i)))
+                    border.push_back({n, depth + 1});
                 else {
                     level[n] = depth;
                     queue.push_back(n);
@@ -249,7 +262,8 @@ double point_segment_distance(const Vec2& p, const Vec2& a, const Vec2& b) {
 double distance_to_rings(const std::vector<Ring2>& rings, const Vec2& p) {
     double best = HUGE_VAL;
     for (const Ring2& r : rings)
-        for (size_t i = 0; i < r.size(); ++i) best = std::min(best, point_segment_distance(p, r[i], r[(i + 1) % r.size()]));
+        for (size_t i = 0; i < r.size(); ++i)
+            best = std::min(best, point_segment_distance(p, r[i], r[(i + 1) % r.size()]));
     return best;
 }
 
@@ -279,8 +293,8 @@ struct Piece {
 // boundary whose middle lies inside the domain, more than `tol` from the
 // boundary: a wall through a slab runs on to the slab's edge. An end within
 // `tol` of the boundary is put on it, at the ring's vertex if one is that near.
-std::vector<Piece> clip_contacts(const std::vector<Ring2>& rings, const std::vector<std::array<Vec2, 2>>& contacts,
-                                 double tol) {
+std::vector<Piece> clip_contacts(const std::vector<Ring2>& rings,
+                                 const std::vector<std::array<Vec2, 2>>& contacts, double tol) {
     auto cross2 = [](double ax, double ay, double bx, double by) { return ax * by - ay * bx; };
     // p put on the boundary: the nearest point of the nearest ring edge, or its vertex within tol.
     auto onto_boundary = [&](const Vec2& p, Vec2& q) {
@@ -342,7 +356,8 @@ std::vector<Piece> clip_contacts(const std::vector<Ring2>& rings, const std::vec
 // taken: further than `weld` from them except at a shared end, meeting them
 // there at 10° or more (or going on in line), and crossing none of them; an
 // end on the boundary meets its ring edge at 10° or more.
-std::vector<Piece> tidy_contacts(const std::vector<Ring2>& rings, std::vector<Piece> pieces, double weld) {
+std::vector<Piece> tidy_contacts(const std::vector<Ring2>& rings, std::vector<Piece> pieces,
+                                 double weld) {
     std::vector<Vec2> reps;
     for (const Ring2& r : rings) reps.insert(reps.end(), r.begin(), r.end());
     for (Piece& pc : pieces)
@@ -360,7 +375,8 @@ std::vector<Piece> tidy_contacts(const std::vector<Ring2>& rings, std::vector<Pi
     // split there, at exactly that point: the pieces then meet at a shared
     // end and the triangulation never has to construct an intersection.
     auto cross_point = [](const Piece& a, const Piece& b, Vec2& x) {
-        const double ux = a.p[1].x - a.p[0].x, uy = a.p[1].y - a.p[0].y, vx = b.p[1].x - b.p[0].x, vy = b.p[1].y - b.p[0].y;
+        const double ux = a.p[1].x - a.p[0].x, uy = a.p[1].y - a.p[0].y, vx = b.p[1].x - b.p[0].x,
+                     vy = b.p[1].y - b.p[0].y;
         const double den = ux * vy - uy * vx;
         if (den == 0) return false;
         const double wx = b.p[0].x - a.p[0].x, wy = b.p[0].y - a.p[0].y;
@@ -383,7 +399,8 @@ std::vector<Piece> tidy_contacts(const std::vector<Ring2>& rings, std::vector<Pi
                 if (j == i) continue;
                 for (const Vec2& e : pieces[j].p)
                     if (!is_end(q, e) && point_segment_distance(e, q.p[0], q.p[1]) <= weld &&
-                        std::hypot(e.x - q.p[0].x, e.y - q.p[0].y) > weld && std::hypot(e.x - q.p[1].x, e.y - q.p[1].y) > weld)
+                        std::hypot(e.x - q.p[0].x, e.y - q.p[0].y) > weld &&
+                        std::hypot(e.x - q.p[1].x, e.y - q.p[1].y) > weld)
                         at.push_back(e);
                 Vec2 x;
                 if (cross_point(q, pieces[j], x)) {
@@ -405,7 +422,8 @@ std::vector<Piece> tidy_contacts(const std::vector<Ring2>& rings, std::vector<Pi
             changed = true;
             const double ux = q.p[1].x - q.p[0].x, uy = q.p[1].y - q.p[0].y;
             std::sort(at.begin(), at.end(), [&](const Vec2& a, const Vec2& b) {
-                return (a.x - q.p[0].x) * ux + (a.y - q.p[0].y) * uy < (b.x - q.p[0].x) * ux + (b.y - q.p[0].y) * uy;
+                return (a.x - q.p[0].x) * ux + (a.y - q.p[0].y) * uy <
+                       (b.x - q.p[0].x) * ux + (b.y - q.p[0].y) * uy;
             });
             Piece cur{{q.p[0], q.p[0]}, {q.on[0], false}};
             for (const Vec2& x : at) {
@@ -424,7 +442,8 @@ std::vector<Piece> tidy_contacts(const std::vector<Ring2>& rings, std::vector<Pi
     std::vector<Piece> sorted;
     for (const Piece& pc : pieces)
         if (pc.length() > 8 * weld) sorted.push_back(pc);
-    std::sort(sorted.begin(), sorted.end(), [](const Piece& a, const Piece& b) { return a.length() > b.length(); });
+    std::sort(sorted.begin(), sorted.end(),
+              [](const Piece& a, const Piece& b) { return a.length() > b.length(); });
     const double kSin = std::sin(10 * M_PI / 180);
     auto same = [](const Vec2& a, const Vec2& b) { return a.x == b.x && a.y == b.y; };
     auto sine = [](const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
@@ -435,8 +454,10 @@ std::vector<Piece> tidy_contacts(const std::vector<Ring2>& rings, std::vector<Pi
         return (p.x - o.x) * (q.y - o.y) - (p.y - o.y) * (q.x - o.x);
     };
     auto crosses = [&](const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
-        const double d1 = orient(a, b, c), d2 = orient(a, b, d), d3 = orient(c, d, a), d4 = orient(c, d, b);
-        return ((d1 < 0 && d2 > 0) || (d1 > 0 && d2 < 0)) && ((d3 < 0 && d4 > 0) || (d3 > 0 && d4 < 0));
+        const double d1 = orient(a, b, c), d2 = orient(a, b, d), d3 = orient(c, d, a),
+                     d4 = orient(c, d, b);
+        return ((d1 < 0 && d2 > 0) || (d1 > 0 && d2 < 0)) &&
+               ((d3 < 0 && d4 > 0) || (d3 > 0 && d4 < 0));
     };
     // Distance between segments (a, b) and (c, d), leaving out ends they share.
     auto apart = [&](const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
@@ -458,28 +479,37 @@ std::vector<Piece> tidy_contacts(const std::vector<Ring2>& rings, std::vector<Pi
                 bool ends_on = false;
                 for (int e = 0; e < 2; ++e) {
                     const double de = point_segment_distance(pc.p[e], c, d);
-                    if (pc.on[e] && de <= weld) ends_on = true;
-                    else m = std::min(m, de);
+                    if (pc.on[e] && de <= weld)
+                        ends_on = true;
+                    else
+                        m = std::min(m, de);
                 }
                 // An end put on this edge may sit a rounding error beyond it: that is no crossing.
-                if (!ends_on && crosses(a, b, c, d)) { ok = false; break; }
+                if (!ends_on && crosses(a, b, c, d)) {
+                    ok = false;
+                    break;
+                }
                 if (!same(c, a) && !same(c, b)) m = std::min(m, point_segment_distance(c, a, b));
                 if (!same(d, a) && !same(d, b)) m = std::min(m, point_segment_distance(d, a, b));
                 ok = m > weld && (!ends_on || sine(a, b, c, d) >= kSin);
             }
         for (size_t k = 0; k < taken.size() && ok; ++k) {
             const Vec2 &c = taken[k].p[0], &d = taken[k].p[1];
-            if (crosses(a, b, c, d)) ok = false;  // left where splitting did not meet: the CDT would construct it
+            if (crosses(a, b, c, d))
+                ok = false;  // left where splitting did not meet: the CDT would construct it
             else if (same(a, c) || same(a, d) || same(b, c) || same(b, d)) {
-                if ((same(a, c) && same(b, d)) || (same(a, d) && same(b, c))) ok = false;  // the same piece
+                if ((same(a, c) && same(b, d)) || (same(a, d) && same(b, c)))
+                    ok = false;  // the same piece
                 else if (sine(a, b, c, d) < kSin) {
-                    // Continuing in line from a shared end is fine; folding back along the other is not.
+                    // Continuing in line from a shared end is fine; folding back along the other is
+                    // not.
                     const Vec2 s = (same(a, c) || same(a, d)) ? a : b;
                     const Vec2 pa = same(s, a) ? b : a, pcn = same(s, c) ? d : c;
                     ok = (pa.x - s.x) * (pcn.x - s.x) + (pa.y - s.y) * (pcn.y - s.y) < 0;
                 }
                 ok = ok && apart(a, b, c, d) > weld;
-            } else ok = apart(a, b, c, d) > weld;
+            } else
+                ok = apart(a, b, c, d) > weld;
         }
         if (ok) taken.push_back(pc);
     }
@@ -508,11 +538,20 @@ CDT::Vertex_handle insert_on_boundary(CDT& cdt, const Vec2& p, double weld) {
             CDT::Vertex_handle v = g->vertex(k);
             if (cdt.is_infinite(v)) continue;
             const double dv = std::hypot(v->point().x() - p.x, v->point().y() - p.y);
-            if (dv < best_vd) { best_vd = dv; best_v = v; }
+            if (dv < best_vd) {
+                best_vd = dv;
+                best_v = v;
+            }
             CDT::Vertex_handle a = g->vertex(g->cw(k)), b = g->vertex(g->ccw(k));
-            if (cdt.is_infinite(a) || cdt.is_infinite(b) || !cdt.is_constrained(CDT::Edge(g, k))) continue;
-            const double de = point_segment_distance(p, {a->point().x(), a->point().y()}, {b->point().x(), b->point().y()});
-            if (de < best_ed) { best_ed = de; best_f = g; best_i = k; }
+            if (cdt.is_infinite(a) || cdt.is_infinite(b) || !cdt.is_constrained(CDT::Edge(g, k)))
+                continue;
+            const double de = point_segment_distance(p, {a->point().x(), a->point().y()},
+                                                     {b->point().x(), b->point().y()});
+            if (de < best_ed) {
+                best_ed = de;
+                best_f = g;
+                best_i = k;
+            }
         }
     };
     for (int k = 0; k < 3; ++k) {  // the faces around the located face's vertices
@@ -531,13 +570,13 @@ CDT::Vertex_handle insert_on_boundary(CDT& cdt, const Vec2& p, double weld) {
             // g is (c, b, a) counter-clockwise; split at P it becomes (c, b, P) and (c, P, a).
             const K::Point_2 &a = g->vertex(g->cw(i))->point(), &b = g->vertex(g->ccw(i))->point(),
                              &c = g->vertex(i)->point();
-            valid = valid && CGAL::orientation(c, b, P) == CGAL::LEFT_TURN && CGAL::orientation(c, P, a) == CGAL::LEFT_TURN;
+            valid = valid && CGAL::orientation(c, b, P) == CGAL::LEFT_TURN &&
+                    CGAL::orientation(c, P, a) == CGAL::LEFT_TURN;
         }
         if (valid) return cdt.insert(P, CDT::EDGE, best_f, best_i);
     }
     return cdt.insert(P, lt, f, li);
 }
-
 
 // The union's rings as the triangulation gets them: simplified without
 // crossing one another (see simplify and rings_cross: a hole whose points on
@@ -549,7 +588,8 @@ std::vector<Ring2> clean_rings(const std::vector<Ring2>& raw, double tol, Region
     std::vector<std::pair<size_t, Vec2>> all;
     for (size_t k = 0; k < raw.size(); ++k)
         for (const Vec2& v : raw[k]) all.push_back({k, v});
-    std::sort(all.begin(), all.end(), [](const auto& p, const auto& q) { return p.second.x < q.second.x; });
+    std::sort(all.begin(), all.end(),
+              [](const auto& p, const auto& q) { return p.second.x < q.second.x; });
     std::vector<Ring2> kept;
     for (size_t k = 0; k < raw.size(); ++k) {
         const Ring2& r = raw[k];
@@ -599,8 +639,8 @@ bool rings_cross(const std::vector<Ring2>& rings) {
     for (const Ring2& r : rings)
         for (size_t i = 0; i < r.size(); ++i) {
             const Vec2 &a = r[i], &b = r[(i + 1) % r.size()];
-            edges.push_back({K::Point_2(a.x, a.y), K::Point_2(b.x, b.y), std::min(a.x, b.x), std::max(a.x, b.x),
-                             std::min(a.y, b.y), std::max(a.y, b.y)});
+            edges.push_back({K::Point_2(a.x, a.y), K::Point_2(b.x, b.y), std::min(a.x, b.x),
+                             std::max(a.x, b.x), std::min(a.y, b.y), std::max(a.y, b.y)});
         }
     std::sort(edges.begin(), edges.end(), [](const Edge& e, const Edge& f) { return e.x0 < f.x0; });
     for (size_t i = 0; i < edges.size(); ++i)
@@ -616,8 +656,9 @@ bool rings_cross(const std::vector<Ring2>& rings) {
 
 // Stage 1: the exact union of the region's polygons less the covered part, as
 // simplified rings of three or more points. Sets union_area and covered_area.
-std::vector<Ring2> union_rings(const std::vector<EPolygon>& simple, const std::vector<EPolygon>& cover,
-                               double simplify_tol, RegionTriangles& out) {
+std::vector<Ring2> union_rings(const std::vector<EPolygon>& simple,
+                               const std::vector<EPolygon>& cover, double simplify_tol,
+                               RegionTriangles& out) {
     std::vector<Ring2> rings;
     try {
         EPolygonSet set;
@@ -652,8 +693,9 @@ std::vector<Ring2> union_rings(const std::vector<EPolygon>& simple, const std::v
                 out.dropped_area += std::fabs(CGAL::to_double(p.area()));
             }
         append_rings(set, rings, out.union_area);
-        out.failure = "CGAL refused the union (" + std::string(e.what()) + "); joined one by one, " +
-                      std::to_string(left_out) + " of " + std::to_string(simple.size()) + " polygons left out";
+        out.failure = "CGAL refused the union (" + std::string(e.what()) +
+                      "); joined one by one, " + std::to_string(left_out) + " of " +
+                      std::to_string(simple.size()) + " polygons left out";
     }
     return clean_rings(rings, simplify_tol, out);
 }
@@ -669,8 +711,8 @@ std::array<K::Point_2, 4> padding_box(const std::vector<Ring2>& rings, double ma
             hiy = std::max(hiy, v.y);
         }
     const double pad = std::hypot(hix - lox, hiy - loy) + max_edge;
-    return {K::Point_2(lox - pad, loy - pad), K::Point_2(hix + pad, loy - pad), K::Point_2(hix + pad, hiy + pad),
-            K::Point_2(lox - pad, hiy + pad)};
+    return {K::Point_2(lox - pad, loy - pad), K::Point_2(hix + pad, loy - pad),
+            K::Point_2(hix + pad, hiy + pad), K::Point_2(lox - pad, hiy + pad)};
 }
 
 // The constrained Delaunay triangulation of the rings (and the box's corners), domain marked.
@@ -715,8 +757,8 @@ bool refine_cdt(CDT& cdt, double bound, double max_area, size_t budget, std::str
 // and splitting a boundary edge there cannot make the hull reflex. They lie
 // outside the domain (never exported) and, constrained edges between, change
 // nothing inside.
-void triangulate(CDT& cdt, const std::vector<Ring2>& rings, const std::array<K::Point_2, 4>* box, double max_area,
-                 double angle_bound, size_t budget, RegionTriangles& out) {
+void triangulate(CDT& cdt, const std::vector<Ring2>& rings, const std::array<K::Point_2, 4>* box,
+                 double max_area, double angle_bound, size_t budget, RegionTriangles& out) {
     build_cdt(cdt, rings, box);
     if (!refine_cdt(cdt, angle_bound, max_area, budget, out.failure)) {
         out.angle_bounded = false;
@@ -739,8 +781,8 @@ void triangulate(CDT& cdt, const std::vector<Ring2>& rings, const std::array<K::
 // and faces still larger than a patch are split at their centroids (a point
 // insertion keeps the triangulation conforming). Returns the number of
 // contacts that became edges; CGAL's exceptions pass through.
-size_t insert_contacts(CDT& cdt, const std::vector<Piece>& inner, const std::vector<Ring2>& rings, double max_area,
-                       double weld, size_t budget) {
+size_t insert_contacts(CDT& cdt, const std::vector<Piece>& inner, const std::vector<Ring2>& rings,
+                       double max_area, double weld, size_t budget) {
     const double max_edge = std::sqrt(4 * max_area / std::sqrt(3.0));
     size_t edges = 0;
     for (const Piece& c : inner) {
@@ -749,13 +791,15 @@ size_t insert_contacts(CDT& cdt, const std::vector<Piece>& inner, const std::vec
         // (the line's own points, a half edge apart, take their place).
         std::vector<CDT::Vertex_handle> in_the_way;
         for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v)
-            if (point_segment_distance({v->point().x(), v->point().y()}, c.p[0], c.p[1]) < 0.2 * max_edge &&
+            if (point_segment_distance({v->point().x(), v->point().y()}, c.p[0], c.p[1]) <
+                    0.2 * max_edge &&
                 !cdt.are_there_incident_constraints(v))
                 in_the_way.push_back(v);
         for (CDT::Vertex_handle v : in_the_way) cdt.remove(v);
         CDT::Vertex_handle ends[2];
         for (int e = 0; e < 2; ++e)
-            ends[e] = c.on[e] ? insert_on_boundary(cdt, c.p[e], weld) : cdt.insert(K::Point_2(c.p[e].x, c.p[e].y));
+            ends[e] = c.on[e] ? insert_on_boundary(cdt, c.p[e], weld)
+                              : cdt.insert(K::Point_2(c.p[e].x, c.p[e].y));
         if (ends[0] == ends[1]) continue;
         ++edges;
         const K::Point_2 p0 = ends[0]->point(), p1 = ends[1]->point();
@@ -763,9 +807,10 @@ size_t insert_contacts(CDT& cdt, const std::vector<Piece>& inner, const std::vec
         CDT::Vertex_handle prev = ends[0];
         for (int k = 1; k <= parts; ++k) {
             const double t = double(k) / parts;
-            CDT::Vertex_handle next =
-                k == parts ? ends[1]
-                           : cdt.insert(K::Point_2(p0.x() + t * (p1.x() - p0.x()), p0.y() + t * (p1.y() - p0.y())));
+            CDT::Vertex_handle next = k == parts
+                                          ? ends[1]
+                                          : cdt.insert(K::Point_2(p0.x() + t * (p1.x() - p0.x()),
+                                                                  p0.y() + t * (p1.y() - p0.y())));
             if (next != prev) cdt.insert_constraint(prev, next);
             prev = next;
         }
@@ -777,7 +822,8 @@ size_t insert_contacts(CDT& cdt, const std::vector<Piece>& inner, const std::vec
             if (f->is_in_domain() &&
                 std::fabs(CGAL::to_double(CGAL::area(f->vertex(0)->point(), f->vertex(1)->point(),
                                                      f->vertex(2)->point()))) > max_area)
-                centres.push_back(CGAL::centroid(f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point()));
+                centres.push_back(CGAL::centroid(f->vertex(0)->point(), f->vertex(1)->point(),
+                                                 f->vertex(2)->point()));
         if (centres.empty()) break;
         for (const auto& p : centres) cdt.insert(p);
         inserted += centres.size();
@@ -816,15 +862,18 @@ RegionTriangles fan_triangles(const std::vector<Ring2>& polygons) {
             rt.points.insert(rt.points.end(), {ring[0], ring[k], ring[k + 1]});
             double a = 0.5 * ((ring[k].x - ring[0].x) * (ring[k + 1].y - ring[0].y) -
                               (ring[k + 1].x - ring[0].x) * (ring[k].y - ring[0].y));
-            if (a > 0) rt.tri.insert(rt.tri.end(), {base, base + 1, base + 2});
-            else if (a < 0) rt.tri.insert(rt.tri.end(), {base, base + 2, base + 1});
+            if (a > 0)
+                rt.tri.insert(rt.tri.end(), {base, base + 1, base + 2});
+            else if (a < 0)
+                rt.tri.insert(rt.tri.end(), {base, base + 2, base + 1});
             rt.union_area += std::fabs(a);
         }
     return rt;
 }
 
-RegionTriangles mesh_region_stages(const std::vector<Ring2>& polygons, double max_area, double angle_bound,
-                                   double simplify_tol, const std::vector<std::array<Vec2, 2>>& contacts,
+RegionTriangles mesh_region_stages(const std::vector<Ring2>& polygons, double max_area,
+                                   double angle_bound, double simplify_tol,
+                                   const std::vector<std::array<Vec2, 2>>& contacts,
                                    const std::vector<Ring2>& covered) {
     const double max_edge = std::sqrt(4 * max_area / std::sqrt(3.0));
     RegionTriangles out;
@@ -835,7 +884,8 @@ RegionTriangles mesh_region_stages(const std::vector<Ring2>& polygons, double ma
     if (rings.empty()) return out;  // covered entirely, or nothing left after simplification
     // Contact edges: their stretches inside the domain, ending on its boundary where they reach it.
     const double weld = std::max(simplify_tol, 1e-3 * max_edge);
-    const std::vector<Piece> inner = tidy_contacts(rings, clip_contacts(rings, contacts, weld), weld);
+    const std::vector<Piece> inner =
+        tidy_contacts(rings, clip_contacts(rings, contacts, weld), weld);
     out.boundary = rings;
     size_t boundary_vertices = 0;
     for (const Ring2& r : rings) boundary_vertices += r.size();
@@ -848,7 +898,9 @@ RegionTriangles mesh_region_stages(const std::vector<Ring2>& polygons, double ma
         // leave none): the CDT alone, no refinement or contact edges.
         build_cdt(cdt, rings, nullptr);
         out.refined = false;
-        out.failure = "its boundary rings cross after rounding; triangulated without refinement or contact edges";
+        out.failure =
+            "its boundary rings cross after rounding; triangulated without refinement or contact "
+            "edges";
         export_domain(cdt, out);
         return out;
     }
@@ -858,7 +910,8 @@ RegionTriangles mesh_region_stages(const std::vector<Ring2>& polygons, double ma
             out.contact_edges = insert_contacts(cdt, inner, out.boundary, max_area, weld, budget);
         } catch (const CGAL::Failure_exception& e) {
             // CGAL refused a contact (a failed check): the region without them.
-            out.failure = "CGAL refused a contact edge (" + std::string(e.what()) + "); meshed without contact edges";
+            out.failure = "CGAL refused a contact edge (" + std::string(e.what()) +
+                          "); meshed without contact edges";
             out.contact_edges = 0;
             triangulate(cdt, rings, nullptr, max_area, angle_bound, budget, out);
         }
@@ -875,7 +928,8 @@ RegionTriangles mesh_region(const std::vector<Ring2>& polygons, double max_area,
         return mesh_region_stages(polygons, max_area, angle_bound, simplify_tol, contacts, covered);
     } catch (const CGAL::Failure_exception& e) {
         RegionTriangles rt = fan_triangles(polygons);
-        rt.failure = "CGAL failed (" + std::string(e.what()) + "); the polygons fan-triangulated as they are";
+        rt.failure = "CGAL failed (" + std::string(e.what()) +
+                     "); the polygons fan-triangulated as they are";
         return rt;
     }
 }

@@ -33,7 +33,8 @@ uint64_t checkpoint_fingerprint(const PatchMesh& m, const Settings& s) {
     uint64_t h = mix64(m.size() + 0x51ed27);
     for (size_t i = 0; i < m.size(); ++i) {
         h = mix64(h ^ bits(m.area[i]));
-        h = mix64(h ^ bits(m.centroid[i].x) ^ (bits(m.centroid[i].y) << 1) ^ (bits(m.centroid[i].z) << 2));
+        h = mix64(h ^ bits(m.centroid[i].x) ^ (bits(m.centroid[i].y) << 1) ^
+                  (bits(m.centroid[i].z) << 2));
         h = mix64(h ^ bits(m.reflectance[i].sum()) ^ (bits(m.exitance[i].sum()) << 3));
     }
     h = mix64(h ^ s.seed);
@@ -44,7 +45,8 @@ uint64_t checkpoint_fingerprint(const PatchMesh& m, const Settings& s) {
 void write_checkpoint(const std::string& path, uint64_t fp, const SolverState& st) {
     std::string out(kMagic, 8);
     put(out, fp);
-    const std::string method = solver_name(st.method);  // by name: the file outlives the enum's order
+    const std::string method =
+        solver_name(st.method);  // by name: the file outlives the enum's order
     uint32_t ml = uint32_t(method.size());
     put(out, ml);
     out += method;
@@ -59,19 +61,25 @@ void write_checkpoint(const std::string& path, uint64_t fp, const SolverState& s
 std::optional<SolverState> read_checkpoint(const std::string& path, uint64_t fp) {
     std::ifstream in(path, std::ios::binary);
     if (!in) return std::nullopt;
-    auto bad = [&](const std::string& why) { return InputError(path + ": not a usable checkpoint: " + why); };
+    auto bad = [&](const std::string& why) {
+        return InputError(path + ": not a usable checkpoint: " + why);
+    };
     char magic[8];
-    if (!in.read(magic, 8) || std::memcmp(magic, kMagic, 8) != 0) throw bad("not a radsim checkpoint file");
+    if (!in.read(magic, 8) || std::memcmp(magic, kMagic, 8) != 0)
+        throw bad("not a radsim checkpoint file");
     uint64_t f;
     uint32_t ml;
     if (!get(in, f) || !get(in, ml) || ml > 64) throw bad("truncated header");
     if (f != fp)
-        throw bad("it belongs to another scene, mesh, seed or rays_per_patch (delete it to start afresh)");
+        throw bad(
+            "it belongs to another scene, mesh, seed or rays_per_patch (delete it to start "
+            "afresh)");
     SolverState st;
     std::string method(ml, '\0');
     int64_t it;
     uint64_t n, u;
-    if (!in.read(&method[0], ml) || !get(in, it) || !get(in, n) || n > (1ull << 32)) throw bad("truncated header");
+    if (!in.read(&method[0], ml) || !get(in, it) || !get(in, n) || n > (1ull << 32))
+        throw bad("truncated header");
     if (!parse_solver(method, st.method)) throw bad("unknown solver '" + method + "'");
     st.iterations = long(it);
     st.radiosity.resize(n);

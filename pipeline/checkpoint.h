@@ -15,7 +15,8 @@ namespace radsim {
 
 uint64_t checkpoint_fingerprint(const PatchMesh& mesh, const Settings& s);
 void write_checkpoint(const std::string& path, uint64_t fingerprint, const SolverState& st);
-// Empty when the file does not exist; InputError when it is not a checkpoint of this mesh and settings.
+// Empty when the file does not exist; InputError when it is not a checkpoint of this mesh and
+// settings.
 std::optional<SolverState> read_checkpoint(const std::string& path, uint64_t fingerprint);
 
 }  // namespace radsim

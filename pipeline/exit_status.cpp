@@ -33,9 +33,10 @@ int run_with_exit_status(const char* program, const std::function<int()>& body) 
         std::fprintf(stderr, "%s: interrupted\n", program);
         return 128 + e.signal;
     } catch (const std::bad_alloc&) {
-        std::fprintf(stderr,
-                     "%s: limit reached: out of memory: raise --max-patch-area or lower --rays-per-patch\n",
-                     program);
+        std::fprintf(
+            stderr,
+            "%s: limit reached: out of memory: raise --max-patch-area or lower --rays-per-patch\n",
+            program);
         return 3;
     } catch (const std::exception& e) {
         if (int s = stop_signal()) {
@@ -69,11 +70,16 @@ double parse_bytes(const std::string& s) {
     }
     std::string suf = s.substr(pos);
     double mul = 1;
-    if (suf == "" || suf == "B") mul = 1;
-    else if (suf == "K" || suf == "KB" || suf == "KiB") mul = 1024;
-    else if (suf == "M" || suf == "MB" || suf == "MiB") mul = 1024.0 * 1024;
-    else if (suf == "G" || suf == "GB" || suf == "GiB") mul = 1024.0 * 1024 * 1024;
-    else return -1;
+    if (suf == "" || suf == "B")
+        mul = 1;
+    else if (suf == "K" || suf == "KB" || suf == "KiB")
+        mul = 1024;
+    else if (suf == "M" || suf == "MB" || suf == "MiB")
+        mul = 1024.0 * 1024;
+    else if (suf == "G" || suf == "GB" || suf == "GiB")
+        mul = 1024.0 * 1024 * 1024;
+    else
+        return -1;
     return v > 0 && std::isfinite(v) ? v * mul : -1;
 }
 

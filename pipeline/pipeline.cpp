@@ -3,8 +3,8 @@
 #include <chrono>
 #include <optional>
 
-#include "pipeline/checkpoint.h"
 #include "core/error.h"
+#include "pipeline/checkpoint.h"
 #include "pipeline/effort.h"
 
 namespace radsim {
@@ -28,17 +28,19 @@ double matrix_bytes(const PatchMesh& mesh, int rays, bool krylov) {
 // --matrix-free (or the scene's "matrix_free") asked for it, else why it
 // does not fit.
 void refuse_without_matrix(const RunOptions& opt, const std::string& why_not) {
-    const std::string because =
-        why_not.empty() ? "matrix_free was asked for" : "the form-factor matrix would need " + why_not;
-    const std::string fix = why_not.empty() ? "drop --matrix-free" : "raise --memory-limit or --max-patch-area";
+    const std::string because = why_not.empty() ? "matrix_free was asked for"
+                                                : "the form-factor matrix would need " + why_not;
+    const std::string fix =
+        why_not.empty() ? "drop --matrix-free" : "raise --memory-limit or --max-patch-area";
     auto refuse = [&](const std::string& what, const std::string& or_else) {
-        throw InputError("radsim: " + what + " needs the stored form-factor matrix, but " + because + ": " + fix +
-                         ", or " + or_else);
+        throw InputError("radsim: " + what + " needs the stored form-factor matrix, but " +
+                         because + ": " + fix + ", or " + or_else);
     };
     if (opt.settings.refine_passes > 0) refuse("--refine", "solve without refinement");
     if (!opt.checkpoint.empty()) refuse("--checkpoint", "solve without a checkpoint");
     if (opt.settings.solver != SolverMethod::Shooting)
-        refuse(std::string("--solver ") + solver_name(opt.settings.solver), "use --solver shooting");
+        refuse(std::string("--solver ") + solver_name(opt.settings.solver),
+               "use --solver shooting");
 }
 
 void run_sensors(const Scene& scene, const RunOptions& opt, RunResult& r) {
@@ -49,7 +51,8 @@ void run_sensors(const Scene& scene, const RunOptions& opt, RunResult& r) {
         if (opt.settings.sensor_rays > 0)  // asked for: exactly that many
             sopt.gather_rays = sopt.max_gather_rays = opt.settings.sensor_rays;
         sopt.seed = opt.settings.seed;
-        r.sensors = compute_sensors(*r.geometry, scene.sensor_sets, r.solution.radiosity, sopt, &r.rays);
+        r.sensors =
+            compute_sensors(*r.geometry, scene.sensor_sets, r.solution.radiosity, sopt, &r.rays);
     }
     r.timings.push_back({"sensors", since(t)});
 }
@@ -62,8 +65,10 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
     // Estimate the patch count before meshing so a hopeless request fails fast.
     double expected = scene.total_area() / mo.max_patch_area;
     if (opt.memory_limit > 0 && expected * 400 > opt.memory_limit)
-        throw LimitError("about " + std::to_string(size_t(expected)) + " patches would not fit in the memory limit (" +
-                         std::to_string(size_t(opt.memory_limit / 1e6)) + " MB): raise --max-patch-area or --memory-limit");
+        throw LimitError("about " + std::to_string(size_t(expected)) +
+                         " patches would not fit in the memory limit (" +
+                         std::to_string(size_t(opt.memory_limit / 1e6)) +
+                         " MB): raise --max-patch-area or --memory-limit");
     r.mesh = mesh_scene(scene, mo, &r.mesh_stats);
     r.timings.push_back({"mesh", since(t)});
     check_stop();
@@ -74,8 +79,9 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
 
     t = std::chrono::steady_clock::now();
     FormFactorOptions fo;
-    fo.rays_per_patch = opt.settings.rays_per_patch > 0 ? opt.settings.rays_per_patch
-                                                        : effort_rays_per_patch(opt.settings.tolerance, r.mesh.size());
+    fo.rays_per_patch = opt.settings.rays_per_patch > 0
+                            ? opt.settings.rays_per_patch
+                            : effort_rays_per_patch(opt.settings.tolerance, r.mesh.size());
     fo.seed = opt.settings.seed;
     fo.memory_limit = opt.memory_limit;
     const int rays = fo.rays_per_patch;
@@ -83,7 +89,9 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
     const double need = matrix_bytes(r.mesh, rays, krylov);
     const bool fits = opt.memory_limit <= 0 || need <= opt.memory_limit;
     if (opt.settings.matrix_free || !fits) {
-        refuse_without_matrix(opt, fits ? "" : mb(need) + " MB over the memory limit of " + mb(opt.memory_limit) + " MB");
+        refuse_without_matrix(
+            opt,
+            fits ? "" : mb(need) + " MB over the memory limit of " + mb(opt.memory_limit) + " MB");
         // The matrix would not fit (or was not wanted): shoot with rows computed on demand.
         r.matrix_free = true;
         MatrixFreeOptions mf;
@@ -147,8 +155,9 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
         const double finer_need = matrix_bytes(finer, rays, krylov);
         if (opt.memory_limit > 0 && finer_need > opt.memory_limit)
             throw LimitError("refinement pass " + std::to_string(pass + 1) + " makes " +
-                             std::to_string(finer.size()) + " patches, whose form-factor matrix needs about " +
-                             mb(finer_need) + " MB, over the memory limit of " + mb(opt.memory_limit) +
+                             std::to_string(finer.size()) +
+                             " patches, whose form-factor matrix needs about " + mb(finer_need) +
+                             " MB, over the memory limit of " + mb(opt.memory_limit) +
                              " MB: lower --refine, raise --max-patch-area or raise --memory-limit");
         r.geometry.reset();
         r.mesh = std::move(finer);

@@ -9,20 +9,20 @@
 #include "core/scene.h"
 #include "meshing/adaptive_refine.h"
 #include "meshing/mesher.h"
+#include "solvers/geometry/scene_geometry.h"
 #include "solvers/radiosity/form_factors.h"
 #include "solvers/radiosity/matrix_free.h"
 #include "solvers/radiosity/radiosity_solver.h"
-#include "solvers/geometry/scene_geometry.h"
 #include "solvers/sensors/sensors.h"
 
 namespace radsim {
 
 struct RunOptions {
-    Settings settings;            // scene settings overridden by the command line
-    double memory_limit = 0;      // bytes
+    Settings settings;        // scene settings overridden by the command line
+    double memory_limit = 0;  // bytes
     double balance_tolerance = 1e-6;
     bool compute_sensors = true;
-    std::string checkpoint;       // --checkpoint FILE: resume from it when it exists, keep it up to date
+    std::string checkpoint;  // --checkpoint FILE: resume from it when it exists, keep it up to date
 };
 
 // The geometry refers to the mesh, so a RunResult stays where it was made.

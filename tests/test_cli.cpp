@@ -25,7 +25,8 @@ struct Proc {
 
 Proc run(const std::string& args, bool no_display = false) {
     std::string errfile = ::testing::TempDir() + "radsim_stderr.txt";
-    std::string cmd = std::string(no_display ? "env -u DISPLAY " : "") + RADSIM_BINARY + " " + args + " 2>" + errfile;
+    std::string cmd = std::string(no_display ? "env -u DISPLAY " : "") + RADSIM_BINARY + " " +
+                      args + " 2>" + errfile;
     FILE* p = popen(cmd.c_str(), "r");
     std::string out;
     char buf[4096];
@@ -55,14 +56,16 @@ TEST(Cli, HelpAndVersion) {
 }
 
 TEST(Cli, BadCommandLinesExitTwoWithOneLine) {
-    for (const char* args : {"", "frobnicate", "solve --tolerance abc", "solve --tolerance 2", "solve --solver magic",
-                             "solve --max-patch-area -1", "solve --memory-limit lots", "render",
-                             "solve no/such/scene.json", "solve --threads -3", "render --camera nope",
-                             "bench switches --tolerance -1", "bench switches --tolerance abc"}) {
+    for (const char* args :
+         {"", "frobnicate", "solve --tolerance abc", "solve --tolerance 2", "solve --solver magic",
+          "solve --max-patch-area -1", "solve --memory-limit lots", "render",
+          "solve no/such/scene.json", "solve --threads -3", "render --camera nope",
+          "bench switches --tolerance -1", "bench switches --tolerance abc"}) {
         Proc r = run(args);
         EXPECT_EQ(r.status, 2) << "radsim " << args << ": " << r.err;
         EXPECT_FALSE(r.err.empty()) << args;
-        EXPECT_LE(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "radsim " << args << ":\n" << r.err;
+        EXPECT_LE(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "radsim " << args << ":\n"
+                                                                   << r.err;
     }
 }
 
@@ -74,10 +77,12 @@ TEST(Cli, BadScenesExitTwoAndWriteNothing) {
         if (line.empty() || line[0] == '#') continue;
         std::string file = line.substr(0, line.find('\t'));
         std::string out = ::testing::TempDir() + "bad_out_" + std::to_string(count++);
-        Proc r = run("solve " + test::source_path("tests/data/bad/" + file) + " --out " + out + " --quiet");
+        Proc r = run("solve " + test::source_path("tests/data/bad/" + file) + " --out " + out +
+                     " --quiet");
         EXPECT_EQ(r.status, 2) << file << ": " << r.err;
         EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << file << ":\n" << r.err;
-        EXPECT_NE(r.err.find(file.substr(0, file.size() - 5)), std::string::npos) << "message names no file: " << r.err;
+        EXPECT_NE(r.err.find(file.substr(0, file.size() - 5)), std::string::npos)
+            << "message names no file: " << r.err;
         EXPECT_FALSE(exists(out + "/report.json")) << file;
         EXPECT_FALSE(exists(out + "/sensors.csv")) << file;
     }
@@ -86,11 +91,13 @@ TEST(Cli, BadScenesExitTwoAndWriteNothing) {
 
 TEST(Cli, SolveFurnaceWritesTheSpecFiles) {
     std::string out = ::testing::TempDir() + "furnace_out";
-    Proc r = run("solve " + test::source_path("data/furnace/scene.json") + " --out " + out + " --quiet");
+    Proc r =
+        run("solve " + test::source_path("data/furnace/scene.json") + " --out " + out + " --quiet");
     ASSERT_EQ(r.status, 0) << r.err;
     std::ifstream rep(out + "/report.json");
     nlohmann::json j = nlohmann::json::parse(rep);
-    for (const char* k : {"scene", "patches", "solver", "iterations", "residual", "rays", "energy", "timings_s"})
+    for (const char* k :
+         {"scene", "patches", "solver", "iterations", "residual", "rays", "energy", "timings_s"})
         EXPECT_TRUE(j.contains(k)) << k;
     EXPECT_LT(j["energy"]["balance_rel_error"].get<double>(), 1e-6);
     for (const char* k : {"load", "mesh", "form_factors", "solve", "sensors", "total"})
@@ -118,7 +125,8 @@ TEST(Cli, SolveFurnaceWritesTheSpecFiles) {
     std::stringstream html;
     html << html_in.rdbuf();
     EXPECT_NE(html.str().find("U<sub>0</sub>"), std::string::npos);
-    for (auto& set : j["sensors"]) EXPECT_NE(html.str().find(set["name"].get<std::string>()), std::string::npos);
+    for (auto& set : j["sensors"])
+        EXPECT_NE(html.str().find(set["name"].get<std::string>()), std::string::npos);
     EXPECT_NE(html.str().find("Energy balance"), std::string::npos);
 }
 
@@ -126,8 +134,9 @@ TEST(Cli, RenderBothMethodsWriteLinearAndDisplayImages) {
     // Furnace: every pixel sees radiance B/pi = 2/pi W/(m²·sr) exactly.
     for (const char* method : {"gather", "path", "radiosity"}) {
         std::string out = ::testing::TempDir() + "render_" + method;
-        Proc r = run("render " + test::source_path("data/furnace/scene.json") + " --camera main --spp 4 --quiet --method " +
-                     method + " --false-colour --out " + out);
+        Proc r = run("render " + test::source_path("data/furnace/scene.json") +
+                     " --camera main --spp 4 --quiet --method " + method +
+                     " --false-colour --out " + out);
         ASSERT_EQ(r.status, 0) << method << ": " << r.err;
         EXPECT_TRUE(exists(out + "/main.png")) << method;
         EXPECT_TRUE(exists(out + "/main_luminance.png")) << method;
@@ -154,7 +163,9 @@ TEST(Cli, RenderBothMethodsWriteLinearAndDisplayImages) {
 
 TEST(Cli, ViewScreenshotOrAClearMessageWithoutDisplay) {
     std::string out = ::testing::TempDir() + "view_out";
-    ASSERT_EQ(run("solve " + test::source_path("data/furnace/scene.json") + " --quiet --out " + out).status, 0);
+    ASSERT_EQ(run("solve " + test::source_path("data/furnace/scene.json") + " --quiet --out " + out)
+                  .status,
+              0);
     std::string png = out + "/shot.png";
     if (std::getenv("DISPLAY")) {
         Proc r = run("view " + out + "/patches.vtp --screenshot " + png);
@@ -166,7 +177,8 @@ TEST(Cli, ViewScreenshotOrAClearMessageWithoutDisplay) {
         html << html_in.rdbuf();
         EXPECT_NE(html.str().find("data:image/png;base64,"), std::string::npos);
     }
-    Proc r = run("view " + out + "/patches.vtp --screenshot " + png + ".2 </dev/null", /*no_display=*/true);
+    Proc r = run("view " + out + "/patches.vtp --screenshot " + png + ".2 </dev/null",
+                 /*no_display=*/true);
     EXPECT_EQ(r.status, 2);
     EXPECT_NE(r.err.find("xvfb-run"), std::string::npos) << r.err;
     EXPECT_FALSE(exists(png + ".2"));
@@ -177,10 +189,12 @@ TEST(Cli, ProgressOnATerminalOnly) {
     // (stage, percentage, rate, time left) must appear there, and never in a pipe
     // or with --quiet.
     // `script` comes with Debian's essential bsdutils package.
-    ASSERT_EQ(std::system("command -v script >/dev/null 2>&1"), 0) << "no `script` to provide a terminal";
-    std::string out = ::testing::TempDir() + "progress_out", log = ::testing::TempDir() + "progress.log";
-    std::string cmd = "script -qfec \"" + std::string(RADSIM_BINARY) + " solve --out " + out + "\" " + log +
-                      " >/dev/null 2>&1";
+    ASSERT_EQ(std::system("command -v script >/dev/null 2>&1"), 0)
+        << "no `script` to provide a terminal";
+    std::string out = ::testing::TempDir() + "progress_out",
+                log = ::testing::TempDir() + "progress.log";
+    std::string cmd = "script -qfec \"" + std::string(RADSIM_BINARY) + " solve --out " + out +
+                      "\" " + log + " >/dev/null 2>&1";
     ASSERT_EQ(std::system(cmd.c_str()), 0);
     std::ifstream in(log);
     std::stringstream ss;
@@ -189,7 +203,8 @@ TEST(Cli, ProgressOnATerminalOnly) {
     EXPECT_NE(tty.find("form factors"), std::string::npos) << tty.substr(0, 400);
     EXPECT_NE(tty.find("% "), std::string::npos);
     EXPECT_NE(tty.find("s left"), std::string::npos);
-    Proc piped = run("solve " + test::source_path("data/office/scene.json") + " --out " + out + "_2");
+    Proc piped =
+        run("solve " + test::source_path("data/office/scene.json") + " --out " + out + "_2");
     EXPECT_EQ(piped.err.find("s left"), std::string::npos) << piped.err;
 }
 
@@ -209,7 +224,8 @@ TEST(Cli, CoarseToleranceIsCheaperAndWithinIt) {
         std::ifstream r(dir + tol + "/report.json");
         nlohmann::json rep = nlohmann::json::parse(r);
         EXPECT_EQ(rep["tolerance"].get<double>(), std::stod(tol));
-        return std::make_pair(rep["form_factors"]["rays_per_patch"].get<int>(), rep["rays"].get<double>());
+        return std::make_pair(rep["form_factors"]["rays_per_patch"].get<int>(),
+                              rep["rays"].get<double>());
     };
     std::vector<double> coarse, fine;
     auto [rays_coarse, total_coarse] = lux_and_rays("1e-2", coarse);
@@ -231,12 +247,14 @@ TEST(Cli, CoarseToleranceIsCheaperAndWithinIt) {
 // rtrace, fails at once with one line and exit 2, before any table is written.
 TEST(Cli, BenchBadScenesAndRadianceExitTwo) {
     std::string dir = ::testing::TempDir() + "radsim_bench_bad";
-    for (const std::string& args : {"bench switches --scenes furnace,no-such-scene --out " + dir,
-                                    "bench effort --scenes furnace --radiance /no/such/dir --out " + dir}) {
+    for (const std::string& args :
+         {"bench switches --scenes furnace,no-such-scene --out " + dir,
+          "bench effort --scenes furnace --radiance /no/such/dir --out " + dir}) {
         Proc p = run(args);
         EXPECT_EQ(p.status, 2) << args << ": " << p.err;
         EXPECT_EQ(std::count(p.err.begin(), p.err.end(), '\n'), 1) << p.err;
-        EXPECT_NE(p.err.find(args.find("radiance") != std::string::npos ? "/no/such/dir" : "no-such-scene"),
+        EXPECT_NE(p.err.find(args.find("radiance") != std::string::npos ? "/no/such/dir"
+                                                                        : "no-such-scene"),
                   std::string::npos)
             << p.err;
         EXPECT_FALSE(exists(dir + "/switches.csv"));
@@ -259,7 +277,9 @@ TEST(Cli, OutputsInADirectoryAreOneRunsSet) {
     jb["settings"]["seed"] = 9;
     const std::string b = ::testing::TempDir() + "radsim_one_set_b.json";
     std::ofstream(b) << jb.dump();
-    auto json_of = [&](const std::string& f) { return nlohmann::json::parse(std::ifstream(dir + "/" + f)); };
+    auto json_of = [&](const std::string& f) {
+        return nlohmann::json::parse(std::ifstream(dir + "/" + f));
+    };
     auto html = [&] {
         std::ifstream in(dir + "/report.html");
         std::stringstream ss;
@@ -268,7 +288,8 @@ TEST(Cli, OutputsInADirectoryAreOneRunsSet) {
     };
     auto images = [](const std::string& page) {
         size_t n = 0;
-        for (size_t at = page.find("data:image/png"); at != std::string::npos; at = page.find("data:image/png", at + 1))
+        for (size_t at = page.find("data:image/png"); at != std::string::npos;
+             at = page.find("data:image/png", at + 1))
             ++n;
         return n;
     };
@@ -280,7 +301,8 @@ TEST(Cli, OutputsInADirectoryAreOneRunsSet) {
     ASSERT_TRUE(run_a.contains("fingerprint") && run_a.contains("finished")) << run_a;
     EXPECT_EQ(json_of("main_render.json")["run"]["fingerprint"], run_a["fingerprint"]);
     EXPECT_EQ(images(html()), 2u) << "main.png and main_luminance.png of the report's run";
-    EXPECT_NE(html().find(run_a["fingerprint"].get<std::string>()), std::string::npos) << "the page names its run";
+    EXPECT_NE(html().find(run_a["fingerprint"].get<std::string>()), std::string::npos)
+        << "the page names its run";
 
     // The same scene and settings again: the render is of this run and stays.
     ASSERT_EQ(run("solve " + a + " --quiet --out " + dir).status, 0);
@@ -299,8 +321,10 @@ TEST(Cli, OutputsInADirectoryAreOneRunsSet) {
     EXPECT_NE(json_of("report.json")["run"]["fingerprint"], run_a["fingerprint"]);
     EXPECT_TRUE(exists(dir + "/sensors_mid-plane.vts"));
     EXPECT_FALSE(exists(dir + "/sensors_probes.vtp")) << "a set scene B does not have";
-    for (const char* f : {"main.png", "main.pfm", "main_render.json"}) EXPECT_FALSE(exists(dir + "/" + f)) << f;
+    for (const char* f : {"main.png", "main.pfm", "main_render.json"})
+        EXPECT_FALSE(exists(dir + "/" + f)) << f;
     EXPECT_EQ(images(html()), 0u) << "report.html shows renders of another run";
     for (const auto& e : std::filesystem::directory_iterator(dir))
-        EXPECT_EQ(e.path().filename().string().find(".radsim-staging"), std::string::npos) << e.path();
+        EXPECT_EQ(e.path().filename().string().find(".radsim-staging"), std::string::npos)
+            << e.path();
 }

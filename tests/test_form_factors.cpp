@@ -7,10 +7,10 @@
 
 #include "core/sampling.h"
 #include "core/scene_reader.h"
-#include "solvers/radiosity/radiosity_solver.h"
+#include "solvers/geometry/point_polygon.h"
 #include "solvers/radiosity/form_factors.h"
 #include "solvers/radiosity/near_pairs.h"
-#include "solvers/geometry/point_polygon.h"
+#include "solvers/radiosity/radiosity_solver.h"
 #include "test_util.h"
 
 using namespace radsim;
@@ -22,8 +22,9 @@ double parallel_rectangles(double a, double b, double c) {
     double X = a / c, Y = b / c;
     double x1 = std::sqrt(1 + X * X), y1 = std::sqrt(1 + Y * Y);
     return 2 / (M_PI * X * Y) *
-           (std::log(std::sqrt((1 + X * X) * (1 + Y * Y) / (1 + X * X + Y * Y))) + X * y1 * std::atan(X / y1) +
-            Y * x1 * std::atan(Y / x1) - X * std::atan(X) - Y * std::atan(Y));
+           (std::log(std::sqrt((1 + X * X) * (1 + Y * Y) / (1 + X * X + Y * Y))) +
+            X * y1 * std::atan(X / y1) + Y * x1 * std::atan(Y / x1) - X * std::atan(X) -
+            Y * std::atan(Y));
 }
 
 // Howell C-14: rectangles with a common edge of length l at 90°; from the
@@ -34,7 +35,8 @@ double perpendicular_rectangles(double l, double w, double h) {
     double b = std::pow(W * W * (1 + W * W + H * H) / ((1 + W * W) * (W * W + H * H)), W * W);
     double c = std::pow(H * H * (1 + H * H + W * W) / ((1 + H * H) * (H * H + W * W)), H * H);
     return 1 / (M_PI * W) *
-           (W * std::atan(1 / W) + H * std::atan(1 / H) - HW * std::atan(1 / HW) + 0.25 * std::log(a * b * c));
+           (W * std::atan(1 / W) + H * std::atan(1 / H) - HW * std::atan(1 / HW) +
+            0.25 * std::log(a * b * c));
 }
 
 struct TwoRects {
@@ -46,7 +48,8 @@ struct TwoRects {
 
 // Rectangle 1 on z = 0 facing up (x in [0,a], y in [0,b]); rectangle 2
 // either parallel at z = c facing down, or perpendicular on x = 0 facing +x.
-TwoRects make_pair(double a, double b, double c, bool perpendicular, double patch_area, bool emit2) {
+TwoRects make_pair(double a, double b, double c, bool perpendicular, double patch_area,
+                   bool emit2) {
     TwoRects t;
     int m1 = test::grey(t.scene, "one", 0.5);
     int m2 = test::grey(t.scene, "two", 0.5, emit2 ? 1.0 : 0.0);
@@ -54,8 +57,10 @@ TwoRects make_pair(double a, double b, double c, bool perpendicular, double patc
     InputPolygon p;
     p.material = m2;
     p.origin = "two";
-    if (perpendicular) p.vertices = {{0, 0, 0}, {0, b, 0}, {0, b, c}, {0, 0, c}};  // on x = 0, normal +x
-    else p.vertices = {{0, 0, c}, {0, b, c}, {a, b, c}, {a, 0, c}};                 // facing down
+    if (perpendicular)
+        p.vertices = {{0, 0, 0}, {0, b, 0}, {0, b, c}, {0, 0, c}};  // on x = 0, normal +x
+    else
+        p.vertices = {{0, 0, c}, {0, b, c}, {a, b, c}, {a, 0, c}};  // facing down
     t.scene.add_polygon(p);
     MeshingOptions mo;
     mo.max_patch_area = patch_area;
@@ -83,7 +88,6 @@ double factor_between(const TwoRects& t, const FormFactors& ff) {
     return g / t.area1;
 }
 
-
 }  // namespace
 
 TEST(PointPolygon, CornerOfParallelRectangle) {
@@ -97,15 +101,19 @@ TEST(PointPolygon, CornerOfParallelRectangle) {
 TEST(PointPolygon, UnderBesideAndStraddling) {
     // Under the centre: four corner factors.
     Vec3 v[4] = {{-1, -1, 1}, {-1, 1, 1}, {1, 1, 1}, {1, -1, 1}};
-    EXPECT_NEAR(point_to_polygon_factor({0, 0, 0}, {0, 0, 1}, v, 4), 4 * test::howell_point_corner_rectangle(1, 1, 1), 1e-12);
-    // Beside: the point under (3, 0) sees the strip x in [-1, 1] as the difference of two rectangles.
-    double beside = 2 * (test::howell_point_corner_rectangle(4, 1, 1) - test::howell_point_corner_rectangle(2, 1, 1));
+    EXPECT_NEAR(point_to_polygon_factor({0, 0, 0}, {0, 0, 1}, v, 4),
+                4 * test::howell_point_corner_rectangle(1, 1, 1), 1e-12);
+    // Beside: the point under (3, 0) sees the strip x in [-1, 1] as the difference of two
+    // rectangles.
+    double beside = 2 * (test::howell_point_corner_rectangle(4, 1, 1) -
+                         test::howell_point_corner_rectangle(2, 1, 1));
     EXPECT_NEAR(point_to_polygon_factor({3, 0, 0}, {0, 0, 1}, v, 4), beside, 1e-12);
     // Behind the emitter: nothing.
     EXPECT_EQ(point_to_polygon_factor({0, 0, 2}, {0, 0, -1}, v, 4), 0.0);
     // A polygon crossing the point's horizon: the vertical receiver at the plane z = 1 edge
     // sees half of a polygon symmetric about its tangent plane, i.e. the clipped half.
-    // Reference: the kernel cos cos / (pi r²) integrated by the midpoint rule over the visible half.
+    // Reference: the kernel cos cos / (pi r²) integrated by the midpoint rule over the visible
+    // half.
     Vec3 w[4] = {{-1, -1, 1}, {-1, 1, 1}, {1, 1, 1}, {1, -1, 1}};
     double half = point_to_polygon_factor({0, 0, 0}, {1, 0, 0}, w, 4);
     const int N = 1000;
@@ -131,7 +139,8 @@ TEST_P(RectanglePairs, AccurateKernelWithinOnePercent) {
     opt.rays_per_patch = 256;
     FormFactors ff = compute_form_factors(geo, opt);
     double f = factor_between(t, ff);
-    EXPECT_NEAR(f, exact, 0.01 * exact) << "a=" << a << " b=" << b << " c=" << c << (perp ? " perpendicular" : " parallel");
+    EXPECT_NEAR(f, exact, 0.01 * exact)
+        << "a=" << a << " b=" << b << " c=" << c << (perp ? " perpendicular" : " parallel");
 }
 
 TEST_P(RectanglePairs, HemisphereEstimatorWithinItsError) {
@@ -150,11 +159,12 @@ TEST_P(RectanglePairs, HemisphereEstimatorWithinItsError) {
     EXPECT_NEAR(f, exact, 5 * sigma + 1e-4) << "a=" << a << " b=" << b << " c=" << c;
 }
 
-INSTANTIATE_TEST_SUITE_P(Howell, RectanglePairs,
-                         ::testing::Values(std::make_tuple(1.0, 1.0, 1.0, false), std::make_tuple(2.0, 1.0, 0.5, false),
-                                           std::make_tuple(1.0, 3.0, 4.0, false), std::make_tuple(0.2, 0.2, 0.05, false),
-                                           std::make_tuple(1.0, 1.0, 1.0, true), std::make_tuple(2.0, 1.0, 0.5, true),
-                                           std::make_tuple(0.5, 2.0, 3.0, true)));
+INSTANTIATE_TEST_SUITE_P(
+    Howell, RectanglePairs,
+    ::testing::Values(std::make_tuple(1.0, 1.0, 1.0, false), std::make_tuple(2.0, 1.0, 0.5, false),
+                      std::make_tuple(1.0, 3.0, 4.0, false), std::make_tuple(0.2, 0.2, 0.05, false),
+                      std::make_tuple(1.0, 1.0, 1.0, true), std::make_tuple(2.0, 1.0, 0.5, true),
+                      std::make_tuple(0.5, 2.0, 3.0, true)));
 
 TEST(FormFactors, ReciprocityByConstruction) {
     TwoRects t = make_pair(1, 1, 1, true, 0.05, true);
@@ -202,17 +212,21 @@ TEST_P(NearPairs, PairFactorsSumToHowell) {
     for (int i : t.first) {
         ASSERT_EQ(near[size_t(i)].size(), t.second.size()) << "every patch across is near";
         for (int j : near[size_t(i)]) {
-            EXPECT_TRUE(std::binary_search(near[size_t(j)].begin(), near[size_t(j)].end(), i)) << "symmetric";
-            for (uint64_t seed = 1; seed <= kSeeds; ++seed) g += near_pair_factor(geo, i, j, 64, 4, seed) / kSeeds;
+            EXPECT_TRUE(std::binary_search(near[size_t(j)].begin(), near[size_t(j)].end(), i))
+                << "symmetric";
+            for (uint64_t seed = 1; seed <= kSeeds; ++seed)
+                g += near_pair_factor(geo, i, j, 64, 4, seed) / kSeeds;
         }
     }
     for (int i : t.first)
-        for (int j : t.first) EXPECT_FALSE(std::binary_search(near[size_t(i)].begin(), near[size_t(i)].end(), j));
+        for (int j : t.first)
+            EXPECT_FALSE(std::binary_search(near[size_t(i)].begin(), near[size_t(i)].end(), j));
     EXPECT_NEAR(g / t.area1, exact, 0.01 * exact) << "a=" << a << " b=" << b << " c=" << c;
 }
 
 INSTANTIATE_TEST_SUITE_P(Howell, NearPairs,
-                         ::testing::Values(std::make_tuple(1.0, 1.0, 1.0, true), std::make_tuple(2.0, 1.0, 0.5, true),
+                         ::testing::Values(std::make_tuple(1.0, 1.0, 1.0, true),
+                                           std::make_tuple(2.0, 1.0, 0.5, true),
                                            std::make_tuple(1.0, 1.0, 0.05, false),
                                            std::make_tuple(1.0, 1.0, 0.5, false)));
 
@@ -234,7 +248,8 @@ TEST(NearPairs, SwitchedOnTheMatrixStaysBalancedAndSymmetric) {
     EXPECT_GT(ff.near_pairs, mesh.size());
     Eigen::SparseMatrix<float, Eigen::RowMajor, int> T = ff.G.transpose();
     EXPECT_LT((ff.G - T).norm(), 1e-6 * ff.G.norm());
-    for (size_t i = 0; i < mesh.size(); ++i) EXPECT_NEAR(ff.row_sum[i] + ff.back[i] + ff.escape[i], 1.0, 1e-3) << i;
+    for (size_t i = 0; i < mesh.size(); ++i)
+        EXPECT_NEAR(ff.row_sum[i] + ff.back[i] + ff.escape[i], 1.0, 1e-3) << i;
 }
 
 TEST(FormFactors, AccurateKernelThroughAPartialShadow) {
@@ -243,7 +258,8 @@ TEST(FormFactors, AccurateKernelThroughAPartialShadow) {
     // is visible (up to the sheet's 0.1 mm parallax), so each floor patch's
     // factor to the lamp is the closed form of that half, integrated over the patch.
     Scene s;
-    int lamp = test::grey(s, "lamp", 0.0, 1.0), black = test::grey(s, "black", 0.0), floor = test::grey(s, "floor", 0.5);
+    int lamp = test::grey(s, "lamp", 0.0, 1.0), black = test::grey(s, "black", 0.0),
+        floor = test::grey(s, "floor", 0.5);
     s.add_polygon(test::rect_z(0, 0, 1, 1, 1, false, lamp));
     s.add_polygon(test::rect_z(0.5, -0.5, 1.5, 1.5, 1 - 1e-4, false, black));
     s.add_polygon(test::rect_z(-1, -1, 2, 2, 0, true, floor));
@@ -262,8 +278,10 @@ TEST(FormFactors, AccurateKernelThroughAPartialShadow) {
         double e = 0;
         const int N = 1024;
         for (int k = 0; k < N; ++k)
-            e += point_to_polygon_factor(geo.sample_point(int(r), van_der_corput(uint32_t(k), 0), sobol2(uint32_t(k), 0)),
-                                         {0, 0, 1}, half, 4) / N;
+            e += point_to_polygon_factor(geo.sample_point(int(r), van_der_corput(uint32_t(k), 0),
+                                                          sobol2(uint32_t(k), 0)),
+                                         {0, 0, 1}, half, 4) /
+                 N;
         got += g;
         exact += mesh.area[r] * e;
         if (e > 0.02) worst = std::max(worst, std::fabs(g / mesh.area[r] - e) / e);
@@ -280,15 +298,17 @@ Scene cube_with_hole(int& lamp) {
     Scene s;
     lamp = test::grey(s, "lamp", 0.0, 1.0);
     int wall = test::grey(s, "wall", 0.5);
-    for (const InputPolygon& p : {test::rect_z(0, 0, 1, 0.4, 0, true, wall), test::rect_z(0, 0.6, 1, 1, 0, true, wall),
-                                  test::rect_z(0, 0.4, 0.4, 0.6, 0, true, wall),
-                                  test::rect_z(0.6, 0.4, 1, 0.6, 0, true, wall), test::rect_z(0, 0, 1, 1, 1, false, wall),
-                                  test::rect_z(0.4, 0.4, 0.6, 0.6, 0.999, false, lamp)})
+    for (const InputPolygon& p :
+         {test::rect_z(0, 0, 1, 0.4, 0, true, wall), test::rect_z(0, 0.6, 1, 1, 0, true, wall),
+          test::rect_z(0, 0.4, 0.4, 0.6, 0, true, wall),
+          test::rect_z(0.6, 0.4, 1, 0.6, 0, true, wall), test::rect_z(0, 0, 1, 1, 1, false, wall),
+          test::rect_z(0.4, 0.4, 0.6, 0.6, 0.999, false, lamp)})
         s.add_polygon(p);
-    const std::vector<std::vector<Vec3>> walls = {{{0, 0, 0}, {0, 1, 0}, {0, 1, 1}, {0, 0, 1}},   // x = 0, facing +x
-                                                  {{1, 0, 0}, {1, 0, 1}, {1, 1, 1}, {1, 1, 0}},   // x = 1
-                                                  {{0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0}},   // y = 0
-                                                  {{0, 1, 0}, {1, 1, 0}, {1, 1, 1}, {0, 1, 1}}};  // y = 1
+    const std::vector<std::vector<Vec3>> walls = {
+        {{0, 0, 0}, {0, 1, 0}, {0, 1, 1}, {0, 0, 1}},   // x = 0, facing +x
+        {{1, 0, 0}, {1, 0, 1}, {1, 1, 1}, {1, 1, 0}},   // x = 1
+        {{0, 0, 0}, {0, 0, 1}, {1, 0, 1}, {1, 0, 0}},   // y = 0
+        {{0, 1, 0}, {1, 1, 0}, {1, 1, 1}, {0, 1, 1}}};  // y = 1
     for (const auto& v : walls) {
         InputPolygon p;
         p.vertices = v;
@@ -328,7 +348,8 @@ TEST(FormFactors, DirectLightOfAnAlmostClosedRoomIsNotRescaled) {
     ASSERT_GT(hole, 0.01);
     // Measured: off by 0.4% of the hole's share (5e-5 of the total); the
     // rescaling added 87% of it.
-    EXPECT_NEAR(got, lamp_area * (1 - hole), 0.05 * hole * lamp_area) << "the hole's share is " << hole;
+    EXPECT_NEAR(got, lamp_area * (1 - hole), 0.05 * hole * lamp_area)
+        << "the hole's share is " << hole;
 }
 
 TEST(FormFactors, AccurateKernelUnderATableEdge) {
@@ -340,7 +361,8 @@ TEST(FormFactors, AccurateKernelUnderATableEdge) {
     // from the lamp: this is where the direct pass once measured visibility at
     // 4 points per receiver (a patch 3% lit came out 10x too bright).
     Scene s;
-    int lamp = test::grey(s, "lamp", 0.0, 1.0), black = test::grey(s, "black", 0.0), floor = test::grey(s, "floor", 0.5);
+    int lamp = test::grey(s, "lamp", 0.0, 1.0), black = test::grey(s, "black", 0.0),
+        floor = test::grey(s, "floor", 0.5);
     const double L0 = 0.7, L1 = 1.3, H = 2.5, T0x = 0.2, T0y = 0.5, T1x = 1.2, T1y = 1.5, h = 0.7;
     s.add_polygon(test::rect_z(L0, L0, L1, L1, H, false, lamp));
     s.add_polygon(test::rect_z(T0x, T0y, T1x, T1y, h, true, black));
@@ -372,7 +394,9 @@ TEST(FormFactors, AccurateKernelUnderATableEdge) {
         double e = 0;
         const int N = 1024;
         for (int k = 0; k < N; ++k)
-            e += visible(geo.sample_point(int(r), van_der_corput(uint32_t(k), 3), sobol2(uint32_t(k), 5))) / N;
+            e += visible(geo.sample_point(int(r), van_der_corput(uint32_t(k), 3),
+                                          sobol2(uint32_t(k), 5))) /
+                 N;
         got += g * mesh.area[r];
         exact += e * mesh.area[r];
         sq += (g - e) * (g - e) * mesh.area[r];
@@ -410,7 +434,8 @@ TEST(FormFactors, PoorlyMeasuredRowsStayWithinTheirCapAfterBalancing) {
         over += excess > 1e-5;
     }
     ASSERT_GT(poor, 10u);
-    EXPECT_EQ(over, 0u) << "of " << poor << " poorly measured rows; worst row sum over its share by " << worst;
+    EXPECT_EQ(over, 0u) << "of " << poor
+                        << " poorly measured rows; worst row sum over its share by " << worst;
 }
 
 // A real export's rows of form factors never sum past conservation:

@@ -1,6 +1,8 @@
 // Meshing: patches no larger than asked, well shaped, area preserved, and
 // robust on the degenerate input real exports carry.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <cmath>
@@ -8,9 +10,6 @@
 #include <functional>
 #include <new>
 #include <string>
-
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include "core/polygon2.h"
 #include "core/scene_reader.h"
@@ -21,7 +20,8 @@ using namespace radsim;
 
 namespace {
 
-void expect_good_mesh(const PatchMesh& m, const MeshingStats& st, double max_area, double expected_area) {
+void expect_good_mesh(const PatchMesh& m, const MeshingStats& st, double max_area,
+                      double expected_area) {
     ASSERT_GT(m.size(), 0u);
     for (size_t i = 0; i < m.size(); ++i) {
         EXPECT_LE(m.area[i], max_area * (1 + 1e-9)) << "patch " << i;
@@ -68,9 +68,9 @@ TEST(Meshing, RepairsOverlapsSliversAndDuplicates) {
     Scene s;
     int m = test::grey(s, "w", 0.5);
     s.add_polygon(test::rect_z(0, 0, 1, 1, 0, true, m));
-    s.add_polygon(test::rect_z(0, 0, 1, 1, 0, true, m));            // exact duplicate
-    s.add_polygon(test::rect_z(0.5, 0, 1.5, 1, 0, true, m));        // overlaps half
-    for (int k = 0; k < 50; ++k) {                                    // slivers along y = 1..1.001
+    s.add_polygon(test::rect_z(0, 0, 1, 1, 0, true, m));      // exact duplicate
+    s.add_polygon(test::rect_z(0.5, 0, 1.5, 1, 0, true, m));  // overlaps half
+    for (int k = 0; k < 50; ++k) {                            // slivers along y = 1..1.001
         double x0 = 1.5 * k / 50, x1 = 1.5 * (k + 1) / 50;
         s.add_polygon({{{x0, 1, 0}, {x1, 1, 0}, {x1, 1.001, 0}}, m, "sliver"});
         s.add_polygon({{{x0, 1, 0}, {x1, 1.001, 0}, {x0, 1.001, 0}}, m, "sliver"});
@@ -123,7 +123,8 @@ TEST(Meshing, FzkHausKeepsItsArea) {
     EXPECT_GT(st.covered_area, 0.01 * st.input_area);
     EXPECT_LT(st.covered_area, 0.03 * st.input_area);
     EXPECT_NEAR(st.region_area + st.covered_area, st.input_area, 1e-3 * st.input_area)
-        << "input " << st.input_area << " m², regions " << st.region_area << " m², covered " << st.covered_area;
+        << "input " << st.input_area << " m², regions " << st.region_area << " m², covered "
+        << st.covered_area;
 }
 
 #include "meshing/adaptive_refine.h"
@@ -155,7 +156,8 @@ TEST(AdaptiveRefine, SplitsOnlyWhereTheRadiosityVaries) {
         EXPECT_GT(fine.area[i], 0.0);
         if (fine.centroid[i].x < 0.6 || fine.centroid[i].x > 1.4) {
             // Far from the step the patches are as large as before.
-            EXPECT_GT(fine.area[i], 0.05 / 16) << "patch " << i << " at " << to_string(fine.centroid[i]);
+            EXPECT_GT(fine.area[i], 0.05 / 16)
+                << "patch " << i << " at " << to_string(fine.centroid[i]);
         }
         if (fine.twin[i] >= 0) {
             EXPECT_EQ(fine.twin[fine.twin[i]], int(i));
@@ -163,7 +165,8 @@ TEST(AdaptiveRefine, SplitsOnlyWhereTheRadiosityVaries) {
         }
     }
     // The two-sided rectangle was not refined: it keeps its twins one for one.
-    size_t twins_before = mesh.size() - mesh.geom_patch.size(), twins_after = fine.size() - fine.geom_patch.size();
+    size_t twins_before = mesh.size() - mesh.geom_patch.size(),
+           twins_after = fine.size() - fine.geom_patch.size();
     EXPECT_EQ(twins_after, twins_before);
 }
 
@@ -187,8 +190,10 @@ void expect_patches_split_by(const PatchMesh& m, int material, const std::array<
         (centre > 0 ? in : out)++;
         for (int k = 0; k < 3; ++k) {
             const double v = inside(m.vertex(uint32_t(i), k));
-            if (centre > 0) EXPECT_GE(v, -1e-6) << "patch " << i << " inside the outline reaches outside";
-            else EXPECT_LE(v, 1e-6) << "patch " << i << " outside the outline reaches inside";
+            if (centre > 0)
+                EXPECT_GE(v, -1e-6) << "patch " << i << " inside the outline reaches outside";
+            else
+                EXPECT_LE(v, 1e-6) << "patch " << i << " outside the outline reaches inside";
         }
     }
     EXPECT_GT(in, 0);
@@ -211,12 +216,15 @@ void expect_floor_split_by_block(double bottom, size_t contacts) {
     PatchMesh m = mesh_scene(s, mo, &st);
     EXPECT_EQ(st.contact_edges, contacts);
     expect_patches_split_by(m, floor, foot);
-    for (size_t i = 0; i < m.size(); ++i) {  // and no side patch reaches both above and below the floor
+    for (size_t i = 0; i < m.size();
+         ++i) {  // and no side patch reaches both above and below the floor
         if (m.material[i] != block) continue;
         const bool above = m.centroid[i].z > 0;
         for (int k = 0; k < 3; ++k)
-            if (above) EXPECT_GE(m.vertex(uint32_t(i), k).z, -1e-6) << "side patch " << i;
-            else EXPECT_LE(m.vertex(uint32_t(i), k).z, 1e-6) << "side patch " << i;
+            if (above)
+                EXPECT_GE(m.vertex(uint32_t(i), k).z, -1e-6) << "side patch " << i;
+            else
+                EXPECT_LE(m.vertex(uint32_t(i), k).z, 1e-6) << "side patch " << i;
     }
     expect_good_mesh(m, st, 0.02, 4 + 4 * 0.5 * (0.5 - bottom));
 }
@@ -245,7 +253,8 @@ TEST(Meshing, ALampCloseUnderACeilingOutlinesTheCeilingsPatches) {
     // The lamp as two triangles, as exports give it: their shared diagonal is
     // inside the lamp, not an outline.
     const auto corner = test::turned_square(1, 1, 0.99, 0.25, M_PI / 6);
-    for (const std::array<int, 3>& t : {std::array<int, 3>{0, 3, 2}, std::array<int, 3>{0, 2, 1}}) {  // facing down
+    for (const std::array<int, 3>& t :
+         {std::array<int, 3>{0, 3, 2}, std::array<int, 3>{0, 2, 1}}) {  // facing down
         InputPolygon p;
         p.vertices = {corner[size_t(t[0])], corner[size_t(t[1])], corner[size_t(t[2])]};
         p.material = lamp;
@@ -272,9 +281,11 @@ TEST(Meshing, ContactsAcrossThinSliversEndAndKeepTheArea) {
         std::vector<std::array<Vec2, 2>> contacts;
     };
     const std::vector<Case> cases = {
-        {{{{3.916351318359375, 0.54417228698730469}, {1.0603656768798828, -1.4791278839111328},
+        {{{{3.916351318359375, 0.54417228698730469},
+           {1.0603656768798828, -1.4791278839111328},
            {1.0717868804931641, -1.4950580596923828}},
-          {{3.916351318359375, 0.54417228698730469}, {3.9049301147460938, 0.56010055541992188},
+          {{3.916351318359375, 0.54417228698730469},
+           {3.9049301147460938, 0.56010055541992188},
            {1.0603656768798828, -1.4791278839111328}}},
          {{{{1.1551876068115234, -1.4111518859863281}, {1.1662216186523438, -1.4265422821044922}}},
           {{{1.1662216186523438, -1.4265422821044922}, {1.1774368286132812, -1.4421882629394531}}},
@@ -286,8 +297,10 @@ TEST(Meshing, ContactsAcrossThinSliversEndAndKeepTheArea) {
           {{{1.3152103424072266, -1.3311614990234375}, {1.3268089294433594, -1.3473396301269531}}},
           {{{1.3755722045898438, -1.3123817443847656}, {1.3639736175537109, -1.29620361328125}}},
           {{{1.3638553619384766, -1.2960376739501953}, {1.3151664733886719, -1.3309421539306641}}},
-          {{{3.2444324493408203, -4.5257282257080078}, {-0.38001441955566406, 0.53008842468261719}}},
-          {{{-0.38001441955566406, 0.53008842468261719}, {-3.9244308471679688, 5.4742717742919922}}},
+          {{{3.2444324493408203, -4.5257282257080078},
+            {-0.38001441955566406, 0.53008842468261719}}},
+          {{{-0.38001441955566406, 0.53008842468261719},
+            {-3.9244308471679688, 5.4742717742919922}}},
           {{{5.2638320922851562, 1.3936328887939453}, {5.2461185455322266, 1.4892196655273438}}},
           {{{5.2461185455322266, 1.4892196655273438}, {5.2361946105957031, 1.5427646636962891}}},
           {{{5.0860404968261719, 1.4351215362548828}, {5.1035976409912109, 1.3403701782226562}}},
@@ -295,14 +308,17 @@ TEST(Meshing, ContactsAcrossThinSliversEndAndKeepTheArea) {
           {{{1.3757686614990234, 2.3717498779296875}, {2.6108684539794922, 0.64888191223144531}}},
           {{{2.6108684539794922, 0.64888191223144531}, {3.1589221954345703, -0.11561012268066406}}},
           {{{2.7734146118164062, 0.76540946960449219}, {1.5383148193359375, 2.4882774353027344}}},
-          {{{3.3214683532714844, 0.0009174346923828125}, {2.7734146118164062, 0.76540946960449219}}},
+          {{{3.3214683532714844, 0.0009174346923828125},
+            {2.7734146118164062, 0.76540946960449219}}},
           {{{4.6069011688232422, 4.0206375122070312}, {5.1316280364990234, 1.1891231536865234}}},
           {{{5.1316280364990234, 1.1891231536865234}, {5.9689998626708984, -3.3294849395751953}}},
           {{{5.3193206787109375, 1.3236770629882812}, {4.7945938110351562, 4.1551914215087891}}},
           {{{6.1566925048828125, -3.1949310302734375}, {5.3193206787109375, 1.3236770629882812}}}}},
-        {{{{5.0369529724121094, 5.3790149688720703}, {5.0235519409179688, 5.3647041320800781},
+        {{{{5.0369529724121094, 5.3790149688720703},
+           {5.0235519409179688, 5.3647041320800781},
            {7.5783233642578125, 2.9723949432373047}},
-          {{5.0369529724121094, 5.3790149688720703}, {7.5783233642578125, 2.9723949432373047},
+          {{5.0369529724121094, 5.3790149688720703},
+           {7.5783233642578125, 2.9723949432373047},
            {7.5917243957519531, 2.9867057800292969}}},
          {{{{2.0668621063232422, 2.2072238922119141}, {5.3875045776367188, 5.7533721923828125}}},
           {{{5.3875045776367188, 5.7533721923828125}, {9.64288330078125, 10.297735214233398}}},
@@ -324,14 +340,17 @@ TEST(Meshing, ContactsAcrossThinSliversEndAndKeepTheArea) {
     for (const Case& c : cases) {
         double ring_area = 0;  // the two triangles: their union is the sliver
         for (const Ring2& r : c.rings)
-            ring_area += 0.5 * std::fabs((r[1].x - r[0].x) * (r[2].y - r[0].y) - (r[2].x - r[0].x) * (r[1].y - r[0].y));
-        const RegionTriangles rt = mesh_region(c.rings, 0.05, 0.125, 3.3980884896942454e-05, c.contacts);
+            ring_area += 0.5 * std::fabs((r[1].x - r[0].x) * (r[2].y - r[0].y) -
+                                         (r[2].x - r[0].x) * (r[1].y - r[0].y));
+        const RegionTriangles rt =
+            mesh_region(c.rings, 0.05, 0.125, 3.3980884896942454e-05, c.contacts);
         ASSERT_FALSE(rt.tri.empty());
         EXPECT_GT(rt.contact_edges, 0u);
         EXPECT_TRUE(rt.refined);  // refined before the contacts went in
         double area = 0;
         for (size_t k = 0; k < rt.tri.size() / 3; ++k) {
-            const Vec2 &a = rt.points[size_t(rt.tri[3 * k])], &b = rt.points[size_t(rt.tri[3 * k + 1])],
+            const Vec2 &a = rt.points[size_t(rt.tri[3 * k])],
+                       &b = rt.points[size_t(rt.tri[3 * k + 1])],
                        &d = rt.points[size_t(rt.tri[3 * k + 2])];
             const double t = 0.5 * ((b.x - a.x) * (d.y - a.y) - (d.x - a.x) * (b.y - a.y));
             EXPECT_GT(t, 0.0) << "triangle " << k << " is not counter-clockwise";
@@ -351,7 +370,8 @@ TEST(Meshing, CoincidentSurfacesOfTwoMaterialsAreMeshedOnce) {
     int wall = test::grey(s, "wall", 0.5), frame = test::grey(s, "frame", 0.3);
     s.add_polygon(test::rect_z(0, 0, 2, 1, 0, true, wall));
     s.add_polygon(test::rect_z(1.5, 0, 2.5, 1, 0, true, frame));
-    s.add_polygon(test::rect_z(0, 0, 2, 1, 0, false, frame));  // the other face of the sheet: not coincident
+    s.add_polygon(
+        test::rect_z(0, 0, 2, 1, 0, false, frame));  // the other face of the sheet: not coincident
     MeshingOptions mo;
     mo.max_patch_area = 0.02;
     MeshingStats st;
@@ -387,8 +407,10 @@ TEST(Meshing, RegionsMeetingAtAnEdgeShareItsEndsExactly) {
     for (size_t i = 0; i < mesh.positions.size(); ++i)
         for (size_t j = i + 1; j < mesh.positions.size(); ++j) {
             const double d = length(Vec3(mesh.positions[i]) - Vec3(mesh.positions[j]));
-            if (d == 0) ++shared;
-            else if (d < 1e-3) ++apart;
+            if (d == 0)
+                ++shared;
+            else if (d < 1e-3)
+                ++apart;
         }
     EXPECT_GT(shared, 0u);
     EXPECT_EQ(apart, 0u) << "vertex pairs closer than 1 mm but not equal";
@@ -414,7 +436,8 @@ namespace {
     }
     int status = 0;
     if (::waitpid(pid, &status, 0) != pid) return ::testing::AssertionFailure() << "waitpid failed";
-    if (WIFSIGNALED(status)) return ::testing::AssertionFailure() << "meshing killed by signal " << WTERMSIG(status);
+    if (WIFSIGNALED(status))
+        return ::testing::AssertionFailure() << "meshing killed by signal " << WTERMSIG(status);
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
         return ::testing::AssertionFailure() << "meshing exited with " << WEXITSTATUS(status);
     return ::testing::AssertionSuccess();
@@ -469,11 +492,13 @@ TEST(Meshing, SimplificationKeepsHolesInside) {
     const std::vector<Ring2> outer{rt.boundary[0]};
     for (const Vec2& p : rt.boundary[1]) {
         const bool on_or_in = inside_rings(outer, p);
-        EXPECT_TRUE(on_or_in) << "hole vertex (" << p.x << ", " << p.y << ") outside the outer ring";
+        EXPECT_TRUE(on_or_in) << "hole vertex (" << p.x << ", " << p.y
+                              << ") outside the outer ring";
     }
     double area = 0;
     for (size_t k = 0; k < rt.tri.size(); k += 3) {
-        const Vec2 &a = rt.points[rt.tri[k]], &b = rt.points[rt.tri[k + 1]], &c = rt.points[rt.tri[k + 2]];
+        const Vec2 &a = rt.points[rt.tri[k]], &b = rt.points[rt.tri[k + 1]],
+                   &c = rt.points[rt.tri[k + 2]];
         area += 0.5 * ((b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y));
     }
     EXPECT_NEAR(area, rt.union_area, 1e-9);
@@ -500,7 +525,8 @@ TEST(Meshing, RingsThatCrossAfterRoundingAreNotRefined) {
     ASSERT_EQ(rt.boundary.size(), 2u);
     double area = 0;
     for (size_t k = 0; k < rt.tri.size(); k += 3) {
-        const Vec2 &a = rt.points[rt.tri[k]], &b = rt.points[rt.tri[k + 1]], &c = rt.points[rt.tri[k + 2]];
+        const Vec2 &a = rt.points[rt.tri[k]], &b = rt.points[rt.tri[k + 1]],
+                   &c = rt.points[rt.tri[k + 2]];
         area += 0.5 * ((b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y));
     }
     EXPECT_NEAR(area, rt.union_area, 1e-12);
@@ -510,7 +536,8 @@ TEST(Meshing, RingsThatCrossAfterRoundingAreNotRefined) {
 // sliver 1 µm high beside a square) is no surface to light: it goes, and
 // its area is reported as dropped.
 TEST(Meshing, SliversThinnerThanTheToleranceAreDroppedAndReported) {
-    const std::vector<Ring2> polygons{{{0, 0}, {1, 0}, {1, 1}, {0, 1}}, {{2, 0}, {2.1, 0}, {2.05, 1e-6}}};
+    const std::vector<Ring2> polygons{{{0, 0}, {1, 0}, {1, 1}, {0, 1}},
+                                      {{2, 0}, {2.1, 0}, {2.05, 1e-6}}};
     RegionTriangles rt = mesh_region(polygons, 0.05, 0.125, 1e-5);
     EXPECT_TRUE(rt.failure.empty()) << rt.failure;
     EXPECT_EQ(rt.boundary.size(), 1u);
@@ -548,11 +575,13 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 TEST(MeshingFailures, AFailedAllocationIsNeverSwallowed) {
     Scene s;
-    int floor = test::grey(s, "floor", 0.5), rug = test::grey(s, "rug", 0.3), block = test::grey(s, "block", 0.6);
+    int floor = test::grey(s, "floor", 0.5), rug = test::grey(s, "rug", 0.3),
+        block = test::grey(s, "block", 0.6);
     s.add_polygon(test::rect_z(0, 0, 2, 1, 0, true, floor));
-    s.add_polygon(test::rect_z(1, 0, 3, 1, 0, true, floor));  // overlaps the first: a union
+    s.add_polygon(test::rect_z(1, 0, 3, 1, 0, true, floor));    // overlaps the first: a union
     s.add_polygon(test::rect_z(2.5, 0, 3.5, 1, 0, true, rug));  // coincident: a cover
-    test::add_block_sides(s, test::turned_square(1, 0.5, 0, 0.2, 0.3), 0, 0.5, block);  // contact edges
+    test::add_block_sides(s, test::turned_square(1, 0.5, 0, 0.2, 0.3), 0, 0.5,
+                          block);  // contact edges
     MeshingOptions mo;
     mo.max_patch_area = 0.02;
     MeshingStats st;
@@ -576,8 +605,9 @@ TEST(MeshingFailures, AFailedAllocationIsNeverSwallowed) {
         }
         fail_in = -1;
         ASSERT_TRUE(failed) << "allocation " << n << " of " << total << " was not reached";
-        EXPECT_TRUE(threw) << "allocation " << n << " of " << total << " failed, and meshing returned " << got
-                           << " patches (" << patches << " without the failure)";
+        EXPECT_TRUE(threw) << "allocation " << n << " of " << total
+                           << " failed, and meshing returned " << got << " patches (" << patches
+                           << " without the failure)";
         thrown += threw;
     }
     EXPECT_EQ(thrown, trials);

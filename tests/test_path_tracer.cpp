@@ -15,10 +15,10 @@
 #include "core/camera.h"
 #include "core/photometry.h"
 #include "meshing/mesher.h"
-#include "solvers/views/final_gather.h"
-#include "solvers/views/path_tracer.h"
 #include "solvers/geometry/point_polygon.h"
 #include "solvers/geometry/scene_geometry.h"
+#include "solvers/views/final_gather.h"
+#include "solvers/views/path_tracer.h"
 #include "test_util.h"
 
 namespace radsim {
@@ -133,9 +133,11 @@ TEST_P(FurnacePath, EveryPixelIsLeOverOneMinusRho) {
     ASSERT_EQ(st.invalid_samples, 0u);
     MeanEstimate m = image_mean(img, var, opt.spp);
     double z = (m.mean - kFurnaceL) / m.sigma;
-    std::printf("[ furnace  ] %-22s mean %.5f  exact %.5f  sigma %.5f  z %+.2f  (%.2f Msamples/s, %.1f rays/sample)\n",
-                c.name, m.mean, kFurnaceL, m.sigma, z, st.samples / st.seconds * 1e-6,
-                double(st.rays) / double(st.samples));
+    std::printf(
+        "[ furnace  ] %-22s mean %.5f  exact %.5f  sigma %.5f  z %+.2f  (%.2f Msamples/s, %.1f "
+        "rays/sample)\n",
+        c.name, m.mean, kFurnaceL, m.sigma, z, st.samples / st.seconds * 1e-6,
+        double(st.rays) / double(st.samples));
     EXPECT_LT(std::fabs(z), 4.0) << "image mean " << m.mean << " vs " << kFurnaceL;
     // Per pixel, Šidák-corrected over the pixels (family-wise level 1%). The
     // per-sample distribution is skewed and heavy-tailed (geometric path lengths),
@@ -154,8 +156,8 @@ TEST_P(FurnacePath, EveryPixelIsLeOverOneMinusRho) {
         double pv = s > 0 ? two_sided_p((p.r - kFurnaceL) / s) : 1.0;
         if (pv < worst_p) worst_p = pv, worst = int(i);
     }
-    std::printf("[ furnace  ] %-22s worst pixel %d: %.4f, p = %.2g (Šidák threshold %.2g)\n", c.name, worst,
-                img.pixels[size_t(worst)].r, worst_p, alpha);
+    std::printf("[ furnace  ] %-22s worst pixel %d: %.4f, p = %.2g (Šidák threshold %.2g)\n",
+                c.name, worst, img.pixels[size_t(worst)].r, worst_p, alpha);
     EXPECT_GT(worst_p, alpha) << "pixel " << worst << " = " << img.pixels[size_t(worst)].r;
 }
 
@@ -181,8 +183,8 @@ TEST(FurnacePath, RussianRouletteOnAndOffAgree) {
     Image b = render_path(*f.geo, f.cam, opt, nullptr, &vb);
     MeanEstimate ma = image_mean(a, va, opt.spp), mb = image_mean(b, vb, opt.spp);
     double z = (ma.mean - mb.mean) / std::hypot(ma.sigma, mb.sigma);
-    std::printf("[ furnace  ] rr on %.5f ± %.5f, off %.5f ± %.5f, z %+.2f\n", ma.mean, ma.sigma, mb.mean, mb.sigma,
-                z);
+    std::printf("[ furnace  ] rr on %.5f ± %.5f, off %.5f ± %.5f, z %+.2f\n", ma.mean, ma.sigma,
+                mb.mean, mb.sigma, z);
     EXPECT_LT(std::fabs(z), 4.0);
     EXPECT_LT(mb.sigma, ma.sigma);  // roulette trades variance for speed
 }
@@ -197,8 +199,8 @@ TEST(FurnaceGather, GatherAndPreviewGiveBOverPi) {
     Image g = render_gather(*f.geo, f.cam, radiosity, opt, true, nullptr, &var);
     MeanEstimate m = image_mean(g, var, opt.spp);
     double z = (m.mean - kFurnaceL) / m.sigma;
-    std::printf("[ gather   ] per-pixel gather mean %.5f  exact %.5f  sigma %.5f  z %+.2f\n", m.mean, kFurnaceL,
-                m.sigma, z);
+    std::printf("[ gather   ] per-pixel gather mean %.5f  exact %.5f  sigma %.5f  z %+.2f\n",
+                m.mean, kFurnaceL, m.sigma, z);
     EXPECT_LT(std::fabs(z), 4.0);
     Image p = render_gather(*f.geo, f.cam, radiosity, opt, false);
     for (const Rgb& px : p.pixels) ASSERT_NEAR(px.r, kFurnaceL, 1e-9);
@@ -226,7 +228,8 @@ TEST(DirectLight, MatchesPointToPolygonFactor) {
     ASSERT_FALSE(geo.convex());
     // Looking straight down from the side, through the gap next to the lamp.
     Camera cam = make_camera({0.6, 0, 0.9}, {0.6, 0, 0}, {0, 1, 0}, 70, 16, 16);
-    const Vec3 lamp_poly[4] = {{-0.25, -0.25, 1}, {-0.25, 0.25, 1}, {0.25, 0.25, 1}, {0.25, -0.25, 1}};
+    const Vec3 lamp_poly[4] = {
+        {-0.25, -0.25, 1}, {-0.25, 0.25, 1}, {0.25, 0.25, 1}, {0.25, -0.25, 1}};
     Image expect(cam.width, cam.height);
     CameraFrame fr = make_camera_frame(cam);
     for (int y = 0; y < cam.height; ++y)
@@ -255,8 +258,9 @@ TEST(DirectLight, MatchesPointToPolygonFactor) {
             Image img = render_path(geo, cam, opt, nullptr, &var);
             MeanEstimate m = image_mean(img, var, opt.spp);
             double z = (m.mean - emean) / m.sigma;
-            std::printf("[ direct   ] %s %s: mean %.6f  exact %.6f  sigma %.6f  z %+.2f\n", nee ? "nee+mis" : "bsdf   ",
-                        power ? "power  " : "uniform", m.mean, emean, m.sigma, z);
+            std::printf("[ direct   ] %s %s: mean %.6f  exact %.6f  sigma %.6f  z %+.2f\n",
+                        nee ? "nee+mis" : "bsdf   ", power ? "power  " : "uniform", m.mean, emean,
+                        m.sigma, z);
             EXPECT_LT(std::fabs(z), 4.0);
         }
 }
@@ -300,8 +304,10 @@ TEST(Preview, TwinSidesKeepTheirOwnRadiosity) {
     for (size_t i = 0; i < mesh.size(); ++i) B[i] = mesh.is_twin[i] ? Rgb(2.0) : Rgb(1.0);
     RenderOptions opt;
     opt.spp = 2;
-    Image top = render_gather(geo, make_camera({0, 0, 2}, {0, 0, 0}, {0, 1, 0}, 20, 8, 8), B, opt, false);
-    Image bottom = render_gather(geo, make_camera({0, 0, -2}, {0, 0, 0}, {0, 1, 0}, 20, 8, 8), B, opt, false);
+    Image top =
+        render_gather(geo, make_camera({0, 0, 2}, {0, 0, 0}, {0, 1, 0}, 20, 8, 8), B, opt, false);
+    Image bottom =
+        render_gather(geo, make_camera({0, 0, -2}, {0, 0, 0}, {0, 1, 0}, 20, 8, 8), B, opt, false);
     for (const Rgb& p : top.pixels) ASSERT_NEAR(p.r, 1.0 * kInvPi, 1e-9);
     for (const Rgb& p : bottom.pixels) ASSERT_NEAR(p.r, 2.0 * kInvPi, 1e-9);
 }

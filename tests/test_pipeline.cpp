@@ -75,7 +75,8 @@ TEST(Pipeline, RefinementRechecksTheMemoryLimit) {
     RunResult limited;
     try {
         run_pipeline(scene, opt, limited);
-        FAIL() << "the refined matrix (" << after << " B) was computed over the limit of " << opt.memory_limit;
+        FAIL() << "the refined matrix (" << after << " B) was computed over the limit of "
+               << opt.memory_limit;
     } catch (const LimitError& e) {
         EXPECT_NE(std::string(e.what()).find("refinement pass 1"), std::string::npos) << e.what();
     }

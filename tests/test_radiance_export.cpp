@@ -3,13 +3,13 @@
 // irradiance under a square lamp against the closed form (Howell B-3), which
 // proves the units (L = M/pi), the orientation and the sensor format.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
-#include <sys/stat.h>
 
 #include "core/radiance_export.h"
 #include "test_util.h"
@@ -25,7 +25,6 @@ std::string read_all(const std::string& path) {
     return ss.str();
 }
 
-
 // A 1 m square lamp of exitance M facing down at z = 1 over a grey floor, and
 // sensors on the floor under its centre and under a corner.
 Scene lamp_over_floor(double M) {
@@ -35,7 +34,8 @@ Scene lamp_over_floor(double M) {
     s.add_polygon(test::rect_z(0, 0, 1, 1, 1, false, lamp));
     SensorSet set;
     set.name = "floor";
-    set.points = {{{0.5, 0.5, 0.0}, {0, 0, 1}}, {{0.0, 0.0, 0.0}, {0, 0, 1}}, {{2.0, 0.5, 0.0}, {0, 0, 1}}};
+    set.points = {
+        {{0.5, 0.5, 0.0}, {0, 0, 1}}, {{0.0, 0.0, 0.0}, {0, 0, 1}}, {{2.0, 0.5, 0.0}, {0, 0, 1}}};
     s.sensor_sets.push_back(set);
     return s;
 }
@@ -58,7 +58,8 @@ TEST(RadianceExport, MaterialsAndPolygons) {
     std::string rad = read_all(dir + "/t.rad");
     // Names without white space; the lamp's radiance is M / pi = 2 per channel.
     // One-sided: the plastic in front, black behind, on the sign of Rdot.
-    EXPECT_NE(rad.find("void plastic m0_floor_front\n0\n0\n5 0.4 0.4 0.4 0 0"), std::string::npos) << rad;
+    EXPECT_NE(rad.find("void plastic m0_floor_front\n0\n0\n5 0.4 0.4 0.4 0 0"), std::string::npos)
+        << rad;
     EXPECT_NE(rad.find("void mixfunc m0_floor\n4 m0_floor_front radsim_black if(Rdot,1,0) .\n0\n0"),
               std::string::npos);
     EXPECT_LT(rad.find("void plastic radsim_black"), rad.find("void mixfunc m0_floor"));
@@ -78,9 +79,9 @@ std::vector<double> radiance_irradiance(const Scene& s, const std::string& optio
     write_radiance_scene(s, dir + "/lamp.rad");
     write_radiance_sensors(s, dir + "/lamp.pts");
     std::string env = "RAYPATH=.:" + bin.substr(0, bin.rfind('/')) + "/lib ";
-    std::string cmd = env + bin + "/oconv " + dir + "/lamp.rad > " + dir + "/lamp.oct && " + env + bin +
-                      "/rtrace -h -I+ -w " + options + " " + dir + "/lamp.oct < " + dir + "/lamp.pts > " + dir +
-                      "/lamp.out";
+    std::string cmd = env + bin + "/oconv " + dir + "/lamp.rad > " + dir + "/lamp.oct && " + env +
+                      bin + "/rtrace -h -I+ -w " + options + " " + dir + "/lamp.oct < " + dir +
+                      "/lamp.pts > " + dir + "/lamp.out";
     if (std::system(cmd.c_str()) != 0) ADD_FAILURE() << cmd;
     std::ifstream f(dir + "/lamp.out");
     std::vector<double> out;
@@ -96,11 +97,18 @@ std::vector<double> radiance_irradiance(const Scene& s, const std::string& optio
 TEST(RadianceExport, RadianceAgreesWithTheClosedForm) {
     const double M = 10.0;
     std::vector<double> got = radiance_irradiance(lamp_over_floor(M), "-ab 0 -ds 0.005 -dj 0");
-    if (got.empty()) RADSIM_SKIP_UNLESS_REQUIRED("RADSIM_REQUIRE_RADIANCE", "Radiance not installed (bash scripts/install-radiance.sh)");
+    if (got.empty())
+        RADSIM_SKIP_UNLESS_REQUIRED("RADSIM_REQUIRE_RADIANCE",
+                                    "Radiance not installed (bash scripts/install-radiance.sh)");
     ASSERT_EQ(got.size(), 3u);
-    // Direct irradiance E = M F: centre = 4 corners of 0.5 x 0.5; corner; beside (x = 2: 2 m to 1 m minus 1 m).
-    const double exact[3] = {4 * M * test::howell_point_corner_rectangle(0.5, 0.5, 1.0), M * test::howell_point_corner_rectangle(1, 1, 1),
-                             M * (test::howell_point_corner_rectangle(2, 0.5, 1) - test::howell_point_corner_rectangle(1, 0.5, 1)) * 2};
+    // Direct irradiance E = M F: centre = 4 corners of 0.5 x 0.5; corner; beside (x = 2: 2 m to 1 m
+    // minus 1 m).
+    const double exact[3] = {4 * M * test::howell_point_corner_rectangle(0.5, 0.5, 1.0),
+                             M * test::howell_point_corner_rectangle(1, 1, 1),
+                             M *
+                                 (test::howell_point_corner_rectangle(2, 0.5, 1) -
+                                  test::howell_point_corner_rectangle(1, 0.5, 1)) *
+                                 2};
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(got[k], exact[k], 0.01 * exact[k]) << "sensor " << k;
 }
 
@@ -112,9 +120,14 @@ TEST(RadianceExport, OneSidedSurfacesAreBlackBehind) {
         if (turned) std::reverse(s.polygons[0].vertices.begin(), s.polygons[0].vertices.end());
         s.sensor_sets[0].points = {{{0.5, 0.5, 0.5}, {0, 0, -1}}};
         std::vector<double> got = radiance_irradiance(s, "-ab 1 -ad 1024 -aa 0");
-        if (got.empty()) RADSIM_SKIP_UNLESS_REQUIRED("RADSIM_REQUIRE_RADIANCE", "Radiance not installed (bash scripts/install-radiance.sh)");
+        if (got.empty())
+            RADSIM_SKIP_UNLESS_REQUIRED(
+                "RADSIM_REQUIRE_RADIANCE",
+                "Radiance not installed (bash scripts/install-radiance.sh)");
         ASSERT_EQ(got.size(), 1u);
-        if (turned) EXPECT_EQ(got[0], 0.0);
-        else EXPECT_GT(got[0], 0.1);
+        if (turned)
+            EXPECT_EQ(got[0], 0.0);
+        else
+            EXPECT_GT(got[0], 0.1);
     }
 }

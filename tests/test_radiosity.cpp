@@ -68,7 +68,8 @@ TEST_P(Furnace, ClosedBoxGivesEOverOneMinusRho) {
     RadiositySolution sol = solve_radiosity(r.mesh, r.ff, so);
     ASSERT_TRUE(sol.converged);
     double exact = 1.0 / (1 - rho);
-    for (size_t i = 0; i < r.mesh.size(); ++i) ASSERT_NEAR(sol.radiosity[i].g, exact, 0.005 * exact) << "patch " << i;
+    for (size_t i = 0; i < r.mesh.size(); ++i)
+        ASSERT_NEAR(sol.radiosity[i].g, exact, 0.005 * exact) << "patch " << i;
     EnergyBalance eb = energy_balance(r.mesh, r.ff, sol.radiosity, sol.irradiance);
     EXPECT_LT(eb.rel_error, 1e-6);
     // Nothing escapes a closed box; what remains is the float storage of G (1e-7 per row).
@@ -76,7 +77,8 @@ TEST_P(Furnace, ClosedBoxGivesEOverOneMinusRho) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllSolvers, Furnace,
-                         ::testing::Combine(::testing::Values("jacobi", "gauss-seidel", "shooting", "bicgstab"),
+                         ::testing::Combine(::testing::Values("jacobi", "gauss-seidel", "shooting",
+                                                              "bicgstab"),
                                             ::testing::Values(0.5, 0.9, 0.99)));
 
 // A closed room lit by one ceiling lamp, and the same room with a second,
@@ -171,7 +173,8 @@ TEST(IntegratingSphere, ConvergesToClosedForm) {
         int wall = test::grey(s, "wall", rho);
         int lamp = test::grey(s, "lamp", rho, 1.0);
         auto tris = test::icosphere_inward(1.0, level);
-        for (size_t k = 0; k < tris.size(); ++k) s.add_polygon({tris[k], k == 0 ? lamp : wall, "sphere"});
+        for (size_t k = 0; k < tris.size(); ++k)
+            s.add_polygon({tris[k], k == 0 ? lamp : wall, "sphere"});
         Solved r = prepare(s, 10.0);
         SolveOptions so;
         so.tolerance = 1e-8;
@@ -179,7 +182,10 @@ TEST(IntegratingSphere, ConvergesToClosedForm) {
         double A = r.mesh.total_area(), Ae = 0;
         Vec3 lamp_at;
         for (size_t i = 0; i < r.mesh.size(); ++i)
-            if (!r.mesh.exitance[i].is_zero()) { Ae += r.mesh.area[i]; lamp_at = r.mesh.centroid[i]; }
+            if (!r.mesh.exitance[i].is_zero()) {
+                Ae += r.mesh.area[i];
+                lamp_at = r.mesh.centroid[i];
+            }
         double exact = rho * 1.0 * Ae / (A * (1 - rho));
         double mean = 0, rms = 0, worst_far = 0;
         size_t n = 0;
@@ -189,7 +195,8 @@ TEST(IntegratingSphere, ConvergesToClosedForm) {
             mean += e;
             rms += e * e;
             ++n;
-            if (length(r.mesh.centroid[i] - lamp_at) > 0.5) worst_far = std::max(worst_far, std::fabs(e));
+            if (length(r.mesh.centroid[i] - lamp_at) > 0.5)
+                worst_far = std::max(worst_far, std::fabs(e));
         }
         mean = std::fabs(mean / n);
         rms = std::sqrt(rms / n);
@@ -224,12 +231,14 @@ TEST_P(BundledScene, ReciprocityAndEnergyBalance) {
     RadiositySolution sol = solve_radiosity(r.mesh, r.ff, so);
     ASSERT_TRUE(sol.converged);
     EnergyBalance eb = energy_balance(r.mesh, r.ff, sol.radiosity, sol.irradiance);
-    EXPECT_LT(eb.rel_error, 1e-6) << "emitted " << eb.emitted << " absorbed " << eb.absorbed << " escaped " << eb.escaped;
+    EXPECT_LT(eb.rel_error, 1e-6) << "emitted " << eb.emitted << " absorbed " << eb.absorbed
+                                  << " escaped " << eb.escaped;
     EXPECT_GT(eb.absorbed, 0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Data, BundledScene,
-                         ::testing::Values("cornell-box", "furnace", "office", "two-rooms", "luminous-ceiling"));
+                         ::testing::Values("cornell-box", "furnace", "office", "two-rooms",
+                                           "luminous-ceiling"));
 
 TEST(Solvers, AgreeOnTheCornellBox) {
     Scene s = read_scene_file(test::source_path("data/cornell-box/scene.json"));
@@ -306,7 +315,8 @@ TEST(UnlitRooms, AreLeftOutWithTheSameAnswer) {
         }
         if (mesh.centroid[i].z > 1.99) ceiling += luminance_y(sa.radiosity[i]);
         // The lit room's rows are the same rays either way.
-        EXPECT_NEAR(luminance_y(sa.radiosity[i]), luminance_y(sb.radiosity[i]), 1e-5 * luminance_y(sb.radiosity[i]))
+        EXPECT_NEAR(luminance_y(sa.radiosity[i]), luminance_y(sb.radiosity[i]),
+                    1e-5 * luminance_y(sb.radiosity[i]))
             << "patch " << i;
     }
     EXPECT_GT(ceiling, 0.0);

@@ -52,7 +52,8 @@ TEST(RandomStreams, OneShadowRayIsUnbiasedOverSeeds) {
     const int n = 4000;
     double sum = 0;
     for (int seed = 0; seed < n; ++seed)
-        sum += visible_fraction(geo, Vec3(0, 0, 0), Vec3(0, 0, 1), e, 1, stream_key(uint64_t(seed), Stream::SensorPoint));
+        sum += visible_fraction(geo, Vec3(0, 0, 0), Vec3(0, 0, 1), e, 1,
+                                stream_key(uint64_t(seed), Stream::SensorPoint));
     const double mean = sum / n, sigma = std::sqrt(0.75 * 0.25 / n);
     EXPECT_NEAR(mean, 0.75, 4 * sigma);
 }
@@ -87,7 +88,8 @@ TEST(RandomStreams, ReceiverPointsCoverThePatchOverSeeds) {
     for (size_t i = 0; i < mesh.size(); ++i)
         if (mesh.exitance[i].is_zero()) r = int(i);
     ASSERT_GE(r, 0);
-    const Vec3 a = mesh.vertex(uint32_t(r), 0), b = mesh.vertex(uint32_t(r), 1), c = mesh.vertex(uint32_t(r), 2);
+    const Vec3 a = mesh.vertex(uint32_t(r), 0), b = mesh.vertex(uint32_t(r), 1),
+               c = mesh.vertex(uint32_t(r), 2);
     const DirectLight lights(geo);
     DirectLight::Scratch scratch = lights.make_scratch();
     const int n = 3200;

@@ -1,10 +1,10 @@
 // Unattended batch runs: determinism, interruption, limits, and numerical
 // stress with exact answers.
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
-#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -13,10 +13,9 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
-
-#include <nlohmann/json.hpp>
 
 #include "solvers/radiosity/radiosity_solver.h"
 #include "solvers/sensors/sensors.h"
@@ -51,7 +50,8 @@ bool dir_is_empty_of_outputs(const std::string& dir) {
 
 TEST(Determinism, SameSeedSameBytesForAnyThreadCount) {
     std::string scene = test::source_path("data/office/scene.json");
-    std::string a = ::testing::TempDir() + "det_a", b = ::testing::TempDir() + "det_b", c = ::testing::TempDir() + "det_c";
+    std::string a = ::testing::TempDir() + "det_a", b = ::testing::TempDir() + "det_b",
+                c = ::testing::TempDir() + "det_c";
     ASSERT_EQ(run_quiet("solve " + scene + " --quiet --threads 2 --seed 5 --out " + a), 0);
     ASSERT_EQ(run_quiet("solve " + scene + " --quiet --threads 2 --seed 5 --out " + b), 0);
     ASSERT_EQ(run_quiet("solve " + scene + " --quiet --threads 1 --seed 5 --out " + c), 0);
@@ -79,7 +79,8 @@ TEST_P(Interrupt, StopsWithinASecondAndWritesNothing) {
         ::dup2(devnull, 1);
         ::dup2(devnull, 2);
         std::string scene = test::source_path("data/fzk-haus/scene.json");
-        ::execl(RADSIM_BINARY, RADSIM_BINARY, "solve", scene.c_str(), "--quiet", "--out", out.c_str(), (char*)nullptr);
+        ::execl(RADSIM_BINARY, RADSIM_BINARY, "solve", scene.c_str(), "--quiet", "--out",
+                out.c_str(), (char*)nullptr);
         ::_exit(127);
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(sig == SIGINT ? 2500 : 6000));
@@ -87,7 +88,8 @@ TEST_P(Interrupt, StopsWithinASecondAndWritesNothing) {
     ::kill(pid, sig);
     int status = 0;
     while (::waitpid(pid, &status, WNOHANG) == 0) {
-        ASSERT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5)) << "no exit 5 s after the signal";
+        ASSERT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5))
+            << "no exit 5 s after the signal";
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -110,13 +112,14 @@ TEST(BenchInterrupt, DirectStopsOnSigint) {
         int devnull = ::open("/dev/null", O_WRONLY);
         ::dup2(devnull, 1);
         ::dup2(devnull, 2);
-        ::execl(RADSIM_BINARY, RADSIM_BINARY, "bench", "direct", "--scenes", "cornell-box", "--out", out.c_str(),
-                (char*)nullptr);
+        ::execl(RADSIM_BINARY, RADSIM_BINARY, "bench", "direct", "--scenes", "cornell-box", "--out",
+                out.c_str(), (char*)nullptr);
         ::_exit(127);
     }
     std::this_thread::sleep_for(std::chrono::seconds(2));
     int status = 0;
-    ASSERT_EQ(::waitpid(pid, &status, WNOHANG), 0) << "the bench ended before the signal, status " << status;
+    ASSERT_EQ(::waitpid(pid, &status, WNOHANG), 0)
+        << "the bench ended before the signal, status " << status;
     auto t0 = std::chrono::steady_clock::now();
     ::kill(pid, SIGINT);
     while (::waitpid(pid, &status, WNOHANG) == 0) {
@@ -159,18 +162,22 @@ TEST(DiskFull, ExitOneNamesTheFileAndKeepsTheEarlierSet) {
     const std::string disk = ::testing::TempDir() + "radsim_full_disk";
     ::mkdir(disk.c_str(), 0777);
     if (std::system(("mount -t tmpfs -o size=300k tmpfs " + disk + " 2>/dev/null").c_str()) != 0)
-        GTEST_SKIP() << "cannot mount a tmpfs on " << disk << " (a container without CAP_SYS_ADMIN?)";
+        GTEST_SKIP() << "cannot mount a tmpfs on " << disk
+                     << " (a container without CAP_SYS_ADMIN?)";
     struct Unmount {
         std::string at;
         ~Unmount() { (void)std::system(("umount " + at).c_str()); }
     } unmount{disk};
     const std::string out = disk + "/o";
     // The furnace's outputs (~40 kB) fit; the office's patches.vtp (~330 kB) does not.
-    ASSERT_EQ(run_quiet("solve " + test::source_path("data/furnace/scene.json") + " --quiet --out " + out), 0);
+    ASSERT_EQ(run_quiet("solve " + test::source_path("data/furnace/scene.json") +
+                        " --quiet --out " + out),
+              0);
     const auto before = entries(out);
     const std::string err = ::testing::TempDir() + "full_disk.err";
-    const std::string cmd = std::string(RADSIM_BINARY) + " solve " + test::source_path("data/office/scene.json") +
-                            " --quiet --out " + out + " 2>" + err;
+    const std::string cmd = std::string(RADSIM_BINARY) + " solve " +
+                            test::source_path("data/office/scene.json") + " --quiet --out " + out +
+                            " 2>" + err;
     const int st = std::system(cmd.c_str());
     ASSERT_TRUE(WIFEXITED(st)) << "killed by signal " << WTERMSIG(st);
     EXPECT_EQ(WEXITSTATUS(st), 1);
@@ -186,7 +193,8 @@ TEST(Limits, MemoryLimitIsExitThreeAndSaysWhatToChange) {
     std::string out = ::testing::TempDir() + "memlimit";
     std::string err = ::testing::TempDir() + "memlimit.err";
     // 1 MB cannot even hold the Cornell box's 5,863 patches.
-    std::string cmd = std::string(RADSIM_BINARY) + " solve --quiet --memory-limit 1M --out " + out + " 2>" + err;
+    std::string cmd =
+        std::string(RADSIM_BINARY) + " solve --quiet --memory-limit 1M --out " + out + " 2>" + err;
     int st = std::system(cmd.c_str());
     ASSERT_TRUE(WIFEXITED(st));
     EXPECT_EQ(WEXITSTATUS(st), 3);
@@ -298,26 +306,36 @@ TEST(Checkpoint, ResumedSolveEqualsUninterruptedSolve) {
                              {"box": {"min": [0.5,0.5,0], "max": [1,1,0.5]}, "material": "d"}],
                 "sensors": [{"name": "p", "points": [[1.5, 0.7, 0.5, 0, 0, 1]]}],
                 "settings": {"max_patch_area": 0.1, "rays_per_patch": 256, "solver": ")" +
-                                    std::string(solver) + R"(", "tolerance": 1e-7, "max_iterations": )" +
-                                    std::to_string(max_iterations) + "}}";
+                                       std::string(solver) +
+                                       R"(", "tolerance": 1e-7, "max_iterations": )" +
+                                       std::to_string(max_iterations) + "}}";
             return path;
         };
         std::string ck = dir + "ck_" + solver + ".bin";
         std::remove(ck.c_str());
         std::string whole = dir + "ck_whole_" + solver, part = dir + "ck_part_" + solver;
         ASSERT_EQ(run_quiet("solve " + scene(100000) + " --quiet --threads 2 --out " + whole), 0);
-        EXPECT_EQ(run_quiet("solve " + scene(20) + " --quiet --threads 2 --checkpoint " + ck + " --out " + part), 3)
+        EXPECT_EQ(run_quiet("solve " + scene(20) + " --quiet --threads 2 --checkpoint " + ck +
+                            " --out " + part),
+                  3)
             << solver << ": the short run should stop at its iteration limit";
         struct stat st;
         ASSERT_EQ(::stat(ck.c_str(), &st), 0) << "no checkpoint written";
-        ASSERT_EQ(run_quiet("solve " + scene(100000) + " --quiet --threads 2 --checkpoint " + ck + " --out " + part), 0);
-        EXPECT_TRUE(slurp(whole + "/patches.vtp") == slurp(part + "/patches.vtp")) << solver << ": patches.vtp differs";
-        EXPECT_TRUE(slurp(whole + "/sensors.csv") == slurp(part + "/sensors.csv")) << solver << ": sensors.csv differs";
+        ASSERT_EQ(run_quiet("solve " + scene(100000) + " --quiet --threads 2 --checkpoint " + ck +
+                            " --out " + part),
+                  0);
+        EXPECT_TRUE(slurp(whole + "/patches.vtp") == slurp(part + "/patches.vtp"))
+            << solver << ": patches.vtp differs";
+        EXPECT_TRUE(slurp(whole + "/sensors.csv") == slurp(part + "/sensors.csv"))
+            << solver << ": sensors.csv differs";
         // A checkpoint of other settings is refused, not silently used.
         std::string other = dir + "ck_other.json";
-        std::ofstream(other) << slurp(scene(100000)).replace(slurp(scene(100000)).find("\"rays_per_patch\": 256"), 21,
-                                                             "\"rays_per_patch\": 128");
-        EXPECT_EQ(run_quiet("solve " + other + " --quiet --checkpoint " + ck + " --out " + part + "_x"), 2);
+        std::ofstream(other) << slurp(scene(100000))
+                                    .replace(slurp(scene(100000)).find("\"rays_per_patch\": 256"),
+                                             21, "\"rays_per_patch\": 128");
+        EXPECT_EQ(
+            run_quiet("solve " + other + " --quiet --checkpoint " + ck + " --out " + part + "_x"),
+            2);
     }
 }
 
@@ -365,15 +383,17 @@ TEST(Meshing, DroppedAreaIsInTheReportAndWarnedOnce) {
                    {"polygon": [[1.5, 0, 0], [1.625, 0, 0], [1.5625, 9.5367431640625e-7, 0]], "material": "floor"},
                    {"polygon": [[0, 0, 1], [0, 1, 1], [1, 1, 1], [1, 0, 1]], "material": "lamp"}]})";
     }
-    const std::string cmd = std::string(RADSIM_BINARY) + " solve " + dir + "/scene.json --quiet --out " + dir +
-                            "/out 2>" + dir + "/err";
+    const std::string cmd = std::string(RADSIM_BINARY) + " solve " + dir +
+                            "/scene.json --quiet --out " + dir + "/out 2>" + dir + "/err";
     const int st = std::system(cmd.c_str());
     ASSERT_TRUE(WIFEXITED(st));
     ASSERT_EQ(WEXITSTATUS(st), 0);
     const std::string err = slurp(dir + "/err");
-    EXPECT_NE(err.find("warning: meshing the region of material 'floor'"), std::string::npos) << err;
+    EXPECT_NE(err.find("warning: meshing the region of material 'floor'"), std::string::npos)
+        << err;
     EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
     const auto report = nlohmann::json::parse(slurp(dir + "/out/report.json"));
-    EXPECT_NEAR(report["meshing"]["dropped_area_m2"].get<double>(), 0.5 * 0.125 * std::ldexp(1.0, -20), 1e-15);
+    EXPECT_NEAR(report["meshing"]["dropped_area_m2"].get<double>(),
+                0.5 * 0.125 * std::ldexp(1.0, -20), 1e-15);
     EXPECT_EQ(report["meshing"]["recovered_regions"].get<int>(), 0);
 }

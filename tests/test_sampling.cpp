@@ -67,7 +67,8 @@ Chi2Result chi2_test(const std::vector<double>& observed, const std::vector<doub
     Chi2Result r;
     std::vector<size_t> order(observed.size());
     for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return expected[a] < expected[b]; });
+    std::sort(order.begin(), order.end(),
+              [&](size_t a, size_t b) { return expected[a] < expected[b]; });
     double pooled_obs = 0, pooled_exp = 0;
     int bins = 0;
     for (size_t i : order) {
@@ -97,8 +98,8 @@ const double kAlpha = 1 - std::pow(1 - 0.01, 1.0 / kChi2Tests);
 
 void expect_fit(const char* what, const std::vector<double>& obs, const std::vector<double>& expd) {
     Chi2Result r = chi2_test(obs, expd);
-    std::printf("[ chi2     ] %-34s stat %10.2f  dof %4d  p = %.4f  (threshold %.2e)\n", what, r.stat, r.dof, r.p,
-                kAlpha);
+    std::printf("[ chi2     ] %-34s stat %10.2f  dof %4d  p = %.4f  (threshold %.2e)\n", what,
+                r.stat, r.dof, r.p, kAlpha);
     EXPECT_FALSE(r.impossible) << what << ": samples in a bin of zero probability";
     EXPECT_GT(r.p, kAlpha) << what << ": chi² = " << r.stat << " with " << r.dof << " dof";
 }
@@ -106,7 +107,8 @@ void expect_fit(const char* what, const std::vector<double>& obs, const std::vec
 TEST(ChiSquare, DistributionMatchesClosedForms) {
     // chi²(2): survival e^{-x/2}; chi²(1): erfc(sqrt(x/2)).
     for (double x : {0.1, 1.0, 3.0, 10.0, 40.0}) {
-        EXPECT_NEAR(chi2_survival(x, 2), std::exp(-x / 2), 1e-12 * std::max(1.0, std::exp(-x / 2)) + 1e-15);
+        EXPECT_NEAR(chi2_survival(x, 2), std::exp(-x / 2),
+                    1e-12 * std::max(1.0, std::exp(-x / 2)) + 1e-15);
         EXPECT_NEAR(chi2_survival(x, 1), std::erfc(std::sqrt(x / 2)), 1e-10);
     }
     // Median of chi²(100) is about 99.33.
@@ -143,7 +145,8 @@ std::vector<double> cosine_expected(size_t n) {
     std::vector<double> e(kNCos * kNPhi);
     for (int ic = 0; ic < kNCos; ++ic) {
         double c0 = double(ic) / kNCos, c1 = double(ic + 1) / kNCos;
-        for (int ip = 0; ip < kNPhi; ++ip) e[size_t(ic * kNPhi + ip)] = double(n) * (c1 * c1 - c0 * c0) / kNPhi;
+        for (int ip = 0; ip < kNPhi; ++ip)
+            e[size_t(ic * kNPhi + ip)] = double(n) * (c1 * c1 - c0 * c0) / kNPhi;
     }
     return e;
 }
@@ -156,8 +159,8 @@ TEST(CosineHemisphere, ChiSquareInCosThetaAndPhi) {
 TEST(CosineHemisphere, ChiSquareRejectsUniformHemisphere) {
     const size_t n = 200000;
     Chi2Result r = chi2_test(hemisphere_counts(false, n, 11), cosine_expected(n));
-    std::printf("[ chi2     ] %-34s stat %10.2f  dof %4d  p = %.3g (must be tiny)\n", "uniform vs cosine (power)",
-                r.stat, r.dof, r.p);
+    std::printf("[ chi2     ] %-34s stat %10.2f  dof %4d  p = %.3g (must be tiny)\n",
+                "uniform vs cosine (power)", r.stat, r.dof, r.p);
     EXPECT_LT(r.p, 1e-12);
 }
 
@@ -175,7 +178,8 @@ TEST(CosineHemisphere, UnitLengthUpperHemisphereAndPdf) {
 // ---- uniform triangle sampling ---------------------------------------------
 
 // Barycentrics of p in triangle (a, b, c), from signed sub-areas.
-void barycentric(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& p, double& ba, double& bb, double& bc) {
+void barycentric(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& p, double& ba, double& bb,
+                 double& bc) {
     Vec3 n = cross(b - a, c - a);
     double inv = 1 / dot(n, n);
     ba = dot(cross(b - p, c - p), n) * inv;
@@ -193,7 +197,8 @@ TEST(TriangleSampling, ChiSquareOverEqualAreaSubTriangles) {
     for (int i = 0; i < k; ++i)
         for (int j = 0; j < k; ++j) {
             if (i + j <= k - 1) expd[size_t((i * k + j) * 2 + 1)] = double(n) / (k * k);  // upright
-            if (i + j <= k - 2) expd[size_t((i * k + j) * 2 + 0)] = double(n) / (k * k);  // inverted
+            if (i + j <= k - 2)
+                expd[size_t((i * k + j) * 2 + 0)] = double(n) / (k * k);  // inverted
         }
     Rng rng(5);
     for (size_t s = 0; s < n; ++s) {
@@ -214,7 +219,8 @@ TEST(TriangleSampling, ChiSquareOverEqualAreaSubTriangles) {
 // ---- emitter selection -----------------------------------------------------
 
 // A flat mesh of independent triangles (just what the light sampler reads).
-PatchMesh triangle_mesh(const std::vector<std::array<Vec3, 3>>& tris, const std::vector<Rgb>& exitance) {
+PatchMesh triangle_mesh(const std::vector<std::array<Vec3, 3>>& tris,
+                        const std::vector<Rgb>& exitance) {
     PatchMesh m;
     for (size_t t = 0; t < tris.size(); ++t) {
         uint32_t base = uint32_t(m.positions.size());
@@ -257,8 +263,11 @@ TEST(LightSampler, PmfIsPowerOrUniform) {
         for (size_t i = 0; i < m.size(); ++i)
             if (!m.exitance[i].is_zero()) wsum += power ? m.area[i] * m.exitance[i].sum() : 1.0;
         for (size_t i = 0; i < m.size(); ++i) {
-            double want = m.exitance[i].is_zero() ? 0.0 : (power ? m.area[i] * m.exitance[i].sum() : 1.0) / wsum;
-            EXPECT_NEAR(ls.pmf(int(i)), want, 1e-14) << "patch " << i << (power ? " power" : " uniform");
+            double want = m.exitance[i].is_zero()
+                              ? 0.0
+                              : (power ? m.area[i] * m.exitance[i].sum() : 1.0) / wsum;
+            EXPECT_NEAR(ls.pmf(int(i)), want, 1e-14)
+                << "patch " << i << (power ? " power" : " uniform");
             total += ls.pmf(int(i));
         }
         EXPECT_NEAR(total, 1.0, 1e-14);

@@ -62,7 +62,8 @@ TEST(BadInput, EveryCorpusFileIsAnInputErrorNamingThePlace) {
                 if (pos == std::string::npos) break;
                 alts = alts.substr(pos + 4);
             }
-            EXPECT_TRUE(found) << c.file << ": message '" << msg << "' does not name '" << c.expect << "'";
+            EXPECT_TRUE(found) << c.file << ": message '" << msg << "' does not name '" << c.expect
+                               << "'";
         }
     }
 }
@@ -71,7 +72,8 @@ TEST(SceneInput, ObjPolygonsNegativeIndicesGroupsAndMtl) {
     write_temp("t.mtl", "newmtl glow\nKd 0.5 0.4 0.3\nKe 2 2 2\nnewmtl plain\nKd 0.2 0.2 0.2\n");
     write_temp("t.obj",
                "mtllib t.mtl\no first\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nusemtl glow\nf 1 2 3 4\n"
-               "g second\nv 0 0 1\nv 0 1 1\nv 1 1 1\nusemtl plain\nf -3 -2 -1\nusemtl white\nf 5/1/1 6//2 7\n");
+               "g second\nv 0 0 1\nv 0 1 1\nv 1 1 1\nusemtl plain\nf -3 -2 -1\nusemtl white\nf "
+               "5/1/1 6//2 7\n");
     std::string scene = write_temp("t.json", R"({"radsim": 1, "units": "cm",
         "materials": {"white": {"reflectance": 0.7}},
         "surfaces": [{"obj": "t.obj", "transform": {"translate": [100, 0, 0]}}]})");
@@ -82,7 +84,7 @@ TEST(SceneInput, ObjPolygonsNegativeIndicesGroupsAndMtl) {
     EXPECT_NEAR(s.polygons[0].vertices[1].x, 1.01, 1e-12);
     const Material& glow = s.materials[s.polygons[0].material];
     EXPECT_EQ(glow.name, "glow");
-    EXPECT_NEAR(glow.reflectance.g, 0.4, 1e-7);  // tinyobjloader reads MTL values as float
+    EXPECT_NEAR(glow.reflectance.g, 0.4, 1e-7);    // tinyobjloader reads MTL values as float
     EXPECT_NEAR(glow.exitance.r, 2 * M_PI, 1e-9);  // Ke is radiance
     EXPECT_EQ(s.materials[s.polygons[2].material].name, "white");
 }
@@ -126,7 +128,8 @@ TEST(SceneInput, ObjReadErrorsNameTheLine) {
         EXPECT_NE(std::string(e.what()).find("bad1.obj:3"), std::string::npos) << e.what();
     }
     write_temp("bad2.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3\n");
-    std::string scene2 = write_temp("bad2.json", R"({"radsim": 1, "surfaces": [{"obj": "bad2.obj"}]})");
+    std::string scene2 =
+        write_temp("bad2.json", R"({"radsim": 1, "surfaces": [{"obj": "bad2.obj"}]})");
     try {
         read_scene_file(scene2);
         FAIL();

@@ -6,9 +6,9 @@
 
 #include "core/scene_reader.h"
 #include "solvers/radiosity/form_factors.h"
-#include "solvers/views/path_tracer.h"
 #include "solvers/radiosity/radiosity_solver.h"
 #include "solvers/sensors/sensors.h"
+#include "solvers/views/path_tracer.h"
 #include "test_util.h"
 
 using namespace radsim;
@@ -24,14 +24,19 @@ TEST(Sensors, DirectLightFromARectangularEmitter) {
     SceneGeometry geo(mesh);
     SensorSet set;
     set.name = "p";
-    set.points = {{{0, 0, 0}, {0, 0, 1}},           // under a corner
-                  {{1, 0.5, 0}, {0, 0, 1}},         // under the centre
-                  {{3, 0.5, 0}, {0, 0, 1}},         // beside
-                  {{1, 0.5, 1 - 1e-6}, {0, 0, 1}}}; // a micrometre below
-    std::vector<double> exact = {100 * test::howell_point_corner_rectangle(2, 1, 1), 100 * 4 * test::howell_point_corner_rectangle(1, 0.5, 1),
-                                 100 * 2 * (test::howell_point_corner_rectangle(3, 0.5, 1) - test::howell_point_corner_rectangle(1, 0.5, 1)), 100.0};
+    set.points = {{{0, 0, 0}, {0, 0, 1}},            // under a corner
+                  {{1, 0.5, 0}, {0, 0, 1}},          // under the centre
+                  {{3, 0.5, 0}, {0, 0, 1}},          // beside
+                  {{1, 0.5, 1 - 1e-6}, {0, 0, 1}}};  // a micrometre below
+    std::vector<double> exact = {100 * test::howell_point_corner_rectangle(2, 1, 1),
+                                 100 * 4 * test::howell_point_corner_rectangle(1, 0.5, 1),
+                                 100 * 2 *
+                                     (test::howell_point_corner_rectangle(3, 0.5, 1) -
+                                      test::howell_point_corner_rectangle(1, 0.5, 1)),
+                                 100.0};
     auto r = compute_sensors(geo, {set}, {}, SensorOptions{});
-    for (size_t k = 0; k < exact.size(); ++k) EXPECT_NEAR(r[0][k].total().g, exact[k], 1e-3 * exact[k]) << "point " << k;
+    for (size_t k = 0; k < exact.size(); ++k)
+        EXPECT_NEAR(r[0][k].total().g, exact[k], 1e-3 * exact[k]) << "point " << k;
 }
 
 TEST(Sensors, OccluderCastsAnExactShadow) {
@@ -53,11 +58,13 @@ TEST(Sensors, OccluderCastsAnExactShadow) {
     set.points = {{{0, 0, 0}, {0, 0, 1}}, {{0, 0, 0.75}, {0, 0, 1}}};
     auto r = compute_sensors(geo, {set}, {}, SensorOptions{});
     EXPECT_EQ(r[0][0].total().g, 0.0);
-    EXPECT_NEAR(r[0][1].total().g, 100 * 4 * test::howell_point_corner_rectangle(0.5, 0.5, 0.25), 1e-3 * 100 * 4 * test::howell_point_corner_rectangle(0.5, 0.5, 0.25));
+    EXPECT_NEAR(r[0][1].total().g, 100 * 4 * test::howell_point_corner_rectangle(0.5, 0.5, 0.25),
+                1e-3 * 100 * 4 * test::howell_point_corner_rectangle(0.5, 0.5, 0.25));
 }
 
 TEST(Sensors, FurnaceBoxEverywhereAndInEveryDirection) {
-    // Closed box, every surface emits M = 1 and reflects 0.5: irradiance 2 W/m² at any point, any normal.
+    // Closed box, every surface emits M = 1 and reflects 0.5: irradiance 2 W/m² at any point, any
+    // normal.
     Scene s;
     int m = test::grey(s, "wall", 0.5, 1.0);
     s.add_box({0, 0, 0}, {1, 1, 1}, m, true, "box");
@@ -68,10 +75,13 @@ TEST(Sensors, FurnaceBoxEverywhereAndInEveryDirection) {
     std::vector<Rgb> B(mesh.size(), Rgb(2.0));
     SensorSet set;
     set.name = "p";
-    set.points = {{{0.5, 0.5, 0.5}, {0, 0, 1}}, {{0.1, 0.2, 0.3}, normalize(Vec3(1, -2, 0.5))},
-                  {{0.5, 0.5, 1e-6}, {0, 0, 1}}, {{0.999, 0.5, 0.5}, {-1, 0, 0}}};
+    set.points = {{{0.5, 0.5, 0.5}, {0, 0, 1}},
+                  {{0.1, 0.2, 0.3}, normalize(Vec3(1, -2, 0.5))},
+                  {{0.5, 0.5, 1e-6}, {0, 0, 1}},
+                  {{0.999, 0.5, 0.5}, {-1, 0, 0}}};
     auto r = compute_sensors(geo, {set}, B, SensorOptions{});
-    for (size_t k = 0; k < set.points.size(); ++k) EXPECT_NEAR(r[0][k].total().g, 2.0, 0.005 * 2) << "point " << k;
+    for (size_t k = 0; k < set.points.size(); ++k)
+        EXPECT_NEAR(r[0][k].total().g, 2.0, 0.005 * 2) << "point " << k;
 }
 
 // A micrometre from a reflecting emitter, in a room that is not convex (so the
@@ -84,8 +94,9 @@ TEST(Sensors, AMicrometreFromAReflectingEmitterAndOnTheFloor) {
     Scene s;
     int wall = test::grey(s, "wall", 0.5), lamp = test::grey(s, "ceiling", 0.7, 20.0);
     s.add_box({0, 0, 0}, {4, 3, 3}, wall, true, "room");
-    s.add_polygon(test::rect_z(0, 0, 4, 3, 2.999, false, lamp));  // luminous ceiling just under the box's
-    s.add_box({1, 1, 0}, {2, 2, 1}, wall, false, "block");         // makes the room non-convex
+    s.add_polygon(
+        test::rect_z(0, 0, 4, 3, 2.999, false, lamp));      // luminous ceiling just under the box's
+    s.add_box({1, 1, 0}, {2, 2, 1}, wall, false, "block");  // makes the room non-convex
     MeshingOptions mo;
     mo.max_patch_area = 0.1;
     PatchMesh mesh = mesh_scene(s, mo);
@@ -99,14 +110,16 @@ TEST(Sensors, AMicrometreFromAReflectingEmitterAndOnTheFloor) {
         int best = -1;
         double d = HUGE_VAL;
         for (size_t i = 0; i < mesh.size(); ++i) {
-            if (std::fabs(mesh.normal[i].z - nz) > 1e-9 || std::fabs(mesh.centroid[i].z - z) > 1e-9) continue;
+            if (std::fabs(mesh.normal[i].z - nz) > 1e-9 || std::fabs(mesh.centroid[i].z - z) > 1e-9)
+                continue;
             double e = std::hypot(mesh.centroid[i].x - x, mesh.centroid[i].y - y);
             if (e < d) d = e, best = int(i);
         }
         return best;
     };
     const Vec3 below_lamp{3.1, 2.3, 2.999 - 1e-6}, on_floor{3.1, 0.6, 0.0};
-    int lamp_patch = patch_under(below_lamp.x, below_lamp.y, 2.999, -1), floor_patch = patch_under(on_floor.x, on_floor.y, 0, 1);
+    int lamp_patch = patch_under(below_lamp.x, below_lamp.y, 2.999, -1),
+        floor_patch = patch_under(on_floor.x, on_floor.y, 0, 1);
     ASSERT_GE(lamp_patch, 0);
     ASSERT_GE(floor_patch, 0);
     SensorSet set;
@@ -160,7 +173,8 @@ TEST(Sensors, APointAtTheFootOfABlockAgreesWithPathTracing) {
     SensorSet set;
     set.name = "foot";
     set.points = {{{0.19236, 0.001, 0.08388}, {0, 1, 0}}};
-    const double ref = luminance_y(path_traced_irradiance(geo, set.points[0].position, set.points[0].normal, 800000, 3, {}));
+    const double ref = luminance_y(
+        path_traced_irradiance(geo, set.points[0].position, set.points[0].normal, 800000, 3, {}));
     SensorOptions on, off;
     off.near_field = 0;
     const double e_on = luminance_y(compute_sensors(geo, {set}, sol.radiosity, on)[0][0].total());
@@ -168,7 +182,8 @@ TEST(Sensors, APointAtTheFootOfABlockAgreesWithPathTracing) {
     // Measured (bench sensors, 2.56M samples): +1.7% with two levels of near field, +3.6% with one;
     // +10% without (the reference here has 0.5% noise at 800k samples).
     EXPECT_NEAR(e_on, ref, 0.02 * ref);
-    EXPECT_GT(std::fabs(e_off - ref), 0.06 * ref) << "the test no longer tells the near field from the patch mean";
+    EXPECT_GT(std::fabs(e_off - ref), 0.06 * ref)
+        << "the test no longer tells the near field from the patch mean";
 }
 
 TEST(Sensors, APointThatSeesALittleOfTheLampGetsItsShare) {
@@ -185,8 +200,8 @@ TEST(Sensors, APointThatSeesALittleOfTheLampGetsItsShare) {
     set.points = {{{0.08244, 0.001, 0.02796}, {0, 1, 0}}};
     RenderOptions direct_only;
     direct_only.max_depth = 1;
-    const double ref =
-        luminance_y(path_traced_irradiance(geo, set.points[0].position, set.points[0].normal, 400000, 9, direct_only));
+    const double ref = luminance_y(path_traced_irradiance(
+        geo, set.points[0].position, set.points[0].normal, 400000, 9, direct_only));
     ASSERT_GT(ref, 0.0);
     double mean = 0;
     const int seeds = 6;
@@ -243,7 +258,9 @@ TEST(Sensors, AGatherThroughADoorGetsTheRaysItNeeds) {
         }
         double worst = 0;
         for (size_t k = 0; k < n; ++k)
-            worst = std::max(worst, std::sqrt(std::max(0.0, g2[k] - g1[k] * g1[k]) * seeds / (seeds - 1)) / t1[k]);
+            worst = std::max(
+                worst,
+                std::sqrt(std::max(0.0, g2[k] - g1[k] * g1[k]) * seeds / (seeds - 1)) / t1[k]);
         mean = t1;
         return worst;
     };
@@ -253,10 +270,12 @@ TEST(Sensors, AGatherThroughADoorGetsTheRaysItNeeds) {
     const double spread = spread_of(adaptive, mean), spread_fixed = spread_of(fixed, mean_fixed);
     // Measured: 0.55% (1.62% at a fixed 2048 rays; 0.28% at a fixed 32768).
     EXPECT_LT(spread, 0.008) << "worst seed-to-seed spread of room B's gathered light";
-    EXPECT_GT(spread_fixed, 0.01) << "the test no longer tells the adaptive gather from a fixed one";
+    EXPECT_GT(spread_fixed, 0.01)
+        << "the test no longer tells the adaptive gather from a fixed one";
     for (size_t k = 0; k < set.points.size(); k += 5) {
-        const double ref = luminance_y(path_traced_irradiance(geo, set.points[k].position, set.points[k].normal, 200000,
-                                                              40 + k, {}));
-        EXPECT_NEAR(mean[k], ref, 0.03 * ref) << "point " << k;  // the reference: about 1% noise at 200k samples
+        const double ref = luminance_y(path_traced_irradiance(
+            geo, set.points[k].position, set.points[k].normal, 200000, 40 + k, {}));
+        EXPECT_NEAR(mean[k], ref, 0.03 * ref)
+            << "point " << k;  // the reference: about 1% noise at 200k samples
     }
 }

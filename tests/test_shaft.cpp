@@ -5,9 +5,9 @@
 
 #include <random>
 
+#include "solvers/geometry/shaft.h"
 #include "solvers/radiosity/form_factors.h"
 #include "solvers/sensors/sensors.h"
-#include "solvers/geometry/shaft.h"
 #include "test_util.h"
 
 using namespace radsim;
@@ -60,7 +60,7 @@ TEST(Shaft, CutsAwayWhatLiesOutsideTheHull) {
     EXPECT_FALSE(in({0.5, 0.5, 1.55}));  // inside the union box, beyond z = x + 1
     EXPECT_FALSE(in({0.1, 0.5, 2.9}));
     EXPECT_FALSE(in({2.9, 0.5, 0.1}));
-    EXPECT_FALSE(in({1.5, 1.5, 1.5}));   // outside the union box
+    EXPECT_FALSE(in({1.5, 1.5, 1.5}));  // outside the union box
     // A triangle that straddles the hull enters, one beyond a face does not,
     // nor one touching a face within the tolerance.
     EXPECT_TRUE(s.may_enter({0.5, 0.5, 2.5}, {2.5, 0.5, 0.5}, {2.5, 0.6, 0.5}, 0));
@@ -73,7 +73,8 @@ namespace {
 // at 0.75 m: points under the table are in its shadow, most others see the lamp freely.
 Scene room_with_table() {
     Scene s;
-    int wall = test::grey(s, "wall", 0.5), lamp = test::grey(s, "lamp", 0.0, 100.0), wood = test::grey(s, "wood", 0.4);
+    int wall = test::grey(s, "wall", 0.5), lamp = test::grey(s, "lamp", 0.0, 100.0),
+        wood = test::grey(s, "wood", 0.4);
     s.add_box({0, 0, 0}, {4, 4, 3}, wall, true, "room");
     s.add_polygon(test::rect_z(1.5, 1.5, 2.5, 2.5, 2.999, false, lamp));
     s.add_polygon(test::rect_z(1.4, 0.6, 2.6, 1.4, 0.75, true, wood));
@@ -90,7 +91,8 @@ TEST(Shaft, SkippedShadowRaysChangeNoAnswer) {
     PatchMesh mesh = mesh_scene(s, mo);
     SceneGeometry geo(mesh);
     ASSERT_FALSE(geo.convex());
-    // The shaft from under the table to the lamp holds the table; the one from the open floor does not.
+    // The shaft from under the table to the lamp holds the table; the one from the open floor does
+    // not.
     Box3 lamp = box({1.5, 1.5, 2.999}, {2.5, 2.5, 2.999});
     auto point = [&](Vec3 p) { return box(p, p); };
     EXPECT_FALSE(geo.shaft_clear(point({2, 1, 0.01}), lamp, -1, -1));
@@ -115,7 +117,8 @@ TEST(Shaft, SkippedShadowRaysChangeNoAnswer) {
         shadowed += a[0][k].total().g < 1e-9;
     }
     EXPECT_GT(shadowed, 0);
-    EXPECT_LT(rays_on, rays_off * 3 / 4);  // 64 shadow rays saved at each point that sees the lamp freely
+    EXPECT_LT(rays_on,
+              rays_off * 3 / 4);  // 64 shadow rays saved at each point that sees the lamp freely
 
     // The form factors: the same matrix, fewer rays.
     FormFactorOptions fon, foff;
@@ -123,7 +126,11 @@ TEST(Shaft, SkippedShadowRaysChangeNoAnswer) {
     foff.shaft_culling = false;
     FormFactors f1 = compute_form_factors(geo, fon), f2 = compute_form_factors(geo, foff);
     ASSERT_EQ(f1.G.nonZeros(), f2.G.nonZeros());
-    EXPECT_EQ((Eigen::SparseMatrix<float, Eigen::RowMajor, int>(f1.G - f2.G)).coeffs().cwiseAbs().maxCoeff(), 0.0f);
+    EXPECT_EQ((Eigen::SparseMatrix<float, Eigen::RowMajor, int>(f1.G - f2.G))
+                  .coeffs()
+                  .cwiseAbs()
+                  .maxCoeff(),
+              0.0f);
     EXPECT_GT(f1.shafts_clear, f1.shafts_tested / 2);
     EXPECT_LT(f1.shafts_clear, f1.shafts_tested);  // the patches under the table still cast rays
     EXPECT_LT(f1.rays, f2.rays);
@@ -135,9 +142,10 @@ TEST(Shaft, WallsCertainlyBlockOnlyWhatTheyBlock) {
     Scene s;
     int wall = test::grey(s, "wall", 0.5), other = test::grey(s, "other", 0.5);
     s.add_polygon(test::rect_z(-1, -1, 1, 1, 0, true, wall));
-    for (const InputPolygon& p : {test::rect_z(5, -1, 7, -0.5, 0, true, other), test::rect_z(5, 0.5, 7, 1, 0, true, other),
-                                  test::rect_z(5, -0.5, 5.5, 0.5, 0, true, other),
-                                  test::rect_z(6.5, -0.5, 7, 0.5, 0, true, other)})
+    for (const InputPolygon& p :
+         {test::rect_z(5, -1, 7, -0.5, 0, true, other), test::rect_z(5, 0.5, 7, 1, 0, true, other),
+          test::rect_z(5, -0.5, 5.5, 0.5, 0, true, other),
+          test::rect_z(6.5, -0.5, 7, 0.5, 0, true, other)})
         s.add_polygon(p);
     MeshingOptions mo;
     mo.max_patch_area = 0.05;
@@ -176,17 +184,22 @@ TEST(Shaft, WallsCertainlyBlockOnlyWhatTheyBlock) {
             ASSERT_LT(std::fabs(x.x - cx), 1.0) << "trial " << trial;
             ASSERT_LT(std::fabs(x.y), 1.0) << "trial " << trial;
             if (w) {
-                ASSERT_FALSE(std::fabs(x.x - cx) < 0.5 && std::fabs(x.y) < 0.5) << "through the window, trial " << trial;
+                ASSERT_FALSE(std::fabs(x.x - cx) < 0.5 && std::fabs(x.y) < 0.5)
+                    << "through the window, trial " << trial;
             }
         }
     }
     EXPECT_GT(blocked[0], 100);  // not vacuous
     EXPECT_GT(blocked[1], 50);
     // Boxes on one side, one touching the plane, or a segment through the window: never blocked.
-    EXPECT_FALSE(geo.blocks_shaft(solid, box({0, 0, 0.5}, {0.1, 0.1, 0.6}), box({0, 0, 1}, {0.1, 0.1, 1.1})));
-    EXPECT_FALSE(geo.blocks_shaft(solid, box({0, 0, 0}, {0.1, 0.1, 0.6}), box({0, 0, -1}, {0.1, 0.1, -0.9})));
-    EXPECT_FALSE(geo.blocks_shaft(framed, box({5.9, 0, 1}, {6, 0.1, 1.1}), box({6, 0, -1}, {6.1, 0.1, -0.9})));
-    EXPECT_TRUE(geo.blocks_shaft(framed, box({5.2, 0, 1}, {5.3, 0.1, 1.1}), box({5.2, 0, -1}, {5.3, 0.1, -0.9})));
+    EXPECT_FALSE(geo.blocks_shaft(solid, box({0, 0, 0.5}, {0.1, 0.1, 0.6}),
+                                  box({0, 0, 1}, {0.1, 0.1, 1.1})));
+    EXPECT_FALSE(geo.blocks_shaft(solid, box({0, 0, 0}, {0.1, 0.1, 0.6}),
+                                  box({0, 0, -1}, {0.1, 0.1, -0.9})));
+    EXPECT_FALSE(geo.blocks_shaft(framed, box({5.9, 0, 1}, {6, 0.1, 1.1}),
+                                  box({6, 0, -1}, {6.1, 0.1, -0.9})));
+    EXPECT_TRUE(geo.blocks_shaft(framed, box({5.2, 0, 1}, {5.3, 0.1, 1.1}),
+                                 box({5.2, 0, -1}, {5.3, 0.1, -0.9})));
 }
 
 TEST(Shaft, LampBehindAWallCostsOneRay) {
@@ -206,7 +219,11 @@ TEST(Shaft, LampBehindAWallCostsOneRay) {
     off.shaft_culling = false;
     FormFactors f1 = compute_form_factors(geo, on), f2 = compute_form_factors(geo, off);
     ASSERT_EQ(f1.G.nonZeros(), f2.G.nonZeros());
-    EXPECT_EQ((Eigen::SparseMatrix<float, Eigen::RowMajor, int>(f1.G - f2.G)).coeffs().cwiseAbs().maxCoeff(), 0.0f);
+    EXPECT_EQ((Eigen::SparseMatrix<float, Eigen::RowMajor, int>(f1.G - f2.G))
+                  .coeffs()
+                  .cwiseAbs()
+                  .maxCoeff(),
+              0.0f);
     size_t in_b = 0;
     for (size_t i = 0; i < mesh.size(); ++i) in_b += mesh.centroid[i].x > 2.1;
     EXPECT_GT(f1.shafts_blocked, in_b / 2) << "of " << f1.shafts_tested << " shafts tested";

@@ -1,12 +1,12 @@
 // Scenes built in code for the tests, and small helpers.
 #pragma once
+#include <gtest/gtest.h>
+
 #include <array>
 #include <cmath>
 #include <cstdlib>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "core/scene.h"
 #include "core/solver_method.h"
@@ -21,9 +21,12 @@ inline SolverMethod solver(const std::string& name) {
     return m;
 }
 
-inline std::string source_path(const std::string& rel) { return std::string(RADSIM_SOURCE_DIR) + "/" + rel; }
+inline std::string source_path(const std::string& rel) {
+    return std::string(RADSIM_SOURCE_DIR) + "/" + rel;
+}
 
-inline int grey(Scene& s, const std::string& name, double rho, double exitance = 0, bool two_sided = false) {
+inline int grey(Scene& s, const std::string& name, double rho, double exitance = 0,
+                bool two_sided = false) {
     Material m;
     m.name = name;
     m.reflectance = Rgb(rho);
@@ -36,10 +39,10 @@ inline int grey(Scene& s, const std::string& name, double rho, double exitance =
 // fails it when the environment variable `required` is set: scripts/test.sh
 // sets RADSIM_REQUIRE_DISPLAY (the suites run under Xvfb) and, once Radiance
 // is installed, RADSIM_REQUIRE_RADIANCE, so CI cannot pass by skipping.
-#define RADSIM_SKIP_UNLESS_REQUIRED(required, why)                                    \
-    do {                                                                               \
+#define RADSIM_SKIP_UNLESS_REQUIRED(required, why)                                         \
+    do {                                                                                   \
         if (std::getenv(required)) FAIL() << (why) << ", but " << (required) << " is set"; \
-        GTEST_SKIP() << (why);                                                         \
+        GTEST_SKIP() << (why);                                                             \
     } while (0)
 
 // Howell B-3: factor from a differential area to a parallel rectangle a x b,
@@ -53,10 +56,13 @@ inline double howell_point_corner_rectangle(double a, double b, double c) {
 }
 
 // Axis-aligned rectangle facing `facing_up` (+z) or down, at height z.
-inline InputPolygon rect_z(double x0, double y0, double x1, double y1, double z, bool facing_up, int mat) {
+inline InputPolygon rect_z(double x0, double y0, double x1, double y1, double z, bool facing_up,
+                           int mat) {
     InputPolygon p;
-    if (facing_up) p.vertices = {{x0, y0, z}, {x1, y0, z}, {x1, y1, z}, {x0, y1, z}};
-    else p.vertices = {{x0, y0, z}, {x0, y1, z}, {x1, y1, z}, {x1, y0, z}};
+    if (facing_up)
+        p.vertices = {{x0, y0, z}, {x1, y0, z}, {x1, y1, z}, {x0, y1, z}};
+    else
+        p.vertices = {{x0, y0, z}, {x0, y1, z}, {x1, y1, z}, {x1, y0, z}};
     p.material = mat;
     p.origin = "test";
     return p;
@@ -64,7 +70,8 @@ inline InputPolygon rect_z(double x0, double y0, double x1, double y1, double z,
 
 // Corners of a square of side 2 `half` centred on (cx, cy) at height z,
 // turned by `angle` about z, counter-clockwise seen from above.
-inline std::array<Vec3, 4> turned_square(double cx, double cy, double z, double half, double angle) {
+inline std::array<Vec3, 4> turned_square(double cx, double cy, double z, double half,
+                                         double angle) {
     const double c = std::cos(angle), s = std::sin(angle);
     std::array<Vec3, 4> q;
     for (int k = 0; k < 4; ++k) {
@@ -76,11 +83,13 @@ inline std::array<Vec3, 4> turned_square(double cx, double cy, double z, double 
 
 // The four outward sides of a block on the footprint `foot` (as turned_square
 // gives it), from height z0 to z1: no bottom, as the Cornell box's blocks.
-inline void add_block_sides(Scene& s, const std::array<Vec3, 4>& foot, double z0, double z1, int mat) {
+inline void add_block_sides(Scene& s, const std::array<Vec3, 4>& foot, double z0, double z1,
+                            int mat) {
     for (size_t k = 0; k < 4; ++k) {  // counter-clockwise seen from outside
         const Vec3 a{foot[k].x, foot[k].y, 0}, b{foot[(k + 1) % 4].x, foot[(k + 1) % 4].y, 0};
         InputPolygon p;
-        p.vertices = {a + Vec3(0, 0, z0), b + Vec3(0, 0, z0), b + Vec3(0, 0, z1), a + Vec3(0, 0, z1)};
+        p.vertices = {a + Vec3(0, 0, z0), b + Vec3(0, 0, z0), b + Vec3(0, 0, z1),
+                      a + Vec3(0, 0, z1)};
         p.material = mat;
         p.origin = "block side";
         s.add_polygon(p);
@@ -90,17 +99,20 @@ inline void add_block_sides(Scene& s, const std::array<Vec3, 4>& foot, double z0
 // Icosphere of radius r, faces pointing inward, `levels` subdivisions.
 inline std::vector<std::vector<Vec3>> icosphere_inward(double r, int levels) {
     const double t = (1 + std::sqrt(5.0)) / 2;
-    std::vector<Vec3> v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                           {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+    std::vector<Vec3> v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0},
+                           {0, -1, t}, {0, 1, t}, {0, -1, -t}, {0, 1, -t},
+                           {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
     std::vector<std::array<Vec3, 3>> f;
-    const int idx[20][3] = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-                            {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
-                            {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+    const int idx[20][3] = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                            {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                            {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                            {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
     for (auto& i : idx) f.push_back({normalize(v[i[0]]), normalize(v[i[1]]), normalize(v[i[2]])});
     for (int l = 0; l < levels; ++l) {
         std::vector<std::array<Vec3, 3>> g;
         for (auto& tri : f) {
-            Vec3 a = normalize(tri[0] + tri[1]), b = normalize(tri[1] + tri[2]), c = normalize(tri[2] + tri[0]);
+            Vec3 a = normalize(tri[0] + tri[1]), b = normalize(tri[1] + tri[2]),
+                 c = normalize(tri[2] + tri[0]);
             g.push_back({tri[0], a, c});
             g.push_back({tri[1], b, a});
             g.push_back({tri[2], c, b});

@@ -68,8 +68,8 @@ class ViewerTest : public ::testing::Test {
   protected:
     void SetUp() override {
         static int counter = 0;
-        const std::string name = "radsim_test_viewer_" + std::to_string(::getpid()) + "_" +
-                                 std::to_string(counter++);
+        const std::string name =
+            "radsim_test_viewer_" + std::to_string(::getpid()) + "_" + std::to_string(counter++);
         dir = fs::temp_directory_path() / name;
         fs::create_directories(dir);
     }
@@ -218,8 +218,8 @@ TEST_F(ViewerTest, GridSensorsVts) {
     std::vector<Rgb> e;
     for (int j = 0; j < s.nv; ++j)
         for (int i = 0; i < s.nu; ++i) {  // interface.md: origin + (i+0.5)/nu u + (j+0.5)/nv v
-            s.points.push_back({s.origin + s.u * ((i + 0.5) / s.nu) + s.v * ((j + 0.5) / s.nv),
-                                {0, 0, 1}});
+            s.points.push_back(
+                {s.origin + s.u * ((i + 0.5) / s.nu) + s.v * ((j + 0.5) / s.nv), {0, 0, 1}});
             e.push_back(Rgb(i + 1.0, j + 2.0, 0.5 * i));
         }
     EXPECT_EQ(sensor_file_extension(s), ".vts");
@@ -279,7 +279,7 @@ TEST_F(ViewerTest, PngRowZeroIsTop) {
     const int w = 4, h = 3;
     std::vector<uint8_t> rgb(w * h * 3, 0);
     for (int x = 0; x < w; ++x) {
-        rgb[3 * x] = 255;                    // top row red
+        rgb[3 * x] = 255;                      // top row red
         rgb[3 * ((h - 1) * w + x) + 2] = 255;  // bottom row blue
     }
     const std::string p = path("img.png");
@@ -337,8 +337,9 @@ TEST_F(ViewerTest, ViewUnknownArrayListsTheArrays) {
     testing::internal::CaptureStderr();
     EXPECT_EQ(run_view(opt), 2);
     EXPECT_EQ(testing::internal::GetCapturedStderr(),
-              opt.file + ": no cell array 'nope' (available: radiosity, irradiance, lux, "
-                         "reflectance, emission, area)\n");
+              opt.file +
+                  ": no cell array 'nope' (available: radiosity, irradiance, lux, "
+                  "reflectance, emission, area)\n");
 }
 
 // Without a display VTK would abort the process; run_view must return 2 instead.
@@ -362,7 +363,8 @@ TEST_F(ViewerTest, ViewWithoutDisplayIsInputError) {
 TEST_F(ViewerTest, ViewerScreenshot) {
     const char* display = std::getenv("DISPLAY");
     if (!display || !*display)
-        RADSIM_SKIP_UNLESS_REQUIRED("RADSIM_REQUIRE_DISPLAY", "no DISPLAY: run under xvfb-run -a to test rendering");
+        RADSIM_SKIP_UNLESS_REQUIRED("RADSIM_REQUIRE_DISPLAY",
+                                    "no DISPLAY: run under xvfb-run -a to test rendering");
     ViewOptions opt;
     opt.file = write_test_vtp();
     opt.screenshot = path("shot.png");
@@ -409,7 +411,8 @@ TEST_F(ViewerTest, LogLogChartPng) {
     if (!std::getenv("DISPLAY") || !*std::getenv("DISPLAY")) {
         EXPECT_NE(write_loglog_chart(png, spec), "");
         EXPECT_TRUE(files().empty());
-        RADSIM_SKIP_UNLESS_REQUIRED("RADSIM_REQUIRE_DISPLAY", "no DISPLAY: run under xvfb-run -a to test rendering");
+        RADSIM_SKIP_UNLESS_REQUIRED("RADSIM_REQUIRE_DISPLAY",
+                                    "no DISPLAY: run under xvfb-run -a to test rendering");
     }
     ASSERT_EQ(write_loglog_chart(png, spec), "");
     vtkNew<vtkPNGReader> r;

@@ -8,10 +8,10 @@
 
 #include "core/photometry.h"
 #include "core/scene_reader.h"
-#include "solvers/views/final_gather.h"
-#include "solvers/views/path_tracer.h"
 #include "solvers/radiosity/radiosity_solver.h"
 #include "solvers/sensors/sensors.h"
+#include "solvers/views/final_gather.h"
+#include "solvers/views/path_tracer.h"
 #include "test_util.h"
 
 using namespace radsim;
@@ -56,7 +56,8 @@ void compare_views(const std::string& scene_name, double patch_area, int size) {
         mp += lp;
         mg += lg;
     }
-    EXPECT_NEAR(mg / mp, 1.0, 0.02) << scene_name << ": gather mean " << mg / n << ", path mean " << mp / n;
+    EXPECT_NEAR(mg / mp, 1.0, 0.02)
+        << scene_name << ": gather mean " << mg / n << ", path mean " << mp / n;
     // Per pixel, green channel: z over both variances of the mean. A floor of
     // the image-average variance guards pixels whose few samples all missed the
     // heavy tail (their sample variance understates the truth).
@@ -65,16 +66,19 @@ void compare_views(const std::string& scene_name, double patch_area, int size) {
     avg_var /= n;
     int over3 = 0;
     for (size_t i = 0; i < n; ++i) {
-        double var = std::max(pvar.pixels[i].g / po.spp + gvar.pixels[i].g / go.spp, 0.25 * avg_var);
+        double var =
+            std::max(pvar.pixels[i].g / po.spp + gvar.pixels[i].g / go.spp, 0.25 * avg_var);
         double z = (gather.pixels[i].g - path.pixels[i].g) / std::sqrt(var);
         worst_p = std::min(worst_p, p_value(z));
         over3 += std::fabs(z) > 3;
     }
     // Šidák: family-wise 1% over n pixels.
     double alpha = 1 - std::pow(1 - 0.01, 1.0 / n);
-    EXPECT_GT(worst_p, alpha) << scene_name << ": worst pixel p = " << worst_p << " (threshold " << alpha << ")";
+    EXPECT_GT(worst_p, alpha) << scene_name << ": worst pixel p = " << worst_p << " (threshold "
+                              << alpha << ")";
     // A normal z exceeds 3 in 0.27% of pixels; allow for the gather's patch discretisation.
-    EXPECT_LT(over3, int(0.01 * n) + 2) << scene_name << ": " << over3 << " of " << n << " pixels beyond 3 sigma";
+    EXPECT_LT(over3, int(0.01 * n) + 2)
+        << scene_name << ": " << over3 << " of " << n << " pixels beyond 3 sigma";
 }
 
 }  // namespace
@@ -114,7 +118,8 @@ void compare_sensors(const std::string& scene_name, int max_points) {
         const SensorPoint& p = pick.points[k];
         double sum = 0, sum2 = 0;
         for (int b = 0; b < batches; ++b) {
-            double e = luminance_y(path_traced_irradiance(geo, p.position, p.normal, per_batch, 1000 * k + b, po));
+            double e = luminance_y(
+                path_traced_irradiance(geo, p.position, p.normal, per_batch, 1000 * k + b, po));
             sum += e;
             sum2 += e * e;
         }
@@ -126,16 +131,18 @@ void compare_sensors(const std::string& scene_name, int max_points) {
             continue;
         }
         EXPECT_NEAR(got, ref, 0.02 * ref + 3 * sigma)
-            << scene_name << " point " << k << " at " << to_string(p.position) << ": radiosity " << got
-            << ", path traced " << ref << " ± " << sigma;
+            << scene_name << " point " << k << " at " << to_string(p.position) << ": radiosity "
+            << got << ", path traced " << ref << " ± " << sigma;
         if (std::fabs(got - ref) / ref > worst) {
             worst = std::fabs(got - ref) / ref;
             worst_sigma = sigma / ref;
         }
         ++checked;
     }
-    std::printf("[ sensors ] %s: %d points, worst |radiosity - path| / path = %.4f (reference sigma %.4f)\n",
-                scene_name.c_str(), checked, worst, worst_sigma);
+    std::printf(
+        "[ sensors ] %s: %d points, worst |radiosity - path| / path = %.4f (reference sigma "
+        "%.4f)\n",
+        scene_name.c_str(), checked, worst, worst_sigma);
     EXPECT_GT(checked, 3);
 }
 
@@ -143,4 +150,6 @@ void compare_sensors(const std::string& scene_name, int max_points) {
 
 TEST(SensorAccuracy, OfficeWithinTwoPercentOfPathTracing) { compare_sensors("office", 16); }
 TEST(SensorAccuracy, TwoRoomsWithinTwoPercentOfPathTracing) { compare_sensors("two-rooms", 16); }
-TEST(SensorAccuracy, CornellBoxWithinTwoPercentOfPathTracing) { compare_sensors("cornell-box", 16); }
+TEST(SensorAccuracy, CornellBoxWithinTwoPercentOfPathTracing) {
+    compare_sensors("cornell-box", 16);
+}

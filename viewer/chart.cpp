@@ -43,8 +43,9 @@ std::string write_loglog_chart(const std::string& png_path, const ChartSpec& spe
     chart->GetLegend()->SetVerticalAlignment(vtkChartLegend::TOP);
 
     // Distinct colours (Okabe–Ito, readable by colour-blind people).
-    const unsigned char colours[][3] = {{0, 114, 178}, {213, 94, 0}, {0, 158, 115}, {204, 121, 167},
-                                        {230, 159, 0}, {86, 180, 233}, {0, 0, 0}};
+    const unsigned char colours[][3] = {{0, 114, 178},   {213, 94, 0},  {0, 158, 115},
+                                        {204, 121, 167}, {230, 159, 0}, {86, 180, 233},
+                                        {0, 0, 0}};
     int k = 0;
     double xlo = HUGE_VAL, xhi = 0, ylo = HUGE_VAL, yhi = 0;
     for (const ChartSeries& s : spec.series) {
@@ -80,8 +81,10 @@ std::string write_loglog_chart(const std::string& png_path, const ChartSpec& spe
         // Every point inside, with head room above for the legend.
         if (xhi > 0) {
             axis->SetBehavior(vtkAxis::FIXED);
-            if (a == vtkAxis::BOTTOM) axis->SetUnscaledRange(xlo / 1.5, xhi * 1.5);
-            else axis->SetUnscaledRange(ylo / 1.5, yhi * 4.0);
+            if (a == vtkAxis::BOTTOM)
+                axis->SetUnscaledRange(xlo / 1.5, xhi * 1.5);
+            else
+                axis->SetUnscaledRange(ylo / 1.5, yhi * 4.0);
         }
         axis->SetTitle(a == vtkAxis::BOTTOM ? spec.x_label : spec.y_label);
         axis->GetTitleProperties()->SetFontSize(14);

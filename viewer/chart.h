@@ -7,9 +7,9 @@
 namespace radsim {
 
 struct ChartSeries {
-    std::string name;          // legend entry
-    std::vector<double> x, y;  // points in order of effort; non-positive values are left out
-    bool markers_only = false; // points without a connecting line (runs that are not a sequence)
+    std::string name;           // legend entry
+    std::vector<double> x, y;   // points in order of effort; non-positive values are left out
+    bool markers_only = false;  // points without a connecting line (runs that are not a sequence)
 };
 
 struct ChartSpec {

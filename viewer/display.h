@@ -17,7 +17,7 @@ class XConnection {
     ~XConnection();
     XConnection(const XConnection&) = delete;
     XConnection& operator=(const XConnection&) = delete;
-    void* display() const { return display_; }  // Display*, or null
+    void* display() const { return display_; }               // Display*, or null
     const std::string& problem() const { return problem_; }  // empty when connected
 
   private:

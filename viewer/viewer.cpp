@@ -6,7 +6,6 @@
 // display is reachable, even offscreen (shared/notes/dependencies.md), so
 // run_view checks for a display before it creates any render window.
 #include "viewer/viewer.h"
-#include "viewer/display.h"
 
 #include <vtkActor.h>
 #include <vtkCallbackCommand.h>
@@ -54,6 +53,7 @@
 
 #include "core/photometry.h"
 #include "core/vec.h"
+#include "viewer/display.h"
 #include "viewer/vtk_output.h"
 
 // Last: Xlib defines macros (None, Bool, Status, ...) that clash with VTK headers.
@@ -110,8 +110,8 @@ class CaptureVtkOutput {
 // when the data are consistent, else what is wrong.
 std::string check_consistent(vtkPolyData* poly) {
     const double npoints = double(poly->GetNumberOfPoints());
-    for (vtkCellArray* cells : {poly->GetVerts(), poly->GetLines(), poly->GetPolys(),
-                                poly->GetStrips()}) {
+    for (vtkCellArray* cells :
+         {poly->GetVerts(), poly->GetLines(), poly->GetPolys(), poly->GetStrips()}) {
         vtkDataArray* ids = cells ? cells->GetConnectivityArray() : nullptr;
         if (!ids || ids->GetNumberOfTuples() == 0) continue;
         double range[2];
@@ -223,12 +223,17 @@ double colour_value(vtkDataArray* a, vtkIdType i) {
 // polynomial fit: a rainbow of even lightness steps, close to the false-colour
 // scales lighting analysts know (Radiance's falsecolor).
 void turbo(double x, double rgb[3]) {
-    const double r = 0.13572138 + x * (4.61539260 + x * (-42.66032258 + x * (132.13108234 +
-                     x * (-152.94239396 + x * 59.28637943))));
-    const double g = 0.09140261 + x * (2.19418839 + x * (4.84296658 + x * (-14.18503333 +
-                     x * (4.27729857 + x * 2.82956604))));
-    const double b = 0.10667330 + x * (12.64194608 + x * (-60.58204836 + x * (110.36276771 +
-                     x * (-89.90310912 + x * 27.34824973))));
+    const double r =
+        0.13572138 +
+        x * (4.61539260 +
+             x * (-42.66032258 + x * (132.13108234 + x * (-152.94239396 + x * 59.28637943))));
+    const double g =
+        0.09140261 + x * (2.19418839 + x * (4.84296658 + x * (-14.18503333 +
+                                                              x * (4.27729857 + x * 2.82956604))));
+    const double b =
+        0.10667330 +
+        x * (12.64194608 +
+             x * (-60.58204836 + x * (110.36276771 + x * (-89.90310912 + x * 27.34824973))));
     rgb[0] = std::clamp(r, 0.0, 1.0);
     rgb[1] = std::clamp(g, 0.0, 1.0);
     rgb[2] = std::clamp(b, 0.0, 1.0);
@@ -255,8 +260,10 @@ vtkSmartPointer<vtkLookupTable> make_lookup_table(vtkDataArray* a, bool log_scal
         if (lo >= hi) lo = hi / 10;
     } else if (lo >= hi) {  // a constant field: centre it in a small range ([0, 1] for zeros)
         const double d = 0.05 * std::fabs(lo);
-        if (lo == 0) hi = 1;
-        else lo -= d, hi += d;
+        if (lo == 0)
+            hi = 1;
+        else
+            lo -= d, hi += d;
     }
 
     auto lut = vtkSmartPointer<vtkLookupTable>::New();
@@ -526,7 +533,8 @@ int run_view_unchecked(const ViewOptions& opt) {
     // Declared before the window, so that it closes after the window is gone.
     const XConnection x;
     if (!x.problem().empty()) {
-        std::fprintf(stderr, "radsim view: %s; run it under %s\n", x.problem().c_str(), xvfb_hint(opt).c_str());
+        std::fprintf(stderr, "radsim view: %s; run it under %s\n", x.problem().c_str(),
+                     xvfb_hint(opt).c_str());
         return 2;
     }
 
@@ -556,8 +564,9 @@ int run_view_unchecked(const ViewOptions& opt) {
     on_click->PassiveObserverOn();
     iren->AddObserver(vtkCommand::LeftButtonPressEvent, on_click);
     iren->AddObserver(vtkCommand::LeftButtonReleaseEvent, on_click);
-    std::printf("radsim view: drag to rotate, right-drag or wheel to zoom, click a patch to "
-                "print its values, q to quit\n");
+    std::printf(
+        "radsim view: drag to rotate, right-drag or wheel to zoom, click a patch to "
+        "print its values, q to quit\n");
     std::fflush(stdout);
     iren->Initialize();
     win->Render();

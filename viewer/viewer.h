@@ -7,9 +7,9 @@
 namespace radsim {
 
 struct ViewOptions {
-    std::string file;        // the .vtp to show
+    std::string file;           // the .vtp to show
     std::string array = "lux";  // cell array to colour by
-    std::string screenshot;  // if set: render offscreen to this PNG and return
+    std::string screenshot;     // if set: render offscreen to this PNG and return
     int width = 1200, height = 900;
     bool log_scale = false;  // logarithmic colour scale
     bool edges = false;      // draw the patch edges

@@ -93,8 +93,7 @@ vtkSmartPointer<vtkDoubleArray> rgb_array(const char* name, const std::vector<Rg
 }
 
 // Illuminance in lux, 179·Y(E) (interface.md, "Units"); zeros when `e` is empty.
-vtkSmartPointer<vtkDoubleArray> lux_array(const std::vector<Rgb>& e, size_t n,
-                                          const char* caller) {
+vtkSmartPointer<vtkDoubleArray> lux_array(const std::vector<Rgb>& e, size_t n, const char* caller) {
     check_size(e, n, "irradiance", caller);
     auto a = new_array("lux", 1, vtkIdType(n));
     for (size_t i = 0; i < n; ++i)
@@ -235,9 +234,8 @@ void write_sensors_vtk(const std::string& path, const SensorSet& s,
 
 std::string png_data(int w, int h, const std::vector<uint8_t>& rgb8) {
     if (w <= 0 || h <= 0 || rgb8.size() != size_t(w) * size_t(h) * 3)
-        throw std::invalid_argument("write_png: " + std::to_string(rgb8.size()) +
-                                    " bytes for a " + std::to_string(w) + " x " +
-                                    std::to_string(h) + " RGB image");
+        throw std::invalid_argument("write_png: " + std::to_string(rgb8.size()) + " bytes for a " +
+                                    std::to_string(w) + " x " + std::to_string(h) + " RGB image");
     vtkNew<vtkImageData> image;
     image->SetDimensions(w, h, 1);
     image->AllocateScalars(VTK_UNSIGNED_CHAR, 3);
@@ -251,7 +249,8 @@ std::string png_data(int w, int h, const std::vector<uint8_t>& rgb8) {
     writer->WriteToMemoryOn();
     run_writer("PNG", writer.Get(), [&] {
         writer->Write();
-        return writer->GetResult() != nullptr;  // vtkImageWriter::Write reports failure through the error code
+        return writer->GetResult() !=
+               nullptr;  // vtkImageWriter::Write reports failure through the error code
     });
     vtkUnsignedCharArray* bytes = writer->GetResult();
     return std::string(reinterpret_cast<const char*>(bytes->GetPointer(0)),

@@ -16,7 +16,8 @@ double cross2(const Vec2& o, const Vec2& a, const Vec2& b) {
 // Convex hull of p (which it sorts) into h, counter-clockwise, collinear
 // points dropped (Andrew's monotone chain). No allocation once h has grown.
 void convex_hull(std::vector<Vec2>& p, std::vector<Vec2>& h) {
-    std::sort(p.begin(), p.end(), [](const Vec2& a, const Vec2& b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+    std::sort(p.begin(), p.end(),
+              [](const Vec2& a, const Vec2& b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
     if (p.size() < 3) {
         h = p;
         return;
@@ -94,7 +95,8 @@ bool PlanarOccluder::blocks(const Box3& a, const Box3& b, double margin) const {
     if (rings_.empty() || a.empty() || b.empty()) return false;
     auto corners = [](const Box3& box, Vec3* c) {
         for (int k = 0; k < 8; ++k)
-            c[k] = Vec3(k & 1 ? box.hi.x : box.lo.x, k & 2 ? box.hi.y : box.lo.y, k & 4 ? box.hi.z : box.lo.z);
+            c[k] = Vec3(k & 1 ? box.hi.x : box.lo.x, k & 2 ? box.hi.y : box.lo.y,
+                        k & 4 ? box.hi.z : box.lo.z);
     };
     Vec3 ca[8], cb[8];
     double sa[8], sb[8];
@@ -115,7 +117,8 @@ bool PlanarOccluder::blocks(const Box3& a, const Box3& b, double margin) const {
             const Vec3 p = ca[i] + (cb[j] - ca[i]) * (sa[i] / (sa[i] - sb[j]));
             const Vec2 q{dot(p - o_, t_), dot(p - o_, b_)};
             // Outside the region's bounding box (with the margin): not inside it.
-            if (q.x < lo_.x + margin || q.x > hi_.x - margin || q.y < lo_.y + margin || q.y > hi_.y - margin)
+            if (q.x < lo_.x + margin || q.x > hi_.x - margin || q.y < lo_.y + margin ||
+                q.y > hi_.y - margin)
                 return false;
             x.push_back(q);
         }

@@ -36,10 +36,16 @@ SceneGeometry::SceneGeometry(const PatchMesh& mesh, bool brute_force) : mesh_(me
     for (uint32_t p : mesh.geom_patch) region_patch.emplace(mesh.region[p], int(p));
     for (auto& [r, p] : region_patch) {
         if (!convex_) break;
-        if (mesh.twin[p] >= 0) { convex_ = false; break; }  // a two-sided sheet inside a room occludes
+        if (mesh.twin[p] >= 0) {
+            convex_ = false;
+            break;
+        }  // a two-sided sheet inside a room occludes
         const Vec3 n = mesh.normal[p], c = mesh.centroid[p];
         for (const Vec3& v : soup)
-            if (dot(v - c, n) < -eps_) { convex_ = false; break; }
+            if (dot(v - c, n) < -eps_) {
+                convex_ = false;
+                break;
+            }
         planes_.push_back({n, dot(n, c)});
     }
     if (!convex_) planes_.clear();
@@ -97,7 +103,8 @@ Vec3 SceneGeometry::sensor_origin(const Vec3& p, const Vec3& n) const {
 }
 
 Vec3 SceneGeometry::sample_point(int patch, double u1, double u2) const {
-    return triangle_point(mesh_.vertex(patch, 0), mesh_.vertex(patch, 1), mesh_.vertex(patch, 2), u1, u2);
+    return triangle_point(mesh_.vertex(patch, 0), mesh_.vertex(patch, 1), mesh_.vertex(patch, 2),
+                          u1, u2);
 }
 
 }  // namespace radsim

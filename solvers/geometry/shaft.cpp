@@ -28,7 +28,8 @@ Shaft::Shaft(const Box3& a, const Box3& b) {
             for (int si = 0; si < 2; ++si)
                 for (int sj = 0; sj < 2; ++sj) {
                     int ei = extreme(a, b, i, si), ej = extreme(a, b, j, sj);
-                    if (ei < 0 || ej < 0 || ei == ej) continue;  // the union box's faces suffice here
+                    if (ei < 0 || ej < 0 || ei == ej)
+                        continue;  // the union box's faces suffice here
                     // The plane holds the edge of box ei at (i: its si bound, j: its sj bound)
                     // and the parallel edge of box ej; its normal lies in the (i, j) plane.
                     const Box3& p = *boxes[ei];
@@ -38,7 +39,8 @@ Shaft::Shaft(const Box3& a, const Box3& b) {
                     Vec3 n;
                     n[i] = bj - aj;
                     n[j] = -(bi - ai);
-                    // Outward: towards the union box's corner on (si, sj), which lies outside the hull.
+                    // Outward: towards the union box's corner on (si, sj), which lies outside the
+                    // hull.
                     double ci = bound(box_, i, si), cj = bound(box_, j, sj);
                     double side = n[i] * (ci - ai) + n[j] * (cj - aj);
                     if (side == 0) continue;
@@ -57,7 +59,9 @@ Shaft::Shaft(const Box3& a, const Box3& b) {
 
 // The faces' tolerance never exceeds a quarter of the shaft's extent, so a
 // thin shaft (a sensor level with a lamp's edge) keeps an inside.
-static double face_tol(const Box3& box, int k, double tol) { return std::min(tol, 0.25 * (box.hi[k] - box.lo[k])); }
+static double face_tol(const Box3& box, int k, double tol) {
+    return std::min(tol, 0.25 * (box.hi[k] - box.lo[k]));
+}
 
 bool Shaft::may_overlap(const Box3& b, double tol) const {
     for (int k = 0; k < 3; ++k) {

@@ -17,7 +17,8 @@ bool blocked_short_of(const SceneGeometry& geo, const Ray& ray, int emitter_regi
     return h.hit() && geo.mesh().region[geo.mesh().geom_patch[h.prim]] != emitter_region;
 }
 
-double visible_fraction(const SceneGeometry& geo, const Vec3& p, const Vec3& n, int e, int rays, uint64_t seed) {
+double visible_fraction(const SceneGeometry& geo, const Vec3& p, const Vec3& n, int e, int rays,
+                        uint64_t seed) {
     const PatchMesh& m = geo.mesh();
     const Vec3 a = m.vertex(e, 0), b = m.vertex(e, 1), c = m.vertex(e, 2);
     const Vec3 ne = m.normal[e];
@@ -42,8 +43,8 @@ double visible_fraction(const SceneGeometry& geo, const Vec3& p, const Vec3& n, 
     return wsum > 0 ? vsum / wsum : 1.0;
 }
 
-double surface_visible_fraction(const SceneGeometry& geo, const EmitterSurface& s, const Vec3& p, const Vec3& n,
-                                uint64_t seed, int rays, bool& agree) {
+double surface_visible_fraction(const SceneGeometry& geo, const EmitterSurface& s, const Vec3& p,
+                                const Vec3& n, uint64_t seed, int rays, bool& agree) {
     const PatchMesh& m = geo.mesh();
     const uint32_t s1 = uint32_t(mix64(seed));
     const Scramble2 on_patch = scrambles(derive_key(seed, 1));

@@ -16,7 +16,8 @@ bool blocked_short_of(const SceneGeometry& geo, const Ray& ray, int emitter_regi
 
 // Irradiance-weighted visible fraction of triangle e seen from (p, n): the
 // ratio estimator sum w V / sum w with w = cos cos / r² at stratified points.
-double visible_fraction(const SceneGeometry& geo, const Vec3& p, const Vec3& n, int e, int rays, uint64_t seed);
+double visible_fraction(const SceneGeometry& geo, const Vec3& p, const Vec3& n, int e, int rays,
+                        uint64_t seed);
 
 // An emitting surface of several patches (a luminaire): its patches, their
 // cumulative area fractions (for stratified points over all of it) and its region.
@@ -29,7 +30,7 @@ struct EmitterSurface {
 // The same ratio estimator over a whole emitting surface, `rays` stratified
 // points chosen by area; `agree` is false when some rays were blocked and
 // others were not (the point is in a penumbra).
-double surface_visible_fraction(const SceneGeometry& geo, const EmitterSurface& s, const Vec3& p, const Vec3& n,
-                                uint64_t seed, int rays, bool& agree);
+double surface_visible_fraction(const SceneGeometry& geo, const EmitterSurface& s, const Vec3& p,
+                                const Vec3& n, uint64_t seed, int rays, bool& agree);
 
 }  // namespace radsim

@@ -23,7 +23,8 @@ DirectLight::DirectLight(const SceneGeometry& geo, bool use_convexity, bool use_
     };
     for (size_t i = 0; i < m.size(); ++i) {
         if (m.exitance[i].is_zero()) continue;
-        int a = find(int(m.tri[3 * i])), b = find(int(m.tri[3 * i + 1])), c = find(int(m.tri[3 * i + 2]));
+        int a = find(int(m.tri[3 * i])), b = find(int(m.tri[3 * i + 1])),
+            c = find(int(m.tri[3 * i + 2]));
         parent[b] = a;
         parent[find(c)] = a;
     }
@@ -48,7 +49,8 @@ DirectLight::DirectLight(const SceneGeometry& geo, bool use_convexity, bool use_
             g.cdf.push_back(a);
             c += m.centroid[e] * m.area[e];
             double r = 0;
-            for (int k = 0; k < 3; ++k) r = std::max(r, length(m.vertex(uint32_t(e), k) - m.centroid[e]));
+            for (int k = 0; k < 3; ++k)
+                r = std::max(r, length(m.vertex(uint32_t(e), k) - m.centroid[e]));
             g.patch_radius.push_back(r);
         }
         g.centre = c / a;
@@ -71,8 +73,8 @@ bool DirectLight::shaft_clear(const Box3& points, const Group& g, int skip_regio
 
 constexpr int kBlockerTries = 3;
 
-bool DirectLight::certainly_blocked(const Box3& points, const Vec3& from, const Group& g, int skip_region,
-                                    size_t* rays) const {
+bool DirectLight::certainly_blocked(const Box3& points, const Vec3& from, const Group& g,
+                                    int skip_region, size_t* rays) const {
     if (!use_shafts_ || geo_.mesh().region_rings.empty()) return false;
     const Vec3 d = g.centre - from;
     const double len = length(d);
@@ -96,13 +98,15 @@ bool DirectLight::certainly_blocked(const Box3& points, const Vec3& from, const 
     return false;
 }
 
-double DirectLight::group_visibility(const Group& g, const Vec3& p, const Vec3& n, uint64_t seed, int rays,
-                                     bool& agree) const {
-    return surface_visible_fraction(geo_, EmitterSurface{g.patches, g.cdf, g.region}, p, n, seed, rays, agree);
+double DirectLight::group_visibility(const Group& g, const Vec3& p, const Vec3& n, uint64_t seed,
+                                     int rays, bool& agree) const {
+    return surface_visible_fraction(geo_, EmitterSurface{g.patches, g.cdf, g.region}, p, n, seed,
+                                    rays, agree);
 }
 
-void DirectLight::factors(const Vec3& p, const Vec3& n, int skip_region, uint64_t seed, int vis_rays,
-                          std::vector<std::pair<int, double>>& out, size_t* rays) const {
+void DirectLight::factors(const Vec3& p, const Vec3& n, int skip_region, uint64_t seed,
+                          int vis_rays, std::vector<std::pair<int, double>>& out,
+                          size_t* rays) const {
     const PatchMesh& m = geo_.mesh();
     const bool unoccluded = (use_convexity_ && geo_.sees_all_unoccluded(p));
     size_t first = out.size();
@@ -113,7 +117,8 @@ void DirectLight::factors(const Vec3& p, const Vec3& n, int skip_region, uint64_
         if (dot(g.centre - p, n) < -g.radius) continue;
         size_t start = out.size();
         for (int e : g.patches) {
-            const Vec3 tri[3] = {m.vertex(uint32_t(e), 0), m.vertex(uint32_t(e), 1), m.vertex(uint32_t(e), 2)};
+            const Vec3 tri[3] = {m.vertex(uint32_t(e), 0), m.vertex(uint32_t(e), 1),
+                                 m.vertex(uint32_t(e), 2)};
             double f = point_to_polygon_factor(p, n, tri, 3);
             if (f > 0) out.push_back({e, f});
         }
@@ -135,15 +140,17 @@ void DirectLight::factors(const Vec3& p, const Vec3& n, int skip_region, uint64_
         }
         // Penumbra: each patch of the group gets its own shadow rays.
         for (size_t k = start; k < out.size(); ++k) {
-            out[k].second *= visible_fraction(geo_, p, n, out[k].first, vis_rays, derive_key(gseed ^ 1, uint64_t(out[k].first)));
+            out[k].second *= visible_fraction(geo_, p, n, out[k].first, vis_rays,
+                                              derive_key(gseed ^ 1, uint64_t(out[k].first)));
             if (rays) *rays += size_t(vis_rays);
         }
     }
     (void)first;
 }
 
-void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& n, int skip_region, uint64_t seed,
-                                   int vis_rays, std::vector<double>& acc, std::vector<int>& touched, size_t* rays,
+void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& n, int skip_region,
+                                   uint64_t seed, int vis_rays, std::vector<double>& acc,
+                                   std::vector<int>& touched, size_t* rays,
                                    size_t vis_points) const {
     const PatchMesh& m = geo_.mesh();
     const size_t K = points.size();
@@ -165,7 +172,8 @@ void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& 
         // Nothing can block (a convex room, a clear shaft), or a wall certainly
         // does: decided before any closed form is evaluated.
         bool unblocked = true;
-        for (size_t k = 0; k < K; ++k) unblocked = unblocked && (use_convexity_ && geo_.sees_all_unoccluded(points[k]));
+        for (size_t k = 0; k < K; ++k)
+            unblocked = unblocked && (use_convexity_ && geo_.sees_all_unoccluded(points[k]));
         Box3 pb;
         if (!unblocked) {
             for (const Vec3& p : points) pb.extend(p);
@@ -182,9 +190,12 @@ void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& 
         use.assign(P, uint32_t(K));
         if ((K & (K - 1)) == 0 && K >= 16)
             for (size_t q = 0; q < P; ++q) {
-                double d = length(m.centroid[g.patches[q]] - centre), s = spread + g.patch_radius[q];
-                if (d > 8 * s) use[q] = 4;
-                else if (d > 3 * s) use[q] = uint32_t(K / 4);
+                double d = length(m.centroid[g.patches[q]] - centre),
+                       s = spread + g.patch_radius[q];
+                if (d > 8 * s)
+                    use[q] = 4;
+                else if (d > 3 * s)
+                    use[q] = uint32_t(K / 4);
             }
         bool any = false;
         for (size_t k = 0; k < K; ++k) {
@@ -192,7 +203,8 @@ void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& 
             for (size_t q = 0; q < P; ++q) {
                 if (k >= use[q]) continue;
                 int e = g.patches[q];
-                const Vec3 tri[3] = {m.vertex(uint32_t(e), 0), m.vertex(uint32_t(e), 1), m.vertex(uint32_t(e), 2)};
+                const Vec3 tri[3] = {m.vertex(uint32_t(e), 0), m.vertex(uint32_t(e), 1),
+                                     m.vertex(uint32_t(e), 2)};
                 double v = point_to_polygon_factor(points[k], n, tri, 3);
                 f[k * P + q] = v;
                 any = any || v > 0;
@@ -231,11 +243,13 @@ void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& 
                 for (size_t k = 0; k < uq; ++k) all += f[k * P + q];
                 if (all <= 0) continue;
                 const int e = g.patches[q];
-                const Vec3 tri[3] = {m.vertex(uint32_t(e), 0), m.vertex(uint32_t(e), 1), m.vertex(uint32_t(e), 2)};
+                const Vec3 tri[3] = {m.vertex(uint32_t(e), 0), m.vertex(uint32_t(e), 1),
+                                     m.vertex(uint32_t(e), 2)};
                 double seen = 0, vis = 0;
                 size_t cast = 0;
                 auto look = [&](size_t k, double v) {
-                    vis += v * visible_fraction(geo_, points[k], n, e, vis_rays, derive_key(derive_key(gseed ^ 1, uint64_t(e)), k));
+                    vis += v * visible_fraction(geo_, points[k], n, e, vis_rays,
+                                                derive_key(derive_key(gseed ^ 1, uint64_t(e)), k));
                     seen += v;
                     ++cast;
                 };
@@ -243,7 +257,8 @@ void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& 
                 // forms took a shorter prefix (a far patch: its factor varies
                 // little, its shadow edge across the receiver does not).
                 for (size_t k = 0; k < Kv; ++k) {
-                    double v = k < uq ? f[k * P + q] : point_to_polygon_factor(points[k], n, tri, 3);
+                    double v =
+                        k < uq ? f[k * P + q] : point_to_polygon_factor(points[k], n, tri, 3);
                     if (v > 0) look(k, v);
                 }
                 // None of them sees the patch: the first Kv of those that do.
@@ -251,7 +266,8 @@ void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& 
                     if (f[k * P + q] > 0) look(k, f[k * P + q]);
                 if (rays) *rays += cast * size_t(vis_rays);
                 if (seen <= 0) continue;
-                const double value = all * (vis / seen) * double(K) / double(uq);  // the caller divides by K
+                const double value =
+                    all * (vis / seen) * double(K) / double(uq);  // the caller divides by K
                 if (value <= 0) continue;
                 if (acc[e] == 0) touched.push_back(e);
                 acc[e] += value;
@@ -277,8 +293,8 @@ DirectLight::Scratch DirectLight::make_scratch() const {
     return s;
 }
 
-void DirectLight::patch_factors(int r, int points, uint64_t seed, int vis_rays, Scratch& s, size_t* rays,
-                                int vis_points) const {
+void DirectLight::patch_factors(int r, int points, uint64_t seed, int vis_rays, Scratch& s,
+                                size_t* rays, int vis_points) const {
     const PatchMesh& m = geo_.mesh();
     const Scramble2 scramble = scrambles(stream_key(seed, Stream::ReceiverPoints, uint64_t(r)));
     s.points.clear();
@@ -287,9 +303,9 @@ void DirectLight::patch_factors(int r, int points, uint64_t seed, int vis_rays, 
         sample_02(uint32_t(k), scramble, u1, u2);
         s.points.push_back(geo_.offset(geo_.sample_point(r, u1, u2), r));
     }
-    receiver_factors(s.points, m.normal[r], m.region[r], stream_key(seed, Stream::ReceiverVisibility, uint64_t(r)),
-                     vis_rays, s.sum, s.touched,
-                     rays, size_t(std::max(vis_points, 0)));
+    receiver_factors(s.points, m.normal[r], m.region[r],
+                     stream_key(seed, Stream::ReceiverVisibility, uint64_t(r)), vis_rays, s.sum,
+                     s.touched, rays, size_t(std::max(vis_points, 0)));
 }
 
 double DirectLight::nearest_distance(const Vec3& p) const {
@@ -298,7 +314,8 @@ double DirectLight::nearest_distance(const Vec3& p) const {
     return d;
 }
 
-Rgb DirectLight::irradiance(const Vec3& p, const Vec3& n, uint64_t seed, int vis_rays, size_t* rays) const {
+Rgb DirectLight::irradiance(const Vec3& p, const Vec3& n, uint64_t seed, int vis_rays,
+                            size_t* rays) const {
     std::vector<std::pair<int, double>> f;
     factors(p, n, -1, seed, vis_rays, f, rays);
     Rgb e(0.0);

@@ -20,9 +20,11 @@ namespace radsim {
 
 class DirectLight {
   public:
-    // `use_convexity`: skip shadow rays from points that see every patch unhindered (a convex scene);
-    // `use_shafts`: skip them for a receiver and a luminaire whose shaft nothing else enters.
-    explicit DirectLight(const SceneGeometry& geo, bool use_convexity = true, bool use_shafts = true);
+    // `use_convexity`: skip shadow rays from points that see every patch unhindered (a convex
+    // scene); `use_shafts`: skip them for a receiver and a luminaire whose shaft nothing else
+    // enters.
+    explicit DirectLight(const SceneGeometry& geo, bool use_convexity = true,
+                         bool use_shafts = true);
 
     bool empty() const { return groups_.empty(); }
     size_t emitter_count() const { return count_; }
@@ -44,8 +46,9 @@ class DirectLight {
     // `vis_points` points (0: all), whose visible fraction then scales the
     // closed forms summed over all the points: the closed forms are cheap,
     // shadow rays are not.
-    void receiver_factors(const std::vector<Vec3>& points, const Vec3& n, int skip_region, uint64_t seed,
-                          int vis_rays, std::vector<double>& acc, std::vector<int>& touched, size_t* rays = nullptr,
+    void receiver_factors(const std::vector<Vec3>& points, const Vec3& n, int skip_region,
+                          uint64_t seed, int vis_rays, std::vector<double>& acc,
+                          std::vector<int>& touched, size_t* rays = nullptr,
                           size_t vis_points = 0) const;
 
     // Per-thread work space of patch_factors: factor sums by emitter patch (all
@@ -59,8 +62,8 @@ class DirectLight {
 
     // receiver_factors at `points` stratified points (Sobol) of patch r, pushed
     // off its surface, into s.sum / s.touched (the caller reads and clears them).
-    void patch_factors(int r, int points, uint64_t seed, int vis_rays, Scratch& s, size_t* rays = nullptr,
-                       int vis_points = 0) const;
+    void patch_factors(int r, int points, uint64_t seed, int vis_rays, Scratch& s,
+                       size_t* rays = nullptr, int vis_points = 0) const;
 
     // (receiver, luminaire) pairs tested by shaft culling so far, and those found clear.
     size_t shafts_tested() const { return shafts_tested_.load(); }
@@ -75,7 +78,8 @@ class DirectLight {
     void confirm_hidden(bool on) { confirm_hidden_ = on; }
 
     // Irradiance sum_e M_e F_{p->e} V_e.
-    Rgb irradiance(const Vec3& p, const Vec3& n, uint64_t seed, int vis_rays, size_t* rays = nullptr) const;
+    Rgb irradiance(const Vec3& p, const Vec3& n, uint64_t seed, int vis_rays,
+                   size_t* rays = nullptr) const;
 
   private:
     struct Group {
@@ -84,7 +88,7 @@ class DirectLight {
         Vec3 centre;
         double radius = 0;
         std::vector<double> patch_radius;  // of each patch around its centroid
-        Box3 box;  // of all its vertices
+        Box3 box;                          // of all its vertices
         int region = -1;
     };
     // Whether nothing can block a segment from the box of `points` to group g.
@@ -97,7 +101,8 @@ class DirectLight {
                            size_t* rays) const;
     // Visible fraction of group g from p (irradiance-weighted ratio estimator);
     // `agree` is false when some rays were blocked and others were not.
-    double group_visibility(const Group& g, const Vec3& p, const Vec3& n, uint64_t seed, int rays, bool& agree) const;
+    double group_visibility(const Group& g, const Vec3& p, const Vec3& n, uint64_t seed, int rays,
+                            bool& agree) const;
 
     const SceneGeometry& geo_;
     bool use_convexity_ = true, use_shafts_ = true, confirm_hidden_ = false;

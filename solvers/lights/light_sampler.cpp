@@ -7,7 +7,8 @@
 
 namespace radsim {
 
-LightSampler::LightSampler(const PatchMesh& mesh, bool power) : mesh_(mesh), pmf_(mesh.size(), 0.0) {
+LightSampler::LightSampler(const PatchMesh& mesh, bool power)
+    : mesh_(mesh), pmf_(mesh.size(), 0.0) {
     std::vector<double> w;
     for (size_t i = 0; i < mesh.size(); ++i) {
         const Rgb& m = mesh.exitance[i];

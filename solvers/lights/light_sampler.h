@@ -12,11 +12,11 @@
 namespace radsim {
 
 struct LightSample {
-    int patch = -1;      // -1 when the scene has no emitter
-    Vec3 p, n;           // point on the emitter and its front normal
-    Rgb radiance;        // emitted radiance M/pi toward the front
-    double pmf = 0;      // probability of having chosen this patch
-    double pdf_area = 0; // pmf / area: density of p per m²
+    int patch = -1;       // -1 when the scene has no emitter
+    Vec3 p, n;            // point on the emitter and its front normal
+    Rgb radiance;         // emitted radiance M/pi toward the front
+    double pmf = 0;       // probability of having chosen this patch
+    double pdf_area = 0;  // pmf / area: density of p per m²
 };
 
 class LightSampler {

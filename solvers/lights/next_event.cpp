@@ -6,8 +6,8 @@
 
 namespace radsim {
 
-Rgb sample_direct(const SceneGeometry& geo, const LightSampler& lights, int patch, const Vec3& p, Rng& rng, bool mis,
-                  size_t& rays) {
+Rgb sample_direct(const SceneGeometry& geo, const LightSampler& lights, int patch, const Vec3& p,
+                  Rng& rng, bool mis, size_t& rays) {
     const PatchMesh& m = geo.mesh();
     double us = rng.uniform(), u1 = rng.uniform(), u2 = rng.uniform();
     LightSample ls = lights.sample_point(us, u1, u2);

@@ -11,7 +11,8 @@
 
 namespace radsim {
 
-// Veach's power heuristic (beta = 2) for the strategy with density a against b (Veach 1997, Eq. 9.13).
+// Veach's power heuristic (beta = 2) for the strategy with density a against b (Veach 1997,
+// Eq. 9.13).
 inline double power_heuristic(double a, double b) {
     double a2 = a * a, b2 = b * b;
     return a2 + b2 > 0 ? a2 / (a2 + b2) : 0.0;
@@ -20,7 +21,7 @@ inline double power_heuristic(double a, double b) {
 // One-sample next-event estimate of the reflected direct radiance at point p
 // of patch `patch` (Lambertian, rho/pi): L_e f cos_s / p_omega, times the
 // power-heuristic weight against cosine sampling when `mis`. `rays` counts the shadow ray.
-Rgb sample_direct(const SceneGeometry& geo, const LightSampler& lights, int patch, const Vec3& p, Rng& rng, bool mis,
-                  size_t& rays);
+Rgb sample_direct(const SceneGeometry& geo, const LightSampler& lights, int patch, const Vec3& p,
+                  Rng& rng, bool mis, size_t& rays);
 
 }  // namespace radsim

@@ -19,8 +19,8 @@ namespace radsim::ff_detail {
 //    M_ij = A_i N_ij / R: a small patch's own rays decide its factors. The
 //    closed-form entries (acc) go in too, flagged: balancing leaves them alone.
 void assemble(const PatchMesh& m, int rays_per_row, std::vector<std::vector<Hits>>& rows,
-              const std::vector<uint8_t>& computed, std::vector<std::vector<Entry>>& entries, SpMat& G,
-              std::vector<uint8_t>& closed) {
+              const std::vector<uint8_t>& computed, std::vector<std::vector<Entry>>& entries,
+              SpMat& G, std::vector<uint8_t>& closed) {
     const size_t n = m.size();
     const int R = rays_per_row;
     auto weighted = [&](size_t i, const Hits& h) {
@@ -70,8 +70,9 @@ void assemble(const PatchMesh& m, int rays_per_row, std::vector<std::vector<Hits
                 if (size_t(h.col) < i && mirrored(i, h.col)) continue;  // stored from row h.col
                 if (size_t(h.col) > i && mirrored(i, h.col)) {
                     const auto& r = rows[size_t(h.col)];
-                    auto it = std::lower_bound(r.begin(), r.end(), Hits{int(i), 0},
-                                               [](const Hits& a, const Hits& b) { return a.col < b.col; });
+                    auto it = std::lower_bound(
+                        r.begin(), r.end(), Hits{int(i), 0},
+                        [](const Hits& a, const Hits& b) { return a.col < b.col; });
                     v += weighted(size_t(h.col), *it);
                 }
                 put(i, h.col, float(v), 0);
@@ -95,7 +96,8 @@ void assemble(const PatchMesh& m, int rays_per_row, std::vector<std::vector<Hits
             uint8_t f;
         };
         std::vector<E3> row;
-        for (int64_t k = start[i]; k < start[i + 1]; ++k) row.push_back({inner[k], value[k], closed[size_t(k)]});
+        for (int64_t k = start[i]; k < start[i + 1]; ++k)
+            row.push_back({inner[k], value[k], closed[size_t(k)]});
         std::sort(row.begin(), row.end(), [](const E3& a, const E3& b) { return a.c < b.c; });
         for (size_t q = 0; q < row.size(); ++q) {
             int64_t k = start[i] + int64_t(q);

@@ -48,32 +48,35 @@ RowKinds classify_rows(const SceneGeometry& geo, const FormFactorOptions& opt, F
 //    of each receiver, the factor to every emitter patch times its visible
 //    fraction (direct_light.h); G_re = A_r mean_k F_k V_k.
 std::vector<std::vector<Entry>> direct_pass(const SceneGeometry& geo, const FormFactorOptions& opt,
-                                            const RowKinds& kinds, FormFactorStats& ff, std::atomic<size_t>& rays);
+                                            const RowKinds& kinds, FormFactorStats& ff,
+                                            std::atomic<size_t>& rays);
 
 // 2. The rows of hit counts, and which rows were computed.
 struct HemisphereRows {
     std::vector<std::vector<Hits>> rows;  // sorted by column; closed-form pairs left out
     std::vector<uint8_t> computed;
 };
-HemisphereRows hemisphere_rows(const SceneGeometry& geo, const FormFactorOptions& opt, const RowKinds& kinds,
-                               int rays_per_row, const std::vector<std::vector<Entry>>& direct, FormFactorStats& ff,
+HemisphereRows hemisphere_rows(const SceneGeometry& geo, const FormFactorOptions& opt,
+                               const RowKinds& kinds, int rays_per_row,
+                               const std::vector<std::vector<Entry>>& direct, FormFactorStats& ff,
                                std::atomic<size_t>& rays);
 
 // 3. The near pairs' factors, once per pair where both rows take part, into
 //    `entries` (row i < j).
-void near_pair_entries(const SceneGeometry& geo, const FormFactorOptions& opt, const RowKinds& kinds,
-                       const std::vector<uint8_t>& computed, std::vector<std::vector<Entry>>& entries,
-                       FormFactorStats& ff, std::atomic<size_t>& rays);
+void near_pair_entries(const SceneGeometry& geo, const FormFactorOptions& opt,
+                       const RowKinds& kinds, const std::vector<uint8_t>& computed,
+                       std::vector<std::vector<Entry>>& entries, FormFactorStats& ff,
+                       std::atomic<size_t>& rays);
 
 // 4. G from the rows and the closed-form entries (consumed), symmetric, columns
 //    in order; `closed` flags the closed-form nonzeros, which balancing leaves alone.
 void assemble(const PatchMesh& m, int rays_per_row, std::vector<std::vector<Hits>>& rows,
-              const std::vector<uint8_t>& computed, std::vector<std::vector<Entry>>& entries, SpMat& G,
-              std::vector<uint8_t>& closed);
+              const std::vector<uint8_t>& computed, std::vector<std::vector<Entry>>& entries,
+              SpMat& G, std::vector<uint8_t>& closed);
 
 // 5. Balancing of the Monte Carlo entries (and the caps and rescaling it needs).
 void balance_rows(const PatchMesh& m, const FormFactorOptions& opt, const RowKinds& kinds,
-                  const std::vector<uint8_t>& computed, int rays_per_row, SpMat& G, const std::vector<uint8_t>& closed,
-                  FormFactorStats& ff);
+                  const std::vector<uint8_t>& computed, int rays_per_row, SpMat& G,
+                  const std::vector<uint8_t>& closed, FormFactorStats& ff);
 
 }  // namespace radsim::ff_detail

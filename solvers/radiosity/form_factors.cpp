@@ -12,7 +12,6 @@
 
 namespace radsim {
 
-
 int auto_emitter_points(size_t emitting) {
     int k = 16;
     while (k < 256 && double(2 * k) * double(emitting) <= 8192) k *= 2;
@@ -41,7 +40,8 @@ bool RowKinds::is_near(size_t i, int j) const {
     return !near.empty() && std::binary_search(near[i].begin(), near[i].end(), j);
 }
 
-RowKinds classify_rows(const SceneGeometry& geo, const FormFactorOptions& opt, FormFactorStats& ff) {
+RowKinds classify_rows(const SceneGeometry& geo, const FormFactorOptions& opt,
+                       FormFactorStats& ff) {
     const PatchMesh& m = geo.mesh();
     const size_t n = m.size();
     RowKinds k;
@@ -61,7 +61,10 @@ RowKinds classify_rows(const SceneGeometry& geo, const FormFactorOptions& opt, F
         for (size_t i = 0; i < n; ++i) {
             auto& v = k.near[i];
             v.erase(std::remove_if(v.begin(), v.end(),
-                                   [&](int j) { return k.accurate(i, size_t(j)) || (k.skip[i] && k.skip[size_t(j)]); }),
+                                   [&](int j) {
+                                       return k.accurate(i, size_t(j)) ||
+                                              (k.skip[i] && k.skip[size_t(j)]);
+                                   }),
                     v.end());
         }
     }
@@ -81,10 +84,11 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
     for (size_t i = 0; i < n; ++i) emitting += !m.exitance[i].is_zero();
     double need = estimate_form_factor_bytes(n, R, emitting);
     if (opt.memory_limit > 0 && need > opt.memory_limit)
-        throw LimitError("the form-factor matrix needs about " + std::to_string(int(need / 1e6)) + " MB for " +
-                         std::to_string(n) + " patches, over the memory limit of " +
-                         std::to_string(int(opt.memory_limit / 1e6)) +
-                         " MB: raise --max-patch-area, lower rays_per_patch, or raise --memory-limit");
+        throw LimitError(
+            "the form-factor matrix needs about " + std::to_string(int(need / 1e6)) + " MB for " +
+            std::to_string(n) + " patches, over the memory limit of " +
+            std::to_string(int(opt.memory_limit / 1e6)) +
+            " MB: raise --max-patch-area, lower rays_per_patch, or raise --memory-limit");
     ff.escape.assign(n, 0.0);
     ff.back.assign(n, 0.0);
     const RowKinds kinds = classify_rows(geo, opt, ff);
@@ -114,7 +118,8 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
 #if RADSIM_DCHECK_ENABLED
     for (int i = 0; i < int(n); ++i)
         for (SpMat::InnerIterator it(ff.G, i); it; ++it)
-            RADSIM_DCHECK(ff.G.coeff(int(it.col()), i) == it.value(), "G symmetric (reciprocity A_i F_ij = A_j F_ji)");
+            RADSIM_DCHECK(ff.G.coeff(int(it.col()), i) == it.value(),
+                          "G symmetric (reciprocity A_i F_ij = A_j F_ji)");
 #endif
     ff.rays = rays;
     return ff;

@@ -21,28 +21,32 @@
 namespace radsim {
 
 struct FormFactorOptions {
-    int rays_per_patch = 0;       // 0: chosen from the patch count
-    int emitter_points = 0;       // receiver points per emitter pair (x4 for near pairs); 0: auto_emitter_points
-    int visibility_rays = 4;      // shadow rays per receiver point and emitter region (x2), or patch in a penumbra
+    int rays_per_patch = 0;  // 0: chosen from the patch count
+    int emitter_points =
+        0;  // receiver points per emitter pair (x4 for near pairs); 0: auto_emitter_points
+    int visibility_rays =
+        4;  // shadow rays per receiver point and emitter region (x2), or patch in a penumbra
     uint64_t seed = 1;
     bool balance = true;          // Sinkhorn row balancing of the Monte Carlo part
     bool accurate_direct = true;  // closed-form kernel for emitter pairs
     bool skip_visibility_if_convex = true;
-    bool shaft_culling = true;    // no shadow rays where no surface enters a receiver's shaft to a luminaire
-    bool skip_unlit = true;       // no rows for patches that no light reaches (see compute_form_factors)
-    bool near_pairs = false;      // closed-form kernel for near and touching pairs too (near_pairs.h);
-                                  // off: measured no gain on the bundled scenes (bench switches)
-    double near_reach = 2.0;      // how near: box grown by this many patch radii
-    int near_points = 16;         // points on the smaller patch of a near pair
-    double memory_limit = 0;      // bytes; 0: no limit
+    bool shaft_culling =
+        true;  // no shadow rays where no surface enters a receiver's shaft to a luminaire
+    bool skip_unlit = true;  // no rows for patches that no light reaches (see compute_form_factors)
+    bool near_pairs = false;  // closed-form kernel for near and touching pairs too (near_pairs.h);
+                              // off: measured no gain on the bundled scenes (bench switches)
+    double near_reach = 2.0;  // how near: box grown by this many patch radii
+    int near_points = 16;     // points on the smaller patch of a near pair
+    double memory_limit = 0;  // bytes; 0: no limit
 };
 
 // Everything about the form factors but the matrix itself.
 struct FormFactorStats {
     std::vector<double> escape;  // fraction of patch i's light that leaves the scene
-    std::vector<double> back;    // fraction that hits the back of a one-sided surface (absorbed there)
-    std::vector<double> row_sum; // sum_j F_ij
-    size_t rays = 0;             // rays cast
+    std::vector<double>
+        back;  // fraction that hits the back of a one-sided surface (absorbed there)
+    std::vector<double> row_sum;  // sum_j F_ij
+    size_t rays = 0;              // rays cast
     int rays_per_patch = 0;
     size_t skipped_rows = 0;     // rows of patches that neither reflect nor emit
     size_t unlit_rows = 0;       // rows not computed: reflecting patches that no light reaches
@@ -50,9 +54,10 @@ struct FormFactorStats {
     size_t emitter_patches = 0;  // emitting patches
     int emitter_points = 0;      // receiver points of the direct pass (x4 near an emitter, /4 far)
     bool visibility_skipped = false;
-    size_t shafts_tested = 0;    // (receiver, luminaire) pairs of the direct pass tested by shaft culling
-    size_t shafts_clear = 0;     // ... and found clear (no shadow rays cast)
-    size_t shafts_blocked = 0;   // ... and found certainly blocked by one wall (no shadow rays)
+    size_t shafts_tested =
+        0;  // (receiver, luminaire) pairs of the direct pass tested by shaft culling
+    size_t shafts_clear = 0;    // ... and found clear (no shadow rays cast)
+    size_t shafts_blocked = 0;  // ... and found certainly blocked by one wall (no shadow rays)
     int balance_iterations = 0;
     double balance_error = 0;       // largest relative row-sum error after balancing
     double balance_mean_error = 0;  // sum_i |row_i - target_i| / sum_i target_i

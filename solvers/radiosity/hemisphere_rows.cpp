@@ -37,8 +37,9 @@ struct RowScratch {
 //    that a small patch that sees the lit part but is rarely hit by it
 //    still joins; rows are seeded by patch, so the result does not depend
 //    on the order of the waves.
-HemisphereRows hemisphere_rows(const SceneGeometry& geo, const FormFactorOptions& opt, const RowKinds& kinds,
-                               int rays_per_row, const std::vector<std::vector<Entry>>& direct, FormFactorStats& ff,
+HemisphereRows hemisphere_rows(const SceneGeometry& geo, const FormFactorOptions& opt,
+                               const RowKinds& kinds, int rays_per_row,
+                               const std::vector<std::vector<Entry>>& direct, FormFactorStats& ff,
                                std::atomic<size_t>& rays) {
     const PatchMesh& m = geo.mesh();
     const size_t n = m.size();
@@ -51,7 +52,8 @@ HemisphereRows hemisphere_rows(const SceneGeometry& geo, const FormFactorOptions
     std::vector<uint8_t>& computed = out.computed;
     std::vector<uint8_t> probed(n, 0);
     for (size_t i = 0; i < n; ++i)
-        reached[i].store(kinds.emitter[i] || !direct[i].empty() || !opt.skip_unlit, std::memory_order_relaxed);
+        reached[i].store(kinds.emitter[i] || !direct[i].empty() || !opt.skip_unlit,
+                         std::memory_order_relaxed);
     tbb::enumerable_thread_specific<RowScratch> scratch([&] {
         RowScratch s;
         s.count.assign(n, 0);
@@ -63,7 +65,8 @@ HemisphereRows hemisphere_rows(const SceneGeometry& geo, const FormFactorOptions
         const Vec3 nrm = m.normal[i];
         for (int k = 0; k < R; ++k) {
             // Stratified point (Sobol 2D) and an independent cosine direction.
-            Vec3 p = geo.sample_point(int(i), van_der_corput(uint32_t(k), s1), sobol2(uint32_t(k), s2));
+            Vec3 p =
+                geo.sample_point(int(i), van_der_corput(uint32_t(k), s1), sobol2(uint32_t(k), s2));
             Vec3 d = to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()), nrm);
             s.rays[k] = Ray{geo.offset(p, int(i)), d, 0, HUGE_VAL};
         }
@@ -71,9 +74,16 @@ HemisphereRows hemisphere_rows(const SceneGeometry& geo, const FormFactorOptions
         size_t miss = 0, backs = 0;
         for (int k = 0; k < R; ++k) {
             int j = geo.classify(s.rays[k], s.hits[k]);
-            if (j == SceneGeometry::kMiss) { ++miss; continue; }
-            if (j == SceneGeometry::kBack) { ++backs; continue; }
-            if (size_t(j) == i) continue;  // cannot happen for planar patches; guard against round-off
+            if (j == SceneGeometry::kMiss) {
+                ++miss;
+                continue;
+            }
+            if (j == SceneGeometry::kBack) {
+                ++backs;
+                continue;
+            }
+            if (size_t(j) == i)
+                continue;  // cannot happen for planar patches; guard against round-off
             if (s.count[j]++ == 0) s.touched.push_back(j);
         }
         ff.escape[i] = double(miss) / R;
@@ -81,8 +91,10 @@ HemisphereRows hemisphere_rows(const SceneGeometry& geo, const FormFactorOptions
         std::sort(s.touched.begin(), s.touched.end());
         auto& row = rows[i];
         for (int j : s.touched) {
-            if (!kinds.accurate(i, size_t(j)) && !kinds.is_near(i, j)) row.push_back({j, s.count[j]});
-            if (!reached[j].load(std::memory_order_relaxed)) reached[j].store(1, std::memory_order_relaxed);
+            if (!kinds.accurate(i, size_t(j)) && !kinds.is_near(i, j))
+                row.push_back({j, s.count[j]});
+            if (!reached[j].load(std::memory_order_relaxed))
+                reached[j].store(1, std::memory_order_relaxed);
             s.count[j] = 0;
         }
         s.touched.clear();
@@ -114,29 +126,32 @@ HemisphereRows hemisphere_rows(const SceneGeometry& geo, const FormFactorOptions
     for (;;) {
         std::vector<int> wave;
         for (size_t i = 0; i < n; ++i)
-            if (!kinds.skip[i] && !computed[i] && reached[i].load(std::memory_order_relaxed)) wave.push_back(int(i));
+            if (!kinds.skip[i] && !computed[i] && reached[i].load(std::memory_order_relaxed))
+                wave.push_back(int(i));
         if (wave.empty()) {
             // Nothing new: let the patches not yet probed look for the lit part.
             std::vector<int> candidates;
             for (size_t i = 0; i < n; ++i)
                 if (!kinds.skip[i] && !computed[i] && !probed[i]) candidates.push_back(int(i));
             std::vector<uint8_t> found(candidates.size(), 0);
-            tbb::parallel_for(size_t(0), candidates.size(), [&](size_t k) { found[k] = probe(size_t(candidates[k])); });
+            tbb::parallel_for(size_t(0), candidates.size(),
+                              [&](size_t k) { found[k] = probe(size_t(candidates[k])); });
             for (size_t k = 0; k < candidates.size(); ++k) {
                 probed[candidates[k]] = 1;
                 if (found[k]) wave.push_back(candidates[k]);
             }
             if (wave.empty()) break;
         }
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, wave.size(), 16), [&](const tbb::blocked_range<size_t>& range) {
-            RowScratch& s = scratch.local();
-            s.rays.resize(R);
-            s.hits.resize(R);
-            for (size_t k = range.begin(); k != range.end(); ++k) {
-                if (stop_signal()) return;
-                compute_row(size_t(wave[k]), s);
-            }
-        });
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, wave.size(), 16),
+                          [&](const tbb::blocked_range<size_t>& range) {
+                              RowScratch& s = scratch.local();
+                              s.rays.resize(R);
+                              s.hits.resize(R);
+                              for (size_t k = range.begin(); k != range.end(); ++k) {
+                                  if (stop_signal()) return;
+                                  compute_row(size_t(wave[k]), s);
+                              }
+                          });
         check_stop();
         for (int i : wave) computed[i] = 1;
     }

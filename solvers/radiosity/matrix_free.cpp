@@ -41,7 +41,8 @@ MatrixFreeResult solve_matrix_free(const SceneGeometry& geo, const MatrixFreeOpt
     // 1. Direct light on every patch from every other luminaire, accurately.
     const DirectLight lights(geo);
     progress_begin("direct light", size_t(n), "patches");
-    tbb::enumerable_thread_specific<DirectLight::Scratch> accs([&] { return lights.make_scratch(); });
+    tbb::enumerable_thread_specific<DirectLight::Scratch> accs(
+        [&] { return lights.make_scratch(); });
     tbb::parallel_for(tbb::blocked_range<int>(0, n, 8), [&](const tbb::blocked_range<int>& range) {
         DirectLight::Scratch& a = accs.local();
         size_t local = 0;
@@ -88,7 +89,10 @@ MatrixFreeResult solve_matrix_free(const SceneGeometry& geo, const MatrixFreeOpt
         }
         s.residual = total_emitted > 0 ? total / total_emitted : 0;
         s.residual_history.push_back(s.residual);
-        if (total <= stop || peak <= 0) { s.converged = true; break; }
+        if (total <= stop || peak <= 0) {
+            s.converged = true;
+            break;
+        }
         check_stop();
         // Every patch with at least half the largest unshot power shoots what it
         // holds now; rays are traced in parallel, power is applied in order.
@@ -101,34 +105,43 @@ MatrixFreeResult solve_matrix_free(const SceneGeometry& geo, const MatrixFreeOpt
             amount[k] = unshot[shooters[k]];
             unshot[shooters[k]] = Rgb(0.0);
         }
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, shooters.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
-            std::vector<Ray> rv(R);
-            std::vector<Hit> hv(R);
-            for (size_t k = range.begin(); k != range.end(); ++k) {
-                if (stop_signal()) return;
-                const int j = shooters[k];
-                Rng rng = stream_rng(stream_key(opt.seed, Stream::MatrixFreeShot, uint64_t(sweep), uint64_t(j)));
-                uint32_t s1 = rng.next(), s2 = rng.next();
-                for (int q = 0; q < R; ++q) {
-                    Vec3 p = geo.sample_point(j, van_der_corput(uint32_t(q), s1), sobol2(uint32_t(q), s2));
-                    Vec3 d = to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()), m.normal[j]);
-                    rv[q] = Ray{geo.offset(p, j), d, 0, HUGE_VAL};
+        tbb::parallel_for(
+            tbb::blocked_range<size_t>(0, shooters.size(), 1),
+            [&](const tbb::blocked_range<size_t>& range) {
+                std::vector<Ray> rv(R);
+                std::vector<Hit> hv(R);
+                for (size_t k = range.begin(); k != range.end(); ++k) {
+                    if (stop_signal()) return;
+                    const int j = shooters[k];
+                    Rng rng = stream_rng(
+                        stream_key(opt.seed, Stream::MatrixFreeShot, uint64_t(sweep), uint64_t(j)));
+                    uint32_t s1 = rng.next(), s2 = rng.next();
+                    for (int q = 0; q < R; ++q) {
+                        Vec3 p = geo.sample_point(j, van_der_corput(uint32_t(q), s1),
+                                                  sobol2(uint32_t(q), s2));
+                        Vec3 d = to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()),
+                                          m.normal[j]);
+                        rv[q] = Ray{geo.offset(p, j), d, 0, HUGE_VAL};
+                    }
+                    geo.tracer().intersect_batch(rv.data(), size_t(R), hv.data(), false);
+                    ShotRays& out = shot[k];
+                    for (int q = 0; q < R; ++q) {
+                        int i = geo.classify(rv[q], hv[q]);
+                        if (i == SceneGeometry::kMiss)
+                            ++out.missed;
+                        else if (i == SceneGeometry::kBack || i == j)
+                            ++out.backs;
+                        else
+                            out.hits.push_back(i);
+                    }
                 }
-                geo.tracer().intersect_batch(rv.data(), size_t(R), hv.data(), false);
-                ShotRays& out = shot[k];
-                for (int q = 0; q < R; ++q) {
-                    int i = geo.classify(rv[q], hv[q]);
-                    if (i == SceneGeometry::kMiss) ++out.missed;
-                    else if (i == SceneGeometry::kBack || i == j) ++out.backs;
-                    else out.hits.push_back(i);
-                }
-            }
-        });
+            });
         check_stop();  // the sweep is discarded whole if a stop came during it
         rays += shooters.size() * size_t(R);
         for (size_t k = 0; k < shooters.size(); ++k) {
             const int j = shooters[k];
-            // Each ray carries A_j dB_j / R of power; at patch i that is an irradiance of A_j dB_j / (R A_i).
+            // Each ray carries A_j dB_j / R of power; at patch i that is an irradiance of A_j dB_j
+            // / (R A_i).
             const Rgb per_ray = amount[k] * (m.area[j] / R);
             escaped += per_ray * double(shot[k].missed);
             absorbed += per_ray * double(shot[k].backs);
@@ -150,9 +163,11 @@ MatrixFreeResult solve_matrix_free(const SceneGeometry& geo, const MatrixFreeOpt
     res.energy.emitted = emitted.sum() / 3;
     res.energy.absorbed = absorbed.sum() / 3;
     res.energy.escaped = escaped.sum() / 3;
-    res.energy.rel_error = res.energy.emitted > 0
-                               ? std::fabs(res.energy.emitted - res.energy.absorbed - res.energy.escaped) / res.energy.emitted
-                               : 0;
+    res.energy.rel_error =
+        res.energy.emitted > 0
+            ? std::fabs(res.energy.emitted - res.energy.absorbed - res.energy.escaped) /
+                  res.energy.emitted
+            : 0;
     return res;
 }
 

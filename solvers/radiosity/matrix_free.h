@@ -5,15 +5,15 @@
 // then unshot power is shot in Southwell order (halving-threshold sweeps).
 // Power is accounted ray by ray, so absorbed + escaped + unshot = emitted exactly.
 #pragma once
-#include "solvers/radiosity/radiosity_solver.h"
 #include "solvers/geometry/scene_geometry.h"
+#include "solvers/radiosity/radiosity_solver.h"
 
 namespace radsim {
 
 struct MatrixFreeOptions {
     int rays_per_shot = 1024;
     uint64_t seed = 1;
-    double tolerance = 1e-4;          // on the unshot power, relative to the emitted power
+    double tolerance = 1e-4;  // on the unshot power, relative to the emitted power
     double balance_tolerance = 1e-6;
     int max_sweeps = 10000;
     int emitter_points = 16;

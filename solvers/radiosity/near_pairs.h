@@ -19,12 +19,13 @@ namespace radsim {
 // the other way round; the relation is symmetric), that face it, and to which
 // the smaller patch's centroid sends at least `min_factor` of its light (pairs
 // that exchange less carry little variance and do not need the kernel).
-std::vector<std::vector<int>> find_near_pairs(const SceneGeometry& geo, double reach = 2.0, double min_factor = 0.01);
+std::vector<std::vector<int>> find_near_pairs(const SceneGeometry& geo, double reach = 2.0,
+                                              double min_factor = 0.01);
 
 // G_ij = A_i F_ij = A_j F_ji of a near pair, integrated over `points` (at most 64) Sobol
 // points of the smaller patch; `vis_rays` shadow rays per point where the
 // shaft between them is not clear.
-double near_pair_factor(const SceneGeometry& geo, int i, int j, int points, int vis_rays, uint64_t seed,
-                        size_t* rays = nullptr);
+double near_pair_factor(const SceneGeometry& geo, int i, int j, int points, int vis_rays,
+                        uint64_t seed, size_t* rays = nullptr);
 
 }  // namespace radsim

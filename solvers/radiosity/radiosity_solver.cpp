@@ -59,7 +59,9 @@ ResidualSums residual_sums(const PatchMesh& m, const FormFactors& ff, const std:
         tbb::blocked_range<int>(0, int(m.size()), kRowGrain), ResidualSums{},
         [&](const tbb::blocked_range<int>& r, ResidualSums acc) {
             for (int i = r.begin(); i != r.end(); ++i)
-                acc.add(m.area[i], m.exitance[i] + m.reflectance[i] * (row_gather(ff.G, i, B) / m.area[i]) - B[i]);
+                acc.add(
+                    m.area[i],
+                    m.exitance[i] + m.reflectance[i] * (row_gather(ff.G, i, B) / m.area[i]) - B[i]);
             return acc;
         },
         std::plus<ResidualSums>());
@@ -74,8 +76,8 @@ struct Monitor {
     // At an iteration boundary: hand the state to the checkpoint when it is due
     // or a stop was requested, then honour the stop.
     void boundary(const RadiositySolution& s, long iterations, const std::vector<Rgb>* unshot) {
-        bool due = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint).count() >
-                   opt.checkpoint_interval_s;
+        bool due = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint)
+                       .count() > opt.checkpoint_interval_s;
         if (opt.checkpoint && (due || stop_signal())) save(s, iterations, unshot);
         check_stop();
     }
@@ -90,7 +92,9 @@ struct Monitor {
         last_checkpoint = std::chrono::steady_clock::now();
     }
     // True when B meets both criteria; records the residual.
-    bool done(const std::vector<Rgb>& B, RadiositySolution& s) { return record(residual_sums(m, ff, B), s); }
+    bool done(const std::vector<Rgb>& B, RadiositySolution& s) {
+        return record(residual_sums(m, ff, B), s);
+    }
     // The same for residual sums computed elsewhere (in a Jacobi sweep).
     bool record(const ResidualSums& r, RadiositySolution& s) {
         s.residual = emitted > 0 ? r.abs / emitted : 0;
@@ -100,7 +104,8 @@ struct Monitor {
     }
 };
 
-void solve_jacobi(const PatchMesh& m, const FormFactors& ff, const SolveOptions& opt, RadiositySolution& s, Monitor& mon) {
+void solve_jacobi(const PatchMesh& m, const FormFactors& ff, const SolveOptions& opt,
+                  RadiositySolution& s, Monitor& mon) {
     // Jacobi on radiosity: B^{k+1} = E + rho (G B^k)/A. Equivalent to Jacobi
     // on power P = A B (the chapter's formulation), since A is diagonal. The
     // sweep's own difference B^{k+1} - B^k is the residual of B^k, so one
@@ -112,13 +117,17 @@ void solve_jacobi(const PatchMesh& m, const FormFactors& ff, const SolveOptions&
             tbb::blocked_range<int>(0, n, kRowGrain), ResidualSums{},
             [&](const tbb::blocked_range<int>& r, ResidualSums acc) {
                 for (int i = r.begin(); i != r.end(); ++i) {
-                    next[i] = m.exitance[i] + m.reflectance[i] * (row_gather(ff.G, i, s.radiosity) / m.area[i]);
+                    next[i] = m.exitance[i] +
+                              m.reflectance[i] * (row_gather(ff.G, i, s.radiosity) / m.area[i]);
                     acc.add(m.area[i], next[i] - s.radiosity[i]);
                 }
                 return acc;
             },
             std::plus<ResidualSums>());
-        if (mon.record(res, s)) { s.converged = true; return; }
+        if (mon.record(res, s)) {
+            s.converged = true;
+            return;
+        }
         mon.boundary(s, s.iterations, nullptr);
         s.radiosity.swap(next);
         s.iterations++;
@@ -126,22 +135,26 @@ void solve_jacobi(const PatchMesh& m, const FormFactors& ff, const SolveOptions&
     s.converged = mon.done(s.radiosity, s);
 }
 
-void solve_gauss_seidel(const PatchMesh& m, const FormFactors& ff, const SolveOptions& opt, RadiositySolution& s,
-                        Monitor& mon) {
+void solve_gauss_seidel(const PatchMesh& m, const FormFactors& ff, const SolveOptions& opt,
+                        RadiositySolution& s, Monitor& mon) {
     const int n = int(m.size());
     while (s.iterations < opt.max_iterations) {
-        if (mon.done(s.radiosity, s)) { s.converged = true; return; }
+        if (mon.done(s.radiosity, s)) {
+            s.converged = true;
+            return;
+        }
         mon.boundary(s, s.iterations, nullptr);
         for (int i = 0; i < n; ++i)
             if (!m.reflectance[i].is_zero())
-                s.radiosity[i] = m.exitance[i] + m.reflectance[i] * (row_gather(ff.G, i, s.radiosity) / m.area[i]);
+                s.radiosity[i] = m.exitance[i] +
+                                 m.reflectance[i] * (row_gather(ff.G, i, s.radiosity) / m.area[i]);
         s.iterations++;
     }
     s.converged = mon.done(s.radiosity, s);
 }
 
-void solve_shooting(const PatchMesh& m, const FormFactors& ff, const SolveOptions& opt, RadiositySolution& s,
-                    Monitor& mon) {
+void solve_shooting(const PatchMesh& m, const FormFactors& ff, const SolveOptions& opt,
+                    RadiositySolution& s, Monitor& mon) {
     // Progressive refinement (Cohen et al. 1988): shoot unshot power;
     // B_i += rho_i F_ij dB_j A_j / A_i = rho_i G_ji dB_j / A_i by reciprocity,
     // from row j of the symmetric G. Southwell's order (most unshot power
@@ -167,7 +180,10 @@ void solve_shooting(const PatchMesh& m, const FormFactors& ff, const SolveOption
         }
         s.residual_history.push_back(mon.emitted > 0 ? total / mon.emitted : 0);
         if (total <= stop) {
-            if (mon.done(s.radiosity, s)) { s.converged = true; break; }
+            if (mon.done(s.radiosity, s)) {
+                s.converged = true;
+                break;
+            }
             s.residual_history.pop_back();
         }
         if (peak <= 0) break;
@@ -193,8 +209,8 @@ void solve_shooting(const PatchMesh& m, const FormFactors& ff, const SolveOption
     mon.save(s, shots, &unshot);
 }
 
-void solve_bicgstab(const PatchMesh& m, const FormFactors& ff, const SolveOptions& opt, RadiositySolution& s,
-                    Monitor& mon) {
+void solve_bicgstab(const PatchMesh& m, const FormFactors& ff, const SolveOptions& opt,
+                    RadiositySolution& s, Monitor& mon) {
     // Krylov solve of (I - diag(rho/A) G) B = E, one channel at a time (Eigen's BiCGSTAB).
     const int n = int(m.size());
     for (int c = 0; c < 3; ++c) {
@@ -217,8 +233,10 @@ void solve_bicgstab(const PatchMesh& m, const FormFactors& ff, const SolveOption
                     kv[k++] = 1.0;
                     diagonal = true;
                 }
-                if (it.col() == i) kv[k - 1] -= f * it.value();
-                else ki[k] = it.col(), kv[k++] = -f * it.value();
+                if (it.col() == i)
+                    kv[k - 1] -= f * it.value();
+                else
+                    ki[k] = it.col(), kv[k++] = -f * it.value();
             }
             if (!diagonal) ki[k] = i, kv[k++] = 1.0;
         }
@@ -228,8 +246,12 @@ void solve_bicgstab(const PatchMesh& m, const FormFactors& ff, const SolveOption
         solver.setTolerance(std::min(opt.tolerance, opt.balance_tolerance) * 1e-2);
         solver.compute(K);
         Eigen::VectorXd e(n), x(n);
-        for (int i = 0; i < n; ++i) { e[i] = m.exitance[i][c]; x[i] = s.radiosity[i][c]; }
-        // In chunks of 20 iterations, restarted from the last iterate, so that a stop request is honoured.
+        for (int i = 0; i < n; ++i) {
+            e[i] = m.exitance[i][c];
+            x[i] = s.radiosity[i][c];
+        }
+        // In chunks of 20 iterations, restarted from the last iterate, so that a stop request is
+        // honoured.
         int done = 0;
         while (done < opt.max_iterations) {
             solver.setMaxIterations(std::min(20, opt.max_iterations - done));
@@ -246,11 +268,14 @@ void solve_bicgstab(const PatchMesh& m, const FormFactors& ff, const SolveOption
 
 }  // namespace
 
-std::vector<Rgb> gather_irradiance(const PatchMesh& m, const FormFactors& ff, const std::vector<Rgb>& B) {
+std::vector<Rgb> gather_irradiance(const PatchMesh& m, const FormFactors& ff,
+                                   const std::vector<Rgb>& B) {
     std::vector<Rgb> H(m.size());
-    tbb::parallel_for(tbb::blocked_range<int>(0, int(m.size()), 256), [&](const tbb::blocked_range<int>& r) {
-        for (int i = r.begin(); i != r.end(); ++i) H[i] = row_gather(ff.G, i, B) / m.area[i];
-    });
+    tbb::parallel_for(tbb::blocked_range<int>(0, int(m.size()), 256),
+                      [&](const tbb::blocked_range<int>& r) {
+                          for (int i = r.begin(); i != r.end(); ++i)
+                              H[i] = row_gather(ff.G, i, B) / m.area[i];
+                      });
     return H;
 }
 
@@ -269,8 +294,10 @@ EnergyBalance energy_balance(const PatchMesh& m, const FormFactors& ff, const st
         // A row within float rounding of conservation (row_balance.cpp)
         // counts as it is; one further past it creates light.
         const double out = m.area[i] * B[i].sum(), leave = 1 - ff.row_sum[i] - ff.back[i];
-        if (leave >= -1e-5) eb.escaped += out * leave;
-        else eb.excess -= out * leave;
+        if (leave >= -1e-5)
+            eb.escaped += out * leave;
+        else
+            eb.excess -= out * leave;
         eb.escaped_rays += out * ff.escape[i];
     }
     // Report per-channel sums divided by 3 so the figures are in W of grey-equivalent flux.
@@ -279,7 +306,8 @@ EnergyBalance energy_balance(const PatchMesh& m, const FormFactors& ff, const st
     eb.escaped /= 3;
     eb.excess /= 3;
     eb.escaped_rays /= 3;
-    eb.rel_error = eb.emitted > 0 ? std::fabs(eb.emitted - eb.absorbed - eb.escaped) / eb.emitted : 0;
+    eb.rel_error =
+        eb.emitted > 0 ? std::fabs(eb.emitted - eb.absorbed - eb.escaped) / eb.emitted : 0;
     // Within the balance's own resolution (1e-6 of the emitted light, the
     // solvers' balance tolerance) a closed room's escaped light is 0, not
     // the rounding of its row sums, of either sign.
@@ -287,30 +315,40 @@ EnergyBalance energy_balance(const PatchMesh& m, const FormFactors& ff, const st
     return eb;
 }
 
-RadiositySolution solve_radiosity(const PatchMesh& m, const FormFactors& ff, const SolveOptions& opt) {
+RadiositySolution solve_radiosity(const PatchMesh& m, const FormFactors& ff,
+                                  const SolveOptions& opt) {
     RadiositySolution s;
     s.method = opt.method;
     s.radiosity.assign(m.exitance.begin(), m.exitance.end());
     if (opt.resume) {
         if (opt.resume->method != opt.method || opt.resume->radiosity.size() != m.size())
-            throw InputError("checkpoint: it was written by solver '" + std::string(solver_name(opt.resume->method)) +
-                             "' for " + std::to_string(opt.resume->radiosity.size()) + " patches, not '" +
-                             solver_name(opt.method) + "' for " +
-                             std::to_string(m.size()));
+            throw InputError("checkpoint: it was written by solver '" +
+                             std::string(solver_name(opt.resume->method)) + "' for " +
+                             std::to_string(opt.resume->radiosity.size()) + " patches, not '" +
+                             solver_name(opt.method) + "' for " + std::to_string(m.size()));
         s.radiosity = opt.resume->radiosity;
         s.iterations = int(opt.resume->iterations);
     }
     Monitor mon{m, ff, opt, emitted_power(m)};
     switch (opt.method) {
-        case SolverMethod::Jacobi: solve_jacobi(m, ff, opt, s, mon); break;
-        case SolverMethod::GaussSeidel: solve_gauss_seidel(m, ff, opt, s, mon); break;
-        case SolverMethod::Shooting: solve_shooting(m, ff, opt, s, mon); break;
-        case SolverMethod::BiCGSTAB: solve_bicgstab(m, ff, opt, s, mon); break;
+        case SolverMethod::Jacobi:
+            solve_jacobi(m, ff, opt, s, mon);
+            break;
+        case SolverMethod::GaussSeidel:
+            solve_gauss_seidel(m, ff, opt, s, mon);
+            break;
+        case SolverMethod::Shooting:
+            solve_shooting(m, ff, opt, s, mon);
+            break;
+        case SolverMethod::BiCGSTAB:
+            solve_bicgstab(m, ff, opt, s, mon);
+            break;
     }
     if (opt.method != SolverMethod::Shooting) mon.save(s, s.iterations, nullptr);
     s.irradiance = gather_irradiance(m, ff, s.radiosity);
     for (size_t i = 0; i < m.size() && RADSIM_DCHECK_ENABLED; ++i)
-        RADSIM_DCHECK(std::isfinite(s.radiosity[i].sum()) && std::isfinite(s.irradiance[i].sum()), "finite radiosity");
+        RADSIM_DCHECK(std::isfinite(s.radiosity[i].sum()) && std::isfinite(s.irradiance[i].sum()),
+                      "finite radiosity");
     return s;
 }
 

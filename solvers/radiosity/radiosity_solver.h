@@ -17,18 +17,19 @@ namespace radsim {
 // iteration boundaries, so a resumed solve repeats the uninterrupted one exactly.
 struct SolverState {
     SolverMethod method = SolverMethod::Shooting;
-    long iterations = 0;          // sweeps, or shots for shooting
+    long iterations = 0;  // sweeps, or shots for shooting
     std::vector<Rgb> radiosity;
-    std::vector<Rgb> unshot;      // shooting only
+    std::vector<Rgb> unshot;  // shooting only
 };
 
 struct SolveOptions {
     SolverMethod method = SolverMethod::Shooting;
-    double tolerance = 1e-4;          // relative residual: sum_i A_i |E + rho H - B|_1 / emitted power
+    double tolerance = 1e-4;  // relative residual: sum_i A_i |E + rho H - B|_1 / emitted power
     double balance_tolerance = 1e-6;  // and |emitted - absorbed - escaped| / emitted
-    int max_iterations = 100000;      // sweeps (jacobi, gauss-seidel, bicgstab) or shots / N (shooting)
-    const SolverState* resume = nullptr;                 // start from this state (same method and mesh)
-    std::function<void(const SolverState&)> checkpoint;  // called every checkpoint_interval_s, on a stop request, and at the end
+    int max_iterations = 100000;  // sweeps (jacobi, gauss-seidel, bicgstab) or shots / N (shooting)
+    const SolverState* resume = nullptr;  // start from this state (same method and mesh)
+    std::function<void(const SolverState&)>
+        checkpoint;  // called every checkpoint_interval_s, on a stop request, and at the end
     double checkpoint_interval_s = 30;
 };
 
@@ -36,8 +37,8 @@ struct RadiositySolution {
     std::vector<Rgb> radiosity;   // B, W/m²
     std::vector<Rgb> irradiance;  // H = sum_j F_ij B_j, W/m²
     SolverMethod method = SolverMethod::Shooting;
-    int iterations = 0;           // sweeps, or shots for shooting
-    double residual = 0;          // true relative residual of the returned B
+    int iterations = 0;   // sweeps, or shots for shooting
+    double residual = 0;  // true relative residual of the returned B
     std::vector<double> residual_history;
     bool converged = false;
 };
@@ -52,14 +53,17 @@ struct EnergyBalance {
     double escaped_rays = 0, excess = 0;
 };
 
-RadiositySolution solve_radiosity(const PatchMesh& mesh, const FormFactors& ff, const SolveOptions& opt);
+RadiositySolution solve_radiosity(const PatchMesh& mesh, const FormFactors& ff,
+                                  const SolveOptions& opt);
 
 // Irradiance H = G B / A for given radiosities.
-std::vector<Rgb> gather_irradiance(const PatchMesh& mesh, const FormFactors& ff, const std::vector<Rgb>& B);
+std::vector<Rgb> gather_irradiance(const PatchMesh& mesh, const FormFactors& ff,
+                                   const std::vector<Rgb>& B);
 // Relative residual of B (see SolveOptions::tolerance).
 double relative_residual(const PatchMesh& mesh, const FormFactors& ff, const std::vector<Rgb>& B);
-// emitted = sum A E; absorbed = sum A (1 - rho) H + light absorbed by backs; escaped through openings.
-EnergyBalance energy_balance(const PatchMesh& mesh, const FormFactors& ff, const std::vector<Rgb>& B,
-                             const std::vector<Rgb>& H);
+// emitted = sum A E; absorbed = sum A (1 - rho) H + light absorbed by backs; escaped through
+// openings.
+EnergyBalance energy_balance(const PatchMesh& mesh, const FormFactors& ff,
+                             const std::vector<Rgb>& B, const std::vector<Rgb>& H);
 
 }  // namespace radsim

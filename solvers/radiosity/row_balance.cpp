@@ -39,8 +39,9 @@ std::vector<double> closed_sums(const Rows& g, size_t n, const std::vector<uint8
 // within ±10%. Closed means that no ray of any row escaped: one emitter patch
 // whose few rays happened to miss an opening proves nothing. Returns whether
 // any entry changed.
-bool rescale_emitter_rows(const PatchMesh& m, const FormFactorOptions& opt, const RowKinds& kinds, const Rows& g,
-                          const std::vector<uint8_t>& closed, const FormFactorStats& ff) {
+bool rescale_emitter_rows(const PatchMesh& m, const FormFactorOptions& opt, const RowKinds& kinds,
+                          const Rows& g, const std::vector<uint8_t>& closed,
+                          const FormFactorStats& ff) {
     bool closed_scene = opt.accurate_direct;
     for (size_t i = 0; i < m.size() && closed_scene; ++i) closed_scene = ff.escape[i] == 0;
     if (!closed_scene) return false;
@@ -48,8 +49,10 @@ bool rescale_emitter_rows(const PatchMesh& m, const FormFactorOptions& opt, cons
     for (int e : kinds.emitters) {
         double mc = 0, direct = 0, other = 0;
         for (int64_t k = g.outer[e]; k < g.outer[e + 1]; ++k) {
-            if (!closed[size_t(k)]) mc += g.value[k];
-            else (kinds.accurate(size_t(e), size_t(g.inner[k])) ? direct : other) += g.value[k];
+            if (!closed[size_t(k)])
+                mc += g.value[k];
+            else
+                (kinds.accurate(size_t(e), size_t(g.inner[k])) ? direct : other) += g.value[k];
         }
         if (direct <= 0) continue;
         double c = std::clamp((m.area[e] * (1 - ff.back[e]) - mc - other) / direct, 0.9, 1.1);
@@ -72,8 +75,9 @@ bool rescale_emitter_rows(const PatchMesh& m, const FormFactorOptions& opt, cons
 // row's closed-form entries exceed its noisy share (a floor patch almost
 // buried under a block), they win: the share that hits the backs of surfaces
 // is what is left (row + back + escape = 1 holds there too).
-std::vector<double> row_targets(const PatchMesh& m, const std::vector<uint8_t>& computed, int rays_per_row,
-                                const std::vector<double>& closed_sum, FormFactorStats& ff) {
+std::vector<double> row_targets(const PatchMesh& m, const std::vector<uint8_t>& computed,
+                                int rays_per_row, const std::vector<double>& closed_sum,
+                                FormFactorStats& ff) {
     std::vector<double> target(m.size(), -1);
     for (size_t i = 0; i < m.size(); ++i) {
         if (!computed[i]) continue;
@@ -96,12 +100,13 @@ std::vector<double> row_targets(const PatchMesh& m, const std::vector<uint8_t>& 
 // the columns, keeping G symmetric) is scaled down to A_i (1 - escape_i -
 // back_i) minus the closed-form part. A well-measured row with a (noisy)
 // negative target is left as it is rather than cut off from the scene.
-void cap_poor_rows(const PatchMesh& m, const std::vector<uint8_t>& computed, const std::vector<double>& target,
-                   const std::vector<double>& closed_sum, const Rows& g, const std::vector<uint8_t>& closed,
-                   const FormFactorStats& ff) {
+void cap_poor_rows(const PatchMesh& m, const std::vector<uint8_t>& computed,
+                   const std::vector<double>& target, const std::vector<double>& closed_sum,
+                   const Rows& g, const std::vector<uint8_t>& closed, const FormFactorStats& ff) {
     for (size_t i = 0; i < m.size(); ++i) {
         if (!computed[i] || target[i] > 0) continue;
-        double cap = std::max(0.0, m.area[i] * (1 - ff.escape[i] - ff.back[i]) - closed_sum[i]), mc = 0;
+        double cap = std::max(0.0, m.area[i] * (1 - ff.escape[i] - ff.back[i]) - closed_sum[i]),
+               mc = 0;
         for (int64_t k = g.outer[i]; k < g.outer[i + 1]; ++k)
             if (!closed[size_t(k)]) mc += g.value[k];
         if (mc <= cap) continue;
@@ -117,8 +122,8 @@ void cap_poor_rows(const PatchMesh& m, const std::vector<uint8_t>& computed, con
 // Symmetric Sinkhorn scaling of the Monte Carlo entries (Knight 2008, "The
 // Sinkhorn-Knopp algorithm: convergence and applications"): d with
 // d_i sum_j G_ij d_j = t_i for the rows with a target, G <- D G D.
-void sinkhorn(size_t n, const std::vector<double>& target, const Rows& g, const std::vector<uint8_t>& closed,
-              FormFactorStats& ff) {
+void sinkhorn(size_t n, const std::vector<double>& target, const Rows& g,
+              const std::vector<uint8_t>& closed, FormFactorStats& ff) {
     std::vector<double> d(n, 1.0);
     for (int iter = 0; iter < 50; ++iter) {
         check_stop();
@@ -147,7 +152,8 @@ void sinkhorn(size_t n, const std::vector<double>& target, const Rows& g, const 
     }
     for (size_t i = 0; i < n; ++i)
         for (int64_t k = g.outer[i]; k < g.outer[i + 1]; ++k)
-            if (!closed[size_t(k)]) g.value[k] = float(double(g.value[k]) * (d[i] * d[size_t(g.inner[k])]));
+            if (!closed[size_t(k)])
+                g.value[k] = float(double(g.value[k]) * (d[i] * d[size_t(g.inner[k])]));
 }
 
 // Light a patch sends out lands somewhere at most once: row_i + back_i +
@@ -182,8 +188,8 @@ void bound_rows(const PatchMesh& m, const Rows& g, FormFactorStats& ff) {
 }  // namespace
 
 void balance_rows(const PatchMesh& m, const FormFactorOptions& opt, const RowKinds& kinds,
-                  const std::vector<uint8_t>& computed, int rays_per_row, SpMat& G, const std::vector<uint8_t>& closed,
-                  FormFactorStats& ff) {
+                  const std::vector<uint8_t>& computed, int rays_per_row, SpMat& G,
+                  const std::vector<uint8_t>& closed, FormFactorStats& ff) {
     const size_t n = m.size();
     const Rows g{G.outerIndexPtr(), G.innerIndexPtr(), G.valuePtr()};
     std::vector<double> closed_sum = closed_sums(g, n, closed);

@@ -10,20 +10,23 @@
 #include "core/photometry.h"
 #include "core/progress.h"
 #include "core/sampling.h"
+#include "solvers/geometry/point_polygon.h"
 #include "solvers/lights/direct_light.h"
 #include "solvers/lights/light_sampler.h"
 #include "solvers/lights/next_event.h"
-#include "solvers/geometry/point_polygon.h"
 
 namespace radsim {
 
-std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo, const std::vector<SensorSet>& sets,
-                                                        const std::vector<Rgb>& B, const SensorOptions& opt,
+std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo,
+                                                        const std::vector<SensorSet>& sets,
+                                                        const std::vector<Rgb>& B,
+                                                        const SensorOptions& opt,
                                                         size_t* rays_out) {
     const PatchMesh& m = geo.mesh();
     // The reflected part of each patch's radiosity; emission is counted as direct light.
     std::vector<Rgb> reflected(m.size());
-    for (size_t j = 0; j < m.size(); ++j) reflected[j] = B.empty() ? Rgb(0.0) : B[j] - m.exitance[j];
+    for (size_t j = 0; j < m.size(); ++j)
+        reflected[j] = B.empty() ? Rgb(0.0) : B[j] - m.exitance[j];
     std::vector<std::vector<SensorReading>> out(sets.size());
     DirectLight lights(geo, true, opt.shaft_culling);
     lights.confirm_hidden(true);
@@ -40,15 +43,17 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
     // secondary ray that lands within the near field of its own patch (in a
     // corner, the floor at the foot of a wall) goes one level further, up to
     // near_field_depth levels: each level's error is the next one's times rho.
-    std::function<Rgb(const Vec3&, int, int, Rng&, size_t&)> reflected_at = [&](const Vec3& x, int j, int level,
-                                                                                Rng& rng, size_t& count) -> Rgb {
+    std::function<Rgb(const Vec3&, int, int, Rng&, size_t&)> reflected_at =
+        [&](const Vec3& x, int j, int level, Rng& rng, size_t& count) -> Rgb {
         const Rgb& rho = m.reflectance[size_t(j)];
-        Rgb h = light_sampler.empty()
-                    ? Rgb(0.0)
-                    : sample_direct(geo, light_sampler, j, x, rng, false, count) * kPi;  // rho H_direct
+        Rgb h = light_sampler.empty() ? Rgb(0.0)
+                                      : sample_direct(geo, light_sampler, j, x, rng, false, count) *
+                                            kPi;  // rho H_direct
         Rgb hi(0.0);
         for (int s = 0; s < opt.near_field_rays; ++s) {
-            Ray r2{geo.offset(x, j), to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()), m.normal[size_t(j)]),
+            Ray r2{geo.offset(x, j),
+                   to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()),
+                            m.normal[size_t(j)]),
                    0.0, HUGE_VAL};
             Hit hit;
             const int k = geo.trace(r2, &hit);
@@ -71,76 +76,88 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
     for (size_t s = 0; s < sets.size(); ++s) {
         const auto& pts = sets[s].points;
         out[s].resize(pts.size());
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, pts.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
-            std::vector<Ray> rv(static_cast<size_t>(per_round));
-            std::vector<Hit> hv(static_cast<size_t>(per_round));
-            size_t local = 0;
-            for (size_t k = r.begin(); k != r.end(); ++k) {
-                if (stop_signal()) return;
-                const Vec3 n = pts[k].normal, p = geo.sensor_origin(pts[k].position, n);
-                const uint64_t seed = stream_key(opt.seed, Stream::SensorPoint, s, k);
-                SensorReading& out_k = out[s][k];
-                out_k.direct = lights.irradiance(p, n, seed, opt.visibility_rays, &local);
-                if (B.empty()) continue;
-                Rgb ind(0.0);
-                if (geo.sees_all_unoccluded(p)) {
-                    // Exact for piecewise-constant radiosity: E = sum_j B_j F_{dA -> j}. No near field
-                    // here: with its one light sample per hit it cost this sum its exactness (furnace
-                    // sensors 2.0 -> 1.988), and nothing occludes the light in a convex room.
-                    for (size_t j = 0; j < m.size(); ++j) {
-                        if (reflected[j].is_zero()) continue;
-                        const Vec3 tri[3] = {m.vertex(uint32_t(j), 0), m.vertex(uint32_t(j), 1), m.vertex(uint32_t(j), 2)};
-                        ind += reflected[j] * point_to_polygon_factor(p, n, tri, 3);
-                    }
-                } else {
-                    // Cosine-weighted gather: E = pi * mean(L) = mean(B) over pdf cos/pi, by
-                    // randomised quasi-Monte Carlo: rounds of rays along a (0,2)-sequence, each
-                    // round scrambled afresh, so that the spread of the rounds' means estimates
-                    // the error (Owen 1997, "Monte Carlo variance of scrambled net quadrature").
-                    // At least kRounds rounds (gather_rays in all); more while the indirect
-                    // part's standard error exceeds gather_rel_error of the point's
-                    // irradiance, up to max_gather_rays: a point lit only through a door
-                    // (a small bright patch in a dark hemisphere) gets the rays it needs.
-                    Rng rng = stream_rng(derive_key(seed, 1));
-                    Rgb sum(0.0);
-                    double ys = 0, yss = 0;  // sums of the rounds' mean luminances and their squares
-                    int rounds = 0, total_rays = 0;
-                    const double direct_y = luminance_y(out_k.direct);
-                    for (;;) {
-                        const uint32_t s1 = rng.next(), s2 = rng.next();
-                        for (int g = 0; g < per_round; ++g) {
-                            Vec3 d = to_world(sample_cosine_hemisphere(van_der_corput(uint32_t(g), s1), sobol2(uint32_t(g), s2)), n);
-                            rv[size_t(g)] = Ray{p, d, geo.point_epsilon(), HUGE_VAL};
+        tbb::parallel_for(
+            tbb::blocked_range<size_t>(0, pts.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
+                std::vector<Ray> rv(static_cast<size_t>(per_round));
+                std::vector<Hit> hv(static_cast<size_t>(per_round));
+                size_t local = 0;
+                for (size_t k = r.begin(); k != r.end(); ++k) {
+                    if (stop_signal()) return;
+                    const Vec3 n = pts[k].normal, p = geo.sensor_origin(pts[k].position, n);
+                    const uint64_t seed = stream_key(opt.seed, Stream::SensorPoint, s, k);
+                    SensorReading& out_k = out[s][k];
+                    out_k.direct = lights.irradiance(p, n, seed, opt.visibility_rays, &local);
+                    if (B.empty()) continue;
+                    Rgb ind(0.0);
+                    if (geo.sees_all_unoccluded(p)) {
+                        // Exact for piecewise-constant radiosity: E = sum_j B_j F_{dA -> j}. No
+                        // near field here: with its one light sample per hit it cost this sum its
+                        // exactness (furnace sensors 2.0 -> 1.988), and nothing occludes the light
+                        // in a convex room.
+                        for (size_t j = 0; j < m.size(); ++j) {
+                            if (reflected[j].is_zero()) continue;
+                            const Vec3 tri[3] = {m.vertex(uint32_t(j), 0), m.vertex(uint32_t(j), 1),
+                                                 m.vertex(uint32_t(j), 2)};
+                            ind += reflected[j] * point_to_polygon_factor(p, n, tri, 3);
                         }
-                        geo.tracer().intersect_batch(rv.data(), rv.size(), hv.data(), true);
-                        Rgb round_sum(0.0);
-                        for (int g = 0; g < per_round; ++g) {
-                            int j = geo.classify(rv[size_t(g)], hv[size_t(g)]);
-                            if (j < 0) continue;
-                            if (near(j, hv[size_t(g)].t))
-                                round_sum += reflected_at(rv[size_t(g)].org + rv[size_t(g)].dir * hv[size_t(g)].t, j, 1, rng, local);
-                            else
-                                round_sum += reflected[size_t(j)];
+                    } else {
+                        // Cosine-weighted gather: E = pi * mean(L) = mean(B) over pdf cos/pi, by
+                        // randomised quasi-Monte Carlo: rounds of rays along a (0,2)-sequence, each
+                        // round scrambled afresh, so that the spread of the rounds' means estimates
+                        // the error (Owen 1997, "Monte Carlo variance of scrambled net
+                        // quadrature"). At least kRounds rounds (gather_rays in all); more while
+                        // the indirect part's standard error exceeds gather_rel_error of the
+                        // point's irradiance, up to max_gather_rays: a point lit only through a
+                        // door (a small bright patch in a dark hemisphere) gets the rays it needs.
+                        Rng rng = stream_rng(derive_key(seed, 1));
+                        Rgb sum(0.0);
+                        double ys = 0,
+                               yss = 0;  // sums of the rounds' mean luminances and their squares
+                        int rounds = 0, total_rays = 0;
+                        const double direct_y = luminance_y(out_k.direct);
+                        for (;;) {
+                            const uint32_t s1 = rng.next(), s2 = rng.next();
+                            for (int g = 0; g < per_round; ++g) {
+                                Vec3 d = to_world(
+                                    sample_cosine_hemisphere(van_der_corput(uint32_t(g), s1),
+                                                             sobol2(uint32_t(g), s2)),
+                                    n);
+                                rv[size_t(g)] = Ray{p, d, geo.point_epsilon(), HUGE_VAL};
+                            }
+                            geo.tracer().intersect_batch(rv.data(), rv.size(), hv.data(), true);
+                            Rgb round_sum(0.0);
+                            for (int g = 0; g < per_round; ++g) {
+                                int j = geo.classify(rv[size_t(g)], hv[size_t(g)]);
+                                if (j < 0) continue;
+                                if (near(j, hv[size_t(g)].t))
+                                    round_sum += reflected_at(
+                                        rv[size_t(g)].org + rv[size_t(g)].dir * hv[size_t(g)].t, j,
+                                        1, rng, local);
+                                else
+                                    round_sum += reflected[size_t(j)];
+                            }
+                            sum += round_sum;
+                            total_rays += per_round;
+                            const double y = luminance_y(round_sum) / per_round;
+                            ys += y;
+                            yss += y * y;
+                            ++rounds;
+                            if (rounds < kRounds) continue;
+                            if (total_rays + per_round > opt.max_gather_rays) break;
+                            const double mean = ys / rounds,
+                                         var = std::max(
+                                             0.0, (yss - rounds * mean * mean) / (rounds - 1));
+                            if (std::sqrt(var / rounds) <= opt.gather_rel_error * (direct_y + mean))
+                                break;
                         }
-                        sum += round_sum;
-                        total_rays += per_round;
-                        const double y = luminance_y(round_sum) / per_round;
-                        ys += y;
-                        yss += y * y;
-                        ++rounds;
-                        if (rounds < kRounds) continue;
-                        if (total_rays + per_round > opt.max_gather_rays) break;
-                        const double mean = ys / rounds, var = std::max(0.0, (yss - rounds * mean * mean) / (rounds - 1));
-                        if (std::sqrt(var / rounds) <= opt.gather_rel_error * (direct_y + mean)) break;
+                        ind = sum / double(total_rays);
+                        local += size_t(total_rays);
                     }
-                    ind = sum / double(total_rays);
-                    local += size_t(total_rays);
+                    out_k.indirect = ind;
+                    progress_add();
                 }
-                out_k.indirect = ind;
-                progress_add();
-            }
-            rays += local;
-        });
+                rays += local;
+            });
         check_stop();
     }
     if (rays_out) *rays_out += rays;

@@ -15,8 +15,8 @@
 #include <vector>
 
 #include "core/scene.h"
-#include "solvers/radiosity/radiosity_solver.h"
 #include "solvers/geometry/scene_geometry.h"
+#include "solvers/radiosity/radiosity_solver.h"
 
 namespace radsim {
 
@@ -35,7 +35,8 @@ struct SensorOptions {
     // rays spread over the whole lamp miss it).
     int visibility_rays = 128;
     uint64_t seed = 1;
-    bool shaft_culling = true;  // no shadow rays where nothing enters a point's shaft to a luminaire
+    bool shaft_culling =
+        true;  // no shadow rays where nothing enters a point's shaft to a luminaire
     // Gather hits closer than near_field x the size (sqrt of the area) of the
     // patch they hit take the reflected radiosity at the hit point itself (a
     // light sample and near_field_rays rays one bounce further) instead of the
@@ -54,8 +55,10 @@ struct SensorReading {
 };
 
 // One vector per sensor set, in scene order.
-std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo, const std::vector<SensorSet>& sets,
-                                                        const std::vector<Rgb>& radiosity, const SensorOptions& opt,
+std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo,
+                                                        const std::vector<SensorSet>& sets,
+                                                        const std::vector<Rgb>& radiosity,
+                                                        const SensorOptions& opt,
                                                         size_t* rays = nullptr);
 
 }  // namespace radsim

@@ -7,7 +7,6 @@
 #include "core/photometry.h"
 #include "core/sampling.h"
 #include "solvers/lights/next_event.h"
-#include "solvers/lights/next_event.h"
 
 namespace radsim {
 
@@ -39,11 +38,13 @@ namespace {
 // B at a hit, linear across the patch. Embree's (u, v) weight vertices 1 and 2
 // of the geometry triangle, i.e. of the front patch geom_patch[prim]; a twin
 // has its own vertex copies in another order, matched here by position.
-Rgb interpolate(const PatchMesh& m, const std::vector<Rgb>& vb, const std::vector<Rgb>& B, const Hit& h, int id) {
+Rgb interpolate(const PatchMesh& m, const std::vector<Rgb>& vb, const std::vector<Rgb>& B,
+                const Hit& h, int id) {
     const uint32_t gp = m.geom_patch[size_t(h.prim)];
     const double w[3] = {1 - h.u - h.v, h.u, h.v};
     if (uint32_t(id) == gp)
-        return vb[m.tri[3 * gp]] * w[0] + vb[m.tri[3 * gp + 1]] * w[1] + vb[m.tri[3 * gp + 2]] * w[2];
+        return vb[m.tri[3 * gp]] * w[0] + vb[m.tri[3 * gp + 1]] * w[1] +
+               vb[m.tri[3 * gp + 2]] * w[2];
     Rgb out(0.0);
     for (int k = 0; k < 3; ++k) {
         int match = -1;
@@ -57,12 +58,13 @@ Rgb interpolate(const PatchMesh& m, const std::vector<Rgb>& vb, const std::vecto
 
 }  // namespace
 
-Image render_gather(const SceneGeometry& geo, const Camera& cam, const std::vector<Rgb>& B, const RenderOptions& opt,
-                    bool per_pixel_gather, RenderStats* stats, Image* variance) {
+Image render_gather(const SceneGeometry& geo, const Camera& cam, const std::vector<Rgb>& B,
+                    const RenderOptions& opt, bool per_pixel_gather, RenderStats* stats,
+                    Image* variance) {
     const PatchMesh& m = geo.mesh();
     if (B.size() != m.size())
-        throw std::invalid_argument("render_gather: " + std::to_string(B.size()) + " radiosities for " +
-                                    std::to_string(m.size()) + " patches");
+        throw std::invalid_argument("render_gather: " + std::to_string(B.size()) +
+                                    " radiosities for " + std::to_string(m.size()) + " patches");
 
     if (!per_pixel_gather) {
         const std::vector<Rgb> vb = vertex_radiosity(m, B);
@@ -109,7 +111,8 @@ Image render_gather(const SceneGeometry& geo, const Camera& cam, const std::vect
         L += rho * reflected[size_t(j)] * kInvPi;
         if (!m.exitance[size_t(j)].is_zero() && !lights.empty()) {
             double cos_l = -dot(g.dir, m.normal[size_t(j)]);
-            double pdf_light = cos_l > 0 ? lights.pmf(j) / m.area[size_t(j)] * gh.t * gh.t / cos_l : 0.0;
+            double pdf_light =
+                cos_l > 0 ? lights.pmf(j) / m.area[size_t(j)] * gh.t * gh.t / cos_l : 0.0;
             double w = power_heuristic(cosine_hemisphere_pdf(local.z), pdf_light);
             L += rho * m.exitance[size_t(j)] * (kInvPi * w);
         }

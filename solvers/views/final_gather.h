@@ -20,16 +20,16 @@
 #include "core/image.h"
 #include "core/scene.h"
 #include "core/vec.h"
-#include "solvers/views/path_tracer.h"
 #include "solvers/geometry/scene_geometry.h"
+#include "solvers/views/path_tracer.h"
 
 namespace radsim {
 
 // `radiosity` is B per patch of geo.mesh() (W/m²). Throws std::invalid_argument
 // when its size does not match the mesh. `variance` as for render_path.
 Image render_gather(const SceneGeometry& geo, const Camera& cam, const std::vector<Rgb>& radiosity,
-                    const RenderOptions& opt, bool per_pixel_gather = true, RenderStats* stats = nullptr,
-                    Image* variance = nullptr);
+                    const RenderOptions& opt, bool per_pixel_gather = true,
+                    RenderStats* stats = nullptr, Image* variance = nullptr);
 
 // Per-vertex radiosity for the preview: area-weighted mean over adjacent patches.
 std::vector<Rgb> vertex_radiosity(const PatchMesh& mesh, const std::vector<Rgb>& radiosity);

@@ -21,14 +21,12 @@ namespace {
 constexpr int kTile = 16;
 
 // Offset in [-1, 1) with the tent density 1 - |x| (inverse CDF).
-inline double tent(double u) {
-    return u < 0.5 ? std::sqrt(2 * u) - 1 : 1 - std::sqrt(2 - 2 * u);
-}
+inline double tent(double u) { return u < 0.5 ? std::sqrt(2 * u) - 1 : 1 - std::sqrt(2 - 2 * u); }
 
 }  // namespace
 
-Image render_image(const Camera& cam, const RenderOptions& opt, const RadianceFn& radiance, RenderStats* stats,
-                   Image* variance) {
+Image render_image(const Camera& cam, const RenderOptions& opt, const RadianceFn& radiance,
+                   RenderStats* stats, Image* variance) {
     auto t0 = std::chrono::steady_clock::now();
     const int w = std::max(cam.width, 0), h = std::max(cam.height, 0);
     const int spp = std::max(opt.spp, 1);
@@ -39,55 +37,60 @@ Image render_image(const Camera& cam, const RenderOptions& opt, const RadianceFn
     const size_t tiles = size_t(tx) * size_t(ty);
     std::atomic<size_t> rays{0}, invalid{0}, done{0};
 
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, tiles, 1), [&](const tbb::blocked_range<size_t>& range) {
-        size_t local_rays = 0, local_invalid = 0;
-        for (size_t t = range.begin(); t != range.end(); ++t) {
-            if (stop_signal()) return;
-            const int x0 = int(t % size_t(tx)) * kTile, y0 = int(t / size_t(tx)) * kTile;
-            for (int y = y0; y < std::min(y0 + kTile, h); ++y)
-                for (int x = x0; x < std::min(x0 + kTile, w); ++x) {
-                    const uint64_t pixel = uint64_t(y) * uint64_t(w) + uint64_t(x);
-                    // Pixel positions from a scrambled (0,2)-sequence: stratified in 2D.
-                    const uint64_t pix_hash = render_detail::sample_seed(opt.seed, pixel, ~0ULL);
-                    const uint32_t s1 = uint32_t(pix_hash), s2 = uint32_t(pix_hash >> 32);
-                    Rgb sum(0.0), sum2(0.0);
-                    int valid = 0;
-                    for (int s = 0; s < spp; ++s) {
-                        Rng rng(sample_seed(opt.seed, pixel, uint64_t(s)));
-                        double jx = van_der_corput(uint32_t(s), s1), jy = sobol2(uint32_t(s), s2);
-                        if (opt.filter == PixelFilter::Tent) {
-                            jx = 0.5 + tent(jx);
-                            jy = 0.5 + tent(jy);
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, tiles, 1), [&](const tbb::blocked_range<size_t>& range) {
+            size_t local_rays = 0, local_invalid = 0;
+            for (size_t t = range.begin(); t != range.end(); ++t) {
+                if (stop_signal()) return;
+                const int x0 = int(t % size_t(tx)) * kTile, y0 = int(t / size_t(tx)) * kTile;
+                for (int y = y0; y < std::min(y0 + kTile, h); ++y)
+                    for (int x = x0; x < std::min(x0 + kTile, w); ++x) {
+                        const uint64_t pixel = uint64_t(y) * uint64_t(w) + uint64_t(x);
+                        // Pixel positions from a scrambled (0,2)-sequence: stratified in 2D.
+                        const uint64_t pix_hash =
+                            render_detail::sample_seed(opt.seed, pixel, ~0ULL);
+                        const uint32_t s1 = uint32_t(pix_hash), s2 = uint32_t(pix_hash >> 32);
+                        Rgb sum(0.0), sum2(0.0);
+                        int valid = 0;
+                        for (int s = 0; s < spp; ++s) {
+                            Rng rng(sample_seed(opt.seed, pixel, uint64_t(s)));
+                            double jx = van_der_corput(uint32_t(s), s1),
+                                   jy = sobol2(uint32_t(s), s2);
+                            if (opt.filter == PixelFilter::Tent) {
+                                jx = 0.5 + tent(jx);
+                                jy = 0.5 + tent(jy);
+                            }
+                            Ray r = camera_ray(frame, x + jx, y + jy);
+                            Rgb l = radiance(r, rng, local_rays);
+                            if (!std::isfinite(l.r) || !std::isfinite(l.g) || !std::isfinite(l.b)) {
+                                ++local_invalid;
+                                continue;
+                            }
+                            sum += l;
+                            sum2 += l * l;
+                            ++valid;
                         }
-                        Ray r = camera_ray(frame, x + jx, y + jy);
-                        Rgb l = radiance(r, rng, local_rays);
-                        if (!std::isfinite(l.r) || !std::isfinite(l.g) || !std::isfinite(l.b)) {
-                            ++local_invalid;
-                            continue;
+                        Rgb mean = valid ? sum / double(valid) : Rgb(0.0);
+                        img.at(x, y) = mean;
+                        if (variance && valid > 1) {
+                            Rgb v = (sum2 - mean * sum) / double(valid - 1);
+                            variance->at(x, y) =
+                                Rgb(std::max(v.r, 0.0), std::max(v.g, 0.0), std::max(v.b, 0.0));
                         }
-                        sum += l;
-                        sum2 += l * l;
-                        ++valid;
                     }
-                    Rgb mean = valid ? sum / double(valid) : Rgb(0.0);
-                    img.at(x, y) = mean;
-                    if (variance && valid > 1) {
-                        Rgb v = (sum2 - mean * sum) / double(valid - 1);
-                        variance->at(x, y) = Rgb(std::max(v.r, 0.0), std::max(v.g, 0.0), std::max(v.b, 0.0));
-                    }
-                }
-            size_t d = ++done;
-            if (opt.progress) opt.progress(d, tiles);
-        }
-        rays += local_rays;
-        invalid += local_invalid;
-    });
+                size_t d = ++done;
+                if (opt.progress) opt.progress(d, tiles);
+            }
+            rays += local_rays;
+            invalid += local_invalid;
+        });
     check_stop();
     if (stats) {
         stats->samples = size_t(w) * size_t(h) * size_t(spp);
         stats->rays = rays;
         stats->invalid_samples = invalid;
-        stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        stats->seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
     return img;
 }
@@ -98,8 +101,8 @@ namespace {
 
 // The path estimator from a ray leaving a vertex whose continuation had
 // density `bsdf_pdf` (0 for a camera ray, which sees emitters unweighted).
-Rgb trace_path(const SceneGeometry& geo, const LightSampler& lights, const RenderOptions& opt, bool nee, Ray ray,
-               double bsdf_pdf, int first_depth, Rng& rng, size_t& rays) {
+Rgb trace_path(const SceneGeometry& geo, const LightSampler& lights, const RenderOptions& opt,
+               bool nee, Ray ray, double bsdf_pdf, int first_depth, Rng& rng, size_t& rays) {
     const PatchMesh& m = geo.mesh();
     Rgb L(0.0), beta(1.0);
     for (int depth = first_depth;; ++depth) {
@@ -116,9 +119,11 @@ Rgb trace_path(const SceneGeometry& geo, const LightSampler& lights, const Rende
             if (depth == 0 || !nee) {
                 L += beta * le;
             } else {
-                // The light sampler's density of this point, in solid angle from the previous vertex.
+                // The light sampler's density of this point, in solid angle from the previous
+                // vertex.
                 double cos_l = -dot(ray.dir, n);
-                double pdf_light = cos_l > 0 ? lights.pmf(id) / m.area[i] * hit.t * hit.t / cos_l : 0.0;
+                double pdf_light =
+                    cos_l > 0 ? lights.pmf(id) / m.area[i] * hit.t * hit.t / cos_l : 0.0;
                 L += beta * le * power_heuristic(bsdf_pdf, pdf_light);
             }
         }
@@ -146,8 +151,8 @@ Rgb trace_path(const SceneGeometry& geo, const LightSampler& lights, const Rende
 
 }  // namespace
 
-Image render_path(const SceneGeometry& geo, const Camera& cam, const RenderOptions& opt, RenderStats* stats,
-                  Image* variance) {
+Image render_path(const SceneGeometry& geo, const Camera& cam, const RenderOptions& opt,
+                  RenderStats* stats, Image* variance) {
     const LightSampler lights(geo.mesh(), opt.power_light_selection);
     const bool nee = opt.next_event && !lights.empty();
     auto radiance = [&](const Ray& primary, Rng& rng, size_t& rays) -> Rgb {
@@ -156,8 +161,9 @@ Image render_path(const SceneGeometry& geo, const Camera& cam, const RenderOptio
     return render_detail::render_image(cam, opt, radiance, stats, variance);
 }
 
-Rgb path_traced_irradiance(const SceneGeometry& geo, const Vec3& at, const Vec3& n, int samples, uint64_t seed,
-                           const RenderOptions& opt, size_t* rays_out, double* y_variance) {
+Rgb path_traced_irradiance(const SceneGeometry& geo, const Vec3& at, const Vec3& n, int samples,
+                           uint64_t seed, const RenderOptions& opt, size_t* rays_out,
+                           double* y_variance) {
     const Vec3 p = geo.sensor_origin(at, n);  // off the surface the point may lie on
     // E = integral of L cos over the hemisphere: light sampling from the point
     // (a floating sensor: no surface, no offset) and cosine-sampled paths, with MIS.
@@ -195,7 +201,9 @@ Rgb path_traced_irradiance(const SceneGeometry& geo, const Vec3& at, const Vec3&
         Vec3 local = sample_cosine_hemisphere(rng.uniform(), rng.uniform());
         if (local.z > 0) {
             Ray r{p, to_world(local, n), geo.point_epsilon(), HUGE_VAL};
-            sample += trace_path(geo, lights, opt, nee, r, cosine_hemisphere_pdf(local.z), 1, rng, rays) * kPi;
+            sample +=
+                trace_path(geo, lights, opt, nee, r, cosine_hemisphere_pdf(local.z), 1, rng, rays) *
+                kPi;
         }
         sum += sample;
         const double y = luminance_y(sample);
@@ -204,7 +212,8 @@ Rgb path_traced_irradiance(const SceneGeometry& geo, const Vec3& at, const Vec3&
     }
     if (rays_out) *rays_out += rays;
     if (y_variance)
-        *y_variance = samples > 1 ? std::max(0.0, (y_sq - y_sum * y_sum / samples) / (samples - 1)) : 0.0;
+        *y_variance =
+            samples > 1 ? std::max(0.0, (y_sq - y_sum * y_sum / samples) / (samples - 1)) : 0.0;
     return sum / double(std::max(samples, 1));
 }
 

@@ -20,8 +20,8 @@
 #include "core/ray_tracer.h"
 #include "core/sampling.h"
 #include "core/scene.h"
-#include "solvers/lights/next_event.h"
 #include "solvers/geometry/scene_geometry.h"
+#include "solvers/lights/next_event.h"
 
 namespace radsim {
 
@@ -31,12 +31,12 @@ enum class PixelFilter {
 };
 
 struct RenderOptions {
-    int spp = 64;                        // samples per pixel
+    int spp = 64;  // samples per pixel
     uint64_t seed = 1;
     bool russian_roulette = true;
-    bool power_light_selection = true;   // emitter pmf ∝ emitted power, else uniform per patch
-    bool next_event = true;              // false: BSDF sampling only (a cross-check of the MIS)
-    int max_depth = 64;                  // path vertices after the first hit: 0 emitters only, 1 direct light
+    bool power_light_selection = true;  // emitter pmf ∝ emitted power, else uniform per patch
+    bool next_event = true;             // false: BSDF sampling only (a cross-check of the MIS)
+    int max_depth = 64;  // path vertices after the first hit: 0 emitters only, 1 direct light
     PixelFilter filter = PixelFilter::Box;
     // Called after each finished 16×16 tile from a worker thread (must be thread-safe).
     std::function<void(size_t tiles_done, size_t tiles_total)> progress;
@@ -59,8 +59,9 @@ Image render_path(const SceneGeometry& geo, const Camera& cam, const RenderOptio
 // independent reference for the radiosity sensors (tests and benchmarks).
 // With `y_variance`, also the unbiased sample variance of one sample's
 // luminance (divide by `samples` for the variance of the returned mean's).
-Rgb path_traced_irradiance(const SceneGeometry& geo, const Vec3& p, const Vec3& n, int samples, uint64_t seed,
-                           const RenderOptions& opt, size_t* rays = nullptr, double* y_variance = nullptr);
+Rgb path_traced_irradiance(const SceneGeometry& geo, const Vec3& p, const Vec3& n, int samples,
+                           uint64_t seed, const RenderOptions& opt, size_t* rays = nullptr,
+                           double* y_variance = nullptr);
 
 // Pieces that the path tracer and the final gather share.
 namespace render_detail {
@@ -76,8 +77,8 @@ using RadianceFn = std::function<Rgb(const Ray& primary, Rng& rng, size_t& rays)
 // Runs `radiance` for opt.spp jittered samples of every pixel, in 16×16 tiles
 // in parallel, and averages. Polls stop_signal() per tile and throws
 // Interrupted when a stop was requested.
-Image render_image(const Camera& cam, const RenderOptions& opt, const RadianceFn& radiance, RenderStats* stats,
-                   Image* variance);
+Image render_image(const Camera& cam, const RenderOptions& opt, const RadianceFn& radiance,
+                   RenderStats* stats, Image* variance);
 
 }  // namespace render_detail
 

@@ -21,7 +21,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     for (size_t i = 2; i + 9 <= size && scene.polygons.size() < 200; i += 9) {
         radsim::InputPolygon p;
         for (int k = 0; k < 3; ++k)
-            p.vertices.push_back({(int8_t(data[i + 3 * k]) % 8) * scale, (int8_t(data[i + 3 * k + 1]) % 8) * scale,
+            p.vertices.push_back({(int8_t(data[i + 3 * k]) % 8) * scale,
+                                  (int8_t(data[i + 3 * k + 1]) % 8) * scale,
                                   (int8_t(data[i + 3 * k + 2]) % 8) * scale * 0.5});
         if (radsim::polygon_area(p.vertices) <= 1e-12 * scale * scale) continue;
         p.material = 0;
@@ -33,8 +34,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     radsim::MeshingStats st;
     radsim::PatchMesh mesh = radsim::mesh_scene(scene, opt, &st);
     for (size_t i = 0; i < mesh.size(); ++i)
-        if (!(mesh.area[i] > 0) || !std::isfinite(mesh.area[i]) || mesh.area[i] > opt.max_patch_area * (1 + 1e-6)) std::abort();
-    if (st.fallback_regions == 0 && std::fabs(st.mesh_area - st.region_area) > 1e-6 * st.region_area + 1e-9 * scale * scale)
+        if (!(mesh.area[i] > 0) || !std::isfinite(mesh.area[i]) ||
+            mesh.area[i] > opt.max_patch_area * (1 + 1e-6))
+            std::abort();
+    if (st.fallback_regions == 0 &&
+        std::fabs(st.mesh_area - st.region_area) > 1e-6 * st.region_area + 1e-9 * scale * scale)
         std::abort();
     return 0;
 }
