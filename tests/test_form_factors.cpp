@@ -175,12 +175,7 @@ TEST(FormFactors, ReciprocityByConstruction) {
 }
 
 TEST(FormFactors, ClosedSphereRowsSumToOne) {
-    Scene s;
-    int m = test::grey(s, "wall", 0.5);
-    for (auto& tri : test::icosphere_inward(1.0, 2)) s.add_polygon({tri, m, "sphere"});
-    MeshingOptions mo;
-    mo.max_patch_area = 1.0;
-    PatchMesh mesh = mesh_scene(s, mo);
+    PatchMesh mesh = test::closed_icosphere_mesh();
     SceneGeometry geo(mesh);
     EXPECT_TRUE(geo.convex());
     // Nothing emits here, so by default no row would be computed (no light
@@ -319,6 +314,18 @@ Scene cube_with_hole(int& lamp) {
     return s;
 }
 
+// The form factors of cube_with_hole at 0.01 m² patches and `rays` per patch.
+FormFactors cube_with_hole_factors(int rays, int& lamp, PatchMesh& mesh) {
+    Scene s = cube_with_hole(lamp);
+    MeshingOptions mo;
+    mo.max_patch_area = 0.01;
+    mesh = mesh_scene(s, mo);
+    SceneGeometry geo(mesh);
+    FormFactorOptions opt;
+    opt.rays_per_patch = rays;
+    return compute_form_factors(geo, opt);
+}
+
 TEST(FormFactors, DirectLightOfAnAlmostClosedRoomIsNotRescaled) {
     // A 1 m cube with a lamp under the middle of its ceiling and a hole of the
     // lamp's size in the floor right below it: of the lamp's light exactly the
@@ -328,14 +335,8 @@ TEST(FormFactors, DirectLightOfAnAlmostClosedRoomIsNotRescaled) {
     // the emitter rows' closed-scene rescaling must not take that as proof that
     // the room is closed (it once put most of the hole's share back).
     int lamp = -1;
-    Scene s = cube_with_hole(lamp);
-    MeshingOptions mo;
-    mo.max_patch_area = 0.01;
-    PatchMesh mesh = mesh_scene(s, mo);
-    SceneGeometry geo(mesh);
-    FormFactorOptions opt;
-    opt.rays_per_patch = 16;
-    FormFactors ff = compute_form_factors(geo, opt);
+    PatchMesh mesh;
+    FormFactors ff = cube_with_hole_factors(16, lamp, mesh);
     double got = 0, lamp_area = 0;
     for (size_t r = 0; r < mesh.size(); ++r) {
         if (mesh.material[r] == lamp) {
@@ -415,19 +416,14 @@ TEST(FormFactors, AccurateKernelUnderATableEdge) {
 // scales their neighbours must not lift them past it again.
 TEST(FormFactors, PoorlyMeasuredRowsStayWithinTheirCapAfterBalancing) {
     int lamp = -1;
-    Scene s = cube_with_hole(lamp);
-    MeshingOptions mo;
-    mo.max_patch_area = 0.01;
-    PatchMesh mesh = mesh_scene(s, mo);
-    SceneGeometry geo(mesh);
-    FormFactorOptions opt;
-    opt.rays_per_patch = 64;
-    FormFactors ff = compute_form_factors(geo, opt);
+    PatchMesh mesh;
+    FormFactors ff = cube_with_hole_factors(64, lamp, mesh);
+    const int rays_per_patch = 64;
     size_t poor = 0, over = 0;
     double worst = 0;
     for (size_t i = 0; i < mesh.size(); ++i) {
         const double share = 1 - ff.escape[i] - ff.back[i];
-        if (mesh.material[i] == lamp || share * opt.rays_per_patch >= 64) continue;
+        if (mesh.material[i] == lamp || share * rays_per_patch >= 64) continue;
         ++poor;
         const double excess = ff.row_sum[i] - share;
         worst = std::max(worst, excess);

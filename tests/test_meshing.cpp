@@ -397,12 +397,7 @@ TEST(Meshing, CoincidentSurfacesOfTwoMaterialsAreMeshedOnce) {
 // on a snap grid, and vertices that differ by a grid step leave cracks that
 // hemisphere rays leak through (1 in ~10^6 escaped the closed sphere).
 TEST(Meshing, RegionsMeetingAtAnEdgeShareItsEndsExactly) {
-    Scene s;
-    int m = test::grey(s, "wall", 0.5);
-    for (auto& tri : test::icosphere_inward(1.0, 2)) s.add_polygon({tri, m, "sphere"});
-    MeshingOptions mo;
-    mo.max_patch_area = 1.0;
-    PatchMesh mesh = mesh_scene(s, mo);
+    PatchMesh mesh = test::closed_icosphere_mesh();
     size_t shared = 0, apart = 0;
     for (size_t i = 0; i < mesh.positions.size(); ++i)
         for (size_t j = i + 1; j < mesh.positions.size(); ++j) {

@@ -125,4 +125,15 @@ inline std::vector<std::vector<Vec3>> icosphere_inward(double r, int levels) {
     return out;
 }
 
+// The closed unit icosphere of icosphere_inward(1, 2), one grey material,
+// each of its 320 faces one patch.
+inline PatchMesh closed_icosphere_mesh() {
+    Scene s;
+    int m = grey(s, "wall", 0.5);
+    for (auto& tri : icosphere_inward(1.0, 2)) s.add_polygon({tri, m, "sphere"});
+    MeshingOptions mo;
+    mo.max_patch_area = 1.0;
+    return mesh_scene(s, mo);
+}
+
 }  // namespace radsim::test
