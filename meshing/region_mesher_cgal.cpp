@@ -356,8 +356,10 @@ std::vector<Piece> clip_contacts(const std::vector<Ring2>& rings,
 // taken: further than `weld` from them except at a shared end, meeting them
 // there at 10° or more (or going on in line), and crossing none of them; an
 // end on the boundary meets its ring edge at 10° or more.
-std::vector<Piece> tidy_contacts(const std::vector<Ring2>& rings, std::vector<Piece> pieces,
-                                 double weld) {
+// Ends within `weld` of each other or of a ring vertex become one point; the
+// points so far (ring vertices and piece ends), for welding more to.
+std::vector<Vec2> weld_ends(const std::vector<Ring2>& rings, std::vector<Piece>& pieces,
+                            double weld) {
     std::vector<Vec2> reps;
     for (const Ring2& r : rings) reps.insert(reps.end(), r.begin(), r.end());
     for (Piece& pc : pieces)
@@ -370,10 +372,15 @@ std::vector<Piece> tidy_contacts(const std::vector<Ring2>& rings, std::vector<Pi
                 }
             if (!found) reps.push_back(p);
         }
-    // Where an end of one piece lies on another (a wall's foot meeting the
-    // foot of the wall it abuts), or two pieces cross, the other piece is
-    // split there, at exactly that point: the pieces then meet at a shared
-    // end and the triangulation never has to construct an intersection.
+    return reps;
+}
+
+// Where an end of one piece lies on another (a wall's foot meeting the
+// foot of the wall it abuts), or two pieces cross, the other piece is split
+// there, at exactly that point: the pieces then meet at a shared end and the
+// triangulation never has to construct an intersection. Crossings are welded
+// to `reps` too.
+void split_where_pieces_meet(std::vector<Piece>& pieces, std::vector<Vec2>& reps, double weld) {
     auto cross_point = [](const Piece& a, const Piece& b, Vec2& x) {
         const double ux = a.p[1].x - a.p[0].x, uy = a.p[1].y - a.p[0].y, vx = b.p[1].x - b.p[0].x,
                      vy = b.p[1].y - b.p[0].y;
@@ -439,6 +446,12 @@ std::vector<Piece> tidy_contacts(const std::vector<Ring2>& rings, std::vector<Pi
         pieces.swap(next);
         if (!changed) break;
     }
+}
+
+// Pieces longer than 8 `weld`, longest first, each taken only if it keeps
+// clear of the ring edges and of the pieces taken (see tidy_contacts).
+std::vector<Piece> take_clear_pieces(const std::vector<Ring2>& rings,
+                                     const std::vector<Piece>& pieces, double weld) {
     std::vector<Piece> sorted;
     for (const Piece& pc : pieces)
         if (pc.length() > 8 * weld) sorted.push_back(pc);
@@ -514,6 +527,13 @@ std::vector<Piece> tidy_contacts(const std::vector<Ring2>& rings, std::vector<Pi
         if (ok) taken.push_back(pc);
     }
     return taken;
+}
+
+std::vector<Piece> tidy_contacts(const std::vector<Ring2>& rings, std::vector<Piece> pieces,
+                                 double weld) {
+    std::vector<Vec2> reps = weld_ends(rings, pieces, weld);
+    split_where_pieces_meet(pieces, reps, weld);
+    return take_clear_pieces(rings, pieces, weld);
 }
 
 // Puts point p, which lies on the domain's boundary, into the refined
