@@ -133,26 +133,10 @@ Scene load_scene(const CommonOptions& o) {
     return s;
 }
 
-int run_solve(const CommonOptions& o) {
-    auto t0 = std::chrono::steady_clock::now();
-    Scene scene = load_scene(o);
-    double t_load = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::string out = o.out.empty() ? "radsim-out/" + scene.name : o.out;
-    make_output_dir(out);
+namespace {
 
-    RunOptions ro;
-    ro.settings = scene.settings;
-    ro.memory_limit = o.memory_limit;
-    ro.checkpoint = o.checkpoint;
-    RunResult r;
-    {
-        ProgressDisplay progress(!o.quiet);
-        run_pipeline(scene, ro, r);
-    }
-    check_stop();
-    double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-
-    // sensors.csv
+// sensors.csv (interface.md): one row per sensor point, in scene order.
+std::string sensors_csv(const Scene& scene, const RunResult& r) {
     std::ostringstream csv;
     csv << "set,index,x,y,z,nx,ny,nz,E_r,E_g,E_b,lux\n";
     for (size_t s = 0; s < scene.sensor_sets.size(); ++s) {
@@ -168,7 +152,12 @@ int run_solve(const CommonOptions& o) {
         }
     }
 
-    const std::string fingerprint = run_fingerprint(r.mesh, scene.settings, r.ff.rays_per_patch);
+    return csv.str();
+}
+
+// report.json (interface.md and README, "What it writes").
+nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_load, double total,
+                            const std::string& fingerprint) {
     nlohmann::json rep;
     rep["scene"] = scene.name;
     rep["scene_file"] = scene.source;
@@ -272,7 +261,11 @@ int run_solve(const CommonOptions& o) {
     rep["materials"] = mats;
     rep["run"] = {{"fingerprint", fingerprint}, {"finished", utc_now()}};
 
-    // No output may carry a NaN or an infinity: a non-finite value here is a bug, not a result.
+    return rep;
+}
+
+// No output may carry a NaN or an infinity: a non-finite value is a bug, not a result.
+void check_finite(const RunResult& r) {
     auto finite = [](const Rgb& c) {
         return std::isfinite(c.r) && std::isfinite(c.g) && std::isfinite(c.b);
     };
@@ -287,12 +280,67 @@ int run_solve(const CommonOptions& o) {
                     "internal error: non-finite sensor value; nothing was written");
     if (!std::isfinite(r.energy.rel_error))
         throw std::runtime_error("internal error: non-finite energy balance");
+}
+
+void print_summary(const Scene& scene, const RunResult& r, const nlohmann::json& rep, double total,
+                   const std::string& out) {
+    const nlohmann::json& tim = rep["timings_s"];
+    const nlohmann::json& sets = rep["sensors"];
+    std::printf("radsim solve: %s — %zu patches, solver %s, %d iterations, residual %.2e%s\n",
+                scene.name.c_str(), r.mesh.size(), solver_name(r.solution.method),
+                r.solution.iterations, r.solution.residual,
+                r.solution.converged ? "" : " (NOT converged)");
+    std::printf("  energy: emitted %.6g W, absorbed %.6g W, escaped %.6g W, balance error %.1e\n",
+                r.energy.emitted, r.energy.absorbed, r.energy.escaped, r.energy.rel_error);
+    if (r.ff.rows_over_one > 0)
+        std::printf(
+            "  form factors: %zu rows summed past conservation and were bounded (%.3g m², most "
+            "on %s)\n",
+            r.ff.rows_over_one, r.ff.excess_area,
+            scene.materials[size_t(r.ff.excess_by_material.front().first)].name.c_str());
+    for (auto& s : sets)
+        std::printf("  sensors %-12s %5zu points  lux min %.4g  avg %.4g  max %.4g  U0 %.3f\n",
+                    s["name"].get<std::string>().c_str(), s["points"].get<size_t>(),
+                    s["lux_min"].get<double>(), s["lux_avg"].get<double>(),
+                    s["lux_max"].get<double>(), s["uniformity_U0"].get<double>());
+    std::printf(
+        "  time: %.2f s (mesh %.2f, form factors %.2f, solve %.2f, sensors %.2f); %zu rays\n",
+        total, tim["mesh"].get<double>(), tim["form_factors"].get<double>(),
+        tim["solve"].get<double>(), tim["sensors"].get<double>(), r.rays);
+    std::printf("  wrote %s/{sensors.csv, patches.vtp, report.json, report.html}\n", out.c_str());
+}
+
+}  // namespace
+
+int run_solve(const CommonOptions& o) {
+    auto t0 = std::chrono::steady_clock::now();
+    Scene scene = load_scene(o);
+    double t_load = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::string out = o.out.empty() ? "radsim-out/" + scene.name : o.out;
+    make_output_dir(out);
+
+    RunOptions ro;
+    ro.settings = scene.settings;
+    ro.memory_limit = o.memory_limit;
+    ro.checkpoint = o.checkpoint;
+    RunResult r;
+    {
+        ProgressDisplay progress(!o.quiet);
+        run_pipeline(scene, ro, r);
+    }
+    check_stop();
+    double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+    const std::string csv = sensors_csv(scene, r);
+    const std::string fingerprint = run_fingerprint(r.mesh, scene.settings, r.ff.rays_per_patch);
+    const nlohmann::json rep = solve_report(scene, r, t_load, total, fingerprint);
+    check_finite(r);
 
     // Write the set in a staging directory, then rename it into place whole,
     // with what earlier runs left that is not of this run removed.
     check_stop();
     OutputSet files(out);
-    files.write("sensors.csv", csv.str());
+    files.write("sensors.csv", csv);
     check_stop();
     files.write("patches.vtp",
                 patches_vtp_data(r.mesh, r.solution.radiosity, r.solution.irradiance));
@@ -310,32 +358,7 @@ int run_solve(const CommonOptions& o) {
     files.commit(stale_outputs(out, fingerprint));
     check_stop();  // a stop during the commit still ends with 130/143 (the set is whole)
 
-    if (!o.quiet) {
-        std::printf("radsim solve: %s — %zu patches, solver %s, %d iterations, residual %.2e%s\n",
-                    scene.name.c_str(), r.mesh.size(), solver_name(r.solution.method),
-                    r.solution.iterations, r.solution.residual,
-                    r.solution.converged ? "" : " (NOT converged)");
-        std::printf(
-            "  energy: emitted %.6g W, absorbed %.6g W, escaped %.6g W, balance error %.1e\n",
-            r.energy.emitted, r.energy.absorbed, r.energy.escaped, r.energy.rel_error);
-        if (r.ff.rows_over_one > 0)
-            std::printf(
-                "  form factors: %zu rows summed past conservation and were bounded (%.3g m², most "
-                "on %s)\n",
-                r.ff.rows_over_one, r.ff.excess_area,
-                scene.materials[size_t(r.ff.excess_by_material.front().first)].name.c_str());
-        for (auto& s : sets)
-            std::printf("  sensors %-12s %5zu points  lux min %.4g  avg %.4g  max %.4g  U0 %.3f\n",
-                        s["name"].get<std::string>().c_str(), s["points"].get<size_t>(),
-                        s["lux_min"].get<double>(), s["lux_avg"].get<double>(),
-                        s["lux_max"].get<double>(), s["uniformity_U0"].get<double>());
-        std::printf(
-            "  time: %.2f s (mesh %.2f, form factors %.2f, solve %.2f, sensors %.2f); %zu rays\n",
-            total, tim["mesh"].get<double>(), tim["form_factors"].get<double>(),
-            tim["solve"].get<double>(), tim["sensors"].get<double>(), r.rays);
-        std::printf("  wrote %s/{sensors.csv, patches.vtp, report.json, report.html}\n",
-                    out.c_str());
-    }
+    if (!o.quiet) print_summary(scene, r, rep, total, out);
     if (!r.solution.converged) {
         std::fprintf(stderr,
                      "radsim: %s: the solver reached max_iterations (%d) at residual %.2e without "
