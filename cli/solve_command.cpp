@@ -124,6 +124,8 @@ Scene load_scene(const CommonOptions& o) {
     if (o.sensor_rays > 0) st.sensor_rays = o.sensor_rays;
     if (o.refine >= 0) st.refine_passes = o.refine;
     if (o.matrix_free) st.matrix_free = true;
+    for (const std::string& w : s.warnings)
+        std::fprintf(stderr, "radsim: warning: %s\n", w.c_str());
     // Guard against a patch count no machine can hold.
     double patches = s.total_area() / st.max_patch_area;
     if (patches > 5e7)
@@ -161,6 +163,7 @@ nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_loa
     nlohmann::json rep;
     rep["scene"] = scene.name;
     rep["scene_file"] = scene.source;
+    rep["warnings"] = scene.warnings;
     rep["patches"] = r.mesh.size();
     rep["solver"] = solver_name(r.solution.method);
     rep["iterations"] = r.solution.iterations;

@@ -1,9 +1,11 @@
 #include "core/obj_reader.h"
 
+#include <sys/stat.h>
 #include <tiny_obj_loader.h>
 
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <map>
@@ -130,14 +132,17 @@ struct ObjParser {
         Vec3 n = polygon_normal(pts);
         double size = 0;
         for (auto& p : pts) size = std::fmax(size, length(p - pts[0]));
-        bool planar = true;
-        for (auto& p : pts)
-            planar = planar && std::fabs(dot(p - pts[0], n)) <= 1e-6 * std::fmax(size, 1e-3);
+        // The tolerance of a polygon in the scene file (scene_reader.cpp, check_polygon).
+        double warp = 0;
+        for (auto& p : pts) warp = std::fmax(warp, std::fabs(dot(p - pts[0], n)));
+        const bool planar = warp <= 1e-6 * std::fmax(size, 1e-3);
         std::string origin = path + ":" + std::to_string(line_no);
         if (planar || pts.size() == 3) {
             scene.add_polygon({std::move(pts), material, origin});
             return;
         }
+        if (stats.warped_faces++ == 0) stats.first_warped_line = line_no;
+        stats.worst_warp = std::fmax(stats.worst_warp, warp);
         for (size_t k = 1; k + 1 < pts.size(); ++k) {  // a warped face: fan into triangles
             std::vector<Vec3> t{pts[0], pts[k], pts[k + 1]};
             if (polygon_area(t) > 1e-14) scene.add_polygon({std::move(t), material, origin});
@@ -195,11 +200,29 @@ struct ObjParser {
 
 }  // namespace
 
+namespace {
+
+// Warped faces are not an error in an export, but the user is told.
+void warn_warped(const std::string& path, const ObjStats& st, Scene& scene) {
+    if (st.warped_faces == 0) return;
+    char b[64];
+    std::snprintf(b, sizeof b, "%.3g", st.worst_warp);
+    scene.warnings.push_back(path + ":" + std::to_string(st.first_warped_line) + ": " +
+                             std::to_string(st.warped_faces) + " faces are not planar (up to " + b +
+                             " m off their plane; the first here): each was split into triangles");
+}
+
+}  // namespace
+
 ObjStats read_obj(const std::string& path, const ObjOptions& opt, Scene& scene) {
+    struct stat st {};
+    if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
+        throw InputError(path + ": is a directory, not an OBJ file");
     std::ifstream in(path);
     if (!in) throw InputError(path + ": cannot open the OBJ file");
     ObjParser p(path, opt, scene);
     p.run(in);
+    warn_warped(path, p.stats, scene);
     return p.stats;
 }
 
@@ -208,6 +231,7 @@ ObjStats read_obj_text(const std::string& text, const std::string& path, const O
     std::istringstream in(text);
     ObjParser p(path, opt, scene);
     p.run(in);
+    warn_warped(path, p.stats, scene);
     return p.stats;
 }
 

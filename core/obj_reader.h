@@ -17,6 +17,9 @@ struct ObjOptions {
 
 struct ObjStats {
     size_t faces = 0, degenerate_faces = 0;
+    size_t warped_faces = 0;  // not planar: split into triangles (a warning on the scene)
+    size_t first_warped_line = 0;
+    double worst_warp = 0;  // m off the face's plane
 };
 
 // Appends the OBJ's faces to the scene; materials named by usemtl are looked

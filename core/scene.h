@@ -69,6 +69,9 @@ class Scene {
   public:
     std::string name = "scene";
     std::string source;  // the scene file, or "" when built in code
+    // What is wrong with the input but not fatal (one line each, "file: place: what"),
+    // printed by the command line and listed in report.json.
+    std::vector<std::string> warnings;
 
     int add_material(Material m);
     int find_material(const std::string& name) const;  // -1 when absent

@@ -1,5 +1,7 @@
 #include "core/scene_reader.h"
 
+#include <sys/stat.h>
+
 #include <cctype>
 #include <cmath>
 #include <cstring>
@@ -205,7 +207,21 @@ void check_polygon(const Node& n, const std::vector<Vec3>& v) {
     double size = 0;
     for (auto& p : v) size = std::fmax(size, length(p - v[0]));
     double area = polygon_area(v);
-    if (!(area > 1e-12 * size * size) || size == 0) n.fail("the polygon is degenerate (zero area)");
+    if (!(area > 1e-12 * size * size) || size == 0) {
+        // Zero area with points off the line through the first two far apart:
+        // the edges cross and cancel (a bow-tie), which is not degenerate.
+        size_t far = 0;
+        for (size_t i = 1; i < v.size(); ++i)
+            if (length(v[i] - v[0]) > length(v[far] - v[0])) far = i;
+        double spread = 0;
+        if (far > 0)
+            for (const Vec3& p : v)
+                spread = std::fmax(spread,
+                                   length(cross(p - v[0], v[far] - v[0])) / length(v[far] - v[0]));
+        if (spread > 1e-6 * size)
+            n.fail("the polygon is not simple: its edges cross (a bow-tie), so its area cancels");
+        n.fail("the polygon is degenerate (zero area)");
+    }
     Vec3 nn = polygon_normal(v);
     for (size_t i = 0; i < v.size(); ++i)
         if (std::fabs(dot(v[i] - v[0], nn)) > 1e-6 * size)
@@ -263,6 +279,9 @@ void read_surface(const Node& item, Scene& scene, double unit, const std::string
         for (int i = 0; i < 9; ++i) opt.rotation[i] = tf.rot[i];
         opt.translation = tf.translate;
         std::string full = rel[0] == '/' ? rel : dir + rel;
+        struct stat st {};
+        if (::stat(full.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
+            item["obj"].fail("'" + full + "' is a directory, not an OBJ file");
         std::ifstream probe(full);
         if (!probe) item["obj"].fail("cannot open OBJ file '" + full + "'");
         read_obj(full, opt, scene);
@@ -411,6 +430,39 @@ void read_settings(const Node& n, Settings& s) {
         s.refine_threshold = n["refine_threshold"].number_in(1e-3, 10, false, "1e-3 to 10");
 }
 
+// A scene without emitters is valid (it solves to zero), and a building a
+// few centimetres across may be one drawn in metres with "units": "mm": both
+// are said.
+void scene_warnings(Scene& scene, const std::string& units) {
+    bool emits = false;
+    for (const auto& p : scene.polygons)
+        emits = emits || !scene.materials[size_t(p.material)].exitance.is_zero();
+    if (!emits && !scene.polygons.empty())
+        scene.warnings.push_back(
+            scene.source +
+            ": no surface emits light (no material has \"emission\"): every result is 0");
+    Vec3 lo(HUGE_VAL, HUGE_VAL, HUGE_VAL), hi(-HUGE_VAL, -HUGE_VAL, -HUGE_VAL);
+    for (const auto& p : scene.polygons)
+        for (const Vec3& v : p.vertices) {
+            lo = vmin(lo, v);
+            hi = vmax(hi, v);
+        }
+    const double size = scene.polygons.empty() ? 0 : length(hi - lo);
+    char b[160];
+    if (size > 0 && size < 0.1) {
+        std::snprintf(
+            b, sizeof b,
+            ": the scene is %.3g mm across (units \"%s\"): if it is a room, are the units right?",
+            size * 1e3, units.c_str());
+        scene.warnings.push_back(scene.source + b);
+    } else if (size > 2e4) {
+        std::snprintf(b, sizeof b,
+                      ": the scene is %.3g km across (units \"%s\"): are the units right?",
+                      size * 1e-3, units.c_str());
+        scene.warnings.push_back(scene.source + b);
+    }
+}
+
 }  // namespace
 
 // Nesting deeper than any scene needs would only exhaust the stack of the
@@ -433,6 +485,43 @@ size_t excessive_nesting(const std::string& text, int limit) {
             if (++depth > limit) return line;
         } else if (c == ']' || c == '}')
             --depth;
+    }
+    return 0;
+}
+
+// A key that appears twice in one object: JSON parsers keep the last value
+// without a word (RFC 8259 leaves it open), so a scene that says "reflectance"
+// twice would silently lose one. Returns the second one's line (0: none).
+size_t duplicate_key(const std::string& text, std::string& key) {
+    struct Level {
+        bool object;
+        std::set<std::string> keys;
+    };
+    std::vector<Level> stack;
+    size_t line = 1;
+    for (size_t i = 0; i < text.size(); ++i) {
+        const char c = text[i];
+        if (c == '\n') ++line;
+        if (c == '{' || c == '[')
+            stack.push_back({c == '{', {}});
+        else if ((c == '}' || c == ']') && !stack.empty())
+            stack.pop_back();
+        else if (c == '"') {
+            const size_t start = ++i, at = line;
+            for (; i < text.size() && text[i] != '"'; ++i) {
+                if (text[i] == '\\')
+                    ++i;
+                else if (text[i] == '\n')
+                    ++line;
+            }
+            size_t j = i + 1;
+            while (j < text.size() && std::isspace((unsigned char)text[j])) ++j;
+            if (j < text.size() && text[j] == ':' && !stack.empty() && stack.back().object &&
+                !stack.back().keys.insert(text.substr(start, i - start)).second) {
+                key = text.substr(start, i - start);
+                return at;
+            }
+        }
     }
     return 0;
 }
@@ -481,6 +570,13 @@ Scene read_scene_text(const std::string& text, const std::string& file) {
         size_t p = what.find("] ");
         throw InputError(file +
                          ": invalid JSON: " + (p == std::string::npos ? what : what.substr(p + 2)));
+    }
+    {
+        std::string key;
+        if (size_t line = duplicate_key(text, key))
+            throw InputError(file + ":" + std::to_string(line) + ": the key \"" +
+                             key.substr(0, 64) +
+                             "\" appears twice in one object (the first would be ignored)");
     }
     Node top{root, "", file};
     top.expect_object({"radsim", "name", "units", "materials", "surfaces", "sensors", "cameras",
@@ -538,7 +634,8 @@ Scene read_scene_text(const std::string& text, const std::string& file) {
             read_camera(Node{it.value(), "cameras." + it.key(), file}, it.key(), scene, unit);
     }
     if (top.has("settings")) read_settings(top["settings"], scene.settings);
-    scene.resolve_emission();  // a scene without emitters is valid: it solves to zero
+    scene.resolve_emission();
+    scene_warnings(scene, top.has("units") ? top["units"].string() : std::string("m"));
     return scene;
 }
 

@@ -145,3 +145,31 @@ TEST(SceneInput, BuiltInCodeWithoutFiles) {
     EXPECT_EQ(s.polygons.size(), 6u);
     EXPECT_NEAR(s.total_area(), 6.0, 1e-12);
 }
+
+// What is wrong with a scene but not fatal is said (Scene::warnings, printed
+// by the command line and listed in report.json): no emitter, a size that
+// does not fit a building, an OBJ face off its plane (split into triangles,
+// while the same polygon in the scene file is an error).
+TEST(SceneInput, WarningsForDarkTinyAndWarpedInput) {
+    std::string dark = write_temp("dark.json", R"({"radsim": 1, "units": "mm",
+        "materials": {"white": {"reflectance": 0.5}},
+        "surfaces": [{"box": {"min": [0, 0, 0], "max": [8, 8, 8]}, "material": "white"}]})");
+    Scene d = read_scene_file(dark);
+    ASSERT_EQ(d.warnings.size(), 2u);
+    EXPECT_NE(d.warnings[0].find("no surface emits light"), std::string::npos) << d.warnings[0];
+    EXPECT_NE(d.warnings[1].find("13.9 mm across (units \"mm\")"), std::string::npos)
+        << d.warnings[1];
+
+    write_temp("warped.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0.1\nv 0 1 0\nf 1 2 3 4\nf 1 2 4\n");
+    std::string warped = write_temp("warped.json", R"({"radsim": 1,
+        "materials": {"lamp": {"reflectance": 0, "emission": {"exitance": 1}}},
+        "surfaces": [{"obj": "warped.obj", "material": "lamp"}]})");
+    Scene w = read_scene_file(warped);
+    // Newell's normal of the quad is (-0.1, -0.1, 2)/|.|: its corners 1 and 3
+    // lie 0.1/sqrt(4.02) = 0.0499 m off the plane through corner 0.
+    ASSERT_EQ(w.warnings.size(), 1u);
+    EXPECT_NE(w.warnings[0].find("warped.obj:5: 1 faces are not planar (up to 0.0499 m"),
+              std::string::npos)
+        << w.warnings[0];
+    EXPECT_EQ(w.polygons.size(), 3u) << "the warped quad as two triangles, and the triangle";
+}
