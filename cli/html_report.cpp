@@ -114,8 +114,9 @@ std::string html_report_page(const nlohmann::json& r, const std::string& dir) {
          ".ok{color:#2a7}.bad{color:#c33}</style></head><body>\n";
     h << "<h1>Lighting report: " << esc(name) << "</h1>\n";
     h << "<p>" << r.value("patches", 0) << " patches, solver "
-      << esc(r.value("solver", std::string())) << ", " << r.value("iterations", 0)
-      << " iterations, residual " << num(r.value("residual", 0.0), 3) << " "
+      << esc(r.value("solver", std::string())) << ", " << r.value("iterations", 0) << " "
+      << esc(r.value("iterations_unit", std::string("iterations"))) << ", residual "
+      << num(r.value("residual", 0.0), 3) << " "
       << (r.value("converged", false) ? "<span class=ok>(converged)</span>"
                                       : "<span class=bad>(not converged)</span>")
       << ".</p>\n";

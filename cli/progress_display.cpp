@@ -39,8 +39,20 @@ void ProgressDisplay::run() {
         }
         size_t done = p.done.load(), total = p.total.load();
         double el = std::chrono::duration<double>(clock::now() - start).count();
-        if (!stage || !*stage || total == 0 || el < 1.0)
-            continue;  // only stages that take over a second
+        if (!stage || !*stage || el < 1.0) continue;  // only stages that take over a second
+        if (total == 0) {  // a stage of unknown length: the count, the residual if any
+            const double target = p.target.load(), residual = p.residual.load();
+            if (target > 0)
+                std::fprintf(stderr, "\r\033[K%-14s %zu %s  residual %.2e (target %.1e)", stage,
+                             done, p.unit.load(), residual, target);
+            else if (done > 0)
+                std::fprintf(stderr, "\r\033[K%-14s %zu %s  %.0f s", stage, done, p.unit.load(),
+                             el);
+            else
+                std::fprintf(stderr, "\r\033[K%-14s %.0f s", stage, el);
+            std::fflush(stderr);
+            continue;
+        }
         double frac = std::min(1.0, double(done) / double(total));
         double rate = done / std::max(el, 1e-9);
         double left = rate > 0 ? (total - std::min(done, total)) / rate : 0;

@@ -1,5 +1,7 @@
 // Terminal progress line (stage, percentage, rate, time left) drawn from
 // core/progress.h by a background thread; silent unless stderr is a terminal.
+// A stage of unknown length (total 0) shows its count and, for a solve, the
+// residual against the value it stops at.
 #pragma once
 #include <atomic>
 #include <thread>

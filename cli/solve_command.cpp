@@ -15,6 +15,7 @@
 #include "core/error.h"
 #include "core/output_file.h"
 #include "core/photometry.h"
+#include "core/progress.h"
 #include "core/scene_reader.h"
 #include "pipeline/bundled_data.h"
 #include "pipeline/checkpoint.h"
@@ -155,6 +156,22 @@ std::string sensors_csv(const Scene& scene, const RunResult& r) {
     return csv.str();
 }
 
+// What a solution's iteration count counts: shooting's are shots (one
+// patch's unshot power sent out), Jacobi's and Gauss-Seidel's sweeps over all
+// patches, BiCGSTAB's Krylov iterations (the most of its three channels).
+const char* iterations_unit(SolverMethod m) {
+    switch (m) {
+        case SolverMethod::Shooting:
+            return "shots";
+        case SolverMethod::Jacobi:
+        case SolverMethod::GaussSeidel:
+            return "sweeps";
+        case SolverMethod::BiCGSTAB:
+            break;
+    }
+    return "iterations";
+}
+
 // report.json (interface.md and README, "What it writes").
 nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_load, double total,
                             const std::string& fingerprint) {
@@ -164,6 +181,7 @@ nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_loa
     rep["patches"] = r.mesh.size();
     rep["solver"] = solver_name(r.solution.method);
     rep["iterations"] = r.solution.iterations;
+    rep["iterations_unit"] = iterations_unit(r.solution.method);
     rep["residual"] = r.solution.residual;
     rep["converged"] = r.solution.converged;
     rep["tolerance"] = scene.settings.tolerance;
@@ -286,9 +304,9 @@ void print_summary(const Scene& scene, const RunResult& r, const nlohmann::json&
                    const std::string& out) {
     const nlohmann::json& tim = rep["timings_s"];
     const nlohmann::json& sets = rep["sensors"];
-    std::printf("radsim solve: %s — %zu patches, solver %s, %d iterations, residual %.2e%s\n",
+    std::printf("radsim solve: %s — %zu patches, solver %s, %d %s, residual %.2e%s\n",
                 scene.name.c_str(), r.mesh.size(), solver_name(r.solution.method),
-                r.solution.iterations, r.solution.residual,
+                r.solution.iterations, iterations_unit(r.solution.method), r.solution.residual,
                 r.solution.converged ? "" : " (NOT converged)");
     std::printf("  energy: emitted %.6g W, absorbed %.6g W, escaped %.6g W, balance error %.1e\n",
                 r.energy.emitted, r.energy.absorbed, r.energy.escaped, r.energy.rel_error);
@@ -314,6 +332,8 @@ void print_summary(const Scene& scene, const RunResult& r, const nlohmann::json&
 
 int run_solve(const CommonOptions& o) {
     auto t0 = std::chrono::steady_clock::now();
+    ProgressDisplay progress(!o.quiet);
+    progress_begin("loading", 0, "");
     Scene scene = load_scene(o);
     double t_load = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::string out = o.out.empty() ? "radsim-out/" + scene.name : o.out;
@@ -324,10 +344,8 @@ int run_solve(const CommonOptions& o) {
     ro.memory_limit = o.memory_limit;
     ro.checkpoint = o.checkpoint;
     RunResult r;
-    {
-        ProgressDisplay progress(!o.quiet);
-        run_pipeline(scene, ro, r);
-    }
+    run_pipeline(scene, ro, r);
+    progress.stop();
     check_stop();
     double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 

@@ -12,6 +12,7 @@
 #include "core/box_tree.h"
 #include "core/error.h"
 #include "core/polygon2.h"
+#include "core/progress.h"
 #include "meshing/region_mesher.h"
 
 namespace radsim {
@@ -333,6 +334,7 @@ void warn_region(const Scene& scene, const Region& r, const RegionTriangles& rt)
 }  // namespace
 
 PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats* stats_out) {
+    progress_begin("meshing", 0, "regions");  // regions not yet found: the stage name only
     MeshingStats st;
     st.input_polygons = scene.polygons.size();
     Vec3 lo(HUGE_VAL, HUGE_VAL, HUGE_VAL), hi = -lo;
@@ -366,8 +368,10 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
     const auto covers = find_covers(scene, regions, boxes, tree, dist_tol, snap);
     PatchMesh m;
     m.region_rings.resize(regions.size());
+    progress_begin("meshing", regions.size(), "regions");
     for (size_t ri = 0; ri < regions.size(); ++ri) {
         check_stop();
+        if (ri > 0) progress_add();  // region ri - 1 is done
         const Region& r = regions[ri];
         const Vec3 origin = r.n * r.d;
         std::vector<Ring2> rings;
@@ -458,6 +462,7 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
             }
         }
     }
+    if (!regions.empty()) progress_add();
     m.build_vertex_adjacency();
     st.patches = m.size();
     st.vertices = m.positions.size();

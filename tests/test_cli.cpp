@@ -208,6 +208,24 @@ TEST(Cli, ProgressOnATerminalOnly) {
     EXPECT_EQ(piped.err.find("s left"), std::string::npos) << piped.err;
 }
 
+// The summary line names what the solver counted: shooting shoots a patch at
+// a time (shots), Jacobi sweeps all of them; report.json says the same.
+TEST(Cli, SummaryCountsShotsOrSweeps) {
+    std::string out = ::testing::TempDir() + "summary_out";
+    std::string scene = test::source_path("data/furnace/scene.json");
+    for (auto [solver, unit] :
+         {std::pair<std::string, std::string>{"", "shots"}, {"jacobi", "sweeps"}}) {
+        Proc r = run("solve " + scene + " --out " + out + solver +
+                     (solver.empty() ? "" : " --solver " + solver));
+        ASSERT_EQ(r.status, 0) << r.err;
+        EXPECT_NE(r.out.find(" " + unit + ", residual"), std::string::npos) << r.out;
+        EXPECT_EQ(r.out.find(" iterations, residual"), std::string::npos) << r.out;
+        std::ifstream rep(out + solver + "/report.json");
+        nlohmann::json j = nlohmann::json::parse(rep);
+        EXPECT_EQ(j.value("iterations_unit", std::string()), unit);
+    }
+}
+
 // The effort chosen from --tolerance (solvers/effort.h): at 1e-2 radsim casts a
 // fraction of the rays and its work-plane illuminance stays within the 1% the
 // tolerance asks of the fine default's answer, on a room with interreflection.

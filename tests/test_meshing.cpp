@@ -12,6 +12,7 @@
 #include <string>
 
 #include "core/polygon2.h"
+#include "core/progress.h"
 #include "core/scene_reader.h"
 #include "meshing/region_mesher.h"
 #include "test_util.h"
@@ -46,6 +47,22 @@ TEST(Meshing, SquareMeetsTargetAreaAndAngles) {
     expect_good_mesh(mesh, st, 0.05, 6.0);
     EXPECT_GT(st.min_angle_deg, 20.0);
     EXPECT_LT(mesh.size(), 4 * 6.0 / 0.05);
+}
+
+// The command line's progress line (cli/progress_display.cpp) shows meshing
+// as regions done of regions found, from core/progress.h.
+TEST(Meshing, ReportsRegionsDoneToTheProgressLine) {
+    Scene s;
+    int m = test::grey(s, "w", 0.5);
+    s.add_box({0, 0, 0}, {2, 1.5, 1}, m, true, "box");
+    MeshingOptions mo;
+    mo.max_patch_area = 0.1;
+    progress_begin("before", 0);
+    PatchMesh mesh = mesh_scene(s, mo, nullptr);
+    ASSERT_GT(mesh.size(), 0u);
+    EXPECT_STREQ(progress().stage.load(), "meshing");
+    EXPECT_EQ(progress().total.load(), 6u);  // the box's six faces
+    EXPECT_EQ(progress().done.load(), 6u);
 }
 
 TEST(Meshing, NonConvexPolygonAndHole) {

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/photometry.h"
+#include "core/progress.h"
 #include "core/scene_reader.h"
 #include "solvers/radiosity/radiosity_solver.h"
 #include "test_util.h"
@@ -262,6 +263,32 @@ TEST(Solvers, AgreeOnTheCornellBox) {
             total += r.mesh.area[i] * results[0][i].sum();
         }
         EXPECT_LT(diff / total, 10 * tol) << "solver " << k;
+    }
+}
+
+// The progress line shows a solve by its sweeps and its residual against
+// the value it stops at (core/progress.h); the last one reported is the
+// converged one.
+TEST(Solvers, ReportSweepsAndResidualToTheProgressLine) {
+    Scene s;
+    int wall = test::grey(s, "wall", 0.5);
+    add_lamp_lit_room(s, wall);
+    Solved r = prepare(s, 0.1, 64);
+    for (const char* solver : {"shooting", "jacobi", "gauss-seidel"}) {
+        SolveOptions so;
+        so.method = test::solver(solver);
+        so.tolerance = 1e-5;
+        progress_begin("before", 0);
+        RadiositySolution sol = solve_radiosity(r.mesh, r.ff, so);
+        ASSERT_TRUE(sol.converged) << solver;
+        const ProgressState& p = progress();
+        EXPECT_STREQ(p.stage.load(), "solve") << solver;
+        EXPECT_GT(p.done.load(), 0u) << solver;
+        if (so.method != SolverMethod::Shooting)  // shooting's iterations are shots
+            EXPECT_GE(p.done.load(), size_t(sol.iterations)) << solver;
+        EXPECT_GT(p.target.load(), 0.0) << solver;
+        EXPECT_GT(p.residual.load(), 0.0) << solver;
+        EXPECT_LE(p.residual.load(), p.target.load()) << solver;
     }
 }
 

@@ -79,7 +79,7 @@ MatrixFreeResult solve_matrix_free(const SceneGeometry& geo, const MatrixFreeOpt
     std::vector<int> shooters;
     std::vector<ShotRays> shot;
     std::vector<Rgb> amount;
-    progress_begin("shooting", 1, "sweeps");
+    progress_begin("solve", 0, "sweeps of shots");  // open-ended: sweeps and the residual
     int sweep = 0;
     while (sweep < opt.max_sweeps) {
         double total = 0, peak = 0;
@@ -89,6 +89,8 @@ MatrixFreeResult solve_matrix_free(const SceneGeometry& geo, const MatrixFreeOpt
         }
         s.residual = total_emitted > 0 ? total / total_emitted : 0;
         s.residual_history.push_back(s.residual);
+        progress_add();
+        if (total_emitted > 0) progress_residual(s.residual, stop / total_emitted);
         if (total <= stop || peak <= 0) {
             s.converged = true;
             break;

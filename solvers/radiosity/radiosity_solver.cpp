@@ -11,6 +11,7 @@
 
 #include "core/check.h"
 #include "core/error.h"
+#include "core/progress.h"
 
 namespace radsim {
 
@@ -124,7 +125,10 @@ void solve_jacobi(const PatchMesh& m, const FormFactors& ff, const SolveOptions&
                 return acc;
             },
             std::plus<ResidualSums>());
-        if (mon.record(res, s)) {
+        const bool met = mon.record(res, s);
+        progress_add();
+        progress_residual(s.residual, opt.tolerance);
+        if (met) {
             s.converged = true;
             return;
         }
@@ -139,7 +143,10 @@ void solve_gauss_seidel(const PatchMesh& m, const FormFactors& ff, const SolveOp
                         RadiositySolution& s, Monitor& mon) {
     const int n = int(m.size());
     while (s.iterations < opt.max_iterations) {
-        if (mon.done(s.radiosity, s)) {
+        const bool met = mon.done(s.radiosity, s);
+        progress_add();
+        progress_residual(s.residual, opt.tolerance);
+        if (met) {
             s.converged = true;
             return;
         }
@@ -179,6 +186,8 @@ void solve_shooting(const PatchMesh& m, const FormFactors& ff, const SolveOption
             peak = std::max(peak, p);
         }
         s.residual_history.push_back(mon.emitted > 0 ? total / mon.emitted : 0);
+        progress_add();  // a sweep of shots
+        if (mon.emitted > 0) progress_residual(total / mon.emitted, stop / mon.emitted);
         if (total <= stop) {
             if (mon.done(s.radiosity, s)) {
                 s.converged = true;
@@ -257,6 +266,7 @@ void solve_bicgstab(const PatchMesh& m, const FormFactors& ff, const SolveOption
             solver.setMaxIterations(std::min(20, opt.max_iterations - done));
             x = solver.solveWithGuess(e, x);
             done += int(solver.iterations());
+            progress_add(size_t(solver.iterations()));
             if (solver.info() == Eigen::Success || solver.iterations() == 0) break;
             check_stop();
         }
@@ -330,6 +340,11 @@ RadiositySolution solve_radiosity(const PatchMesh& m, const FormFactors& ff,
         s.iterations = int(opt.resume->iterations);
     }
     Monitor mon{m, ff, opt, emitted_power(m)};
+    // Open-ended (total 0): the display shows the count and the residual.
+    progress_begin("solve", 0,
+                   opt.method == SolverMethod::Shooting   ? "sweeps of shots"
+                   : opt.method == SolverMethod::BiCGSTAB ? "iterations"
+                                                          : "sweeps");
     switch (opt.method) {
         case SolverMethod::Jacobi:
             solve_jacobi(m, ff, opt, s, mon);
