@@ -155,6 +155,47 @@ std::string sensors_csv(const Scene& scene, const RunResult& r) {
     return csv.str();
 }
 
+// report.json's "orientation": the materials whose back faces receive light and
+// the emitters whose light lands on backs (orientation.h), above its floor.
+nlohmann::json orientation_report(const Scene& scene, const Orientation& o) {
+    nlohmann::json mats = nlohmann::json::array(), emitters = nlohmann::json::array();
+    for (auto& m : o.materials)
+        mats.push_back({{"material", scene.materials[size_t(m.material)].name},
+                        {"back_share", m.back_share},
+                        {"back_W", m.back_W},
+                        {"front_W", m.front_W},
+                        {"regions", m.regions},
+                        {"area_m2", m.area_m2},
+                        {"suspect", m.suspect}});
+    for (auto& e : o.emitters)
+        emitters.push_back({{"material", scene.materials[size_t(e.material)].name},
+                            {"back_share", e.back_share},
+                            {"back_W", e.back_W},
+                            {"emitted_W", e.emitted_W},
+                            {"suspect", e.suspect}});
+    return {{"materials", mats}, {"emitters", emitters}};
+}
+
+// One line on stderr per material or emitter that the orientation check suspects.
+void warn_orientation(const Scene& scene, const Orientation& o) {
+    for (auto& m : o.materials)
+        if (m.suspect)
+            std::fprintf(stderr,
+                         "radsim: warning: %.0f%% of the light reaching material '%s' lands on its "
+                         "back faces (%.3g W, %d region%s, %.3g m²): is it wound the wrong way? "
+                         "(two_sided: true, or fix the model)\n",
+                         100 * m.back_share, scene.materials[size_t(m.material)].name.c_str(),
+                         m.back_W, m.regions, m.regions == 1 ? "" : "s", m.area_m2);
+    for (auto& e : o.emitters)
+        if (e.suspect)
+            std::fprintf(stderr,
+                         "radsim: warning: %.0f%% of the light of emitting material '%s' (%.3g of "
+                         "%.3g W) lands on the back faces of one-sided surfaces and is absorbed: "
+                         "does it face a surface wound the wrong way?\n",
+                         100 * e.back_share, scene.materials[size_t(e.material)].name.c_str(),
+                         e.back_W, e.emitted_W);
+}
+
 // report.json (interface.md and README, "What it writes").
 nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_load, double total,
                             const std::string& fingerprint) {
@@ -259,6 +300,7 @@ nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_loa
                      {rad[mm].r / area[mm], rad[mm].g / area[mm], rad[mm].b / area[mm]}}};
     }
     rep["materials"] = mats;
+    rep["orientation"] = orientation_report(scene, r.orientation);
     rep["run"] = {{"fingerprint", fingerprint}, {"finished", utc_now()}};
 
     return rep;
@@ -298,6 +340,10 @@ void print_summary(const Scene& scene, const RunResult& r, const nlohmann::json&
             "on %s)\n",
             r.ff.rows_over_one, r.ff.excess_area,
             scene.materials[size_t(r.ff.excess_by_material.front().first)].name.c_str());
+    if (r.orientation.suspects() > 0)
+        std::printf(
+            "  orientation: %zu suspect material%s, light on back faces (see the warnings)\n",
+            r.orientation.suspects(), r.orientation.suspects() == 1 ? "" : "s");
     for (auto& s : sets)
         std::printf("  sensors %-12s %5zu points  lux min %.4g  avg %.4g  max %.4g  U0 %.3f\n",
                     s["name"].get<std::string>().c_str(), s["points"].get<size_t>(),
@@ -358,6 +404,7 @@ int run_solve(const CommonOptions& o) {
     files.commit(stale_outputs(out, fingerprint));
     check_stop();  // a stop during the commit still ends with 130/143 (the set is whole)
 
+    warn_orientation(scene, r.orientation);
     if (!o.quiet) print_summary(scene, r, rep, total, out);
     if (!r.solution.converged) {
         std::fprintf(stderr,

@@ -170,6 +170,7 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
         r.timings.push_back({"refine_" + std::to_string(pass + 1), since(t)});
     }
     r.energy = energy_balance(r.mesh, r.ff, r.solution.radiosity, r.solution.irradiance);
+    r.orientation = check_orientation(r.mesh, r.ff, r.solution);
     check_stop();
 
     run_sensors(scene, opt, r);

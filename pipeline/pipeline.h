@@ -12,6 +12,7 @@
 #include "solvers/geometry/scene_geometry.h"
 #include "solvers/radiosity/form_factors.h"
 #include "solvers/radiosity/matrix_free.h"
+#include "solvers/radiosity/orientation.h"
 #include "solvers/radiosity/radiosity_solver.h"
 #include "solvers/sensors/sensors.h"
 
@@ -38,6 +39,7 @@ struct RunResult {
     FormFactors ff;
     RadiositySolution solution;
     EnergyBalance energy;
+    Orientation orientation;  // light on back faces (empty when matrix-free)
     std::vector<std::vector<SensorReading>> sensors;
     size_t rays = 0;
     std::vector<std::pair<std::string, double>> timings;  // stage -> seconds, in order

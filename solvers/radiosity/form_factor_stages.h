@@ -53,7 +53,8 @@ std::vector<std::vector<Entry>> direct_pass(const SceneGeometry& geo, const Form
 
 // 2. The rows of hit counts, and which rows were computed.
 struct HemisphereRows {
-    std::vector<std::vector<Hits>> rows;  // sorted by column; closed-form pairs left out
+    std::vector<std::vector<Hits>> rows;       // sorted by column; closed-form pairs left out
+    std::vector<std::vector<Hits>> back_rows;  // the one-sided patches whose backs row i hit
     std::vector<uint8_t> computed;
 };
 HemisphereRows hemisphere_rows(const SceneGeometry& geo, const FormFactorOptions& opt,

@@ -99,6 +99,13 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
     std::vector<std::vector<Entry>> entries = direct_pass(geo, opt, kinds, ff, rays);
     HemisphereRows hemi = hemisphere_rows(geo, opt, kinds, R, entries, ff, rays);
     near_pair_entries(geo, opt, kinds, hemi.computed, entries, ff, rays);
+    ff.back_start.assign(n + 1, 0);
+    for (size_t i = 0; i < n; ++i) {
+        for (const Hits& h : hemi.back_rows[i])
+            ff.back_hits.push_back({h.col, float(double(h.count) / R)});
+        ff.back_start[i + 1] = ff.back_hits.size();
+    }
+    std::vector<std::vector<Hits>>().swap(hemi.back_rows);
 
     SpMat G;
     std::vector<uint8_t> closed;

@@ -46,7 +46,17 @@ struct FormFactorStats {
     std::vector<double>
         back;  // fraction that hits the back of a one-sided surface (absorbed there)
     std::vector<double> row_sum;  // sum_j F_ij
-    size_t rays = 0;              // rays cast
+    // Where those back hits landed, for the orientation check (orientation.h):
+    // row i's one-sided patches whose backs its rays hit, with the fraction of
+    // its rays that did, back_hits[back_start[i] .. back_start[i+1]) (CSR,
+    // sorted by patch; sum = back[i]). Sparse: empty rows where no ray hits a back.
+    struct BackHit {
+        int patch;
+        float fraction;
+    };
+    std::vector<size_t> back_start;
+    std::vector<BackHit> back_hits;
+    size_t rays = 0;  // rays cast
     int rays_per_patch = 0;
     size_t skipped_rows = 0;     // rows of patches that neither reflect nor emit
     size_t unlit_rows = 0;       // rows not computed: reflecting patches that no light reaches

@@ -21,6 +21,7 @@ namespace {
 struct RowScratch {
     std::vector<uint32_t> count;
     std::vector<int> touched;
+    std::vector<int> backs;  // patches whose backs the row's rays hit, one entry a ray
     std::vector<Ray> rays;
     std::vector<Hit> hits;
 };
@@ -47,6 +48,7 @@ HemisphereRows hemisphere_rows(const SceneGeometry& geo, const FormFactorOptions
     HemisphereRows out;
     std::vector<std::vector<Hits>>& rows = out.rows;
     rows.resize(n);
+    out.back_rows.resize(n);
     std::vector<std::atomic<uint8_t>> reached(n);
     out.computed.assign(n, 0);
     std::vector<uint8_t>& computed = out.computed;
@@ -71,7 +73,7 @@ HemisphereRows hemisphere_rows(const SceneGeometry& geo, const FormFactorOptions
             s.rays[k] = Ray{geo.offset(p, int(i)), d, 0, HUGE_VAL};
         }
         geo.tracer().intersect_batch(s.rays.data(), size_t(R), s.hits.data(), false);
-        size_t miss = 0, backs = 0;
+        size_t miss = 0;
         for (int k = 0; k < R; ++k) {
             int j = geo.classify(s.rays[k], s.hits[k]);
             if (j == SceneGeometry::kMiss) {
@@ -79,7 +81,7 @@ HemisphereRows hemisphere_rows(const SceneGeometry& geo, const FormFactorOptions
                 continue;
             }
             if (j == SceneGeometry::kBack) {
-                ++backs;
+                s.backs.push_back(int(m.geom_patch[s.hits[k].prim]));
                 continue;
             }
             if (size_t(j) == i)
@@ -87,7 +89,17 @@ HemisphereRows hemisphere_rows(const SceneGeometry& geo, const FormFactorOptions
             if (s.count[j]++ == 0) s.touched.push_back(j);
         }
         ff.escape[i] = double(miss) / R;
-        ff.back[i] = double(backs) / R;
+        ff.back[i] = double(s.backs.size()) / R;
+        if (!s.backs.empty()) {
+            std::sort(s.backs.begin(), s.backs.end());
+            auto& back_row = out.back_rows[i];
+            for (size_t a = 0, b; a < s.backs.size(); a = b) {
+                for (b = a; b < s.backs.size() && s.backs[b] == s.backs[a]; ++b) {
+                }
+                back_row.push_back({s.backs[a], uint32_t(b - a)});
+            }
+            s.backs.clear();
+        }
         std::sort(s.touched.begin(), s.touched.end());
         auto& row = rows[i];
         for (int j : s.touched) {
