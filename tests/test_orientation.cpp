@@ -72,8 +72,7 @@ TEST(Orientation, InsideOutCeilingIsNamed) {
     EXPECT_EQ(c->front_W, 0.0);
     EXPECT_EQ(c->regions, 1);
     EXPECT_NEAR(c->area_m2, 16.0, 1e-9);
-    const BackLight light =
-        back_light(r.mesh, r.ff, r.solution.radiosity, r.solution.irradiance);
+    const BackLight light = back_light(r.mesh, r.ff, r.solution.radiosity, r.solution.irradiance);
     double front_absorbed = 0, back = 0;
     for (size_t i = 0; i < r.mesh.size(); ++i) {
         front_absorbed += (1 - r.mesh.reflectance[i].r) * light.front_W[i];

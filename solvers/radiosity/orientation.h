@@ -4,8 +4,8 @@
 // facing into such a ceiling sends its light into it. Both leave the room
 // dark without an error, so they are measured from the hemisphere rows' back
 // hits (FormFactorStats::back_hits) and the solution:
-//   back power on patch j  P_back,j  = sum_i A_i B_i n_ij / R   (n_ij of row i's R rays hit j's back)
-//   front power on patch j P_front,j = A_j H_j = sum_i G_ji B_i
+//   back power on patch j  P_back,j  = sum_i A_i B_i n_ij / R   (n_ij of row i's R rays hit j's
+//   back) front power on patch j P_front,j = A_j H_j = sum_i G_ji B_i
 // in W, grey-equivalent (the mean of the channels, as EnergyBalance).
 #pragma once
 #include <vector>
