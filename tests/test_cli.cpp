@@ -328,3 +328,54 @@ TEST(Cli, OutputsInADirectoryAreOneRunsSet) {
         EXPECT_EQ(e.path().filename().string().find(".radsim-staging"), std::string::npos)
             << e.path();
 }
+
+// A closed room whose ceiling is wound the wrong way (facing up, out of the
+// room): `solve` warns on stderr with one line naming the ceiling's material,
+// and report.json lists it under "orientation"; the furnace (wound right)
+// has no warning and an empty list.
+TEST(Cli, InsideOutCeilingIsWarnedAbout) {
+    const std::string dir = ::testing::TempDir();
+    const std::string scene = dir + "inside_out_room.json";
+    std::ofstream(scene) << R"({
+  "radsim": 1, "name": "inside-out", "units": "m",
+  "materials": {
+    "wall": { "reflectance": 0.5 },
+    "plaster": { "reflectance": 0.7 },
+    "lamp": { "reflectance": 0, "emission": { "flux": 100 } }
+  },
+  "surfaces": [
+    { "polygon": [[0,0,0], [4,0,0], [4,4,0], [0,4,0]], "material": "wall" },
+    { "polygon": [[0,0,0], [0,0,3], [4,0,3], [4,0,0]], "material": "wall" },
+    { "polygon": [[4,0,0], [4,0,3], [4,4,3], [4,4,0]], "material": "wall" },
+    { "polygon": [[4,4,0], [4,4,3], [0,4,3], [0,4,0]], "material": "wall" },
+    { "polygon": [[0,4,0], [0,4,3], [0,0,3], [0,0,0]], "material": "wall" },
+    { "polygon": [[0,0,3], [4,0,3], [4,4,3], [0,4,3]], "material": "plaster" },
+    { "polygon": [[1.5,1.5,2.95], [1.5,2.5,2.95], [2.5,2.5,2.95], [2.5,1.5,2.95]], "material": "lamp" }
+  ],
+  "settings": { "max_patch_area": 0.25, "rays_per_patch": 256, "tolerance": 0.0001 }
+})";
+    const std::string out = dir + "inside_out_out";
+    Proc r = run("solve " + scene + " --out " + out + " --quiet");
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find("radsim: warning: 100% of the light reaching material 'plaster' lands on "
+                         "its back faces"),
+              std::string::npos)
+        << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    nlohmann::json j = nlohmann::json::parse(std::ifstream(out + "/report.json"));
+    ASSERT_EQ(j["orientation"]["materials"].size(), 1u) << j["orientation"];
+    const nlohmann::json& m = j["orientation"]["materials"][0];
+    EXPECT_EQ(m["material"], "plaster");
+    EXPECT_DOUBLE_EQ(m["back_share"].get<double>(), 1.0);
+    EXPECT_TRUE(m["suspect"].get<bool>());
+    EXPECT_NEAR(m["area_m2"].get<double>(), 16.0, 1e-9);
+
+    const std::string furnace_out = dir + "furnace_orientation_out";
+    Proc f = run("solve " + test::source_path("data/furnace/scene.json") + " --out " + furnace_out +
+                 " --quiet");
+    ASSERT_EQ(f.status, 0) << f.err;
+    EXPECT_EQ(f.err.find("warning"), std::string::npos) << f.err;
+    nlohmann::json fj = nlohmann::json::parse(std::ifstream(furnace_out + "/report.json"));
+    EXPECT_TRUE(fj["orientation"]["materials"].empty());
+    EXPECT_TRUE(fj["orientation"]["emitters"].empty());
+}
