@@ -163,6 +163,7 @@ std::vector<std::vector<std::array<Vec2, 2>>> find_contacts(const Scene& scene,
     std::unordered_map<int, size_t>
         first;  // per region touched by region ri: where ri's segments start
     for (size_t ri = 0; ri < regions.size(); ++ri) {
+        check_stop();  // seconds on a large export: a stop must not wait for it
         first.clear();
         for (int pi : regions[ri].polygons) {
             const std::vector<Vec3>& V = scene.polygons[size_t(pi)].vertices;
@@ -253,6 +254,7 @@ std::vector<std::vector<Ring2>> find_covers(const Scene& scene, const std::vecto
     const double kCosTol = std::cos(0.25 * M_PI / 180);
     std::vector<std::vector<Ring2>> out(regions.size());
     for (size_t ri = 0; ri < regions.size(); ++ri) {
+        check_stop();
         const Region& r = regions[ri];
         if (boxes[ri].empty()) continue;
         const Vec3 o = r.n * r.d;
