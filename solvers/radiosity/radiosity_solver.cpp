@@ -103,6 +103,15 @@ struct Monitor {
         double bal = emitted > 0 ? std::fabs(r.sgn) / emitted : 0;
         return s.residual <= opt.tolerance && bal <= opt.balance_tolerance;
     }
+    // At the end of a sweep: records the residual, shows it on the progress
+    // line, and says whether the solve has converged.
+    bool after_sweep(const ResidualSums& r, RadiositySolution& s) {
+        const bool met = record(r, s);
+        progress_add();
+        progress_residual(s.residual, opt.tolerance);
+        if (met) s.converged = true;
+        return met;
+    }
 };
 
 void solve_jacobi(const PatchMesh& m, const FormFactors& ff, const SolveOptions& opt,
@@ -125,13 +134,7 @@ void solve_jacobi(const PatchMesh& m, const FormFactors& ff, const SolveOptions&
                 return acc;
             },
             std::plus<ResidualSums>());
-        const bool met = mon.record(res, s);
-        progress_add();
-        progress_residual(s.residual, opt.tolerance);
-        if (met) {
-            s.converged = true;
-            return;
-        }
+        if (mon.after_sweep(res, s)) return;
         mon.boundary(s, s.iterations, nullptr);
         s.radiosity.swap(next);
         s.iterations++;
@@ -143,13 +146,7 @@ void solve_gauss_seidel(const PatchMesh& m, const FormFactors& ff, const SolveOp
                         RadiositySolution& s, Monitor& mon) {
     const int n = int(m.size());
     while (s.iterations < opt.max_iterations) {
-        const bool met = mon.done(s.radiosity, s);
-        progress_add();
-        progress_residual(s.residual, opt.tolerance);
-        if (met) {
-            s.converged = true;
-            return;
-        }
+        if (mon.after_sweep(residual_sums(m, ff, s.radiosity), s)) return;
         mon.boundary(s, s.iterations, nullptr);
         for (int i = 0; i < n; ++i)
             if (!m.reflectance[i].is_zero())
