@@ -7,14 +7,59 @@
 
 namespace radsim {
 
-// A point a micrometre below a large emitter sends nearly grazing rays to most
-// of its samples, and in single precision Embree reports some of them as hits
-// on the emitter itself: those are not shadows. Only blocked rays are looked
-// at again, so the common unblocked case costs one occlusion test.
+namespace {
+
+// Whether the segment of `ray` really crosses triangle (a, b, c), in double
+// precision: its crossing of the triangle's plane lies within [tnear, tfar]
+// and no more than `slack` outside the triangle's edges. Embree tests in
+// single precision, and a ray that runs a fraction of a millimetre under a
+// ceiling towards a lamp set in it crosses the ceiling's plane at the lamp,
+// yet the float ray, its origin rounded by up to half an ulp across that
+// plane (1.2e-7 m at z = 2.45), reaches the plane up to (ulp / height) of its
+// length early, on the ceiling beside the lamp's edge.
+bool really_crosses(const Ray& ray, const Vec3& a, const Vec3& b, const Vec3& c, double slack) {
+    const Vec3 nt = cross(b - a, c - a);
+    const double nl = length(nt), dn = dot(ray.dir, nt);
+    if (!(nl > 0) || dn == 0) return true;  // degenerate or parallel: keep Embree's answer
+    const double t = dot(a - ray.org, nt) / dn;
+    if (!(t >= ray.tnear && t <= ray.tfar)) return false;
+    const Vec3 x = ray.org + ray.dir * t;
+    const Vec3 v[3] = {a, b, c};
+    for (int k = 0; k < 3; ++k) {
+        const Vec3 e = v[(k + 1) % 3] - v[k];
+        const double el = length(e);
+        // Signed distance of x from edge k inside the plane, positive inside.
+        if (el > 0 && dot(cross(e, x - v[k]), nt) / (nl * el) < -slack) return false;
+    }
+    return true;
+}
+
+}  // namespace
+
+// Shadow rays end short of the emitter; a hit Embree reports is a shadow only
+// when it is not on the emitter's own region (grazing rays from a point a
+// micrometre below a large emitter self-hit in single precision) and the
+// segment really crosses that triangle in double precision (really_crosses:
+// else light beside a lamp in a ceiling, close to its plane, loses the rays
+// to its near edge). A hit that is neither is looked past. Only blocked rays
+// are looked at again, so the common unblocked case costs one occlusion test.
 bool blocked_short_of(const SceneGeometry& geo, const Ray& ray, int emitter_region) {
     if (!geo.tracer().occluded(ray)) return false;
-    Hit h = geo.tracer().intersect(ray);
-    return h.hit() && geo.mesh().region[geo.mesh().geom_patch[h.prim]] != emitter_region;
+    const PatchMesh& m = geo.mesh();
+    constexpr int kLookPast = 4;  // false hits come at most one per plane the ray grazes
+    Ray r = ray;
+    for (int k = 0; k < kLookPast; ++k) {
+        const Hit h = geo.tracer().intersect(r);
+        if (!h.hit()) return false;
+        const uint32_t p = m.geom_patch[size_t(h.prim)];
+        if (m.region[p] != emitter_region && really_crosses(ray, m.vertex(p, 0), m.vertex(p, 1),
+                                                            m.vertex(p, 2), geo.point_epsilon()))
+            return true;
+        // Past it: the next float above its t, so that Embree does not return it again.
+        r.tnear = double(std::nextafter(float(h.t), HUGE_VALF));
+        if (!(r.tnear < r.tfar)) return false;
+    }
+    return true;
 }
 
 double visible_fraction(const SceneGeometry& geo, const Vec3& p, const Vec3& n, int e, int rays,

@@ -11,7 +11,10 @@ namespace radsim {
 
 // Whether something other than the emitter's own plane (its planar region)
 // blocks the shadow ray: grazing rays from a point a micrometre below a large
-// emitter can hit the emitter itself in single precision.
+// emitter can hit the emitter itself in single precision, and rays a fraction
+// of a millimetre under a ceiling towards a lamp set in it the ceiling beside
+// the lamp's edge; a hit counts only where the segment crosses the triangle
+// in double precision.
 bool blocked_short_of(const SceneGeometry& geo, const Ray& ray, int emitter_region);
 
 // Irradiance-weighted visible fraction of triangle e seen from (p, n): the
