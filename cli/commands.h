@@ -35,9 +35,12 @@ int run_solve(const CommonOptions& o);
 int run_render(const CommonOptions& o, const RenderCommandOptions& r);
 
 // The run a solve or a render belongs to (report.json and <camera>_render.json,
-// "run"): checkpoint_fingerprint (pipeline/checkpoint.h) of the mesh and the
-// settings, with rays_per_patch as the pipeline resolved it, in 16 hex digits.
-std::string run_fingerprint(const PatchMesh& mesh, const Settings& settings, int rays_per_patch);
+// "run"): checkpoint_fingerprint (pipeline/checkpoint.h) of the mesh, the seed
+// and rays_per_patch as the pipeline resolved it, mixed with every other
+// setting that changes the answer (solver, tolerance, max_iterations,
+// sensor_rays, refinement, and whether the matrix was stored), in 16 hex digits.
+std::string run_fingerprint(const PatchMesh& mesh, const Settings& settings, int rays_per_patch,
+                            bool matrix_free);
 std::string utc_now();  // "2026-01-31T12:00:00Z"
 
 }  // namespace radsim

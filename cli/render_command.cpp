@@ -167,7 +167,9 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
                                 ? scene.settings.rays_per_patch
                                 : effort_rays_per_patch(scene.settings.tolerance, run.mesh.size()))
                          : run.ff.rays_per_patch;
-    rep["run"] = {{"fingerprint", run_fingerprint(run.mesh, scene.settings, rays)},
+    rep["run"] = {{"fingerprint", run_fingerprint(run.mesh, scene.settings, rays,
+                                                  r.method == "path" ? scene.settings.matrix_free
+                                                                     : run.matrix_free)},
                   {"finished", utc_now()}};
     // The images are one set, whole or absent, like a solve's outputs.
     OutputSet files(out);

@@ -4,6 +4,7 @@
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -16,6 +17,7 @@
 #include "core/output_file.h"
 #include "core/photometry.h"
 #include "core/progress.h"
+#include "core/sampling.h"
 #include "core/scene_reader.h"
 #include "pipeline/bundled_data.h"
 #include "pipeline/checkpoint.h"
@@ -93,11 +95,29 @@ std::vector<std::string> stale_outputs(const std::string& dir, const std::string
 
 }  // namespace
 
-std::string run_fingerprint(const PatchMesh& mesh, const Settings& settings, int rays_per_patch) {
+std::string run_fingerprint(const PatchMesh& mesh, const Settings& settings, int rays_per_patch,
+                            bool matrix_free) {
     Settings used = settings;
     used.rays_per_patch = rays_per_patch;
+    uint64_t h = checkpoint_fingerprint(mesh, used);
+    // What else changes the answer: the solver and where it stops, how the
+    // sensors gather, and whether the matrix was stored. (Not the threads: a
+    // run's bytes are the same for any number of them.)
+    auto mix = [&h](uint64_t v) { h = mix64(h ^ mix64(v + 0x9e3779b97f4a7c15ull)); };
+    auto mix_double = [&mix](double v) {
+        uint64_t b;
+        std::memcpy(&b, &v, 8);
+        mix(b);
+    };
+    mix(uint64_t(settings.solver));
+    mix_double(settings.tolerance);
+    mix(uint64_t(int64_t(settings.max_iterations)));
+    mix(uint64_t(int64_t(settings.sensor_rays)));
+    mix(matrix_free ? 1 : 0);
+    mix(uint64_t(int64_t(settings.refine_passes)));
+    mix_double(settings.refine_threshold);
     char b[24];
-    std::snprintf(b, sizeof b, "%016" PRIx64, checkpoint_fingerprint(mesh, used));
+    std::snprintf(b, sizeof b, "%016" PRIx64, h);
     return b;
 }
 
@@ -399,7 +419,8 @@ int run_solve(const CommonOptions& o) {
     double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     const std::string csv = sensors_csv(scene, r);
-    const std::string fingerprint = run_fingerprint(r.mesh, scene.settings, r.ff.rays_per_patch);
+    const std::string fingerprint =
+        run_fingerprint(r.mesh, scene.settings, r.ff.rays_per_patch, r.matrix_free);
     const nlohmann::json rep = solve_report(scene, r, t_load, total, fingerprint);
     check_finite(r);
 

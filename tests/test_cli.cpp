@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -345,6 +346,42 @@ TEST(Cli, OutputsInADirectoryAreOneRunsSet) {
     for (const auto& e : std::filesystem::directory_iterator(dir))
         EXPECT_EQ(e.path().filename().string().find(".radsim-staging"), std::string::npos)
             << e.path();
+}
+
+// report.json run.fingerprint names the run: the same scene and settings give
+// the same, and each setting that changes the answer another (it followed only
+// the mesh, the seed and rays_per_patch: a Jacobi run took the shooting run's
+// fingerprint, and report.html kept its renders). A material's colour with its
+// channels swapped keeps their sum, which was all the mesh's hash took.
+TEST(Cli, RunFingerprintFollowsEverySettingThatChangesTheAnswer) {
+    const std::string dir = ::testing::TempDir() + "radsim_fingerprint";
+    const std::string a = test::source_path("data/furnace/scene.json");
+    nlohmann::json jc = nlohmann::json::parse(std::ifstream(a));
+    jc["materials"]["glow"]["reflectance"] = {0.5, 0.2, 0.1};
+    const std::string c = ::testing::TempDir() + "radsim_fingerprint_c.json";
+    std::ofstream(c) << jc.dump();
+    jc["materials"]["glow"]["reflectance"] = {0.2, 0.5, 0.1};
+    const std::string d = ::testing::TempDir() + "radsim_fingerprint_d.json";
+    std::ofstream(d) << jc.dump();
+    auto fingerprint = [&](const std::string& args) {
+        std::filesystem::remove_all(dir);
+        const Proc p = run("solve " + args + " --quiet --out " + dir);
+        EXPECT_EQ(p.status, 0) << args << ": " << p.err;
+        return nlohmann::json::parse(std::ifstream(dir + "/report.json"))["run"]["fingerprint"]
+            .get<std::string>();
+    };
+    const std::string base = fingerprint(a);
+    EXPECT_EQ(fingerprint(a), base);
+    EXPECT_EQ(fingerprint(a + " --threads 1"), base) << "threads do not change the answer";
+    std::map<std::string, std::string> seen = {{base, a}};
+    for (const std::string& args :
+         {a + " --solver jacobi", a + " --solver gauss-seidel", a + " --tolerance 1e-3",
+          a + " --sensor-rays 512", a + " --matrix-free", a + " --seed 2",
+          a + " --rays-per-patch 300", c, d}) {
+        const std::string f = fingerprint(args);
+        EXPECT_TRUE(seen.emplace(f, args).second)
+            << args << " has the fingerprint " << f << " of " << seen[f];
+    }
 }
 
 // A closed room whose ceiling is wound the wrong way (facing up, out of the
