@@ -80,38 +80,47 @@ TEST(DirectNearPlane, GrazingRaysToALampInACeilingAreNotBlocked) {
         }
 }
 
-// Sensors beside the lamp, below its plane, facing it, up, along its edge and
-// 45 degrees up and down (the lamp then straddles the point's horizon and is
-// clipped to it): every shadow ray is clear, so the ratio estimator of the
-// visible fraction is exactly 1 and the reading is the closed form to
-// round-off (1e-6 relative; measured 7e-16), with shaft culling on and off.
+// Sensors beside the lamp, below its plane (1 mm, 0.1 mm and 1 um), facing
+// it, up, along its edge and 45 degrees up and down (the lamp then straddles
+// the point's horizon and is clipped to it): every shadow ray is clear, so the
+// ratio estimator of the visible fraction is exactly 1 and the reading is the
+// closed form to round-off (1e-6 relative; measured 7e-16), with shaft
+// culling on and off. Before the fixes, 1 um below the ceiling: facing 45
+// degrees down, up to 8.9 times the closed form (the sensor was taken to lie
+// on the ceiling, and its closed forms were those of a point epsilon() =
+// 12 um off it along its normal); without shaft culling, 10 mm beside the
+// lamp, up to 71% low (the ray to a point s inside the lamp's edge passes
+// under the ceiling's edge at dz s / (dx + s), below float resolution for s
+// up to 24 um, and Embree reported the ceiling).
 TEST(DirectNearPlane, SensorsBesideALampMatchTheClosedForm) {
     const Vec3 normals[] = {
         {1, 0, 0}, {0, 0, 1}, {0, 1, 0}, normalize(Vec3(1, 0, 1)), normalize(Vec3(1, 0, -1))};
-    for (bool in_ceiling : {true, false}) {
-        LampBesideTheCeiling room(2.45, in_ceiling);
-        SensorSet set;
-        set.name = "beside";
-        std::vector<double> exact;
-        for (double dx : {0.01, 0.001, 0.0001})
-            for (double dz : {0.001, 0.0001})
-                for (const Vec3& n : normals)
-                    for (int k = 0; k < 4; ++k) {
-                        const Vec3 p{room.x0 - dx, room.y0 + room.side * (0.1 + 0.25 * k),
-                                     room.z - dz * (1 + 0.003 * k)};
-                        set.points.push_back({p, n});
-                        exact.push_back(room.exact(p, n));
-                    }
-        for (bool shafts : {true, false}) {
-            SensorOptions so;
-            so.shaft_culling = shafts;
-            const auto r = compute_sensors(*room.geo, {set}, {}, so);
-            for (size_t k = 0; k < exact.size(); ++k) {
-                ASSERT_GT(exact[k], 0.0);
-                EXPECT_NEAR(r[0][k].direct.g, exact[k], 1e-6 * exact[k])
-                    << "at " << set.points[k].position.x << " " << set.points[k].position.z
-                    << (in_ceiling ? " in a ceiling" : " floating") << ", shafts " << shafts;
+    for (double z : {2.45, 3.0})
+        for (bool in_ceiling : {true, false}) {
+            LampBesideTheCeiling room(z, in_ceiling);
+            SensorSet set;
+            set.name = "beside";
+            std::vector<double> exact;
+            for (double dx : {0.01, 0.001, 0.0001})
+                for (double dz : {1e-3, 1e-4, 1e-6})
+                    for (const Vec3& n : normals)
+                        for (int k = 0; k < 4; ++k) {
+                            const Vec3 p{room.x0 - dx, room.y0 + room.side * (0.1 + 0.25 * k),
+                                         room.z - dz * (1 + 0.003 * k)};
+                            set.points.push_back({p, n});
+                            exact.push_back(room.exact(p, n));
+                        }
+            for (bool shafts : {true, false}) {
+                SensorOptions so;
+                so.shaft_culling = shafts;
+                const auto r = compute_sensors(*room.geo, {set}, {}, so);
+                for (size_t k = 0; k < exact.size(); ++k) {
+                    ASSERT_GT(exact[k], 0.0);
+                    EXPECT_NEAR(r[0][k].direct.g, exact[k], 1e-6 * exact[k])
+                        << "at " << set.points[k].position.x << " " << set.points[k].position.y
+                        << " " << set.points[k].position.z
+                        << (in_ceiling ? " in a ceiling" : " floating") << ", shafts " << shafts;
+                }
             }
         }
-    }
 }

@@ -105,10 +105,11 @@ double DirectLight::group_visibility(const Group& g, const Vec3& p, const Vec3& 
 }
 
 void DirectLight::factors(const Vec3& p, const Vec3& n, int skip_region, uint64_t seed,
-                          int vis_rays, std::vector<std::pair<int, double>>& out,
-                          size_t* rays) const {
+                          int vis_rays, std::vector<std::pair<int, double>>& out, size_t* rays,
+                          const Vec3* from) const {
     const PatchMesh& m = geo_.mesh();
-    const bool unoccluded = (use_convexity_ && geo_.sees_all_unoccluded(p));
+    const Vec3 o = from ? *from : p;  // where the shadow rays leave
+    const bool unoccluded = (use_convexity_ && geo_.sees_all_unoccluded(o));
     size_t first = out.size();
     for (size_t gi = 0; gi < groups_.size(); ++gi) {
         const Group& g = groups_[gi];
@@ -124,15 +125,15 @@ void DirectLight::factors(const Vec3& p, const Vec3& n, int skip_region, uint64_
         }
         if (out.size() == start || unoccluded) continue;
         Box3 pb;
-        pb.extend(p);
+        pb.extend(o);
         if (shaft_clear(pb, g, skip_region)) continue;
-        if (certainly_blocked(pb, p, g, skip_region, rays)) {
+        if (certainly_blocked(pb, o, g, skip_region, rays)) {
             out.resize(start);
             continue;
         }
         bool agree;
         const uint64_t gseed = derive_key(seed, gi);
-        double v = group_visibility(g, p, n, gseed, 2 * vis_rays, agree);
+        double v = group_visibility(g, o, n, gseed, 2 * vis_rays, agree);
         if (rays) *rays += size_t(2 * vis_rays);
         if ((agree && !(confirm_hidden_ && v == 0)) || g.patches.size() == 1) {
             for (size_t k = start; k < out.size(); ++k) out[k].second *= v;
@@ -140,7 +141,7 @@ void DirectLight::factors(const Vec3& p, const Vec3& n, int skip_region, uint64_
         }
         // Penumbra: each patch of the group gets its own shadow rays.
         for (size_t k = start; k < out.size(); ++k) {
-            out[k].second *= visible_fraction(geo_, p, n, out[k].first, vis_rays,
+            out[k].second *= visible_fraction(geo_, o, n, out[k].first, vis_rays,
                                               derive_key(gseed ^ 1, uint64_t(out[k].first)));
             if (rays) *rays += size_t(vis_rays);
         }
@@ -314,10 +315,10 @@ double DirectLight::nearest_distance(const Vec3& p) const {
     return d;
 }
 
-Rgb DirectLight::irradiance(const Vec3& p, const Vec3& n, uint64_t seed, int vis_rays,
-                            size_t* rays) const {
+Rgb DirectLight::irradiance(const Vec3& p, const Vec3& n, uint64_t seed, int vis_rays, size_t* rays,
+                            const Vec3* from) const {
     std::vector<std::pair<int, double>> f;
-    factors(p, n, -1, seed, vis_rays, f, rays);
+    factors(p, n, -1, seed, vis_rays, f, rays, from);
     Rgb e(0.0);
     // E = sum_e M_e F_{dA->e} V_e: each emitter's exitance times its visible point-to-patch factor.
     for (auto& [j, v] : f) e += geo_.mesh().exitance[j] * v;

@@ -33,9 +33,14 @@ class DirectLight {
 
     // Appends (emitter patch, F_{p->e} V_e) for every emitter patch seen from the
     // point p with unit normal n. `skip_region` excludes the point's own region.
-    // `rays` counts shadow rays cast.
+    // `rays` counts shadow rays cast. The shadow rays leave from `from` when
+    // given (a sensor lying on a surface: SceneGeometry::sensor_origin), the
+    // closed forms are those of p itself: F varies as the height over an
+    // emitter's plane, and a sensor beside a lamp a micrometre under the
+    // ceiling that holds it would otherwise read F at epsilon() off.
     void factors(const Vec3& p, const Vec3& n, int skip_region, uint64_t seed, int vis_rays,
-                 std::vector<std::pair<int, double>>& out, size_t* rays = nullptr) const;
+                 std::vector<std::pair<int, double>>& out, size_t* rays = nullptr,
+                 const Vec3* from = nullptr) const;
 
     // For a receiver patch sampled at `points` (already pushed off the surface):
     // adds sum_k F_{p_k->e} V_k,e to acc[e] for every emitter patch e (touched
@@ -79,7 +84,7 @@ class DirectLight {
 
     // Irradiance sum_e M_e F_{p->e} V_e.
     Rgb irradiance(const Vec3& p, const Vec3& n, uint64_t seed, int vis_rays,
-                   size_t* rays = nullptr) const;
+                   size_t* rays = nullptr, const Vec3* from = nullptr) const;
 
   private:
     struct Group {

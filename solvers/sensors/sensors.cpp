@@ -83,10 +83,12 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
                 size_t local = 0;
                 for (size_t k = r.begin(); k != r.end(); ++k) {
                     if (stop_signal()) return;
-                    const Vec3 n = pts[k].normal, p = geo.sensor_origin(pts[k].position, n);
+                    // Rays leave from p (epsilon() off a surface the sensor lies on); the
+                    // closed forms are those of the sensor's own position x.
+                    const Vec3 n = pts[k].normal, x = pts[k].position, p = geo.sensor_origin(x, n);
                     const uint64_t seed = stream_key(opt.seed, Stream::SensorPoint, s, k);
                     SensorReading& out_k = out[s][k];
-                    out_k.direct = lights.irradiance(p, n, seed, opt.visibility_rays, &local);
+                    out_k.direct = lights.irradiance(x, n, seed, opt.visibility_rays, &local, &p);
                     if (B.empty()) continue;
                     Rgb ind(0.0);
                     if (geo.sees_all_unoccluded(p)) {
@@ -98,7 +100,7 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
                             if (reflected[j].is_zero()) continue;
                             const Vec3 tri[3] = {m.vertex(uint32_t(j), 0), m.vertex(uint32_t(j), 1),
                                                  m.vertex(uint32_t(j), 2)};
-                            ind += reflected[j] * point_to_polygon_factor(p, n, tri, 3);
+                            ind += reflected[j] * point_to_polygon_factor(x, n, tri, 3);
                         }
                     } else {
                         // Cosine-weighted gather: E = pi * mean(L) = mean(B) over pdf cos/pi, by
