@@ -43,6 +43,14 @@ void make_output_dir(const std::string& dir) {
     struct stat st;
     if (::stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
         throw InputError(dir + ": is not a directory");
+    const std::vector<std::string> left = remove_dead_staging(dir);
+    if (!left.empty()) {
+        std::string names;
+        for (const std::string& n : left) names += (names.empty() ? "" : ", ") + n;
+        std::fprintf(stderr, "radsim: %s: removed %s, left by %s that no longer exist%s\n",
+                     dir.c_str(), names.c_str(), left.size() == 1 ? "a run" : "runs",
+                     left.size() == 1 ? "s" : "");
+    }
 }
 
 namespace {

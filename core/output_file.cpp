@@ -1,12 +1,15 @@
 #include "core/output_file.h"
 
+#include <dirent.h>
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <climits>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -74,8 +77,51 @@ void write_file_atomic(const std::string& path, const std::string& data) {
     commit_file(tmp, path);
 }
 
+namespace {
+
+constexpr char kStagingPrefix[] = ".radsim-staging-";
+
+// The pid of a staging directory's name, or 0 when the name is not exactly
+// the prefix and a decimal pid.
+pid_t staging_pid(const std::string& name) {
+    const size_t n = sizeof kStagingPrefix - 1;
+    if (name.size() <= n || name.size() > n + 10 || name.compare(0, n, kStagingPrefix) != 0)
+        return 0;
+    long long pid = 0;
+    for (size_t i = n; i < name.size(); ++i) {
+        if (name[i] < '0' || name[i] > '9') return 0;
+        pid = pid * 10 + (name[i] - '0');
+    }
+    if (name[n] == '0' || pid > INT_MAX) return 0;  // not how the pid was written
+    return pid_t(pid);
+}
+
+}  // namespace
+
+std::vector<std::string> remove_dead_staging(const std::string& dir) {
+    std::vector<std::string> removed;
+    DIR* d = ::opendir(dir.c_str());
+    if (!d) return removed;
+    std::vector<std::string> dead;
+    while (const dirent* ent = ::readdir(d)) {
+        const std::string name = ent->d_name;
+        const pid_t pid = staging_pid(name);
+        if (pid <= 0 || pid == ::getpid()) continue;
+        struct stat st;
+        if (::lstat((dir + "/" + name).c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) continue;
+        if (::kill(pid, 0) != 0 && errno == ESRCH) dead.push_back(name);
+    }
+    ::closedir(d);
+    for (const std::string& name : dead) {
+        std::error_code ec;
+        std::filesystem::remove_all(dir + "/" + name, ec);  // does not follow links inside
+        if (!ec) removed.push_back(name);
+    }
+    return removed;
+}
+
 OutputSet::OutputSet(const std::string& dir)
-    : dir_(dir), staging_(dir + "/.radsim-staging-" + std::to_string(::getpid())) {
+    : dir_(dir), staging_(dir + "/" + kStagingPrefix + std::to_string(::getpid())) {
     std::error_code ec;
     std::filesystem::remove_all(staging_, ec);  // a set of this process that was never cleaned up
     if (::mkdir(staging_.c_str(), 0777) != 0)

@@ -19,6 +19,13 @@ void write_file_atomic(const std::string& path, const std::string& data);
 // directory inside `dir` (`.radsim-staging-<pid>/`), and commit() renames them
 // all into `dir` once every one is written. Until then `dir` keeps what it had;
 // a set destroyed uncommitted (a failure, a stop) removes its staging directory.
+// What runs killed outright (SIGKILL, a power cut) left in `dir`: the staging
+// directories `.radsim-staging-<pid>` whose process no longer exists (kill(pid,
+// 0) fails with ESRCH). Removes them and returns their names. Only entries of
+// exactly that name (the pid in decimal digits, no more) that are directories
+// themselves, not symbolic links, are touched; those of live processes stay.
+std::vector<std::string> remove_dead_staging(const std::string& dir);
+
 class OutputSet {
   public:
     explicit OutputSet(const std::string& dir);  // `dir` must exist

@@ -17,6 +17,7 @@
 #include <sstream>
 #include <thread>
 
+#include "core/output_file.h"
 #include "solvers/radiosity/radiosity_solver.h"
 #include "solvers/sensors/sensors.h"
 #include "test_util.h"
@@ -65,6 +66,65 @@ TEST(Determinism, SameSeedSameBytesForAnyThreadCount) {
     std::string d = ::testing::TempDir() + "det_d";
     ASSERT_EQ(run_quiet("solve " + scene + " --quiet --seed 6 --out " + d), 0);
     EXPECT_NE(slurp(a + "/sensors.csv"), slurp(d + "/sensors.csv"));
+}
+
+// A run killed outright (SIGKILL) leaves its staging directory
+// `.radsim-staging-<pid>/` in --out. The next run removes those whose process
+// is gone, says so in one line, and touches nothing else: not a live
+// process's (this test's own), not a name that only looks like one, not a
+// symbolic link of that name nor what it points to, not a file.
+TEST(KilledRun, StagingDirectoriesOfDeadProcessesAreRemovedAndNothingElse) {
+    namespace fs = std::filesystem;
+    const std::string dir = ::testing::TempDir() + "killed_run";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    auto dead_pid = [] {  // a child that has exited and been reaped
+        const pid_t pid = fork();
+        if (pid == 0) ::_exit(0);
+        int status = 0;
+        ::waitpid(pid, &status, 0);
+        return std::to_string(pid);
+    };
+    const std::string dead = dead_pid(), dead2 = dead_pid(), dead3 = dead_pid(),
+                      own = std::to_string(::getpid());
+    const std::string prefix = dir + "/.radsim-staging-";
+    fs::create_directories(prefix + dead + "/sub");
+    std::ofstream(prefix + dead + "/sensors.csv") << "half a file";
+    fs::create_directories(prefix + own);                     // live: kept
+    fs::create_directories(prefix + dead + "x");              // not the pattern
+    fs::create_directories(prefix + "0" + dead);              // not how a pid is written
+    fs::create_directories(dir + "/radsim-staging-" + dead);  // no dot
+    fs::create_directories(dir + "/target");
+    std::ofstream(dir + "/target/keep.txt") << "keep";
+    fs::create_directory_symlink(dir + "/target", prefix + dead2);  // a link: kept
+    std::ofstream(prefix + dead3) << "a file";                      // a file: kept
+    std::ofstream(dir + "/report.json") << "{}";
+
+    const std::vector<std::string> removed = remove_dead_staging(dir);
+    ASSERT_EQ(removed.size(), 1u);
+    EXPECT_EQ(removed[0], ".radsim-staging-" + dead);
+    EXPECT_FALSE(fs::exists(prefix + dead));
+    for (const std::string& kept :
+         {prefix + own, prefix + dead + "x", prefix + "0" + dead, dir + "/radsim-staging-" + dead,
+          dir + "/target/keep.txt", prefix + dead3, dir + "/report.json"})
+        EXPECT_TRUE(fs::exists(kept)) << kept;
+    EXPECT_TRUE(fs::is_symlink(prefix + dead2));
+
+    // A solve into the directory does the same and says so in one line on stderr.
+    fs::create_directories(prefix + dead);
+    const std::string err = ::testing::TempDir() + "killed_run_stderr.txt";
+    const std::string cmd = std::string(RADSIM_BINARY) + " solve " +
+                            test::source_path("data/furnace/scene.json") + " --quiet --out " + dir +
+                            " 2>" + err;
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    const std::string said = slurp(err);
+    EXPECT_EQ(std::count(said.begin(), said.end(), '\n'), 1) << said;
+    EXPECT_NE(said.find(".radsim-staging-" + dead), std::string::npos) << said;
+    EXPECT_FALSE(fs::exists(prefix + dead));
+    EXPECT_TRUE(fs::exists(prefix + own));
+    EXPECT_TRUE(fs::exists(dir + "/target/keep.txt"));
+    EXPECT_TRUE(fs::exists(dir + "/sensors.csv"));
+    fs::remove_all(dir);
 }
 
 class Interrupt : public ::testing::TestWithParam<int> {};
