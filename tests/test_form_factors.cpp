@@ -5,9 +5,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/progress.h"
 #include "core/sampling.h"
 #include "core/scene_reader.h"
 #include "solvers/geometry/point_polygon.h"
+#include "solvers/radiosity/form_factor_stages.h"
 #include "solvers/radiosity/form_factors.h"
 #include "solvers/radiosity/near_pairs.h"
 #include "solvers/radiosity/radiosity_solver.h"
@@ -464,4 +466,50 @@ TEST(FormFactors, NoRowOfARealExportSumsPastConservation) {
     EXPECT_EQ(eb.excess, 0.0);
     EXPECT_GE(eb.escaped, 0.0);
     EXPECT_LT(eb.rel_error, 1e-5);
+}
+
+// The command line's progress line (cli/progress_display.cpp) follows each
+// stage of the form factors to its end: every stage reports its own work and
+// ends with done == total. The rows no light reaches count as done (a dark
+// room here, a fifth of the FZK-Haus, whose line stopped at 80% for the
+// rest of the form factors); assembly and row balance, which reported nothing
+// (the last 7 s of 50 there), are stages of their own.
+TEST(FormFactors, EveryStageReportsItsWorkToTheEnd) {
+    Scene s;
+    const int wall = test::grey(s, "wall", 0.5), lamp = test::grey(s, "lamp", 0.0, 10.0);
+    s.add_box({0, 0, 0}, {2, 2, 2}, wall, true, "lit room");
+    s.add_polygon(test::rect_z(0.8, 0.8, 1.2, 1.2, 1.999, false, lamp));
+    s.add_box({3, 0, 0}, {5, 2, 2}, wall, true, "dark room");
+    MeshingOptions mo;
+    mo.max_patch_area = 0.1;
+    const PatchMesh mesh = mesh_scene(s, mo);
+    const SceneGeometry geo(mesh);
+    using namespace ff_detail;
+    FormFactorOptions opt;
+    FormFactors stats;  // as compute_form_factors drives the stages
+    stats.escape.assign(mesh.size(), 0.0);
+    stats.back.assign(mesh.size(), 0.0);
+    std::atomic<size_t> rays{0};
+    auto ended = [](const char* stage) {
+        EXPECT_STREQ(progress().stage.load(), stage);
+        EXPECT_GT(progress().total.load(), 0u) << stage;
+        EXPECT_EQ(progress().done.load(), progress().total.load()) << stage;
+    };
+    const RowKinds kinds = classify_rows(geo, opt, stats);
+    std::vector<std::vector<Entry>> entries = direct_pass(geo, opt, kinds, stats, rays);
+    ended("direct light");
+    HemisphereRows hemi = hemisphere_rows(geo, opt, kinds, 256, entries, stats, rays);
+    ended("form factors");
+    EXPECT_GT(stats.unlit_rows, mesh.size() / 3) << "the dark room has no rows";
+    SpMat G;
+    std::vector<uint8_t> closed;
+    assemble(mesh, 256, hemi.rows, hemi.computed, entries, G, closed);
+    ended("assembly");
+    balance_rows(mesh, opt, kinds, hemi.computed, 256, G, closed, stats);
+    ended("row balance");
+    EXPECT_LT(stats.balance_iterations, 50) << "converged early: the rest counted at once";
+    opt.balance = false;
+    progress_begin("before", 0);
+    balance_rows(mesh, opt, kinds, hemi.computed, 256, G, closed, stats);
+    ended("row balance");
 }

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "core/progress.h"
 #include "solvers/radiosity/form_factor_stages.h"
 
 namespace radsim::ff_detail {
@@ -34,8 +35,11 @@ void assemble(const PatchMesh& m, int rays_per_row, std::vector<std::vector<Hits
         return std::binary_search(r.begin(), r.end(), Hits{int(i), 0},
                                   [](const Hits& a, const Hits& b) { return a.col < b.col; });
     };
+    // Three passes over the rows (count, fill, sort), each row one unit of each.
+    progress_begin("assembly", 3 * n, "rows");
     std::vector<int64_t> start(n + 1, 0);
     for (size_t i = 0; i < n; ++i) {
+        if (i % 1024 == 0) progress_add(std::min<size_t>(1024, n - i));
         for (const Hits& h : rows[i])
             if (size_t(h.col) > i || !mirrored(i, h.col)) {
                 ++start[i + 1];
@@ -65,6 +69,7 @@ void assemble(const PatchMesh& m, int rays_per_row, std::vector<std::vector<Hits
             closed[size_t(k)] = f;
         };
         for (size_t i = 0; i < n; ++i) {
+            if (i % 1024 == 0) progress_add(std::min<size_t>(1024, n - i));
             for (const Hits& h : rows[i]) {
                 double v = weighted(i, h);
                 if (size_t(h.col) < i && mirrored(i, h.col)) continue;  // stored from row h.col
@@ -105,6 +110,7 @@ void assemble(const PatchMesh& m, int rays_per_row, std::vector<std::vector<Hits
             value[k] = row[q].v;
             closed[size_t(k)] = row[q].f;
         }
+        progress_add();
     });
 }
 

@@ -32,7 +32,11 @@ std::vector<std::vector<Entry>> direct_pass(const SceneGeometry& geo, const Form
             DirectLight::Scratch& a = accs.local();
             size_t local_rays = 0;
             for (size_t r = range.begin(); r != range.end(); ++r) {
-                if (kinds.emitter[r] || stop_signal()) continue;
+                if (stop_signal()) continue;
+                if (kinds.emitter[r]) {  // no direct entries of its own: done
+                    progress_add();
+                    continue;
+                }
                 // Receivers within a few of their own sizes of an emitter get 4x the
                 // points; where every emitter is far (the factor barely varies across
                 // the receiver) a quarter suffices.

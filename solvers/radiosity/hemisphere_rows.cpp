@@ -168,6 +168,9 @@ HemisphereRows hemisphere_rows(const SceneGeometry& geo, const FormFactorOptions
         for (int i : wave) computed[i] = 1;
     }
     for (size_t i = 0; i < n; ++i) ff.unlit_rows += !kinds.skip[i] && !computed[i];
+    // The rows no light reaches are done too: their probes decided them (on
+    // the FZK-Haus a fifth of the rows, and the line stopped at 80%).
+    progress_add(ff.unlit_rows);
     return out;
 }
 

@@ -6,6 +6,7 @@
 #include <map>
 
 #include "core/error.h"
+#include "core/progress.h"
 #include "solvers/radiosity/form_factor_stages.h"
 
 namespace radsim::ff_detail {
@@ -122,11 +123,15 @@ void cap_poor_rows(const PatchMesh& m, const std::vector<uint8_t>& computed,
 // Symmetric Sinkhorn scaling of the Monte Carlo entries (Knight 2008, "The
 // Sinkhorn-Knopp algorithm: convergence and applications"): d with
 // d_i sum_j G_ij d_j = t_i for the rows with a target, G <- D G D.
+constexpr int kSinkhornIterations = 50;
+
 void sinkhorn(size_t n, const std::vector<double>& target, const Rows& g,
               const std::vector<uint8_t>& closed, FormFactorStats& ff) {
     std::vector<double> d(n, 1.0);
-    for (int iter = 0; iter < 50; ++iter) {
+    int iter = 0;
+    for (; iter < kSinkhornIterations; ++iter) {
         check_stop();
+        progress_add();
         double worst = 0, err_sum = 0, target_sum = 0, change = 0;
         std::vector<double> nd = d;
         for (size_t i = 0; i < n; ++i) {
@@ -150,6 +155,7 @@ void sinkhorn(size_t n, const std::vector<double>& target, const Rows& g,
         // their targets (their scale factors clamp); the rest converge.
         if (worst < 1e-9 || ff.balance_mean_error < 1e-7 || change < 1e-9) break;
     }
+    progress_add(size_t(kSinkhornIterations - std::min(iter + 1, kSinkhornIterations)));
     for (size_t i = 0; i < n; ++i)
         for (int64_t k = g.outer[i]; k < g.outer[i + 1]; ++k)
             if (!closed[size_t(k)])
@@ -192,18 +198,29 @@ void balance_rows(const PatchMesh& m, const FormFactorOptions& opt, const RowKin
                   const std::vector<uint8_t>& closed, FormFactorStats& ff) {
     const size_t n = m.size();
     const Rows g{G.outerIndexPtr(), G.innerIndexPtr(), G.valuePtr()};
+    // Progress in passes over the matrix: the Sinkhorn iterations (at most
+    // kSinkhornIterations, the rest counted when it converges sooner) and the
+    // five passes around them (closed sums, caps, the scaling, the bound).
+    progress_begin("row balance", size_t(kSinkhornIterations) + 5, "passes");
     std::vector<double> closed_sum = closed_sums(g, n, closed);
     if (rescale_emitter_rows(m, opt, kinds, g, closed, ff)) closed_sum = closed_sums(g, n, closed);
     const std::vector<double> target = row_targets(m, computed, rays_per_row, closed_sum, ff);
+    progress_add();
     cap_poor_rows(m, computed, target, closed_sum, g, closed, ff);
+    progress_add();
     if (opt.balance) {
         sinkhorn(n, target, g, closed, ff);
+        progress_add();  // its scaling of G
         // The scaling G <- D G D lifts a capped row by its neighbours' factors
         // d_j (up to 4): cap it again. Its mirror entries only lower the
         // neighbours' rows, by at most what the cap removes.
         cap_poor_rows(m, computed, target, closed_sum, g, closed, ff);
+        progress_add();
+    } else {
+        progress_add(size_t(kSinkhornIterations) + 2);
     }
     bound_rows(m, g, ff);
+    progress_add();
 }
 
 }  // namespace radsim::ff_detail
