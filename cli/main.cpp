@@ -123,6 +123,8 @@ int main(int argc, char** argv) {
     view->add_option("--height", vopt.height, "screenshot height")->check(CLI::Range(16, 16384));
     view->add_flag("--log", vopt.log_scale, "logarithmic colour scale");
     view->add_flag("--edges", vopt.edges, "draw patch edges");
+    view->add_flag("--backfaces", vopt.backfaces,
+                   "draw back faces in magenta (default: culled, a cut-away of rooms)");
 
     try {
         app.parse(argc, argv);

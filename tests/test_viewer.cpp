@@ -14,6 +14,7 @@
 #include <vtkXMLPolyDataReader.h>
 #include <vtkXMLStructuredGridReader.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -58,6 +59,31 @@ PatchMesh test_mesh() {
     }
     m.reflectance = {Rgb(0.5), Rgb(0.5), Rgb(0.2, 0.4, 0.6)};
     m.exitance = {Rgb(0), Rgb(0), Rgb(10, 9, 8)};
+    m.build_vertex_adjacency();
+    return m;
+}
+// A unit square of two triangles facing down (-z), and with `twin` also the
+// same square facing up (a two-sided surface: each side's front lies on the
+// other's back).
+PatchMesh square_facing_down(bool twin) {
+    PatchMesh m;
+    m.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+    m.tri = {0, 2, 1, 0, 3, 2};
+    if (twin) m.tri.insert(m.tri.end(), {0, 1, 2, 0, 2, 3});
+    for (uint32_t p = 0; p < m.tri.size() / 3; ++p) {
+        const Vec3 a = m.vertex(p, 0), b = m.vertex(p, 1), c = m.vertex(p, 2);
+        const Vec3 n = cross(b - a, c - a);
+        m.centroid.push_back((a + b + c) / 3.0);
+        m.normal.push_back(normalize(n));
+        m.area.push_back(0.5 * length(n));
+        m.material.push_back(0);
+        m.region.push_back(0);
+        m.twin.push_back(-1);
+        m.is_twin.push_back(0);
+        m.geom_patch.push_back(p);
+        m.reflectance.push_back(Rgb(0.5));
+        m.exitance.push_back(Rgb(0));
+    }
     m.build_vertex_adjacency();
     return m;
 }
@@ -398,6 +424,53 @@ TEST_F(ViewerTest, ViewerScreenshot) {
     EXPECT_GT(bar.size(), 64u);
     // The camera looks at the model's centre, inside patch 2: not the background.
     EXPECT_NE(pixel(dims[0] / 2, dims[1] / 2), pixel(1, dims[1] - 2));
+}
+
+// Back faces under --backfaces: the viewer looks from above (frame_model), so
+// a square facing down is seen from behind. Culled by default (the pixel at
+// the centre is the background), magenta with --backfaces; a two-sided
+// square's front, which lies on its twin's back, still shows its own colour.
+TEST_F(ViewerTest, BackFacesInTheirOwnColour) {
+    const char* display = std::getenv("DISPLAY");
+    if (!display || !*display)
+        RADSIM_SKIP_UNLESS_REQUIRED("RADSIM_REQUIRE_DISPLAY",
+                                    "no DISPLAY: run under xvfb-run -a to test rendering");
+    auto centre = [&](bool twin, bool backfaces, bool edges) {
+        const PatchMesh m = square_facing_down(twin);
+        ViewOptions opt;
+        opt.file = path("square.vtp");
+        write_patches_vtp(opt.file, m, std::vector<Rgb>(m.size(), Rgb(3.0)),
+                          std::vector<Rgb>(m.size(), Rgb(6.0)));
+        opt.screenshot = path("square.png");
+        opt.width = 320;
+        opt.height = 240;
+        opt.backfaces = backfaces;
+        opt.edges = edges;
+        EXPECT_EQ(run_view(opt), 0);
+        vtkNew<vtkPNGReader> r;
+        r->SetFileName(opt.screenshot.c_str());
+        r->Update();
+        vtkImageData* img = r->GetOutput();
+        int dims[3];
+        img->GetDimensions(dims);
+        // The model's viewport is the left 86%: near its centre, off the square's
+        // diagonal (an edge between its triangles with --edges).
+        auto* p =
+            static_cast<uint8_t*>(img->GetScalarPointer(dims[0] * 43 / 100 - 20, dims[1] / 2, 0));
+        return std::make_tuple(int(p[0]), int(p[1]), int(p[2]));
+    };
+    const auto magenta =
+        std::make_tuple(int(255 * kBackFaceColour[0]), int(255 * kBackFaceColour[1]),
+                        int(255 * kBackFaceColour[2]));
+    EXPECT_EQ(centre(false, true, false), magenta);
+    EXPECT_EQ(centre(false, true, true), magenta) << "with the patch edges";
+    const auto culled = centre(false, false, false);
+    EXPECT_NE(culled, magenta);
+    // Culled: the dark grey-blue background, (54, 56, 66) at mid-height.
+    EXPECT_LT(std::max({std::get<0>(culled), std::get<1>(culled), std::get<2>(culled)}), 100);
+    const auto two_sided = centre(true, true, false);
+    EXPECT_NE(two_sided, magenta) << "a two-sided surface's front shows through its twin's back";
+    EXPECT_NE(two_sided, culled);
 }
 
 // The benchmarks' log-log chart: a PNG of the asked size with the series'

@@ -284,28 +284,27 @@ vtkSmartPointer<vtkLookupTable> make_lookup_table(vtkDataArray* a, bool log_scal
 // ---------------------------------------------------------------- picking
 
 // Ray–triangle intersection seen from the front only (Möller & Trumbore, "Fast,
-// minimum storage ray-triangle intersection", JGT 1997, with culling): the
-// ray parameter t of the hit, or -1. det > 0 exactly when the ray meets the
-// counter-clockwise (front) side.
-double hit_front(const Vec3& o, const Vec3& d, const Vec3& a, const Vec3& b, const Vec3& c) {
+// minimum storage ray-triangle intersection", JGT 1997, with culling), or from
+// either side when `both_sides`: the ray parameter t of the hit, or -1. det > 0
+// exactly when the ray meets the counter-clockwise (front) side.
+double hit_front(const Vec3& o, const Vec3& d, const Vec3& a, const Vec3& b, const Vec3& c,
+                 bool both_sides = false) {
     const Vec3 e1 = b - a, e2 = c - a, p = cross(d, e2);
     const double det = dot(e1, p);
-    if (!(det > 0)) return -1;
-    const Vec3 s = o - a;
-    const double u = dot(s, p);
-    if (u < 0 || u > det) return -1;
-    const Vec3 q = cross(s, e1);
-    const double v = dot(d, q);
-    if (v < 0 || u + v > det) return -1;
+    if (!(both_sides ? det != 0 : det > 0) || !std::isfinite(det)) return -1;
+    const Vec3 s = o - a, q = cross(s, e1);
+    const double u = dot(s, p) / det, v = dot(d, q) / det;
+    if (u < 0 || v < 0 || u + v > 1) return -1;
     return dot(e2, q) / det;
 }
 
 // The patch under display point (x, y), or -1: the nearest *front-facing*
-// triangle on the eye ray. Back faces are culled in the view (build_scene), so
-// a plain vtkCellPicker would return the invisible wall in front of a room's
-// interior; we test the locator's candidate cells along the ray ourselves.
+// triangle on the eye ray (of either side where back faces are shown). Back
+// faces are culled in the view (build_scene), so a plain vtkCellPicker would
+// return the invisible wall in front of a room's interior; we test the
+// locator's candidate cells along the ray ourselves.
 vtkIdType pick_patch(vtkRenderer* ren, vtkStaticCellLocator* locator, vtkPolyData* poly, int x,
-                     int y, double hit[3]) {
+                     int y, double hit[3], bool both_sides) {
     double ray[2][3];
     for (int k = 0; k < 2; ++k) {  // display depth 0 = near plane, 1 = far plane
         ren->SetDisplayPoint(x, y, k);
@@ -332,7 +331,7 @@ vtkIdType pick_patch(vtkRenderer* ren, vtkStaticCellLocator* locator, vtkPolyDat
             poly->GetPoint(ids[i], p);
             v[i] = {p[0], p[1], p[2]};
         }
-        const double t = hit_front(o, d, v[0], v[1], v[2]);
+        const double t = hit_front(o, d, v[0], v[1], v[2], both_sides);
         if (t >= 0 && t < best_t) {
             best_t = t;
             best = cell;
@@ -377,6 +376,7 @@ struct PickState {
     vtkPolyData* poly = nullptr;
     vtkSmartPointer<vtkStaticCellLocator> locator;
     int press[2] = {0, 0};
+    vtkActor* backs = nullptr;  // the back faces' actor (shown or not)
 };
 
 void on_left_button(vtkObject* caller, unsigned long event, void* client, void*) {
@@ -396,8 +396,19 @@ void on_left_button(vtkObject* caller, unsigned long event, void* client, void*)
         st->locator->BuildLocator();
     }
     double hit[3];
-    const vtkIdType cell = pick_patch(st->renderer, st->locator, st->poly, pos[0], pos[1], hit);
+    const vtkIdType cell = pick_patch(st->renderer, st->locator, st->poly, pos[0], pos[1], hit,
+                                      st->backs && st->backs->GetVisibility());
     if (cell >= 0) print_patch(st->poly, cell, hit);
+}
+
+// Key b shows or hides the back faces.
+void on_key(vtkObject* caller, unsigned long, void* client, void*) {
+    auto* iren = static_cast<vtkRenderWindowInteractor*>(caller);
+    auto* st = static_cast<PickState*>(client);
+    const char* key = iren->GetKeySym();
+    if (!key || std::strcmp(key, "b") != 0 || !st->backs) return;
+    st->backs->SetVisibility(!st->backs->GetVisibility());
+    iren->GetRenderWindow()->Render();
 }
 
 // ---------------------------------------------------------------- scene
@@ -412,9 +423,10 @@ void set_background(vtkRenderer* ren) {
     ren->SetBackground2(0.30, 0.32, 0.38);  // top
 }
 
-// Fills `ren` with the coloured mesh and `bar_ren` with its colour bar.
-void build_scene(vtkRenderer* ren, vtkRenderer* bar_ren, vtkPolyData* poly, vtkDataArray* array,
-                 const ViewOptions& opt) {
+// Fills `ren` with the coloured mesh and `bar_ren` with its colour bar;
+// returns the actor of the back faces (visible under opt.backfaces).
+vtkSmartPointer<vtkActor> build_scene(vtkRenderer* ren, vtkRenderer* bar_ren, vtkPolyData* poly,
+                                      vtkDataArray* array, const ViewOptions& opt) {
     auto lut = make_lookup_table(array, opt.log_scale);
     vtkNew<vtkPolyDataMapper> mapper;
     mapper->SetInputData(poly);
@@ -439,6 +451,29 @@ void build_scene(vtkRenderer* ren, vtkRenderer* bar_ren, vtkPolyData* poly, vtkD
         prop->SetLineWidth(1.0);
     }
     ren->AddActor(actor);
+
+    // The back faces, one flat colour, in an actor of their own that culls the
+    // fronts (a backface property would take the scalars' colour too). Pushed
+    // back in depth, so that a two-sided surface's front, which lies on its
+    // twin's back, wins.
+    vtkNew<vtkPolyDataMapper> back_mapper;
+    back_mapper->SetInputData(poly);
+    back_mapper->ScalarVisibilityOff();
+    back_mapper->SetResolveCoincidentTopologyToPolygonOffset();
+    back_mapper->SetRelativeCoincidentTopologyPolygonOffsetParameters(2, 2);
+    auto backs = vtkSmartPointer<vtkActor>::New();
+    backs->SetMapper(back_mapper);
+    vtkProperty* back_prop = backs->GetProperty();
+    back_prop->LightingOff();
+    back_prop->FrontfaceCullingOn();
+    back_prop->SetColor(kBackFaceColour[0], kBackFaceColour[1], kBackFaceColour[2]);
+    if (opt.edges) {
+        back_prop->EdgeVisibilityOn();
+        back_prop->SetEdgeColor(0.1, 0.1, 0.1);
+        back_prop->SetLineWidth(1.0);
+    }
+    backs->SetVisibility(opt.backfaces);
+    ren->AddActor(backs);
 
     vtkNew<vtkScalarBarActor> bar;
     bar->SetLookupTable(lut);
@@ -465,6 +500,7 @@ void build_scene(vtkRenderer* ren, vtkRenderer* bar_ren, vtkPolyData* poly, vtkD
     bar_ren->InteractiveOff();  // the trackball moves the model's camera only
     set_background(ren);
     set_background(bar_ren);
+    return backs;
 }
 
 // A 3/4 view from above (z up, as in the scene file's cameras): looking from
@@ -539,7 +575,7 @@ int run_view_unchecked(const ViewOptions& opt) {
     }
 
     vtkNew<vtkRenderer> ren, bar_ren;
-    build_scene(ren, bar_ren, poly, array, opt);
+    const vtkSmartPointer<vtkActor> backs = build_scene(ren, bar_ren, poly, array, opt);
     frame_model(ren, poly);
     vtkNew<vtkRenderWindow> win;
     win->SetDisplayId(x.display());
@@ -556,6 +592,7 @@ int run_view_unchecked(const ViewOptions& opt) {
     PickState pick;
     pick.renderer = ren;
     pick.poly = poly;
+    pick.backs = backs;
     vtkNew<vtkCallbackCommand> on_click;
     on_click->SetCallback(on_left_button);
     on_click->SetClientData(&pick);
@@ -564,9 +601,13 @@ int run_view_unchecked(const ViewOptions& opt) {
     on_click->PassiveObserverOn();
     iren->AddObserver(vtkCommand::LeftButtonPressEvent, on_click);
     iren->AddObserver(vtkCommand::LeftButtonReleaseEvent, on_click);
+    vtkNew<vtkCallbackCommand> on_b;
+    on_b->SetCallback(on_key);
+    on_b->SetClientData(&pick);
+    iren->AddObserver(vtkCommand::KeyPressEvent, on_b);
     std::printf(
         "radsim view: drag to rotate, right-drag or wheel to zoom, click a patch to "
-        "print its values, q to quit\n");
+        "print its values, b to show back faces (magenta) or not, q to quit\n");
     std::fflush(stdout);
     iren->Initialize();
     win->Render();

@@ -13,7 +13,14 @@ struct ViewOptions {
     int width = 1200, height = 900;
     bool log_scale = false;  // logarithmic colour scale
     bool edges = false;      // draw the patch edges
+    // Draw back faces in kBackFaceColour instead of culling them (the default
+    // cut-away): a surface wound the wrong way then shows in it.
+    bool backfaces = false;
 };
+
+// Back faces under ViewOptions::backfaces: magenta, a colour the turbo colour
+// scale never takes.
+constexpr double kBackFaceColour[3] = {1.0, 0.0, 1.0};
 
 // Returns the process exit status: 0 success; 2 the file, the array or the
 // display is unusable (one line on stderr says which and what to do); 1 any
