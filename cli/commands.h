@@ -15,7 +15,7 @@ struct CommonOptions {
     double memory_limit = 0;
     std::string checkpoint;
     // Command-line values that override the scene's settings (set flags only).
-    std::string solver;
+    std::string solver, mesh;
     double tolerance = 0, max_patch_area = 0;
     long long seed = -1;
     int threads = -1, rays_per_patch = 0, sensor_rays = 0, refine = -1;

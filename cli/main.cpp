@@ -29,6 +29,9 @@ void add_common(CLI::App* c, radsim::CommonOptions& o, std::string& memory) {
     c->add_option("--out", o.out, "output directory (default ./radsim-out/<scene name>)");
     c->add_option("--max-patch-area", o.max_patch_area, "largest patch area in m²")
         ->check(CLI::PositiveNumber);
+    c->add_option("--mesh", o.mesh,
+                  "uniform (patches of max_patch_area, stored form factors; the default) or "
+                  "hierarchical (refined where the light needs it, to the tolerance)");
     c->add_option("--seed", o.seed, "random seed (same seed and threads: same output)")
         ->check(CLI::NonNegativeNumber);
     c->add_option("--threads", o.threads, "worker threads (0: all cores)")

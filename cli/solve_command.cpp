@@ -123,6 +123,7 @@ std::string run_fingerprint(const PatchMesh& mesh, const Settings& settings, int
     mix(uint64_t(int64_t(settings.sensor_rays)));
     mix(matrix_free ? 1 : 0);
     mix(uint64_t(int64_t(settings.refine_passes)));
+    mix(settings.hierarchical ? 1 : 0);
     mix_double(settings.refine_threshold);
     char b[24];
     std::snprintf(b, sizeof b, "%016" PRIx64, h);
@@ -145,8 +146,20 @@ Scene load_scene(const CommonOptions& o) {
     if (!o.solver.empty() && !parse_solver(o.solver, st.solver))
         throw InputError("radsim: --solver: '" + o.solver + "' is not a solver (" + solver_names() +
                          ")");
-    if (o.tolerance > 0) st.tolerance = o.tolerance;
-    if (o.max_patch_area > 0) st.max_patch_area = o.max_patch_area;
+    if (o.tolerance > 0) {
+        st.tolerance = o.tolerance;
+        st.tolerance_given = true;
+    }
+    if (o.max_patch_area > 0) {
+        st.max_patch_area = o.max_patch_area;
+        st.max_patch_area_given = true;
+    }
+    if (!o.mesh.empty()) {
+        if (o.mesh != "uniform" && o.mesh != "hierarchical")
+            throw InputError("radsim: --mesh: '" + o.mesh +
+                             "' is not a mesh method (uniform, hierarchical)");
+        st.hierarchical = o.mesh == "hierarchical";
+    }
     if (o.seed >= 0) st.seed = uint64_t(o.seed);
     if (o.threads >= 0) st.threads = o.threads;
     if (o.rays_per_patch > 0) st.rays_per_patch = o.rays_per_patch;
@@ -157,7 +170,7 @@ Scene load_scene(const CommonOptions& o) {
         std::fprintf(stderr, "radsim: warning: %s\n", w.c_str());
     // Guard against a patch count no machine can hold.
     double patches = s.total_area() / st.max_patch_area;
-    if (patches > 5e7)
+    if (patches > 5e7 && !st.hierarchical)
         throw InputError((o.scene.empty() ? path : o.scene) + ": max_patch_area " +
                          csv_number(st.max_patch_area) + " m² would make about " +
                          csv_number(patches) + " patches (limit 5e7); raise it");
@@ -252,6 +265,25 @@ nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_loa
     rep["warnings"] = scene.warnings;
     rep["patches"] = r.mesh.size();
     rep["solver"] = solver_name(r.solution.method);
+    rep["mesh"] = r.hierarchical ? "hierarchical" : "uniform";
+    if (r.hierarchical) {
+        const HierarchicalStats& h = r.hierarchy;
+        rep["hierarchy"] = {{"input_elements", h.input_elements},
+                            {"clusters", h.clusters},
+                            {"nodes", h.nodes},
+                            {"leaves", h.leaves},
+                            {"links", h.links},
+                            {"cluster_links", h.cluster_links},
+                            {"partial_links", h.partial_links},
+                            {"shadow_refinements", h.shadow_refinements},
+                            {"links_estimated", h.links_estimated},
+                            {"passes", h.passes},
+                            {"link_memory_mb", h.link_bytes / 1e6},
+                            {"row_sum_min", h.row_sum_min},
+                            {"row_sum_mean", h.row_sum_mean},
+                            {"row_sum_max", h.row_sum_max},
+                            {"rows_over_one", h.rows_over_one}};
+    }
     rep["iterations"] = r.solution.iterations;
     rep["iterations_unit"] = iterations_unit(r.solution.method);
     rep["residual"] = r.solution.residual;

@@ -122,6 +122,8 @@ enum class Stream : uint64_t {
     SensorPoint,         // sensors: direct light and gather at a point (set, point)
     CameraSample,        // views: one camera sample (pixel, sample)
     PointSample,         // path-traced irradiance at a point (sample)
+    HierarchyLink,       // hierarchical radiosity: a link's visibility rays (receiver, source)
+    HierarchyProbe,      // hierarchical radiosity: escape probe rays of an input element
 };
 
 // A key derived from `key` for the index-th thing it decides for.

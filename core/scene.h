@@ -49,9 +49,15 @@ struct Camera {
 
 // Options that the scene's "settings" and the command line share.
 struct Settings {
-    double max_patch_area = 0.05;  // m²
+    double max_patch_area = 0.05;       // m²
+    bool max_patch_area_given = false;  // by the scene or the command line
+    // How the surfaces become patches: a uniform mesh of max_patch_area with a
+    // stored form-factor matrix, or a hierarchy refined where the light needs
+    // it (solvers/hierarchical/), max_patch_area only capping its input elements.
+    bool hierarchical = false;
     SolverMethod solver = SolverMethod::Shooting;
     double tolerance = 1e-4;
+    bool tolerance_given = false;
     uint64_t seed = 1;
     int threads = 0;  // 0: all cores
     int rays_per_patch =

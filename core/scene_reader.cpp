@@ -408,8 +408,18 @@ void read_camera(const Node& n, const std::string& name, Scene& scene, double un
 void read_settings(const Node& n, Settings& s) {
     n.expect_object({"max_patch_area", "solver", "tolerance", "seed", "threads", "rays_per_patch",
                      "sensor_rays", "max_iterations", "refine", "refine_threshold", "matrix_free",
-                     "comment"});
-    if (n.has("max_patch_area")) s.max_patch_area = n["max_patch_area"].positive();
+                     "mesh", "comment"});
+    if (n.has("max_patch_area")) {
+        s.max_patch_area = n["max_patch_area"].positive();
+        s.max_patch_area_given = true;
+    }
+    if (n.has("tolerance")) s.tolerance_given = true;
+    if (n.has("mesh")) {
+        const std::string m = n["mesh"].string();
+        if (m != "uniform" && m != "hierarchical")
+            n["mesh"].fail("'" + m + "' is not a mesh method (uniform, hierarchical)");
+        s.hierarchical = m == "hierarchical";
+    }
     if (n.has("solver")) {
         const std::string name = n["solver"].string();
         if (!parse_solver(name, s.solver))

@@ -58,7 +58,64 @@ void run_sensors(const Scene& scene, const RunOptions& opt, RunResult& r) {
 }
 }  // namespace
 
+// Hierarchical radiosity (solvers/hierarchical/): the input elements are a
+// coarse mesh, a tenth of the scene's size at most (under max_patch_area when
+// it is given); the hierarchy refines them to the tolerance; its leaves are
+// the patches the sensors and the writers read.
+void run_hierarchical(const Scene& scene, const RunOptions& opt, RunResult& r) {
+    const Settings& st = opt.settings;
+    auto refuse = [](const std::string& what) {
+        throw InputError("radsim: " + what +
+                         " is for a uniform mesh (--mesh uniform); a "
+                         "hierarchical mesh refines itself to the tolerance: drop it");
+    };
+    if (st.refine_passes > 0) refuse("--refine");
+    if (!opt.checkpoint.empty()) refuse("--checkpoint");
+    if (st.matrix_free) refuse("--matrix-free");
+    auto t = std::chrono::steady_clock::now();
+    Box3 box;
+    for (const InputPolygon& p : scene.polygons)
+        for (const Vec3& v : p.vertices) box.extend(v);
+    const double diag = box.empty() ? 1.0 : length(box.hi - box.lo);
+    MeshingOptions mo;
+    mo.max_patch_area = std::max(diag * diag / 100, 1e-12);
+    if (st.max_patch_area_given) mo.max_patch_area = std::min(mo.max_patch_area, st.max_patch_area);
+    PatchMesh coarse = mesh_scene(scene, mo, &r.mesh_stats);
+    r.timings.push_back({"mesh", since(t)});
+    check_stop();
+    t = std::chrono::steady_clock::now();
+    HierarchicalResult h;
+    {
+        SceneGeometry coarse_geometry(coarse);
+        HierarchicalOptions ho;
+        // The tolerance is the answer's target relative error: unless given,
+        // 1%, and not below 0.1% (the links' Monte Carlo visibility and the
+        // sensors' gather are not measured finer than that).
+        ho.tolerance = st.tolerance_given ? std::max(st.tolerance, 1e-3) : 1e-2;
+        ho.memory_limit = opt.memory_limit;
+        ho.seed = st.seed;
+        h = solve_hierarchical(coarse_geometry, ho);
+    }
+    r.timings.push_back({"form_factors", h.stats.link_seconds});
+    r.timings.push_back({"solve", h.stats.solve_seconds});
+    r.hierarchical = true;
+    r.hierarchy = h.stats;
+    r.rays += h.stats.rays;
+    r.mesh = std::move(h.leaves);
+    r.solution = std::move(h.solution);
+    r.energy = h.energy;
+    t = std::chrono::steady_clock::now();
+    r.geometry = std::make_unique<SceneGeometry>(r.mesh);
+    r.timings.push_back({"accelerator", since(t)});
+    check_stop();
+    run_sensors(scene, opt, r);
+}
+
 void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
+    if (opt.settings.hierarchical) {
+        run_hierarchical(scene, opt, r);
+        return;
+    }
     auto t = std::chrono::steady_clock::now();
     MeshingOptions mo;
     mo.max_patch_area = opt.settings.max_patch_area;

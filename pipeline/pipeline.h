@@ -10,6 +10,7 @@
 #include "meshing/adaptive_refine.h"
 #include "meshing/mesher.h"
 #include "solvers/geometry/scene_geometry.h"
+#include "solvers/hierarchical/hierarchical_solver.h"
 #include "solvers/radiosity/form_factors.h"
 #include "solvers/radiosity/matrix_free.h"
 #include "solvers/radiosity/orientation.h"
@@ -35,6 +36,8 @@ struct RunResult {
     MeshingStats mesh_stats;
     std::vector<RefineStats> refine_stats;  // one per adaptive pass
     bool matrix_free = false;               // solved without storing the form factors
+    bool hierarchical = false;              // mesh: the leaves of the hierarchy
+    HierarchicalStats hierarchy;
     std::unique_ptr<SceneGeometry> geometry;
     FormFactors ff;
     RadiositySolution solution;

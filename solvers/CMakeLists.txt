@@ -1,6 +1,7 @@
 # The solvers, one library per family; each links only the families below it,
 # so a dependency the wrong way round fails to link:
 #   geometry <- lights <- radiosity <- sensors
+#                          radiosity <- hierarchical
 #   geometry <- lights <- views
 add_library(radsim_geometry geometry/scene_geometry.cpp geometry/visibility.cpp geometry/shaft.cpp
             geometry/occluder.cpp)
@@ -18,9 +19,14 @@ target_link_libraries(radsim_radiosity PUBLIC radsim_lights Eigen3::Eigen PRIVAT
 add_library(radsim_sensors sensors/sensors.cpp)
 target_link_libraries(radsim_sensors PUBLIC radsim_radiosity PRIVATE radsim_warnings)
 
+# Hierarchical radiosity with clustering: the same geometry layer, its own element tree.
+add_library(radsim_hierarchical hierarchical/hierarchy.cpp hierarchical/link_estimate.cpp
+            hierarchical/hierarchical_solver.cpp)
+target_link_libraries(radsim_hierarchical PUBLIC radsim_radiosity PRIVATE radsim_warnings)
+
 add_library(radsim_views views/path_tracer.cpp views/final_gather.cpp)
 target_link_libraries(radsim_views PUBLIC radsim_lights PRIVATE radsim_warnings)
 
 # All of them, for the pipeline and the tests.
 add_library(radsim_solvers INTERFACE)
-target_link_libraries(radsim_solvers INTERFACE radsim_sensors radsim_views)
+target_link_libraries(radsim_solvers INTERFACE radsim_sensors radsim_hierarchical radsim_views)

@@ -131,6 +131,41 @@ TEST(Cli, SolveFurnaceWritesTheSpecFiles) {
     EXPECT_NE(html.str().find("Energy balance"), std::string::npos);
 }
 
+// --mesh hierarchical: the furnace's exact irradiance through the whole
+// command (hierarchy, leaves as patches, sensors), the report's hierarchy,
+// and what it refuses.
+TEST(Cli, SolveHierarchicalFurnace) {
+    std::string out = ::testing::TempDir() + "furnace_hier";
+    const std::string scene = test::source_path("data/furnace/scene.json");
+    Proc r =
+        run("solve " + scene + " --mesh hierarchical --tolerance 1e-2 --out " + out + " --quiet");
+    ASSERT_EQ(r.status, 0) << r.err;
+    std::ifstream rep(out + "/report.json");
+    nlohmann::json j = nlohmann::json::parse(rep);
+    EXPECT_EQ(j["mesh"], "hierarchical");
+    EXPECT_EQ(j["patches"], j["hierarchy"]["leaves"]);
+    EXPECT_GT(j["hierarchy"]["links"].get<double>(), 0);
+    EXPECT_LT(j["energy"]["balance_rel_error"].get<double>(), 1e-2);
+    std::ifstream csv(out + "/sensors.csv");
+    std::string row;
+    std::getline(csv, row);
+    int rows = 0;
+    while (std::getline(csv, row)) {
+        const double lux = std::stod(row.substr(row.rfind(',') + 1));
+        EXPECT_NEAR(lux, 2.0 * 179, 2.0 * 179 * 1e-2) << row;
+        ++rows;
+    }
+    EXPECT_GT(rows, 0);
+    for (const char* bad : {" --mesh hierarchical --refine 1", " --mesh hierarchical --matrix-free",
+                            " --mesh fine"}) {
+        Proc b = run("solve " + scene + bad + " --out " + out + "_bad --quiet");
+        EXPECT_EQ(b.status, 2) << bad << ": " << b.err;
+        EXPECT_NE(b.err.find("--"), std::string::npos) << b.err;
+        EXPECT_EQ(std::count(b.err.begin(), b.err.end(), '\n'), 1) << b.err;
+        EXPECT_FALSE(exists(out + "_bad/report.json"));
+    }
+}
+
 TEST(Cli, RenderBothMethodsWriteLinearAndDisplayImages) {
     // Furnace: every pixel sees radiance B/pi = 2/pi W/(m²·sr) exactly.
     for (const char* method : {"gather", "path", "radiosity"}) {

@@ -1,0 +1,551 @@
+#include "solvers/hierarchical/hierarchical_solver.h"
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <unordered_map>
+
+#include "core/check.h"
+#include "core/error.h"
+#include "core/progress.h"
+#include "core/sampling.h"
+#include "solvers/hierarchical/hierarchy.h"
+#include "solvers/hierarchical/link_estimate.h"
+
+namespace radsim {
+
+namespace {
+double grey(const Rgb& c) { return c.sum() / 3; }
+
+// What the oracle decided for a link (held in Link::checked until the round ends).
+enum Decision : uint8_t { kUnchecked = 0, kKeep = 1, kSplitReceiver = 2, kSplitSource = 3, kDrop = 4 };
+
+class HierarchicalSolver {
+  public:
+    HierarchicalSolver(const SceneGeometry& geo, const HierarchicalOptions& opt)
+        : geo_(geo), h_(geo.mesh()), opt_(opt) {
+        eps_ = opt.tolerance;
+        min_area_ = opt.min_area > 0 ? opt.min_area : 1e-8 * geo.diagonal() * geo.diagonal();
+        solve_tolerance_ = opt.solve_tolerance > 0 ? opt.solve_tolerance : opt.tolerance / 20;
+    }
+    HierarchicalResult run();
+
+  private:
+    size_t roots() const { return h_.input_elements(); }
+    template <class F>
+    void for_children(uint32_t n, F&& f) const {
+        const HNode& k = h_.nodes[n];
+        if (k.cluster && k.children == 0)
+            for (uint32_t i = k.first; i < k.last; ++i) f(uint32_t(h_.order[i]));
+        else
+            for (uint32_t c = k.child; c < k.child + k.children; ++c) f(c);
+    }
+    void grow();
+    uint8_t decide(uint32_t p, const Link& l) const;
+    size_t refine();
+    double sweep();
+    Rgb push_pull(uint32_t n, const Rgb& above, double& change);
+    void pull_clusters();
+    void update_floor();
+    double probe_escape();
+    void export_leaves(HierarchicalResult& out) const;
+    void row_sums();
+    void check_memory();
+
+    const SceneGeometry& geo_;
+    Hierarchy h_;
+    HierarchicalOptions opt_;
+    // The oracle's constants (measured on the closed box and the Cornell box;
+    // docs/accuracy.md): links below a 16th of the receiver's radiosity share
+    // an absolute bound, the kernel's variation across a receiver may be 4x
+    // the tolerance, and receivers below a 64th of their input element carry
+    // errors in proportion to their area.
+    double small_share_ = 1.0 / 16, across_factor_ = 4, small_area_ = 1.0 / 64;
+    double eps_ = 1e-2, min_area_ = 0, solve_tolerance_ = 1e-3, floor_ = 0, emitted_ = 0;
+    std::vector<Rgb> B_, own_, leaf_irradiance_;
+    std::vector<float> bmax_, bmin_;
+    HierarchicalStats stats_;
+    std::vector<double> history_;
+};
+
+// New nodes (from splits) start from their parent's radiosity.
+void HierarchicalSolver::grow() {
+    const size_t old = B_.size(), n = h_.nodes.size();
+    B_.resize(n);
+    own_.resize(n);
+    leaf_irradiance_.resize(n);
+    bmax_.resize(n);
+    bmin_.resize(n);
+    for (size_t i = old; i < n; ++i) {
+        const uint32_t parent = h_.nodes[i].parent;
+        if (parent == kNoNode || i < roots()) continue;
+        B_[i] = B_[parent];
+        leaf_irradiance_[i] = leaf_irradiance_[parent];
+        bmax_[i] = bmax_[parent];
+        bmin_[i] = bmin_[parent];
+    }
+}
+
+uint8_t HierarchicalSolver::decide(uint32_t p, const Link& l) const {
+    const HNode& r = h_.nodes[p];
+    const HNode& q = h_.nodes[l.src];
+    if (q.cluster && h_.holds(l.src, r.root)) return kSplitSource;
+    if (l.F == 0 && l.err == 0) return kDrop;
+    const double rho = grey(h_.reflectance(p));
+    if (rho <= 0) return kKeep;  // a black receiver's radiosity does not depend on it
+    // The error the link puts into B_p, against its share: relative to its
+    // own contribution rho F B_q (so that the receiver's errors sum to at
+    // most eps of what it reflects), or, for links too small to matter, a
+    // small share of eps (B_p + floor). The kernel's variation across the
+    // receiver is held to a looser bound: pushed down as one mean, it errs
+    // both ways over the receiver and averages out in what sees it.
+    const double hi = bmax_[l.src], lo = bmin_[l.src];
+    const double across = double(l.err_receiver), rest = double(l.err) - across;
+    const double share = std::max(rho * double(l.F) * grey(B_[l.src]),
+                                  (grey(B_[p]) + floor_) * small_share_);
+    const double error_mean = rho * (rest * hi + double(l.F) * (hi - lo));
+    const double error_across = rho * across * hi;
+    // Below a 64th of its input element, a receiver's share of what any
+    // sensor or image sees shrinks with its area (Hanrahan et al.'s BFA
+    // criterion), and so the error it may carry grows: refinement by a
+    // shared edge, where the kernel stays steep at every scale, ends.
+    const double small = h_.nodes[size_t(r.root)].area * small_area_;
+    const double tol = eps_ * share * std::max(1.0, small / r.area);
+    if (error_mean <= tol && error_across <= across_factor_ * tol) return kKeep;
+    const bool split_receiver = r.level < opt_.max_level && r.area * 0.25 >= min_area_;
+    const bool split_source =
+        q.cluster || (q.level < opt_.max_level && q.area * 0.25 >= min_area_);
+    // Split the side whose variation dominates the error: the kernel's across
+    // the receiver (the receiver), else the source's own (the source; for a
+    // partly visible pair, the larger of the two).
+    const double size_r = std::sqrt(r.area), size_q = q.cluster ? 2 * q.radius : std::sqrt(q.area);
+    bool receiver_first = error_across / across_factor_ > error_mean;
+    if (l.partial && across <= rest) receiver_first = size_r > size_q;
+    if (receiver_first && split_receiver) return kSplitReceiver;
+    if (split_source) return kSplitSource;
+    if (split_receiver) return kSplitReceiver;
+    return kKeep;
+}
+
+size_t HierarchicalSolver::refine() {
+    size_t changed = 0;
+    tbb::enumerable_thread_specific<LinkCounters> counters;
+    for (;;) {
+        check_stop();
+        // 1. The oracle on every link not yet accepted (parallel over receivers).
+        const size_t n = h_.nodes.size();
+        std::vector<uint8_t> busy(n, 0);
+        tbb::enumerable_thread_specific<std::vector<uint32_t>> to_split;
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 256), [&](const auto& range) {
+            check_stop();  // a stop request ends the run within a second
+            auto& split = to_split.local();
+            for (size_t p = range.begin(); p < range.end(); ++p) {
+                for (Link& l : h_.nodes[p].links) {
+                    if (l.checked != kUnchecked) continue;
+                    l.checked = decide(uint32_t(p), l);
+                    if (l.checked == kKeep) continue;
+                    busy[p] = 1;
+                    if (l.checked == kSplitReceiver) split.push_back(uint32_t(p));
+                    if (l.checked == kSplitSource && !h_.nodes[l.src].cluster)
+                        split.push_back(l.src);
+                }
+            }
+        });
+        std::vector<uint32_t> work;
+        for (size_t p = 0; p < n; ++p)
+            if (busy[p]) work.push_back(uint32_t(p));
+        if (work.empty()) break;
+        // 2. Split what the links need, in a fixed order.
+        std::vector<uint32_t> split;
+        for (auto& s : to_split) split.insert(split.end(), s.begin(), s.end());
+        std::sort(split.begin(), split.end());
+        split.erase(std::unique(split.begin(), split.end()), split.end());
+        for (uint32_t id : split) h_.split(id);
+        grow();
+        // 3. Replace each refined link by the links of its children (parallel
+        // over receivers). Links moved to a receiver's children are appended
+        // afterwards, sorted, so the result is the same for any thread count.
+        struct Moved {
+            uint32_t target;
+            Link link;
+        };
+        tbb::enumerable_thread_specific<std::vector<Moved>> moved;
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, work.size(), 16), [&](const auto& range) {
+            check_stop();
+            auto& out = moved.local();
+            LinkCounters& count = counters.local();
+            for (size_t w = range.begin(); w < range.end(); ++w) {
+                const uint32_t p = work[w];
+                std::vector<Link> kept, added;
+                for (const Link& l : h_.nodes[p].links) {
+                    if (l.checked == kKeep) {
+                        kept.push_back(l);
+                        continue;
+                    }
+                    if (l.checked == kDrop) continue;
+                    count.shadow_splits += l.partial;
+                    if (l.checked == kSplitReceiver) {
+                        const HNode& r = h_.nodes[p];
+                        for (uint32_t c = r.child; c < r.child + r.children; ++c)
+                            out.push_back({c, estimate_link(h_, geo_, c, l.src, opt_.seed, count)});
+                    } else {
+                        for_children(l.src, [&](uint32_t s) {
+                            added.push_back(estimate_link(h_, geo_, p, s, opt_.seed, count));
+                        });
+                    }
+                }
+                for (const Link& l : added)
+                    if (l.F != 0 || l.err != 0) kept.push_back(l);
+                h_.nodes[p].links = std::move(kept);
+            }
+        });
+        std::vector<Moved> all;
+        for (auto& m : moved) all.insert(all.end(), m.begin(), m.end());
+        std::sort(all.begin(), all.end(), [](const Moved& a, const Moved& b) {
+            return a.target < b.target || (a.target == b.target && a.link.src < b.link.src);
+        });
+        for (const Moved& m : all)
+            if (m.link.F != 0 || m.link.err != 0) h_.nodes[m.target].links.push_back(m.link);
+        changed += work.size();
+        progress_add(work.size());
+        check_memory();
+    }
+    for (const LinkCounters& c : counters) {
+        stats_.rays += c.rays;
+        stats_.links_estimated += c.links;
+        stats_.shadow_refinements += c.shadow_splits;
+    }
+    return changed;
+}
+
+// The irradiance gathered by n and its ancestors (`above`) goes down to the
+// leaves, B = E + rho H there, and area-weighted means come back up
+// (Hanrahan et al. 1991, PushPullRad). Returns n's radiosity; `change` gets
+// the leaves' sum of A |B_new - B_old|.
+Rgb HierarchicalSolver::push_pull(uint32_t n, const Rgb& above, double& change) {
+    const HNode& k = h_.nodes[n];
+    const Rgb H = above + own_[n];
+    Rgb b;
+    if (k.children == 0) {
+        b = h_.exitance(n) + h_.reflectance(n) * H;
+        leaf_irradiance_[n] = H;
+        change += k.area * grey(Rgb(std::fabs(b.r - B_[n].r), std::fabs(b.g - B_[n].g),
+                                    std::fabs(b.b - B_[n].b)));
+        bmax_[n] = bmin_[n] = float(grey(b));
+    } else {
+        float hi = 0, lo = HUGE_VALF;
+        for (uint32_t c = k.child; c < k.child + k.children; ++c) {
+            b += push_pull(c, H, change) * (h_.nodes[c].area / k.area);
+            hi = std::max(hi, bmax_[c]);
+            lo = std::min(lo, bmin_[c]);
+        }
+        bmax_[n] = hi;
+        bmin_[n] = lo;
+    }
+    B_[n] = b;
+    return b;
+}
+
+// Clusters: area-weighted means of their children, children first.
+void HierarchicalSolver::pull_clusters() {
+    for (uint32_t c = uint32_t(roots() + h_.clusters()); c-- > uint32_t(roots());) {
+        const HNode& k = h_.nodes[c];
+        Rgb b;
+        float hi = 0, lo = HUGE_VALF;
+        for_children(c, [&](uint32_t s) {
+            b += B_[s] * h_.nodes[s].area;
+            hi = std::max(hi, bmax_[s]);
+            lo = std::min(lo, bmin_[s]);
+        });
+        B_[c] = k.area > 0 ? b / k.area : Rgb(0.0);
+        bmax_[c] = hi;
+        bmin_[c] = lo;
+    }
+}
+
+// One Jacobi sweep on the links: every node gathers from the current
+// radiosities, then push-pull. Returns the relative change, sum A |dB| over
+// the emitted power.
+double HierarchicalSolver::sweep() {
+    const size_t n = h_.nodes.size();
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 512), [&](const auto& range) {
+        for (size_t p = range.begin(); p < range.end(); ++p) {
+            Rgb s;
+            for (const Link& l : h_.nodes[p].links) s += B_[l.src] * double(l.F);
+            own_[p] = s;
+        }
+    });
+    std::vector<double> change(roots(), 0.0);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, roots(), 64), [&](const auto& range) {
+        for (size_t r = range.begin(); r < range.end(); ++r)
+            push_pull(uint32_t(r), Rgb(0.0), change[r]);
+    });
+    pull_clusters();
+    double total = 0;
+    for (double c : change) total += c;
+    return total / emitted_;
+}
+
+void HierarchicalSolver::update_floor() {
+    double ab = 0, a = 0;
+    for (size_t r = 0; r < roots(); ++r) {
+        ab += h_.nodes[r].area * grey(B_[r]);
+        a += h_.nodes[r].area;
+    }
+    floor_ = a > 0 ? opt_.floor_fraction * ab / a : 0;
+}
+
+// Independent of the links: the share of each input element's light that
+// leaves the scene, by 16 cosine-distributed rays from it.
+double HierarchicalSolver::probe_escape() {
+    constexpr int kRays = 16;
+    std::vector<double> escaped(roots(), 0.0);
+    tbb::enumerable_thread_specific<uint64_t> rays(0);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, roots(), 64), [&](const auto& range) {
+        for (size_t r = range.begin(); r < range.end(); ++r) {
+            const double power = h_.nodes[r].area * grey(B_[r]);
+            if (!(power > 0)) continue;
+            const Scramble2 s = scrambles(stream_key(opt_.seed, Stream::HierarchyProbe, r));
+            const Vec3 n = h_.coarse().normal[r];
+            int miss = 0;
+            for (int k = 0; k < kRays; ++k) {
+                double u1, u2;
+                sample_02(uint32_t(k), s, u1, u2);
+                const Vec3 x = geo_.sample_point(int(r), u1, u2);
+                double w1, w2;
+                sample_02(uint32_t(k), scrambles(derive_key(s.first, s.second)), w1, w2);
+                const Ray ray{geo_.offset(x, int(r)), to_world(sample_cosine_hemisphere(w1, w2), n)};
+                miss += geo_.trace(ray) == SceneGeometry::kMiss;
+            }
+            rays.local() += kRays;
+            escaped[r] = power * miss / kRays;
+        }
+    });
+    for (uint64_t k : rays) stats_.rays += k;
+    double total = 0;
+    for (double e : escaped) total += e;
+    return total;
+}
+
+// Nodes and their state, and the links: stop before the machine would.
+void HierarchicalSolver::check_memory() {
+    if (!(opt_.memory_limit > 0)) return;
+    size_t links = 0;
+    for (const HNode& k : h_.nodes) links += k.links.capacity();
+    const double bytes = double(h_.nodes.size()) * double(sizeof(HNode) + 3 * sizeof(Rgb) + 8) +
+                         double(links) * double(sizeof(Link));
+    if (bytes > opt_.memory_limit)
+        throw LimitError("the hierarchy's " + std::to_string(h_.nodes.size()) + " elements and " +
+                         std::to_string(links) + " links need about " +
+                         std::to_string(int64_t(bytes / 1e6)) + " MB, over the memory limit of " +
+                         std::to_string(int64_t(opt_.memory_limit / 1e6)) +
+                         " MB: raise --tolerance or --memory-limit");
+}
+
+void HierarchicalSolver::row_sums() {
+    double lo = HUGE_VAL, hi = 0, sum = 0, area = 0;
+    size_t over = 0;
+    std::vector<std::pair<uint32_t, double>> stack;
+    for (size_t r = 0; r < roots(); ++r) {
+        stack.push_back({uint32_t(r), 0.0});
+        while (!stack.empty()) {
+            auto [n, above] = stack.back();
+            stack.pop_back();
+            const HNode& k = h_.nodes[n];
+            double f = above;
+            for (const Link& l : k.links) f += double(l.F);
+            if (k.children == 0) {
+                lo = std::min(lo, f);
+                hi = std::max(hi, f);
+                sum += k.area * f;
+                area += k.area;
+                over += f > 1 + opt_.tolerance;
+                continue;
+            }
+            for (uint32_t c = k.child; c < k.child + k.children; ++c) stack.push_back({c, f});
+        }
+    }
+    stats_.row_sum_min = area > 0 ? lo : 0;
+    stats_.row_sum_max = hi;
+    stats_.row_sum_mean = area > 0 ? sum / area : 0;
+    stats_.rows_over_one = over;
+}
+
+void HierarchicalSolver::export_leaves(HierarchicalResult& out) const {
+    const PatchMesh& c = h_.coarse();
+    PatchMesh& m = out.leaves;
+    std::vector<uint32_t> patch_of(h_.nodes.size(), kNoNode);
+    std::vector<uint32_t> leaves;
+    std::vector<uint32_t> stack;
+    for (size_t r = 0; r < roots(); ++r) {
+        stack.push_back(uint32_t(r));
+        while (!stack.empty()) {
+            const uint32_t n = stack.back();
+            stack.pop_back();
+            const HNode& k = h_.nodes[n];
+            if (k.children == 0) {
+                patch_of[n] = uint32_t(leaves.size());
+                leaves.push_back(n);
+                continue;
+            }
+            for (uint32_t ch = k.child + k.children; ch-- > k.child;) stack.push_back(ch);
+        }
+    }
+    // Vertices shared within a region and side (exact midpoints meet bit for bit).
+    struct Key {
+        int region;
+        uint8_t twin;
+        double x, y, z;
+        bool operator==(const Key& o) const {
+            return region == o.region && twin == o.twin && x == o.x && y == o.y && z == o.z;
+        }
+    };
+    struct KeyHash {
+        size_t operator()(const Key& k) const {
+            uint64_t h = mix64(uint64_t(k.region) * 2 + k.twin);
+            for (double v : {k.x, k.y, k.z}) {
+                uint64_t bits;
+                std::memcpy(&bits, &v, sizeof bits);
+                h = mix64(h ^ bits);
+            }
+            return size_t(h);
+        }
+    };
+    std::unordered_map<Key, uint32_t, KeyHash> vertex_of;
+    const size_t nl = leaves.size();
+    m.tri.reserve(3 * nl);
+    for (uint32_t n : leaves) {
+        const HNode& k = h_.nodes[n];
+        const size_t r = size_t(k.root);
+        for (int j = 0; j < 3; ++j) {
+            const Key key{c.region[r], c.is_twin[r], k.v[j].x, k.v[j].y, k.v[j].z};
+            auto [it, fresh] = vertex_of.emplace(key, uint32_t(m.positions.size()));
+            if (fresh) m.positions.push_back(k.v[j]);
+            m.tri.push_back(it->second);
+        }
+        m.centroid.push_back(k.centre);
+        m.normal.push_back(c.normal[r]);
+        m.area.push_back(k.area);
+        m.reflectance.push_back(c.reflectance[r]);
+        m.exitance.push_back(c.exitance[r]);
+        m.material.push_back(c.material[r]);
+        m.region.push_back(c.region[r]);
+        m.is_twin.push_back(c.is_twin[r]);
+        m.twin.push_back(k.twin != kNoNode ? int(patch_of[k.twin]) : -1);
+    }
+    for (size_t p = 0; p < nl; ++p)
+        if (!m.is_twin[p]) m.geom_patch.push_back(uint32_t(p));
+    m.region_rings = c.region_rings;
+    m.build_vertex_adjacency();
+
+    RadiositySolution& s = out.solution;
+    s.radiosity.resize(nl);
+    s.irradiance.resize(nl);
+    for (size_t p = 0; p < nl; ++p) {
+        s.radiosity[p] = B_[leaves[p]];
+        s.irradiance[p] = leaf_irradiance_[leaves[p]];
+    }
+}
+
+HierarchicalResult HierarchicalSolver::run() {
+    HierarchicalResult out;
+    stats_.input_elements = roots();
+    stats_.clusters = h_.clusters();
+    grow();
+    for (size_t r = 0; r < roots(); ++r) {
+        B_[r] = h_.exitance(uint32_t(r));
+        bmax_[r] = bmin_[r] = float(grey(B_[r]));
+        emitted_ += h_.nodes[r].area * grey(B_[r]);
+    }
+    pull_clusters();
+    // Every input element first gathers from everything: the root cluster.
+    // (The root cluster holds every element, so the oracle splits it at once.)
+    if (emitted_ > 0 && opt_.clustering)
+        for (size_t r = 0; r < roots(); ++r) h_.nodes[r].links.push_back(Link{h_.top()});
+    if (emitted_ > 0 && !opt_.clustering) {
+        tbb::enumerable_thread_specific<LinkCounters> counters;
+        tbb::parallel_for(size_t(0), roots(), [&](size_t r) {
+            for (size_t q = 0; q < roots(); ++q) {
+                if (q == r) continue;
+                Link l = estimate_link(h_, geo_, uint32_t(r), uint32_t(q), opt_.seed,
+                                       counters.local());
+                if (l.F != 0 || l.err != 0) h_.nodes[r].links.push_back(l);
+            }
+        });
+        for (const LinkCounters& c : counters) stats_.rays += c.rays;
+    }
+    out.solution.method = SolverMethod::Jacobi;
+    bool converged = emitted_ <= 0;
+    double change = 0;
+    progress_begin("hierarchy", 0, "links refined");
+    for (int pass = 0; emitted_ > 0 && pass < opt_.max_passes; ++pass) {
+        auto t0 = std::chrono::steady_clock::now();
+        const size_t changed = refine();
+        auto t1 = std::chrono::steady_clock::now();
+        stats_.link_seconds += std::chrono::duration<double>(t1 - t0).count();
+        ++stats_.passes;
+        if (pass > 0 && changed == 0) break;
+        // Solve on the links: Jacobi sweeps with push-pull, from the last pass's answer.
+        converged = false;
+        for (int s = 0; s < opt_.max_sweeps; ++s) {
+            check_stop();
+            change = sweep();
+            history_.push_back(change);
+            ++stats_.sweeps;
+            progress_residual(change, solve_tolerance_);
+            if (change <= solve_tolerance_) {
+                converged = true;
+                break;
+            }
+        }
+        stats_.solve_seconds +=
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+        update_floor();
+        for (HNode& k : h_.nodes)
+            for (Link& l : k.links) l.checked = kUnchecked;
+    }
+    // Statistics.
+    stats_.nodes = h_.nodes.size();
+    for (const HNode& k : h_.nodes) {
+        if (!k.cluster && k.children == 0) ++stats_.leaves;
+        stats_.links += k.links.size();
+        stats_.link_bytes += double(k.links.capacity() * sizeof(Link));
+        for (const Link& l : k.links) {
+            stats_.cluster_links += h_.nodes[l.src].cluster;
+            stats_.partial_links += l.partial;
+        }
+    }
+    row_sums();
+    export_leaves(out);
+    RadiositySolution& s = out.solution;
+    s.iterations = stats_.sweeps;
+    s.residual = change;
+    s.residual_history = history_;
+    s.converged = converged;
+
+    // Energy: absorbed at the leaves, against an escape measured by rays.
+    EnergyBalance& e = out.energy;
+    e.emitted = emitted_;
+    for (size_t p = 0; p < out.leaves.size(); ++p)
+        e.absorbed += out.leaves.area[p] *
+                      grey((Rgb(1.0) - out.leaves.reflectance[p]) * s.irradiance[p]);
+    e.escaped_rays = emitted_ > 0 ? probe_escape() : 0;
+    e.escaped = std::max(0.0, e.emitted - e.absorbed);
+    e.excess = std::max(0.0, e.absorbed - e.emitted);
+    e.rel_error =
+        emitted_ > 0 ? std::fabs(e.emitted - e.absorbed - e.escaped_rays) / e.emitted : 0.0;
+    out.stats = stats_;
+    return out;
+}
+}  // namespace
+
+HierarchicalResult solve_hierarchical(const SceneGeometry& coarse, const HierarchicalOptions& opt) {
+    HierarchicalSolver solver(coarse, opt);
+    return solver.run();
+}
+
+}  // namespace radsim

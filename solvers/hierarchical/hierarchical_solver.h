@@ -1,0 +1,67 @@
+// Hierarchical radiosity with clustering (Hanrahan, Salzman & Aupperle 1991;
+// Smits, Arvo & Greenberg 1994; Cohen & Wallace 1993, ch. 7): the patches of
+// a coarse mesh are the input elements, every one first gathers from the
+// root cluster, and the refinement oracle splits each link — its source
+// (a cluster into its children, a surface into four) or its receiver —
+// until the error it puts into the receiver's radiosity is below the
+// tolerance. Jacobi sweeps over the links with push-pull solve the system
+// on the hierarchy; refine and solve alternate until no link is refined.
+// The leaves are then the patch mesh that the sensors, the images and the
+// writers read, like a uniform mesh's patches.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "core/patches.h"
+#include "solvers/geometry/scene_geometry.h"
+#include "solvers/radiosity/radiosity_solver.h"
+
+namespace radsim {
+
+struct HierarchicalOptions {
+    // The oracle's target: a link is split while the error it puts into the
+    // receiver's radiosity is above tolerance x (the receiver's radiosity +
+    // floor_fraction x the scene's mean radiosity).
+    double tolerance = 1e-2;
+    double floor_fraction = 0.05;
+    uint64_t seed = 1;
+    int max_level = 6;     // an input element is split at most this many times (4^6 leaves)
+    double min_area = 0;   // m²; 0: 1e-8 of the scene's diagonal squared
+    int max_passes = 12;   // refine-and-solve passes
+    double solve_tolerance = 0;  // Jacobi's relative change; 0: tolerance / 20
+    int max_sweeps = 500;
+    // Off: every input element first links to every other one, O(n²) (the
+    // reference the clusters are tested against).
+    bool clustering = true;
+    // Bytes the nodes and links may take; refinement stops with a
+    // LimitError beyond it (0: no limit).
+    double memory_limit = 0;
+};
+
+struct HierarchicalStats {
+    size_t input_elements = 0, clusters = 0, nodes = 0, leaves = 0;
+    size_t links = 0, cluster_links = 0, partial_links = 0;
+    size_t shadow_refinements = 0;  // links split because their visibility was partial
+    size_t links_estimated = 0;     // over all passes, refinements included
+    uint64_t rays = 0;
+    int passes = 0, sweeps = 0;
+    double link_bytes = 0;  // memory of the links at the end
+    double link_seconds = 0, solve_seconds = 0;  // refinement (links), Jacobi sweeps
+    // Each leaf's factors to everything (its own links and its ancestors'):
+    // 1 in a closed scene; the spread measures the links' error.
+    double row_sum_min = 0, row_sum_max = 0, row_sum_mean = 0;  // mean: area-weighted
+    size_t rows_over_one = 0;  // leaves whose factors sum above 1 + tolerance
+};
+
+struct HierarchicalResult {
+    PatchMesh leaves;  // the leaf elements as patches
+    RadiositySolution solution;
+    EnergyBalance energy;
+    HierarchicalStats stats;
+};
+
+// `coarse` is the geometry of the input elements (their patch mesh and its tracer).
+HierarchicalResult solve_hierarchical(const SceneGeometry& coarse, const HierarchicalOptions& opt);
+
+}  // namespace radsim

@@ -1,0 +1,200 @@
+#include "solvers/hierarchical/link_estimate.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/photometry.h"
+#include "core/sampling.h"
+#include "solvers/geometry/point_polygon.h"
+
+namespace radsim {
+
+namespace {
+constexpr int kPoints = 4;  // receiver points, one visibility ray each
+
+// The centroid and the three points halfway between it and the corners:
+// their spread sees the kernel vary across the receiver.
+void receiver_points(const HNode& p, Vec3* x) {
+    x[0] = p.centre;
+    for (int k = 0; k < 3; ++k) x[k + 1] = (p.v[k] + p.centre) * 0.5;
+}
+
+// The four-point rule (receiver_points) on each of the 4^depth triangles
+// that splitting t by its edge midpoints depth times makes: their mean.
+template <class Kernel>
+double quadrature(const Kernel& kernel, const Vec3* t, int depth) {
+    if (depth == 0) {
+        const Vec3 c = (t[0] + t[1] + t[2]) * (1.0 / 3.0);
+        double f = kernel(c);
+        for (int k = 0; k < 3; ++k) f += kernel((t[k] + c) * 0.5);
+        return f / 4;
+    }
+    const Vec3 ab = (t[0] + t[1]) * 0.5, bc = (t[1] + t[2]) * 0.5, ca = (t[2] + t[0]) * 0.5;
+    const Vec3 quarters[4][3] = {{t[0], ab, ca}, {ab, t[1], bc}, {ca, bc, t[2]}, {ab, bc, ca}};
+    double f = 0;
+    for (const auto& q : quarters) f += quadrature(kernel, q, depth - 1);
+    return f / 4;
+}
+
+// Whether the segment is blocked by a surface other than those of the two
+// regions it joins (a grazing segment may touch its own end planes in single
+// precision).
+bool blocked(const SceneGeometry& geo, const Ray& ray, int region_a, int region_b) {
+    if (!geo.tracer().occluded(ray)) return false;
+    const Hit hit = geo.tracer().intersect(ray);
+    if (!hit.hit()) return false;
+    const int r = geo.mesh().region[geo.mesh().geom_patch[size_t(hit.prim)]];
+    return r != region_a && r != region_b;
+}
+}  // namespace
+
+Link estimate_link(const Hierarchy& h, const SceneGeometry& geo, uint32_t recv, uint32_t src,
+                   uint64_t seed, LinkCounters& counters) {
+    const HNode& p = h.nodes[recv];
+    const HNode& q = h.nodes[src];
+    const Vec3& np = h.normal(recv);
+    Link link;
+    link.src = src;
+    ++counters.links;
+
+    // Quadrature over the smaller of two surfaces, the closed form over the
+    // larger (the kernel is smoother over the smaller one; near and touching
+    // pairs are where this matters), with reciprocity A_p F_pq = A_q F_qp.
+    // A cluster source is integrated over the receiver.
+    const bool flip = !q.cluster && q.area < p.area;
+    const HNode& s = flip ? q : p;
+    const Vec3& ns = flip ? h.normal(src) : np;
+    const Vec3* other = flip ? p.v : q.v;
+    const double scale = flip ? q.area / p.area : 1.0;
+    // The kernel at points of s: four (the centroid and halfway to each
+    // corner), and for a near pair sixteen (the same four on each quarter).
+    // The mean of the finer rule is the factor and its difference from the
+    // coarser one the quadrature's error (as adaptive quadrature estimates it).
+    auto kernel = [&](const Vec3& x) {
+        if (!q.cluster) return scale * point_to_polygon_factor(x, ns, other, 3);
+        // E = I cos / r² with I = B P(d) / pi: the factor is P(d) cos / (pi r²).
+        const Vec3 d = x - q.centre;
+        const double r2 = length2(d);
+        const double r = std::sqrt(r2);
+        if (!(r > 0)) return 0.0;
+        const double cos_p = std::max(0.0, -dot(np, d) / r);
+        return h.projected_area(src, d * (1.0 / r)) * cos_p / (kPi * r2);
+    };
+    Vec3 x[kPoints];
+    receiver_points(s, x);
+    double f[kPoints], fsum = 0;
+    for (int k = 0; k < kPoints; ++k) {
+        f[k] = kernel(x[k]);
+        fsum += f[k];
+    }
+    const double fc = f[0];
+    double f0 = fsum / kPoints;
+    // What the link's one value misses: how far the kernel moves across the
+    // receiver (pushed down, the mean reaches every part of it), as twice the
+    // largest step from the centroid to the points halfway to the corners.
+    double across = 0;
+    if (!flip) {
+        for (int k = 1; k < kPoints; ++k) across = std::max(across, 2 * std::fabs(f[k] - fc));
+    } else {
+        Vec3 xr[kPoints];
+        receiver_points(p, xr);
+        const double c0 = point_to_polygon_factor(xr[0], np, q.v, 3);
+        for (int k = 1; k < kPoints; ++k)
+            across = std::max(across, 2 * std::fabs(point_to_polygon_factor(xr[k], np, q.v, 3) - c0));
+    }
+    double spread = std::max(std::fabs(f0 - fc), across);
+    const double dist = length(p.centre - q.centre);
+    if (!q.cluster && dist < 2 * (p.radius + q.radius)) {
+        // A near or touching pair: the four-point rule on the quarters of s,
+        // then on their quarters, and once more where the two still differ
+        // by 2% (the kernel is steep by a shared edge).
+        double coarse = f0, fine = quadrature(kernel, s.v, 1);
+        for (int depth = 2; depth <= 3; ++depth) {
+            coarse = fine;
+            fine = quadrature(kernel, s.v, depth);
+            if (std::fabs(fine - coarse) <= 0.02 * fine) break;
+        }
+        spread = std::fabs(fine - coarse) + across;
+        f0 = fine;
+    }
+    if (q.cluster) {
+        // The elements of a cluster lie up to its radius from its centre, so
+        // 1/r² and the cosines vary by about 2 R / r over it.
+        spread += f0 * (dist > 0 ? std::min(1.0, 2 * q.radius / dist) : 1.0);
+        // A receiver within the cluster's sphere sees it at any angle.
+        if (dist <= q.radius + p.radius) spread = std::max(spread, f0 + 1.0);
+    }
+    if (!(f0 > 0) && !(spread > 0)) return link;
+
+    // Visibility.
+    double vis = 1, uncertainty = 0;
+    if (!geo.convex()) {
+        Rng rng = stream_rng(stream_key(seed, Stream::HierarchyLink, recv, src));
+        const double eps = geo.epsilon();
+        const int region_p = h.region(recv);
+        const uint32_t far_side = flip ? recv : src;
+        // Two independent sets of four rays: the first estimates the visible
+        // fraction, the second decides whether a shadow boundary crosses the
+        // pair. Deciding from the estimate's own rays would bias it: a link
+        // whose rays all happened to be blocked would be kept at zero, and
+        // one whose rays saw through re-estimated by its children, so that
+        // light through doors and gaps would be lost on average.
+        int open[2] = {0, 0};
+        double cluster_mc = 0;
+        for (int k = 0; k < 2 * kPoints; ++k) {
+            const Vec3& from = x[k % kPoints];
+            // A cluster's points are drawn from its elements that face the
+            // point (by rejection, 8 tries): the light comes from those, and
+            // rays to the others' backs would be blocked by the cluster itself.
+            int element = -1;
+            Vec3 y;
+            const bool estimate = k < kPoints;
+            for (int attempt = 0; attempt < (estimate ? 1 : 8); ++attempt) {
+                const double u0 = rng.uniform(), u1 = rng.uniform(), u2 = rng.uniform();
+                y = h.sample(far_side, u0, u1, u2, &element);
+                if (!h.nodes[far_side].cluster ||
+                    dot(h.coarse().normal[size_t(element)], from - y) > 0)
+                    break;
+            }
+            const Vec3 ny = h.coarse().normal[size_t(element)];
+            const Vec3 a = from + ns * eps, b = y + ny * eps;
+            Ray ray{a, b - a, 0.0, 1.0};
+            const int near_region = flip ? h.region(src) : region_p;
+            const bool clear = !blocked(geo, ray, near_region, h.coarse().region[size_t(element)]);
+            open[k / kPoints] += clear;
+            if (estimate && clear && q.cluster) {
+                // The cluster's factor itself, by Monte Carlo over its area
+                // (unbiased where only a part of it is seen, as through a door).
+                const Vec3 d = y - from;
+                const double r2 = length2(d);
+                const double ce = std::max(0.0, -dot(ny, d)), cp = std::max(0.0, dot(np, d));
+                if (r2 > 0) cluster_mc += q.area * ce * cp / (kPi * r2 * r2);
+            }
+        }
+        counters.rays += 2 * kPoints;
+        vis = double(open[0]) / kPoints;
+        // For a cluster, the visible fraction that makes the Monte Carlo
+        // factor: F = f0 vis.
+        if (q.cluster) vis = f0 > 0 ? cluster_mc / kPoints / f0 : 0.0;
+        const double seen = double(open[0] + open[1]) / (2 * kPoints);
+        if (open[1] > 0 && open[1] < kPoints) {
+            // A shadow boundary crosses the pair: the oracle splits it until
+            // the parts are seen or hidden whole, or are too small to matter.
+            link.partial = 1;
+            uncertainty = std::min(seen, 1 - seen);
+        }
+        // Rays that all agree leave a random error (a small blocker between
+        // them) that averages out over a receiver's many links; it is not a
+        // reason to refine.
+    }
+    link.F = float(f0 * vis);
+    link.err = float(spread * vis + f0 * uncertainty);
+    // A cluster's factor is a four-sample Monte Carlo estimate: its error is
+    // about half the unoccluded factor whatever the samples saw, so a cluster
+    // link is kept only where that much is too small to matter.
+    if (q.cluster) link.err = float(spread + 0.5 * f0);
+    link.err_receiver = float(across * vis);
+    return link;
+}
+
+}  // namespace radsim

@@ -1,0 +1,216 @@
+// Hierarchical radiosity with clustering (solvers/hierarchical/) against
+// exact answers: a closed box's E/(1-rho), the power a closed furnace holds,
+// Howell's closed-form factors, clustering against no clustering, and what
+// the oracle refines.
+#include <tbb/global_control.h>
+
+#include "meshing/mesher.h"
+#include "solvers/geometry/scene_geometry.h"
+#include "solvers/hierarchical/hierarchical_solver.h"
+#include "test_util.h"
+
+namespace radsim {
+namespace {
+
+using test::grey;
+using test::rect_z;
+
+struct Solved {
+    PatchMesh coarse;
+    std::unique_ptr<SceneGeometry> geo;
+    HierarchicalResult r;
+};
+
+// The coarse mesh of input elements at `patch_area`, solved hierarchically.
+std::unique_ptr<Solved> solve(Scene& s, const HierarchicalOptions& opt, double patch_area = 1.0) {
+    auto out = std::make_unique<Solved>();
+    s.resolve_emission();
+    MeshingOptions mo;
+    mo.max_patch_area = patch_area;
+    out->coarse = mesh_scene(s, mo);
+    out->geo = std::make_unique<SceneGeometry>(out->coarse);
+    out->r = solve_hierarchical(*out->geo, opt);
+    return out;
+}
+
+double mean_radiosity(const Solved& s, int material) {
+    double ab = 0, a = 0;
+    const PatchMesh& m = s.r.leaves;
+    for (size_t p = 0; p < m.size(); ++p)
+        if (m.material[p] == material) {
+            ab += m.area[p] * s.r.solution.radiosity[p].sum() / 3;
+            a += m.area[p];
+        }
+    return ab / a;
+}
+
+// A closed box of 2 x 3 x 1.5 whose every face emits E and reflects rho:
+// B = E / (1 - rho) everywhere.
+TEST(Hierarchical, ClosedUniformBoxGivesEOverOneMinusRho) {
+    Scene s;
+    const int w = grey(s, "w", 0.6, 1.0);
+    s.add_box({0, 0, 0}, {2, 3, 1.5}, w, true, "box");
+    HierarchicalOptions opt;
+    opt.tolerance = 1e-3;
+    auto out = solve(s, opt, 0.5);
+    const double want = 1.0 / (1 - 0.6);
+    double worst = 0;
+    for (const Rgb& b : out->r.solution.radiosity)
+        worst = std::max(worst, std::fabs(b.sum() / 3 - want) / want);
+    // The links' factors are estimates: each receiver's sum of factors is 1
+    // to the oracle's tolerance, amplified by 1 / (1 - rho) = 2.5 at most.
+    EXPECT_LT(worst, 2.5e-2);
+    EXPECT_NEAR(mean_radiosity(*out, w), want, 1e-2 * want);
+    EXPECT_TRUE(out->r.solution.converged);
+    EXPECT_EQ(out->r.energy.escaped_rays, 0.0);  // nothing leaves a closed box
+    EXPECT_LT(out->r.energy.rel_error, 1e-2);
+}
+
+// A closed furnace lit by one lamp: all light arrives somewhere, so the
+// power arriving is emitted / (1 - rho) and the power absorbed the emitted.
+TEST(Hierarchical, ClosedFurnaceHoldsEmittedOverOneMinusRho) {
+    Scene s;
+    const int w = grey(s, "w", 0.7);
+    const int lamp = grey(s, "lamp", 0.0, 50.0);
+    s.add_box({0, 0, 0}, {4, 4, 3}, w, true, "room");
+    s.add_polygon(rect_z(1.8, 1.8, 2.2, 2.2, 2.99, false, lamp));
+    HierarchicalOptions opt;
+    opt.tolerance = 3e-2;
+    auto out = solve(s, opt, 1.0);
+    const PatchMesh& m = out->r.leaves;
+    double emitted = 0, arriving = 0;
+    for (size_t p = 0; p < m.size(); ++p) {
+        emitted += m.area[p] * m.exitance[p].sum() / 3;
+        arriving += m.area[p] * out->r.solution.irradiance[p].sum() / 3;
+    }
+    EXPECT_NEAR(emitted, 0.16 * 50, 1e-9);
+    EXPECT_NEAR(arriving, emitted / (1 - 0.7), 0.02 * emitted / 0.3);
+    EXPECT_NEAR(out->r.energy.absorbed, emitted, 0.02 * emitted);
+    EXPECT_GT(out->r.stats.leaves, out->r.stats.input_elements);  // the lamp's light refined it
+}
+
+// Howell C-11 and C-14: unit squares facing each other at distance 1
+// (F = 0.19982) and at right angles sharing an edge (F = 0.20004). The
+// receiver reflects rho, the emitter is black: B_r = rho F E.
+TEST(Hierarchical, ParallelAndPerpendicularSquaresMatchHowell) {
+    for (bool perpendicular : {false, true}) {
+        Scene s;
+        const int e = grey(s, "e", 0.0, 1.0);
+        const int r = grey(s, "r", 0.5);
+        s.add_polygon(rect_z(0, 0, 1, 1, 0, true, e));
+        if (perpendicular) {
+            InputPolygon wall;  // the plane x = 0, facing +x
+            wall.vertices = {{0, 0, 0}, {0, 1, 0}, {0, 1, 1}, {0, 0, 1}};
+            wall.material = r;
+            wall.origin = "wall";
+            s.add_polygon(wall);
+        } else {
+            s.add_polygon(rect_z(0, 0, 1, 1, 1, false, r));
+        }
+        HierarchicalOptions opt;
+        opt.tolerance = 1e-3;
+        auto out = solve(s, opt, 1.0);
+        const double F = perpendicular ? 0.20004 : 0.19982;
+        EXPECT_NEAR(mean_radiosity(*out, r), 0.5 * F, 0.005 * 0.5 * F) << perpendicular;
+    }
+}
+
+// Two rooms side by side, one lit, one lit only through a door: the answer
+// with clusters is the answer without, within the tolerance.
+Scene two_rooms() {
+    Scene s;
+    const int w = grey(s, "w", 0.6);
+    const int lamp = grey(s, "lamp", 0.0, 40.0);
+    s.add_polygon(rect_z(0, 0, 8, 4, 0, true, w));
+    s.add_polygon(rect_z(0, 0, 8, 4, 3, false, w));
+    auto wall = [&](Vec3 a, Vec3 b, Vec3 c, Vec3 d) {
+        InputPolygon p;
+        p.vertices = {a, b, c, d};
+        p.material = w;
+        p.origin = "wall";
+        s.add_polygon(p);
+    };
+    wall({0, 0, 0}, {8, 0, 0}, {8, 0, 3}, {0, 0, 3});  // y = 0, facing +y
+    wall({8, 4, 0}, {0, 4, 0}, {0, 4, 3}, {8, 4, 3});  // y = 4, facing -y
+    wall({0, 4, 0}, {0, 0, 0}, {0, 0, 3}, {0, 4, 3});  // x = 0, facing +x
+    wall({8, 0, 0}, {8, 4, 0}, {8, 4, 3}, {8, 0, 3});  // x = 8, facing -x
+    // The partition at x = 4, both sides, with a door from y = 1.5 to 2.5.
+    for (double side : {1.0, -1.0}) {
+        const double x = 4 + 0.05 * side;
+        auto part = [&](double y0, double y1, double z0, double z1) {
+            if (side > 0)
+                wall({x, y1, z0}, {x, y0, z0}, {x, y0, z1}, {x, y1, z1});
+            else
+                wall({x, y0, z0}, {x, y1, z0}, {x, y1, z1}, {x, y0, z1});
+        };
+        part(0, 1.5, 0, 3);
+        part(2.5, 4, 0, 3);
+        part(1.5, 2.5, 2.2, 3);
+    }
+    s.add_polygon(rect_z(1.8, 1.8, 2.2, 2.2, 2.99, false, lamp));
+    return s;
+}
+
+TEST(Hierarchical, ClusteringGivesTheAnswerWithoutClustering) {
+    HierarchicalOptions opt;
+    opt.tolerance = 5e-2;
+    Scene a = two_rooms(), b = two_rooms();
+    auto with = solve(a, opt, 1.0);
+    opt.clustering = false;
+    auto without = solve(b, opt, 1.0);
+    // Compare the mean radiosity of the floor in each room.
+    auto floor_mean = [](const Solved& s, double x0, double x1) {
+        double ab = 0, area = 0;
+        const PatchMesh& m = s.r.leaves;
+        for (size_t p = 0; p < m.size(); ++p)
+            if (m.normal[p].z > 0.9 && m.centroid[p].z < 0.01 && m.centroid[p].x > x0 &&
+                m.centroid[p].x < x1) {
+                ab += m.area[p] * s.r.solution.radiosity[p].sum() / 3;
+                area += m.area[p];
+            }
+        return ab / area;
+    };
+    for (auto [x0, x1] : {std::pair{0.0, 4.0}, std::pair{4.0, 8.0}}) {
+        const double c = floor_mean(*with, x0, x1), n = floor_mean(*without, x0, x1);
+        EXPECT_GT(n, 0);
+        EXPECT_NEAR(c, n, 0.02 * n) << x0;
+    }
+    EXPECT_GT(with->r.stats.cluster_links, 0u);
+}
+
+// The same links, factors and radiosities with one thread as with all.
+TEST(Hierarchical, SameAnswerForAnyThreadCount) {
+    HierarchicalOptions opt;
+    opt.tolerance = 5e-2;
+    Scene a = two_rooms(), b = two_rooms();
+    std::unique_ptr<Solved> one;
+    {
+        tbb::global_control serial(tbb::global_control::max_allowed_parallelism, 1);
+        one = solve(a, opt, 1.0);
+    }
+    auto all = solve(b, opt, 1.0);
+    ASSERT_EQ(one->r.leaves.size(), all->r.leaves.size());
+    EXPECT_EQ(one->r.stats.links, all->r.stats.links);
+    for (size_t p = 0; p < one->r.leaves.size(); ++p)
+        ASSERT_EQ(one->r.solution.radiosity[p].r, all->r.solution.radiosity[p].r) << p;
+}
+
+// A tighter tolerance refines more; a floor lit by a far small lamp (smooth
+// light) stays coarser than one lit from close by.
+TEST(Hierarchical, RefinementFollowsTheTolerance) {
+    auto lit_floor = [](double height, double tol) {
+        Scene s;
+        const int w = grey(s, "w", 0.5);
+        const int lamp = grey(s, "lamp", 0.0, 100.0);
+        s.add_polygon(rect_z(0, 0, 4, 4, 0, true, w));
+        s.add_polygon(rect_z(1.9, 1.9, 2.1, 2.1, height, false, lamp));
+        HierarchicalOptions opt;
+        opt.tolerance = tol;
+        return solve(s, opt, 4.0)->r.stats.leaves;
+    };
+    EXPECT_GT(lit_floor(1.0, 3e-3), 2 * lit_floor(1.0, 3e-2));
+    EXPECT_GT(lit_floor(0.5, 1e-2), 2 * lit_floor(20.0, 1e-2));
+}
+
+}  // namespace
+}  // namespace radsim
