@@ -22,7 +22,13 @@ namespace {
 double grey(const Rgb& c) { return c.sum() / 3; }
 
 // What the oracle decided for a link (held in Link::checked until the round ends).
-enum Decision : uint8_t { kUnchecked = 0, kKeep = 1, kSplitReceiver = 2, kSplitSource = 3, kDrop = 4 };
+enum Decision : uint8_t {
+    kUnchecked = 0,
+    kKeep = 1,
+    kSplitReceiver = 2,
+    kSplitSource = 3,
+    kDrop = 4
+};
 
 class HierarchicalSolver {
   public:
@@ -105,8 +111,8 @@ uint8_t HierarchicalSolver::decide(uint32_t p, const Link& l) const {
     // both ways over the receiver and averages out in what sees it.
     const double hi = bmax_[l.src], lo = bmin_[l.src];
     const double across = double(l.err_receiver), rest = double(l.err) - across;
-    const double share = std::max(rho * double(l.F) * grey(B_[l.src]),
-                                  (grey(B_[p]) + floor_) * small_share_);
+    const double share =
+        std::max(rho * double(l.F) * grey(B_[l.src]), (grey(B_[p]) + floor_) * small_share_);
     const double error_mean = rho * (rest * hi + double(l.F) * (hi - lo));
     const double error_across = rho * across * hi;
     // Below a 64th of its input element, a receiver's share of what any
@@ -117,8 +123,7 @@ uint8_t HierarchicalSolver::decide(uint32_t p, const Link& l) const {
     const double tol = eps_ * share * std::max(1.0, small / r.area);
     if (error_mean <= tol && error_across <= across_factor_ * tol) return kKeep;
     const bool split_receiver = r.level < opt_.max_level && r.area * 0.25 >= min_area_;
-    const bool split_source =
-        q.cluster || (q.level < opt_.max_level && q.area * 0.25 >= min_area_);
+    const bool split_source = q.cluster || (q.level < opt_.max_level && q.area * 0.25 >= min_area_);
     // Split the side whose variation dominates the error: the kernel's across
     // the receiver (the receiver), else the source's own (the source; for a
     // partly visible pair, the larger of the two).
@@ -318,7 +323,8 @@ double HierarchicalSolver::probe_escape() {
                 const Vec3 x = geo_.sample_point(int(r), u1, u2);
                 double w1, w2;
                 sample_02(uint32_t(k), scrambles(derive_key(s.first, s.second)), w1, w2);
-                const Ray ray{geo_.offset(x, int(r)), to_world(sample_cosine_hemisphere(w1, w2), n)};
+                const Ray ray{geo_.offset(x, int(r)),
+                              to_world(sample_cosine_hemisphere(w1, w2), n)};
                 miss += geo_.trace(ray) == SceneGeometry::kMiss;
             }
             rays.local() += kRays;
@@ -471,8 +477,8 @@ HierarchicalResult HierarchicalSolver::run() {
         tbb::parallel_for(size_t(0), roots(), [&](size_t r) {
             for (size_t q = 0; q < roots(); ++q) {
                 if (q == r) continue;
-                Link l = estimate_link(h_, geo_, uint32_t(r), uint32_t(q), opt_.seed,
-                                       counters.local());
+                Link l =
+                    estimate_link(h_, geo_, uint32_t(r), uint32_t(q), opt_.seed, counters.local());
                 if (l.F != 0 || l.err != 0) h_.nodes[r].links.push_back(l);
             }
         });
@@ -531,8 +537,8 @@ HierarchicalResult HierarchicalSolver::run() {
     EnergyBalance& e = out.energy;
     e.emitted = emitted_;
     for (size_t p = 0; p < out.leaves.size(); ++p)
-        e.absorbed += out.leaves.area[p] *
-                      grey((Rgb(1.0) - out.leaves.reflectance[p]) * s.irradiance[p]);
+        e.absorbed +=
+            out.leaves.area[p] * grey((Rgb(1.0) - out.leaves.reflectance[p]) * s.irradiance[p]);
     e.escaped_rays = emitted_ > 0 ? probe_escape() : 0;
     e.escaped = std::max(0.0, e.emitted - e.absorbed);
     e.excess = std::max(0.0, e.absorbed - e.emitted);

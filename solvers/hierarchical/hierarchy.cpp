@@ -215,8 +215,8 @@ Vec3 Hierarchy::sample(uint32_t n, double u0, double u1, double u2, int* element
     }
     const double lo = order_cdf_[k.first], hi = order_cdf_[k.last];
     const double target = lo + u0 * (hi - lo);
-    auto it = std::upper_bound(order_cdf_.begin() + k.first + 1, order_cdf_.begin() + k.last + 1,
-                               target);
+    auto it =
+        std::upper_bound(order_cdf_.begin() + k.first + 1, order_cdf_.begin() + k.last + 1, target);
     const size_t i = std::min(size_t(it - order_cdf_.begin()) - 1, size_t(k.last) - 1);
     const int e = order[i];
     if (element) *element = e;

@@ -32,8 +32,8 @@ struct Link {
     float F = 0;    // the receiver's mean form factor to the source, visibility included
     float err = 0;  // |error| bound of F: the kernel's spread over the pair and the visibility's
     float err_receiver = 0;  // the part of err that splitting the receiver removes
-    uint8_t partial = 0;  // the visibility rays disagreed: a shadow boundary crosses the pair
-    uint8_t checked = 0;  // the refinement oracle accepted it with the current radiosities
+    uint8_t partial = 0;     // the visibility rays disagreed: a shadow boundary crosses the pair
+    uint8_t checked = 0;     // the refinement oracle accepted it with the current radiosities
 };
 
 struct HNode {
@@ -42,13 +42,13 @@ struct HNode {
     uint8_t children = 0;      // 4 for a split surface, 2..4 for a cluster, 0 for a leaf
     uint8_t level = 0;         // 0 for an input element
     bool cluster = false;
-    int root = -1;  // surface: the input element (patch of the coarse mesh) it lies in
+    int root = -1;            // surface: the input element (patch of the coarse mesh) it lies in
     uint32_t twin = kNoNode;  // surface: the back side's node of a two-sided triangle
     // Surface: its triangle. Cluster: the input elements [first, last) in
     // Hierarchy::order and the table of its projected area.
     Vec3 v[3];
     uint32_t first = 0, last = 0;
-    Vec3 centre;  // surface: centroid; cluster: area-weighted centroid of its elements
+    Vec3 centre;        // surface: centroid; cluster: area-weighted centroid of its elements
     double area = 0;    // one-sided surface area
     double radius = 0;  // of the bounding sphere about centre
     Box3 box;
@@ -69,9 +69,7 @@ class Hierarchy {
 
     // Normal, reflectance, exitance, region of a surface node: its input element's.
     const Vec3& normal(uint32_t n) const { return coarse_.normal[size_t(nodes[n].root)]; }
-    const Rgb& reflectance(uint32_t n) const {
-        return coarse_.reflectance[size_t(nodes[n].root)];
-    }
+    const Rgb& reflectance(uint32_t n) const { return coarse_.reflectance[size_t(nodes[n].root)]; }
     const Rgb& exitance(uint32_t n) const { return coarse_.exitance[size_t(nodes[n].root)]; }
     int region(uint32_t n) const { return coarse_.region[size_t(nodes[n].root)]; }
 
@@ -100,10 +98,10 @@ class Hierarchy {
     const PatchMesh& coarse_;
     uint32_t top_ = kNoNode;
     size_t clusters_ = 0;
-    std::vector<uint32_t> position_;   // of each input element in `order`
-    std::vector<double> order_cdf_;    // prefix sums of area over `order`
-    std::vector<float> table_;         // 256 projected areas per cluster
-    std::vector<uint32_t> table_of_;   // node -> first entry in table_ (clusters)
+    std::vector<uint32_t> position_;  // of each input element in `order`
+    std::vector<double> order_cdf_;   // prefix sums of area over `order`
+    std::vector<float> table_;        // 256 projected areas per cluster
+    std::vector<uint32_t> table_of_;  // node -> first entry in table_ (clusters)
 };
 
 }  // namespace radsim

@@ -100,7 +100,8 @@ Link estimate_link(const Hierarchy& h, const SceneGeometry& geo, uint32_t recv, 
         receiver_points(p, xr);
         const double c0 = point_to_polygon_factor(xr[0], np, q.v, 3);
         for (int k = 1; k < kPoints; ++k)
-            across = std::max(across, 2 * std::fabs(point_to_polygon_factor(xr[k], np, q.v, 3) - c0));
+            across =
+                std::max(across, 2 * std::fabs(point_to_polygon_factor(xr[k], np, q.v, 3) - c0));
     }
     double spread = std::max(std::fabs(f0 - fc), across);
     const double dist = length(p.centre - q.centre);
