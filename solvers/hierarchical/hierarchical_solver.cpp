@@ -251,6 +251,8 @@ Rgb HierarchicalSolver::push_pull(uint32_t n, const Rgb& above, double& change) 
         bmax_[n] = hi;
         bmin_[n] = lo;
     }
+    RADSIM_DCHECK(std::isfinite(b.r) && std::isfinite(b.g) && std::isfinite(b.b),
+                  "a hierarchy node's radiosity is finite");
     B_[n] = b;
     return b;
 }

@@ -185,6 +185,8 @@ void Hierarchy::split(uint32_t n) {
         return first;
     };
     const uint32_t f = split_one(n);
+    RADSIM_DCHECK(nodes[f].root == nodes[n].root && nodes[f + 3].parent == n,
+                  "a split element's four children follow it");
     const uint32_t t = nodes[n].twin;
     if (t == kNoNode) return;
     const uint32_t g = split_one(t);

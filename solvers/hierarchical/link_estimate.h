@@ -23,7 +23,7 @@
 namespace radsim {
 
 struct LinkCounters {
-    uint64_t rays = 0, shaft_tests = 0, links = 0;
+    uint64_t rays = 0, links = 0;
     uint64_t shadow_splits = 0;  // kept by the solver: links split while partly visible
 };
 
