@@ -4,7 +4,9 @@
 # rewrites the files instead.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-mapfile -t files < <(git ls-files '*.cpp' '*.h')
+# Tracked files and new ones not yet added (so that a new file is formatted
+# before its first commit, not found by CI after it).
+mapfile -t files < <(git ls-files --cached --others --exclude-standard '*.cpp' '*.h')
 if [ "${1:-}" = fix ]; then
     clang-format -i "${files[@]}"
     exit 0
