@@ -14,20 +14,22 @@ constexpr int kPoints = 4;  // receiver points, one visibility ray each
 
 // The centroid and the three points halfway between it and the corners:
 // their spread sees the kernel vary across the receiver.
-void receiver_points(const HNode& p, Vec3* x) {
-    x[0] = p.centre;
-    for (int k = 0; k < 3; ++k) x[k + 1] = (p.v[k] + p.centre) * 0.5;
+void four_points(const Vec3* t, Vec3* x) {
+    x[0] = (t[0] + t[1] + t[2]) * (1.0 / 3.0);
+    for (int k = 0; k < 3; ++k) x[k + 1] = (t[k] + x[0]) * 0.5;
 }
+void receiver_points(const HNode& p, Vec3* x) { four_points(p.v, x); }
 
-// The four-point rule (receiver_points) on each of the 4^depth triangles
+// The four-point rule (four_points) on each of the 4^depth triangles
 // that splitting t by its edge midpoints depth times makes: their mean.
 template <class Kernel>
 double quadrature(const Kernel& kernel, const Vec3* t, int depth) {
     if (depth == 0) {
-        const Vec3 c = (t[0] + t[1] + t[2]) * (1.0 / 3.0);
-        double f = kernel(c);
-        for (int k = 0; k < 3; ++k) f += kernel((t[k] + c) * 0.5);
-        return f / 4;
+        Vec3 x[kPoints];
+        four_points(t, x);
+        double f = 0;
+        for (const Vec3& p : x) f += kernel(p);
+        return f / kPoints;
     }
     const Vec3 ab = (t[0] + t[1]) * 0.5, bc = (t[1] + t[2]) * 0.5, ca = (t[2] + t[0]) * 0.5;
     const Vec3 quarters[4][3] = {{t[0], ab, ca}, {ab, t[1], bc}, {ca, bc, t[2]}, {ab, bc, ca}};
