@@ -282,7 +282,12 @@ nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_loa
                             {"row_sum_min", h.row_sum_min},
                             {"row_sum_mean", h.row_sum_mean},
                             {"row_sum_max", h.row_sum_max},
-                            {"rows_over_one", h.rows_over_one}};
+                            {"rows_over_one", h.rows_over_one},
+                            {"rows_conserved_share", h.rows_conserved_share},
+                            {"row_scale_p01", h.row_scale_p01},
+                            {"row_scale_p99", h.row_scale_p99},
+                            {"back_W", h.back_W},
+                            {"coverage_s", h.coverage_seconds}};
     }
     rep["iterations"] = r.solution.iterations;
     rep["iterations_unit"] = iterations_unit(r.solution.method);

@@ -115,6 +115,33 @@ TEST(Hierarchical, ParallelAndPerpendicularSquaresMatchHowell) {
     }
 }
 
+// The energy balance's escape, by each leaf's own rays, against the exact
+// one of Howell's facing squares (C-11, F = 0.19982): of the emitter's unit
+// power 1 - F leaves at once, the receiver absorbs (1 - rho) F and reflects
+// rho F, of which the black emitter takes F again and the rest leaves.
+TEST(Hierarchical, EscapeOfFacingSquaresIsExact) {
+    Scene s;
+    const int e = grey(s, "e", 0.0, 1.0);
+    const int r = grey(s, "r", 0.5);
+    s.add_polygon(rect_z(0, 0, 1, 1, 0, true, e));
+    s.add_polygon(rect_z(0, 0, 1, 1, 1, false, r));
+    HierarchicalOptions opt;
+    opt.tolerance = 1e-2;
+    // The emitter stays two leaves: 4096 rays each put the escape's standard
+    // error near 0.3%. (Points and directions from one digitally shifted
+    // sequence had it 2% high.)
+    opt.coverage_rays = 4096;
+    auto out = solve(s, opt, 1.0);
+    const double F = 0.19982, rho = 0.5;
+    const double escaped = (1 - F) + rho * F * (1 - F), absorbed = (1 - rho) * F + rho * F * F;
+    EXPECT_NEAR(out->r.energy.emitted, 1.0, 1e-9);
+    EXPECT_NEAR(out->r.energy.escaped_rays, escaped, 1e-2 * escaped);
+    EXPECT_NEAR(out->r.energy.absorbed, absorbed, 1e-2 * absorbed);
+    EXPECT_LT(out->r.energy.rel_error, 1e-2);
+    // Nothing is closed here: the links' row sums are the rays' coverage.
+    EXPECT_GT(out->r.stats.rows_conserved_share, 0.9);
+}
+
 // Two rooms side by side, one lit, one lit only through a door: the answer
 // with clusters is the answer without, within the tolerance.
 Scene two_rooms() {

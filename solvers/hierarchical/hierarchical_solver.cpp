@@ -54,12 +54,15 @@ class HierarchicalSolver {
     uint8_t decide(uint32_t p, const Link& l) const;
     size_t refine();
     double sweep();
+    bool solve(double& change);
     Rgb push_pull(uint32_t n, const Rgb& above, double& change);
     void pull_clusters();
     void update_floor();
     double probe_escape();
-    void export_leaves(HierarchicalResult& out) const;
+    void export_leaves(HierarchicalResult& out);
+    std::vector<double> leaf_row_sums(std::vector<double>* errors = nullptr) const;
     void row_sums();
+    void measure_coverage();
     void check_memory();
 
     const SceneGeometry& geo_;
@@ -74,6 +77,10 @@ class HierarchicalSolver {
     double eps_ = 1e-2, min_area_ = 0, solve_tolerance_ = 1e-3, floor_ = 0, emitted_ = 0;
     std::vector<Rgb> B_, own_, leaf_irradiance_;
     std::vector<float> bmax_, bmin_;
+    std::vector<float> row_error_;       // per node: a leaf's measured row sum over its links' sum
+    std::vector<float> row_scale_;       // the same where normalise_rows (empty: 1)
+    std::vector<float> missed_, backs_;  // per node: a leaf's rays that left, that hit a back
+    std::vector<uint32_t> leaf_nodes_;   // per exported patch: its node
     HierarchicalStats stats_;
     std::vector<double> history_;
 };
@@ -236,8 +243,9 @@ Rgb HierarchicalSolver::push_pull(uint32_t n, const Rgb& above, double& change) 
     const Rgb H = above + own_[n];
     Rgb b;
     if (k.children == 0) {
-        b = h_.exitance(n) + h_.reflectance(n) * H;
-        leaf_irradiance_[n] = H;
+        const Rgb Hs = row_scale_.empty() ? H : H * double(row_scale_[n]);
+        b = h_.exitance(n) + h_.reflectance(n) * Hs;
+        leaf_irradiance_[n] = Hs;
         change += k.area * grey(Rgb(std::fabs(b.r - B_[n].r), std::fabs(b.g - B_[n].g),
                                     std::fabs(b.b - B_[n].b)));
         bmax_[n] = bmin_[n] = float(grey(b));
@@ -297,6 +305,23 @@ double HierarchicalSolver::sweep() {
     return total / emitted_;
 }
 
+// Solve on the links: Jacobi sweeps with push-pull, from the current answer.
+bool HierarchicalSolver::solve(double& change) {
+    const auto t0 = std::chrono::steady_clock::now();
+    bool converged = false;
+    for (int s = 0; s < opt_.max_sweeps && !converged; ++s) {
+        check_stop();
+        change = sweep();
+        history_.push_back(change);
+        ++stats_.sweeps;
+        progress_residual(change, solve_tolerance_);
+        converged = change <= solve_tolerance_;
+    }
+    stats_.solve_seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return converged;
+}
+
 void HierarchicalSolver::update_floor() {
     double ab = 0, a = 0;
     for (size_t r = 0; r < roots(); ++r) {
@@ -316,15 +341,16 @@ double HierarchicalSolver::probe_escape() {
         for (size_t r = range.begin(); r < range.end(); ++r) {
             const double power = h_.nodes[r].area * grey(B_[r]);
             if (!(power > 0)) continue;
-            const Scramble2 s = scrambles(stream_key(opt_.seed, Stream::HierarchyProbe, r));
+            const uint64_t key = stream_key(opt_.seed, Stream::HierarchyProbe, r);
+            const Scramble2 s = scrambles(key);
+            Rng rng = stream_rng(derive_key(key, 1));  // independent directions (measure_coverage)
             const Vec3 n = h_.coarse().normal[r];
             int miss = 0;
             for (int k = 0; k < kRays; ++k) {
                 double u1, u2;
                 sample_02(uint32_t(k), s, u1, u2);
                 const Vec3 x = geo_.sample_point(int(r), u1, u2);
-                double w1, w2;
-                sample_02(uint32_t(k), scrambles(derive_key(s.first, s.second)), w1, w2);
+                const double w1 = rng.uniform(), w2 = rng.uniform();
                 const Ray ray{geo_.offset(x, int(r)),
                               to_world(sample_cosine_hemisphere(w1, w2), n)};
                 miss += geo_.trace(ray) == SceneGeometry::kMiss;
@@ -354,28 +380,136 @@ void HierarchicalSolver::check_memory() {
                          " MB: raise --tolerance or --memory-limit");
 }
 
+// Per node: the factors its links and its ancestors' sum to (a leaf's row
+// sum), and, if `errors`, the sum of their error bounds.
+std::vector<double> HierarchicalSolver::leaf_row_sums(std::vector<double>* errors) const {
+    std::vector<double> sums(h_.nodes.size(), 0.0);
+    if (errors) errors->assign(h_.nodes.size(), 0.0);
+    struct Item {
+        uint32_t n;
+        double f, e;
+    };
+    std::vector<Item> stack;
+    for (size_t r = 0; r < roots(); ++r) {
+        stack.push_back({uint32_t(r), 0.0, 0.0});
+        while (!stack.empty()) {
+            auto [n, f, e] = stack.back();
+            stack.pop_back();
+            const HNode& k = h_.nodes[n];
+            for (const Link& l : k.links) {
+                f += double(l.F);
+                e += double(l.err);
+            }
+            sums[n] = f;
+            if (errors) (*errors)[n] = e;
+            for (uint32_t c = k.child; c < k.child + k.children; ++c) stack.push_back({c, f, e});
+        }
+    }
+    return sums;
+}
+
+// Conservation. The links are estimated one by one, each to its own
+// tolerance, so a leaf's factors need not sum to what its hemisphere sees:
+// where many links meet (corners, the foot of a block, a cluster close by)
+// the sum strays by several percent. The truth of the sum is cheap to
+// measure: the share T of cosine-
+// distributed rays from the leaf that reach a surface's front (1 in a
+// closed room, whatever the geometry). The two estimates of the row sum,
+// S from the links (error bound e, the sum of theirs) and the rays' T
+// (binomial variance T (1 - T) / rays), are combined with inverse-variance
+// weights (e read as two standard deviations): where the hemisphere is all
+// surfaces T is exact and decides; where it is partly open, as between two
+// plates in free space, the rays are noisy and the links decide. The ratio
+// of the combined sum to S is reported; with normalise_rows each leaf's
+// gathered irradiance is scaled by it (row normalisation, as the uniform
+// mesh's row balance does to its rows), so that the light it gathers is what
+// its hemisphere sees, distributed over the sources as the links say. The
+// same rays' misses give the energy balance its escape.
+void HierarchicalSolver::measure_coverage() {
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<double> E;
+    const std::vector<double> S = leaf_row_sums(&E);
+    const size_t n = h_.nodes.size();
+    row_error_.assign(n, 1.0f);
+    missed_.assign(n, 0.0f);
+    backs_.assign(n, 0.0f);
+    const int rays = opt_.coverage_rays;
+    tbb::enumerable_thread_specific<uint64_t> traced(0);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 256), [&](const auto& range) {
+        check_stop();
+        for (size_t k = range.begin(); k < range.end(); ++k) {
+            const HNode& node = h_.nodes[k];
+            if (node.cluster || node.children != 0 || !(S[k] > 0)) continue;
+            // Stratified points, independent directions: two digitally shifted
+            // (0,2)-sequences at the same index differ by a constant XOR, which
+            // would tie each direction to its point and bias the share.
+            const uint64_t key = stream_key(opt_.seed, Stream::HierarchyCoverage, k);
+            const Scramble2 s = scrambles(key);
+            Rng rng = stream_rng(derive_key(key, 1));
+            const Vec3& normal = h_.normal(uint32_t(k));
+            int seen = 0, missed = 0, back = 0;
+            for (int j = 0; j < rays; ++j) {
+                double u1, u2;
+                sample_02(uint32_t(j), s, u1, u2);
+                const double w1 = rng.uniform(), w2 = rng.uniform();
+                if (u1 + u2 > 1) {  // uniform on the triangle
+                    u1 = 1 - u1;
+                    u2 = 1 - u2;
+                }
+                const Vec3 x =
+                    node.v[0] + (node.v[1] - node.v[0]) * u1 + (node.v[2] - node.v[0]) * u2;
+                const Ray ray{x + normal * geo_.epsilon(),
+                              to_world(sample_cosine_hemisphere(w1, w2), normal)};
+                const int hit = geo_.trace(ray);
+                seen += hit >= 0;  // a front face
+                missed += hit == SceneGeometry::kMiss;
+                back += hit == SceneGeometry::kBack;
+            }
+            traced.local() += uint64_t(rays);
+            const double T = double(seen) / rays, var_T = T * (1 - T) / rays;
+            const double var_S = 0.25 * E[k] * E[k];
+            const double sum = var_T + var_S > 0 ? (T * var_S + S[k] * var_T) / (var_T + var_S) : T;
+            row_error_[k] = float(sum / S[k]);
+            missed_[k] = float(double(missed) / rays);
+            backs_[k] = float(double(back) / rays);
+        }
+    });
+    for (uint64_t t : traced) stats_.rays += t;
+    if (opt_.normalise_rows) row_scale_ = row_error_;
+    // The scale factors' area-weighted 1st and 99th percentiles.
+    std::vector<std::pair<float, double>> scaled;
+    double kept = 0, area = 0;
+    for (size_t k = 0; k < n; ++k) {
+        const HNode& node = h_.nodes[k];
+        if (node.cluster || node.children != 0 || !(S[k] > 0)) continue;
+        scaled.push_back({row_error_[k], node.area});
+        kept += std::fabs(row_error_[k] - 1) <= 0.02 ? node.area : 0;
+        area += node.area;
+    }
+    std::sort(scaled.begin(), scaled.end());
+    double below = 0;
+    for (const auto& [scale, a] : scaled) {
+        if (below <= 0.01 * area) stats_.row_scale_p01 = scale;
+        below += a;
+        if (below <= 0.99 * area) stats_.row_scale_p99 = scale;
+    }
+    stats_.rows_conserved_share = area > 0 ? kept / area : 1;
+    stats_.coverage_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 void HierarchicalSolver::row_sums() {
     double lo = HUGE_VAL, hi = 0, sum = 0, area = 0;
     size_t over = 0;
-    std::vector<std::pair<uint32_t, double>> stack;
-    for (size_t r = 0; r < roots(); ++r) {
-        stack.push_back({uint32_t(r), 0.0});
-        while (!stack.empty()) {
-            auto [n, above] = stack.back();
-            stack.pop_back();
-            const HNode& k = h_.nodes[n];
-            double f = above;
-            for (const Link& l : k.links) f += double(l.F);
-            if (k.children == 0) {
-                lo = std::min(lo, f);
-                hi = std::max(hi, f);
-                sum += k.area * f;
-                area += k.area;
-                over += f > 1 + opt_.tolerance;
-                continue;
-            }
-            for (uint32_t c = k.child; c < k.child + k.children; ++c) stack.push_back({c, f});
-        }
+    const std::vector<double> f = leaf_row_sums();
+    for (size_t n = 0; n < h_.nodes.size(); ++n) {
+        const HNode& k = h_.nodes[n];
+        if (k.cluster || k.children != 0) continue;
+        lo = std::min(lo, f[n]);
+        hi = std::max(hi, f[n]);
+        sum += k.area * f[n];
+        area += k.area;
+        over += f[n] > 1 + opt_.tolerance;
     }
     stats_.row_sum_min = area > 0 ? lo : 0;
     stats_.row_sum_max = hi;
@@ -383,7 +517,7 @@ void HierarchicalSolver::row_sums() {
     stats_.rows_over_one = over;
 }
 
-void HierarchicalSolver::export_leaves(HierarchicalResult& out) const {
+void HierarchicalSolver::export_leaves(HierarchicalResult& out) {
     const PatchMesh& c = h_.coarse();
     PatchMesh& m = out.leaves;
     std::vector<uint32_t> patch_of(h_.nodes.size(), kNoNode);
@@ -457,6 +591,7 @@ void HierarchicalSolver::export_leaves(HierarchicalResult& out) const {
         s.radiosity[p] = B_[leaves[p]];
         s.irradiance[p] = leaf_irradiance_[leaves[p]];
     }
+    leaf_nodes_ = std::move(leaves);
 }
 
 HierarchicalResult HierarchicalSolver::run() {
@@ -493,28 +628,20 @@ HierarchicalResult HierarchicalSolver::run() {
     for (int pass = 0; emitted_ > 0 && pass < opt_.max_passes; ++pass) {
         auto t0 = std::chrono::steady_clock::now();
         const size_t changed = refine();
-        auto t1 = std::chrono::steady_clock::now();
-        stats_.link_seconds += std::chrono::duration<double>(t1 - t0).count();
+        stats_.link_seconds +=
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         ++stats_.passes;
         if (pass > 0 && changed == 0) break;
-        // Solve on the links: Jacobi sweeps with push-pull, from the last pass's answer.
-        converged = false;
-        for (int s = 0; s < opt_.max_sweeps; ++s) {
-            check_stop();
-            change = sweep();
-            history_.push_back(change);
-            ++stats_.sweeps;
-            progress_residual(change, solve_tolerance_);
-            if (change <= solve_tolerance_) {
-                converged = true;
-                break;
-            }
-        }
-        stats_.solve_seconds +=
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+        converged = solve(change);
         update_floor();
         for (HNode& k : h_.nodes)
             for (Link& l : k.links) l.checked = kUnchecked;
+    }
+    // Row normalisation (measure_coverage), then the sweeps once more from
+    // the last answer.
+    if (emitted_ > 0 && opt_.coverage_rays > 0) {
+        measure_coverage();
+        if (opt_.normalise_rows) converged = solve(change);
     }
     // Statistics.
     stats_.nodes = h_.nodes.size();
@@ -541,11 +668,24 @@ HierarchicalResult HierarchicalSolver::run() {
     for (size_t p = 0; p < out.leaves.size(); ++p)
         e.absorbed +=
             out.leaves.area[p] * grey((Rgb(1.0) - out.leaves.reflectance[p]) * s.irradiance[p]);
-    e.escaped_rays = emitted_ > 0 ? probe_escape() : 0;
+    // The escape by rays: the leaves' own coverage rays where they were
+    // traced (64 per leaf), else 16 per input element. Light into backs is
+    // absorbed there, outside the leaves' balance.
+    double backs = 0;
+    if (!missed_.empty()) {
+        for (size_t p = 0; p < out.leaves.size(); ++p) {
+            const double power = out.leaves.area[p] * grey(s.radiosity[p]);
+            e.escaped_rays += power * double(missed_[leaf_nodes_[p]]);
+            backs += power * double(backs_[leaf_nodes_[p]]);
+        }
+    } else {
+        e.escaped_rays = emitted_ > 0 ? probe_escape() : 0;
+    }
+    stats_.back_W = backs;
     e.escaped = std::max(0.0, e.emitted - e.absorbed);
     e.excess = std::max(0.0, e.absorbed - e.emitted);
     e.rel_error =
-        emitted_ > 0 ? std::fabs(e.emitted - e.absorbed - e.escaped_rays) / e.emitted : 0.0;
+        emitted_ > 0 ? std::fabs(e.emitted - e.absorbed - e.escaped_rays - backs) / e.emitted : 0.0;
     out.stats = stats_;
     return out;
 }

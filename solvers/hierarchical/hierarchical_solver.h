@@ -34,6 +34,17 @@ struct HierarchicalOptions {
     // Off: every input element first links to every other one, O(n²) (the
     // reference the clusters are tested against).
     bool clustering = true;
+    // Cosine-distributed rays per leaf that measure the share of its
+    // hemisphere that sees a surface's front (its row sum in truth: 1 in a
+    // closed scene) and the share that leaves the scene (the energy
+    // balance's escape). 0: off (the escape from 16 rays per input element).
+    int coverage_rays = 64;
+    // Scale each leaf's gathered light by its measured row sum over its
+    // links' (row normalisation; hierarchical_solver.cpp). Off: measured
+    // only (HierarchicalStats::rows_conserved_share), because with clusters
+    // the links' sums stray from the rays' where the answer does not
+    // (docs/accuracy.md, "Hierarchical mesh").
+    bool normalise_rows = false;
     // Bytes the nodes and links may take; refinement stops with a
     // LimitError beyond it (0: no limit).
     double memory_limit = 0;
@@ -52,6 +63,12 @@ struct HierarchicalStats {
     // 1 in a closed scene; the spread measures the links' error.
     double row_sum_min = 0, row_sum_max = 0, row_sum_mean = 0;  // mean: area-weighted
     size_t rows_over_one = 0;  // leaves whose factors sum above 1 + tolerance
+    // The links' row sums against the rays' coverage (coverage_rays): the
+    // area share of the leaves whose sum is within 2% of it, and the
+    // area-weighted 1st and 99th percentiles of coverage / sum.
+    double rows_conserved_share = 0, row_scale_p01 = 1, row_scale_p99 = 1;
+    double back_W = 0;  // light that the leaves send into back faces (by the coverage rays)
+    double coverage_seconds = 0;
 };
 
 struct HierarchicalResult {
