@@ -11,7 +11,7 @@ namespace radsim {
 struct CommonOptions {
     std::string scene;  // empty: the bundled Cornell box
     std::string out;    // empty: ./radsim-out/<scene name>
-    bool quiet = false, matrix_free = false;
+    bool quiet = false, matrix_free = false, fix_orientation = false;
     double memory_limit = 0;
     std::string checkpoint;
     // Command-line values that override the scene's settings (set flags only).

@@ -27,6 +27,9 @@
 namespace radsim {
 
 void make_output_dir(const std::string& dir);  // solve_command.cpp
+nlohmann::json repair_report(const Scene& scene,
+                             const OrientationRepair& rep);           // solve_command.cpp
+void print_repair(const Scene& scene, const OrientationRepair& rep);  // solve_command.cpp
 
 namespace {
 
@@ -123,7 +126,7 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
         if (r.method == "path") {
             MeshingOptions mo;
             mo.max_patch_area = scene.settings.max_patch_area;
-            run.mesh = mesh_scene(scene, mo, &run.mesh_stats);
+            run.mesh = mesh_scene(repaired_scene(scene, scene.settings, run), mo, &run.mesh_stats);
             run.geometry = std::make_unique<SceneGeometry>(run.mesh);
         } else {
             RunOptions po;
@@ -161,6 +164,7 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
                           {"samples_per_s", stats.seconds > 0 ? stats.samples / stats.seconds : 0},
                           {"mean_luminance_cd_m2", kLuminousEfficacy * mean},
                           {"invalid_samples", stats.invalid_samples}};
+    if (run.repaired) rep["orientation"] = {{"repaired", repair_report(scene, run.repair)}};
     // The run rendered: the path tracer resolves rays_per_patch as the pipeline would.
     const int rays = r.method == "path"
                          ? (scene.settings.rays_per_patch > 0
@@ -186,6 +190,7 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
     check_stop();
     files.commit({cam->name + "_luminance.png"});  // an earlier render's map is not of this one
     write_html_report(out);  // refreshes the page of an earlier solve in the same directory
+    if (run.repaired) print_repair(scene, run.repair);
     if (!o.quiet)
         std::printf(
             "radsim render: %s camera %s, %s, %dx%d at %d spp: %.2f s render (%.3g samples/s), "

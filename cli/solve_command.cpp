@@ -166,6 +166,7 @@ Scene load_scene(const CommonOptions& o) {
     if (o.sensor_rays > 0) st.sensor_rays = o.sensor_rays;
     if (o.refine >= 0) st.refine_passes = o.refine;
     if (o.matrix_free) st.matrix_free = true;
+    if (o.fix_orientation) st.fix_orientation = true;
     for (const std::string& w : s.warnings)
         std::fprintf(stderr, "radsim: warning: %s\n", w.c_str());
     // Guard against a patch count no machine can hold.
@@ -215,9 +216,51 @@ const char* iterations_unit(SolverMethod m) {
     return "iterations";
 }
 
+}  // namespace
+
+// What --fix-orientation reversed (report.json's "orientation.repaired" and a
+// render's): per material and reason, largest area first.
+nlohmann::json repair_report(const Scene& scene, const OrientationRepair& rep) {
+    nlohmann::json groups = nlohmann::json::array();
+    for (const RepairedGroup& g : rep.groups)
+        groups.push_back({{"material", scene.materials[size_t(g.material)].name},
+                          {"reason", repair_reason_name(g.reason)},
+                          {"polygons", g.polygons},
+                          {"regions", g.regions},
+                          {"area_m2", g.area_m2}});
+    return groups;
+}
+
+// One line on stderr per material and reason that --fix-orientation reversed.
+void print_repair(const Scene& scene, const OrientationRepair& rep) {
+    static const char* why[] = {
+        "to agree with the surfaces it shares edges with",
+        "to face out of the closed solid it bounds",
+        "to face into the closed room around a luminaire",
+        "to face the light",
+        "to send its light onto fronts",
+    };
+    for (const RepairedGroup& g : rep.groups)
+        std::fprintf(stderr,
+                     "radsim: fix-orientation: reversed %zu polygon%s of material '%s' (%d "
+                     "region%s, %.3g m²) %s\n",
+                     g.polygons, g.polygons == 1 ? "" : "s",
+                     scene.materials[size_t(g.material)].name.c_str(), g.regions,
+                     g.regions == 1 ? "" : "s", g.area_m2, why[int(g.reason)]);
+    if (rep.groups.empty())
+        std::fprintf(stderr,
+                     "radsim: fix-orientation: every surface already faces the light (%zu "
+                     "components, %zu closed)\n",
+                     rep.components, rep.closed_components);
+}
+
+namespace {
+
 // report.json's "orientation": the materials whose back faces receive light and
-// the emitters whose light lands on backs (orientation.h), above its floor.
-nlohmann::json orientation_report(const Scene& scene, const Orientation& o) {
+// the emitters whose light lands on backs (orientation.h), above its floor, and
+// with --fix-orientation what it reversed.
+nlohmann::json orientation_report(const Scene& scene, const RunResult& r) {
+    const Orientation& o = r.orientation;
     nlohmann::json mats = nlohmann::json::array(), emitters = nlohmann::json::array();
     for (auto& m : o.materials)
         mats.push_back({{"material", scene.materials[size_t(m.material)].name},
@@ -233,27 +276,31 @@ nlohmann::json orientation_report(const Scene& scene, const Orientation& o) {
                             {"back_W", e.back_W},
                             {"emitted_W", e.emitted_W},
                             {"suspect", e.suspect}});
-    return {{"materials", mats}, {"emitters", emitters}};
+    nlohmann::json out = {{"materials", mats}, {"emitters", emitters}};
+    if (r.repaired) out["repaired"] = repair_report(scene, r.repair);
+    return out;
 }
 
 // One line on stderr per material or emitter that the orientation check suspects.
-void warn_orientation(const Scene& scene, const Orientation& o) {
+void warn_orientation(const Scene& scene, const Orientation& o, bool repaired) {
+    const char* cure = repaired ? "left after --fix-orientation: two_sided: true, or fix the model"
+                                : "--fix-orientation, two_sided: true, or fix the model";
     for (auto& m : o.materials)
         if (m.suspect)
             std::fprintf(stderr,
                          "radsim: warning: %.0f%% of the light reaching material '%s' lands on its "
                          "back faces (%.3g W, %d region%s, %.3g m²): is it wound the wrong way? "
-                         "(two_sided: true, or fix the model)\n",
+                         "(%s)\n",
                          100 * m.back_share, scene.materials[size_t(m.material)].name.c_str(),
-                         m.back_W, m.regions, m.regions == 1 ? "" : "s", m.area_m2);
+                         m.back_W, m.regions, m.regions == 1 ? "" : "s", m.area_m2, cure);
     for (auto& e : o.emitters)
         if (e.suspect)
             std::fprintf(stderr,
                          "radsim: warning: %.0f%% of the light of emitting material '%s' (%.3g of "
                          "%.3g W) lands on the back faces of one-sided surfaces and is absorbed: "
-                         "does it face a surface wound the wrong way?\n",
+                         "does it face a surface wound the wrong way? (%s)\n",
                          100 * e.back_share, scene.materials[size_t(e.material)].name.c_str(),
-                         e.back_W, e.emitted_W);
+                         e.back_W, e.emitted_W, cure);
 }
 
 // report.json (interface.md and README, "What it writes").
@@ -381,7 +428,7 @@ nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_loa
                      {rad[mm].r / area[mm], rad[mm].g / area[mm], rad[mm].b / area[mm]}}};
     }
     rep["materials"] = mats;
-    rep["orientation"] = orientation_report(scene, r.orientation);
+    rep["orientation"] = orientation_report(scene, r);
     rep["run"] = {{"fingerprint", fingerprint}, {"finished", utc_now()}};
 
     return rep;
@@ -421,6 +468,9 @@ void print_summary(const Scene& scene, const RunResult& r, const nlohmann::json&
             "on %s)\n",
             r.ff.rows_over_one, r.ff.excess_area,
             scene.materials[size_t(r.ff.excess_by_material.front().first)].name.c_str());
+    if (r.repaired)
+        std::printf("  orientation: --fix-orientation reversed %zu polygons (%.4g m²) in %.2f s\n",
+                    r.repair.reversed_polygons, r.repair.reversed_area_m2, r.repair.seconds);
     if (r.orientation.suspects() > 0)
         std::printf(
             "  orientation: %zu suspect material%s, light on back faces (see the warnings)\n",
@@ -486,7 +536,8 @@ int run_solve(const CommonOptions& o) {
     files.commit(stale_outputs(out, fingerprint));
     check_stop();  // a stop during the commit still ends with 130/143 (the set is whole)
 
-    warn_orientation(scene, r.orientation);
+    if (r.repaired) print_repair(scene, r.repair);
+    warn_orientation(scene, r.orientation, r.repaired);
     if (!o.quiet) print_summary(scene, r, rep, total, out);
     if (!r.solution.converged) {
         std::fprintf(stderr,

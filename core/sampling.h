@@ -124,6 +124,7 @@ enum class Stream : uint64_t {
     PointSample,         // path-traced irradiance at a point (sample)
     HierarchyLink,       // hierarchical radiosity: a link's visibility rays (receiver, source)
     HierarchyProbe,      // hierarchical radiosity: escape probe rays of an input element
+    OrientationRepair,   // --fix-orientation: points and rays of a component (component, pass)
 };
 
 // A key derived from `key` for the index-th thing it decides for.

@@ -69,6 +69,9 @@ struct Settings {
         false;              // never store the form factors (chosen anyway when they would not fit)
     int refine_passes = 0;  // adaptive subdivision passes where the radiosity varies
     double refine_threshold = 0.2;  // relative luminance step between neighbours that splits them
+    // Reverse the input polygons that face away from the light before meshing
+    // (meshing/orientation_repair.h).
+    bool fix_orientation = false;
 };
 
 class Scene {

@@ -111,7 +111,25 @@ void run_hierarchical(const Scene& scene, const RunOptions& opt, RunResult& r) {
     run_sensors(scene, opt, r);
 }
 
+Scene repaired_scene(const Scene& scene, const Settings& settings, RunResult& r) {
+    Scene fixed = scene;
+    if (!settings.fix_orientation) return fixed;
+    r.repair = repair_orientation(fixed, settings.seed);
+    r.repaired = true;
+    r.rays += r.repair.rays;
+    r.timings.push_back({"orientation_repair", r.repair.seconds});
+    return fixed;
+}
+
 void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
+    if (opt.settings.fix_orientation) {
+        // Repaired before meshing; the rest of the run is the ordinary one.
+        const Scene fixed = repaired_scene(scene, opt.settings, r);
+        RunOptions rest = opt;
+        rest.settings.fix_orientation = false;
+        run_pipeline(fixed, rest, r);
+        return;
+    }
     if (opt.settings.hierarchical) {
         run_hierarchical(scene, opt, r);
         return;

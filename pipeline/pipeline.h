@@ -9,6 +9,7 @@
 #include "core/scene.h"
 #include "meshing/adaptive_refine.h"
 #include "meshing/mesher.h"
+#include "meshing/orientation_repair.h"
 #include "solvers/geometry/scene_geometry.h"
 #include "solvers/hierarchical/hierarchical_solver.h"
 #include "solvers/radiosity/form_factors.h"
@@ -43,11 +44,18 @@ struct RunResult {
     RadiositySolution solution;
     EnergyBalance energy;
     Orientation orientation;  // light on back faces (empty when matrix-free)
+    bool repaired = false;    // --fix-orientation ran before meshing
+    OrientationRepair repair;
     std::vector<std::vector<SensorReading>> sensors;
     size_t rays = 0;
     std::vector<std::pair<std::string, double>> timings;  // stage -> seconds, in order
 };
 
 void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r);
+
+// With settings.fix_orientation: `scene` with its polygons reversed where they
+// face away from the light (meshing/orientation_repair.h), the repair noted in
+// r (repair, repaired, its time and rays). Without: `scene` as it is.
+Scene repaired_scene(const Scene& scene, const Settings& settings, RunResult& r);
 
 }  // namespace radsim
