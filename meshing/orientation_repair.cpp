@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
+#include <memory>
 #include <set>
 #include <tuple>
 
@@ -180,7 +182,9 @@ void Repair::keep_most_area(Component& c, bool emitting_only) {
 // the solid angle it subtends over 4π, ±1 inside, ±1/2 on it, 0 outside).
 void Repair::decide_closed() {
     for (Component& c : comps_) {
-        if (!c.closed || c.one_sided_area <= 0) continue;
+        // A closed component that emits may be a luminaire's housing (outward)
+        // or a room with a luminous ceiling (inward): its light decides (step 4).
+        if (!c.closed || c.one_sided_area <= 0 || c.emitting_area > 0) continue;
         const Vec3 o = (c.lo + c.hi) * 0.5;
         double volume = 0;
         for (int p : c.polygons) {
@@ -234,7 +238,7 @@ void Repair::decide_receivers() {
     std::vector<size_t> rays(comps_.size(), 0);
     tbb::parallel_for(size_t(0), comps_.size(), [&](size_t ci) {
         Component& c = comps_[ci];
-        if ((c.decided && c.reason != RepairReason::FacesLight) || c.emitting_area > 0) return;
+        if (c.decided || c.emitting_area > 0) return;
         if (c.one_sided_area <= 0) return;
         Rng rng = stream_rng(stream_key(seed_, Stream::OrientationRepair, ci, 0));
         double direct[2] = {0, 0}, view[2] = {0, 0};  // [0] front, [1] back, consistent winding
@@ -298,14 +302,15 @@ bool Repair::decide_emitters() {
     bool any = false;
     for (size_t ci = 0; ci < comps_.size(); ++ci) {
         Component& c = comps_[ci];
-        if (c.emitting_area <= 0 || c.decided) continue;
+        if (c.emitting_area <= 0) continue;
         keep_most_area(c, true);
         if (!tracer_) continue;
         Rng rng = stream_rng(stream_key(seed_, Stream::OrientationRepair, ci, 1));
         double front[2] = {0, 0}, back[2] = {0, 0};  // [side]: 0 the kept facing, 1 the other
         for (int p : c.polygons) {
             const Poly& q = polys_[size_t(p)];
-            if (!q.one_sided || q.exitance <= 0 || q.fan_cdf.back() <= 0) continue;
+            if (!q.one_sided || q.exitance <= 0 || q.fan_cdf.empty() || q.fan_cdf.back() <= 0)
+                continue;
             const int k = std::max(1, int(std::lround(kEmitterPoints * q.area / c.emitting_area)));
             const Vec3 n = c.flip ? -oriented(p) : oriented(p);
             for (int s = 0; s < k; ++s) {
@@ -322,8 +327,10 @@ bool Repair::decide_emitters() {
                         if (!h.hit()) continue;
                         const int hp = prim_polygon_[size_t(h.prim)];
                         if (hp == p) continue;
-                        const bool on_front =
-                            !polys_[size_t(hp)].one_sided || dot(ray.dir, final_normal(hp)) < 0;
+                        // The component's own polygons turn with it.
+                        Vec3 nh = final_normal(hp);
+                        if (side == 1 && soup_.component[size_t(hp)] == int(ci)) nh = -nh;
+                        const bool on_front = !polys_[size_t(hp)].one_sided || dot(ray.dir, nh) < 0;
                         (on_front ? front : back)[side] += 1;
                     }
                 }

@@ -469,3 +469,52 @@ TEST(Cli, InsideOutCeilingIsWarnedAbout) {
     EXPECT_TRUE(fj["orientation"]["materials"].empty());
     EXPECT_TRUE(fj["orientation"]["emitters"].empty());
 }
+
+// --fix-orientation (and the scene's "fix_orientation"): a 2 m closed room
+// whose ceiling is wound out of it. Without the flag the warning names the
+// flag and report.json has no "repaired"; with it one line on stderr names
+// what was reversed, report.json lists it, and nothing is suspect any more.
+TEST(Cli, FixOrientationReversesTheInsideOutCeiling) {
+    const std::string dir = ::testing::TempDir() + "fix_orientation/";
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir + "room.json") << R"({
+  "radsim": 1, "name": "room",
+  "materials": {"wall": {"reflectance": 0.5}, "ceiling": {"reflectance": 0.7},
+                "lamp": {"emission": {"flux": 100}}},
+  "surfaces": [
+    {"polygon": [[0,0,0],[2,0,0],[2,2,0],[0,2,0]], "material": "wall"},
+    {"polygon": [[0,0,2],[2,0,2],[2,2,2],[0,2,2]], "material": "ceiling"},
+    {"polygon": [[0,0,0],[0,0,2],[2,0,2],[2,0,0]], "material": "wall"},
+    {"polygon": [[0,2,0],[2,2,0],[2,2,2],[0,2,2]], "material": "wall"},
+    {"polygon": [[0,0,0],[0,2,0],[0,2,2],[0,0,2]], "material": "wall"},
+    {"polygon": [[2,0,0],[2,0,2],[2,2,2],[2,2,0]], "material": "wall"},
+    {"polygon": [[0.75,0.75,1.95],[0.75,1.25,1.95],[1.25,1.25,1.95],[1.25,0.75,1.95]],
+     "material": "lamp"}
+  ],
+  "sensors": [{"name": "desk", "points": [[1, 1, 0.8, 0, 0, 1]]}],
+  "settings": {"max_patch_area": 0.1, "tolerance": 0.01}
+})";
+    Proc plain = run("solve " + dir + "room.json -q --out " + dir + "plain");
+    EXPECT_EQ(plain.status, 0) << plain.err;
+    EXPECT_NE(plain.err.find("material 'ceiling'"), std::string::npos) << plain.err;
+    EXPECT_NE(plain.err.find("--fix-orientation"), std::string::npos) << plain.err;
+    nlohmann::json pj = nlohmann::json::parse(std::ifstream(dir + "plain/report.json"));
+    EXPECT_FALSE(pj["orientation"].contains("repaired"));
+    EXPECT_FALSE(pj["timings_s"].contains("orientation_repair"));
+
+    Proc fixed = run("solve " + dir + "room.json -q --fix-orientation --out " + dir + "fixed");
+    EXPECT_EQ(fixed.status, 0) << fixed.err;
+    EXPECT_NE(fixed.err.find("fix-orientation: reversed 1 polygon of material 'ceiling' (1 region, "
+                             "4 m²)"),
+              std::string::npos)
+        << fixed.err;
+    EXPECT_EQ(std::count(fixed.err.begin(), fixed.err.end(), '\n'), 1) << fixed.err;
+    nlohmann::json fj = nlohmann::json::parse(std::ifstream(dir + "fixed/report.json"));
+    ASSERT_EQ(fj["orientation"]["repaired"].size(), 1u);
+    EXPECT_EQ(fj["orientation"]["repaired"][0]["material"], "ceiling");
+    EXPECT_EQ(fj["orientation"]["repaired"][0]["regions"], 1);
+    EXPECT_NEAR(fj["orientation"]["repaired"][0]["area_m2"].get<double>(), 4.0, 1e-9);
+    EXPECT_TRUE(fj["orientation"]["materials"].empty());
+    EXPECT_GT(fj["sensors"][0]["lux_avg"].get<double>(),
+              1.05 * pj["sensors"][0]["lux_avg"].get<double>());
+}
