@@ -125,6 +125,7 @@ enum class Stream : uint64_t {
     HierarchyLink,       // hierarchical radiosity: a link's visibility rays (receiver, source)
     HierarchyProbe,      // hierarchical radiosity: escape probe rays of an input element
     HierarchyCoverage,   // hierarchical radiosity: a leaf's coverage rays (row normalisation)
+    OrientationRepair,   // --fix-orientation: points and rays of a component (component, pass)
 };
 
 // A key derived from `key` for the index-th thing it decides for.
