@@ -439,7 +439,7 @@ void HierarchicalSolver::measure_coverage() {
         check_stop();
         for (size_t k = range.begin(); k < range.end(); ++k) {
             const HNode& node = h_.nodes[k];
-            if (node.cluster || node.children != 0 || !(S[k] > 0)) continue;
+            if (node.cluster || node.children != 0) continue;  // (S = 0: the escape only)
             // Stratified points, independent directions: two digitally shifted
             // (0,2)-sequences at the same index differ by a constant XOR, which
             // would tie each direction to its point and bias the share.
@@ -469,7 +469,7 @@ void HierarchicalSolver::measure_coverage() {
             const double T = double(seen) / rays, var_T = T * (1 - T) / rays;
             const double var_S = 0.25 * E[k] * E[k];
             const double sum = var_T + var_S > 0 ? (T * var_S + S[k] * var_T) / (var_T + var_S) : T;
-            row_error_[k] = float(sum / S[k]);
+            row_error_[k] = S[k] > 0 ? float(sum / S[k]) : 1.0f;
             missed_[k] = float(double(missed) / rays);
             backs_[k] = float(double(back) / rays);
         }

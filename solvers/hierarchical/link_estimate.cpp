@@ -196,8 +196,7 @@ Link estimate_link(const Hierarchy& h, const SceneGeometry& geo, uint32_t recv, 
     // about half the unoccluded factor whatever the samples saw, so a cluster
     // link is kept only where that much is too small to matter.
     if (q.cluster) link.err = float(spread + 0.5 * f0);
-    // The receiver's part of the error (a cluster's vis is a ratio of two
-    // estimates and may exceed 1).
+    // The receiver's part of the error (a cluster's vis may exceed 1).
     link.err_receiver = std::min(link.err, float(across * std::min(vis, 1.0)));
     return link;
 }
