@@ -35,6 +35,9 @@ uint64_t checkpoint_fingerprint(const PatchMesh& m, const Settings& s) {
         h = mix64(h ^ bits(m.area[i]));
         h = mix64(h ^ bits(m.centroid[i].x) ^ (bits(m.centroid[i].y) << 1) ^
                   (bits(m.centroid[i].z) << 2));
+        // The facing: a polygon wound the other way keeps area and centroid.
+        h = mix64(h ^ bits(m.normal[i].x) ^ (bits(m.normal[i].y) << 1) ^
+                  (bits(m.normal[i].z) << 2));
         // Each channel: a colour's channels swapped keep its sum.
         for (const Rgb& c : {m.reflectance[i], m.exitance[i]})
             h = mix64(h ^ bits(c.r) ^ (bits(c.g) << 1) ^ (bits(c.b) << 2));

@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "core/scene_reader.h"
+#include "pipeline/checkpoint.h"
 #include "pipeline/pipeline.h"
 #include "solvers/radiosity/form_factors.h"
 #include "test_util.h"
@@ -80,6 +81,22 @@ TEST(Pipeline, RefinementRechecksTheMemoryLimit) {
     } catch (const LimitError& e) {
         EXPECT_NE(std::string(e.what()).find("refinement pass 1"), std::string::npos) << e.what();
     }
+}
+
+// The run's fingerprint (checkpoints, report.json run.fingerprint) follows a
+// patch's facing: a polygon reversed (--fix-orientation, or an export wound
+// the other way) keeps its area and centroid but sends its light elsewhere.
+TEST(Pipeline, FingerprintFollowsAPatchsFacing) {
+    Scene s = cornell();
+    s.resolve_emission();
+    MeshingOptions mo;
+    mo.max_patch_area = s.settings.max_patch_area;
+    PatchMesh m = mesh_scene(s, mo);
+    ASSERT_GT(m.size(), 1u);
+    const uint64_t before = checkpoint_fingerprint(m, s.settings);
+    EXPECT_EQ(checkpoint_fingerprint(m, s.settings), before);
+    m.normal[1] = -m.normal[1];
+    EXPECT_NE(checkpoint_fingerprint(m, s.settings), before);
 }
 
 }  // namespace
