@@ -64,6 +64,27 @@ TEST(Hierarchical, ClosedUniformBoxGivesEOverOneMinusRho) {
     EXPECT_TRUE(out->r.solution.converged);
     EXPECT_EQ(out->r.energy.escaped_rays, 0.0);  // nothing leaves a closed box
     EXPECT_LT(out->r.energy.rel_error, 1e-2);
+
+    // Row normalisation: a leaf whose rays all see the box (T = 1) has its
+    // row scaled to 1 and, all sources being equal, gets E / (1 - rho) to the
+    // solve's own tolerance. (At tolerance 1e-3 one leaf in 224k, by a wall,
+    // had a grazing ray land on a back: 63/64, 1% low.)
+    opt.normalise_rows = true;
+    opt.tolerance = 1e-2;  // holds at any tolerance; coarser is quicker
+    Scene again;
+    again.add_box({0, 0, 0}, {2, 3, 1.5}, grey(again, "w", 0.6, 1.0), true, "box");
+    auto scaled = solve(again, opt, 0.5);
+    const PatchMesh& m = scaled->r.leaves;
+    double exact = 0, area = 0, worst_scaled = 0;
+    for (size_t p = 0; p < m.size(); ++p) {
+        const double e = std::fabs(scaled->r.solution.radiosity[p].sum() / 3 - want) / want;
+        exact += e < 1e-3 ? m.area[p] : 0;
+        area += m.area[p];
+        worst_scaled = std::max(worst_scaled, e);
+    }
+    EXPECT_GT(exact / area, 0.999);  // the unscaled run above: 0.26 (measured)
+    EXPECT_LT(worst_scaled, 0.6 * worst);
+    EXPECT_TRUE(scaled->r.solution.converged);
 }
 
 // A closed furnace lit by one lamp: all light arrives somewhere, so the
