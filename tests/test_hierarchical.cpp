@@ -52,6 +52,7 @@ TEST(Hierarchical, ClosedUniformBoxGivesEOverOneMinusRho) {
     s.add_box({0, 0, 0}, {2, 3, 1.5}, w, true, "box");
     HierarchicalOptions opt;
     opt.tolerance = 1e-3;
+    opt.normalise_rows = false;  // the links as they are
     auto out = solve(s, opt, 0.5);
     const double want = 1.0 / (1 - 0.6);
     double worst = 0;
@@ -65,10 +66,10 @@ TEST(Hierarchical, ClosedUniformBoxGivesEOverOneMinusRho) {
     EXPECT_EQ(out->r.energy.escaped_rays, 0.0);  // nothing leaves a closed box
     EXPECT_LT(out->r.energy.rel_error, 1e-2);
 
-    // Row normalisation: a leaf whose rays all see the box (T = 1) has its
-    // row scaled to 1 and, all sources being equal, gets E / (1 - rho) to the
-    // solve's own tolerance. (At tolerance 1e-3 one leaf in 224k, by a wall,
-    // had a grazing ray land on a back: 63/64, 1% low.)
+    // Row normalisation (the default): a leaf whose rays all see the box
+    // (T = 1) has its row scaled to 1 and, all sources being equal, gets
+    // E / (1 - rho) to the solve's own tolerance. (At tolerance 1e-3 one leaf
+    // in 224k, by a wall, had a grazing ray land on a back: 63/64, 1% low.)
     opt.normalise_rows = true;
     opt.tolerance = 1e-2;  // holds at any tolerance; coarser is quicker
     Scene again;

@@ -119,8 +119,8 @@ uint8_t HierarchicalSolver::decide(uint32_t p, const Link& l) const {
     const double hi = bmax_[l.src], lo = bmin_[l.src];
     const double across = double(l.err_receiver), rest = double(l.err) - across;
     const double share =
-        std::max(rho * double(l.F) * grey(B_[l.src]), (grey(B_[p]) + floor_) * small_share_);
-    const double error_mean = rho * (rest * hi + double(l.F) * (hi - lo));
+        std::max(rho * double(l.F_decide) * grey(B_[l.src]), (grey(B_[p]) + floor_) * small_share_);
+    const double error_mean = rho * (rest * hi + double(l.F_decide) * (hi - lo));
     const double error_across = rho * across * hi;
     // Below a 64th of its input element, a receiver's share of what any
     // sensor or image sees shrinks with its area (Hanrahan et al.'s BFA

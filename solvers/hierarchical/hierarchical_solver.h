@@ -40,11 +40,9 @@ struct HierarchicalOptions {
     // balance's escape). 0: off (the escape from 16 rays per input element).
     int coverage_rays = 64;
     // Scale each leaf's gathered light by its measured row sum over its
-    // links' (row normalisation; hierarchical_solver.cpp). Off: measured
-    // only (HierarchicalStats::rows_conserved_share), because with clusters
-    // the links' sums stray from the rays' where the answer does not
-    // (docs/accuracy.md, "Hierarchical mesh").
-    bool normalise_rows = false;
+    // links' (row normalisation; hierarchical_solver.cpp). Off: the sums
+    // are measured only (HierarchicalStats::rows_conserved_share).
+    bool normalise_rows = true;
     // Bytes the nodes and links may take; refinement stops with a
     // LimitError beyond it (0: no limit).
     double memory_limit = 0;

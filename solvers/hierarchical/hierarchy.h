@@ -29,11 +29,16 @@ constexpr uint32_t kNoNode = 0xffffffffu;
 // H_recv += F B_src, and a bound on the estimate's error.
 struct Link {
     uint32_t src = kNoNode;
-    float F = 0;    // the receiver's mean form factor to the source, visibility included
-    float err = 0;  // |error| bound of F: the kernel's spread over the pair and the visibility's
-    float err_receiver = 0;  // the part of err that splitting the receiver removes
-    uint8_t partial = 0;     // the visibility rays disagreed: a shadow boundary crosses the pair
-    uint8_t checked = 0;     // the refinement oracle accepted it with the current radiosities
+    float F = 0;  // the receiver's mean form factor to the source, visibility included
+    // What the oracle decides by: the factor again, from visibility rays of
+    // their own (so that which links are kept does not depend on F and the
+    // kept ones are not biased low), its error bound, and the part of that
+    // bound that splitting the receiver removes.
+    float F_decide = 0;
+    float err = 0;
+    float err_receiver = 0;
+    uint8_t partial = 0;  // the visibility rays disagreed: a shadow boundary crosses the pair
+    uint8_t checked = 0;  // the refinement oracle accepted it with the current radiosities
 };
 
 struct HNode {

@@ -129,19 +129,21 @@ Link estimate_link(const Hierarchy& h, const SceneGeometry& geo, uint32_t recv, 
     }
     if (!(f0 > 0) && !(spread > 0)) return link;
 
-    // Visibility.
-    double vis = 1, uncertainty = 0;
+    // Visibility: vis for the factor, vis_decide for the oracle.
+    double vis = 1, vis_decide = 1, uncertainty = 0;
     if (!geo.convex()) {
         Rng rng = stream_rng(stream_key(seed, Stream::HierarchyLink, recv, src));
         const double eps = geo.epsilon();
         const int region_p = h.region(recv);
         const uint32_t far_side = flip ? recv : src;
         // Two independent sets of four rays: the first estimates the visible
-        // fraction, the second decides whether a shadow boundary crosses the
-        // pair. Deciding from the estimate's own rays would bias it: a link
-        // whose rays all happened to be blocked would be kept at zero, and
-        // one whose rays saw through re-estimated by its children, so that
-        // light through doors and gaps would be lost on average.
+        // fraction (F), the second gives everything the oracle decides by
+        // (F_decide, err, partial). Deciding from the estimate's own rays
+        // would bias the links kept: one whose rays all happened to be
+        // blocked would be kept at zero, and one whose rays saw through
+        // re-estimated by its children, so that light through doors and gaps
+        // would be lost on average (and cluster links, whose F the oracle
+        // read, were kept 12% low in the two-rooms test).
         int open[2] = {0, 0};
         double cluster_mc = 0;
         for (int k = 0; k < 2 * kPoints; ++k) {
@@ -179,25 +181,26 @@ Link estimate_link(const Hierarchy& h, const SceneGeometry& geo, uint32_t recv, 
         // For a cluster, the visible fraction that makes the Monte Carlo
         // factor: F = f0 vis.
         if (q.cluster) vis = f0 > 0 ? cluster_mc / kPoints / f0 : 0.0;
-        const double seen = double(open[0] + open[1]) / (2 * kPoints);
+        vis_decide = double(open[1]) / kPoints;
         if (open[1] > 0 && open[1] < kPoints) {
             // A shadow boundary crosses the pair: the oracle splits it until
             // the parts are seen or hidden whole, or are too small to matter.
             link.partial = 1;
-            uncertainty = std::min(seen, 1 - seen);
+            uncertainty = std::min(vis_decide, 1 - vis_decide);
         }
         // Rays that all agree leave a random error (a small blocker between
         // them) that averages out over a receiver's many links; it is not a
         // reason to refine.
     }
     link.F = float(f0 * vis);
-    link.err = float(spread * vis + f0 * uncertainty);
+    link.F_decide = float(f0 * vis_decide);
+    link.err = float(spread * vis_decide + f0 * uncertainty);
     // A cluster's factor is a four-sample Monte Carlo estimate: its error is
     // about half the unoccluded factor whatever the samples saw, so a cluster
     // link is kept only where that much is too small to matter.
     if (q.cluster) link.err = float(spread + 0.5 * f0);
-    // The receiver's part of the error (a cluster's vis may exceed 1).
-    link.err_receiver = std::min(link.err, float(across * std::min(vis, 1.0)));
+    // The receiver's part of the error.
+    link.err_receiver = std::min(link.err, float(across * vis_decide));
     return link;
 }
 
