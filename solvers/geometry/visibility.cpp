@@ -91,17 +91,25 @@ double visible_fraction(const SceneGeometry& geo, const Vec3& p, const Vec3& n, 
 double surface_visible_fraction(const SceneGeometry& geo, const EmitterSurface& s, const Vec3& p,
                                 const Vec3& n, uint64_t seed, int rays, bool& agree) {
     const PatchMesh& m = geo.mesh();
-    const uint32_t s1 = uint32_t(mix64(seed));
-    const Scramble2 on_patch = scrambles(derive_key(seed, 1));
+    const Scramble2 scramble = scrambles(derive_key(seed, 1));
     double wsum = 0, vsum = 0;
     int blocked = 0, clear = 0;
     for (int k = 0; k < rays; ++k) {
-        // Stratified: the first coordinate picks the patch by area, then a point on it.
-        double u = van_der_corput(uint32_t(k), s1);
-        size_t idx = size_t(std::lower_bound(s.cdf.begin(), s.cdf.end(), u) - s.cdf.begin());
-        int e = s.patches[std::min(idx, s.patches.size() - 1)];
-        double u1, u2;
-        sample_02(uint32_t(k), on_patch, u1, u2);
+        // One stratified 2D point on the whole surface: its first coordinate
+        // picks the patch by area and, rescaled within the patch's share,
+        // is the point's first coordinate on it (sample reuse, as pbrt does).
+        // A second digitally shifted sequence at the same index for the point
+        // would differ from the first by a constant XOR, so that each patch's
+        // points covered only a part of it: a half-hidden lamp read 0.46 or
+        // 0.54 by the seed, with any number of rays.
+        double u, u2;
+        sample_02(uint32_t(k), scramble, u, u2);
+        const size_t idx =
+            std::min(size_t(std::lower_bound(s.cdf.begin(), s.cdf.end(), u) - s.cdf.begin()),
+                     s.patches.size() - 1);
+        const int e = s.patches[idx];
+        const double lo = idx > 0 ? s.cdf[idx - 1] : 0.0, hi = s.cdf[idx];
+        const double u1 = hi > lo ? std::clamp((u - lo) / (hi - lo), 0.0, 1.0 - 1e-12) : 0.5;
         Vec3 q = geo.sample_point(e, u1, u2);
         Vec3 d = q - p;
         double r2 = length2(d);
