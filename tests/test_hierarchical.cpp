@@ -160,8 +160,12 @@ TEST(Hierarchical, EscapeOfFacingSquaresIsExact) {
     EXPECT_NEAR(out->r.energy.escaped_rays, escaped, 1e-2 * escaped);
     EXPECT_NEAR(out->r.energy.absorbed, absorbed, 1e-2 * absorbed);
     EXPECT_LT(out->r.energy.rel_error, 1e-2);
-    // Nothing is closed here: the links' row sums are the rays' coverage.
-    EXPECT_GT(out->r.stats.rows_conserved_share, 0.9);
+    // The links' row sums against the rays': each leaf's ratio carries the
+    // rays' noise (3% of T = 0.2 at 4096 rays; the two emitter leaves hold
+    // half the area), so the 1st-99th percentiles are held to 10%: links
+    // that lose or add a tenth of a leaf's light break it.
+    EXPECT_GT(out->r.stats.row_scale_p01, 0.9);
+    EXPECT_LT(out->r.stats.row_scale_p99, 1.1);
 }
 
 // Two rooms side by side, one lit, one lit only through a door: the answer

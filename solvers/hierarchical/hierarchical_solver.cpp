@@ -442,7 +442,8 @@ void HierarchicalSolver::measure_coverage() {
             if (node.cluster || node.children != 0) continue;  // (S = 0: the escape only)
             // Stratified points, independent directions: two digitally shifted
             // (0,2)-sequences at the same index differ by a constant XOR, which
-            // would tie each direction to its point and bias the share.
+            // would tie each direction to its point (an error of the leaf's
+            // share that no number of rays removes).
             const uint64_t key = stream_key(opt_.seed, Stream::HierarchyCoverage, k);
             const Scramble2 s = scrambles(key);
             Rng rng = stream_rng(derive_key(key, 1));
@@ -452,12 +453,7 @@ void HierarchicalSolver::measure_coverage() {
                 double u1, u2;
                 sample_02(uint32_t(j), s, u1, u2);
                 const double w1 = rng.uniform(), w2 = rng.uniform();
-                if (u1 + u2 > 1) {  // uniform on the triangle
-                    u1 = 1 - u1;
-                    u2 = 1 - u2;
-                }
-                const Vec3 x =
-                    node.v[0] + (node.v[1] - node.v[0]) * u1 + (node.v[2] - node.v[0]) * u2;
+                const Vec3 x = triangle_point(node.v[0], node.v[1], node.v[2], u1, u2);
                 const Ray ray{x + normal * geo_.epsilon(),
                               to_world(sample_cosine_hemisphere(w1, w2), normal)};
                 const int hit = geo_.trace(ray);
