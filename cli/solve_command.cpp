@@ -55,18 +55,52 @@ void make_output_dir(const std::string& dir) {
 
 namespace {
 
-// Figures EN 12464-1 asks of a work plane: Emin, Eavg, Emax and U0 = Emin/Eavg.
-nlohmann::json sensor_summary(const SensorSet& set, const std::vector<SensorReading>& r) {
-    double mn = HUGE_VAL, mx = 0, sum = 0;
+// Figures EN 12464-1 asks of a work plane: Emin, Eavg, Emax and U0 = Emin/Eavg;
+// and the gather's own standard error, largest relative to a point's
+// reading, with the points where it stayed above its target.
+nlohmann::json sensor_summary(const SensorSet& set, const std::vector<SensorReading>& r,
+                              const SensorOptions& so) {
+    double mn = HUGE_VAL, mx = 0, sum = 0, worst = 0;
+    int over = 0;
     for (auto& x : r) {
         double l = to_photometric(x.total());
         mn = std::min(mn, l);
         mx = std::max(mx, l);
         sum += l;
+        const double y = luminance_y(x.total()), rel = y > 0 ? x.std_error / y : 0.0;
+        worst = std::max(worst, rel);
+        if (rel > so.gather_rel_error * (1 + 1e-9)) ++over;
     }
     double avg = r.empty() ? 0 : sum / double(r.size());
-    return {{"name", set.name}, {"points", r.size()}, {"lux_min", r.empty() ? 0 : mn},
-            {"lux_avg", avg},   {"lux_max", mx},      {"uniformity_U0", avg > 0 ? mn / avg : 0}};
+    return {{"name", set.name},
+            {"points", r.size()},
+            {"lux_min", r.empty() ? 0 : mn},
+            {"lux_avg", avg},
+            {"lux_max", mx},
+            {"uniformity_U0", avg > 0 ? mn / avg : 0},
+            {"gather",
+             {{"std_error_rel_max", worst},
+              {"target_rel", so.gather_rel_error},
+              {"max_rays", so.max_gather_rays},
+              {"points_over_target", over}}}};
+}
+
+// One line on stderr per sensor set with points whose gather stayed above
+// its target error at the most rays it may take.
+void warn_gather(const nlohmann::json& sets) {
+    for (const auto& s : sets) {
+        const auto& g = s["gather"];
+        const int over = g["points_over_target"].get<int>();
+        if (over == 0) continue;
+        std::fprintf(stderr,
+                     "radsim: warning: sensor set '%s': at %d of %d points the gather's standard "
+                     "error stays above its target (%.2g%% of the reading) at its limit of %d "
+                     "rays, up to %.2g%%: they see their light through small openings "
+                     "(--sensor-rays N takes N rays at every point)\n",
+                     s["name"].get<std::string>().c_str(), over, s["points"].get<int>(),
+                     100 * g["target_rel"].get<double>(), g["max_rays"].get<int>(),
+                     100 * g["std_error_rel_max"].get<double>());
+    }
 }
 
 std::string csv_number(double v) {
@@ -411,7 +445,7 @@ nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_loa
     }
     nlohmann::json sets = nlohmann::json::array();
     for (size_t s = 0; s < scene.sensor_sets.size(); ++s)
-        sets.push_back(sensor_summary(scene.sensor_sets[s], r.sensors[s]));
+        sets.push_back(sensor_summary(scene.sensor_sets[s], r.sensors[s], r.sensor_options));
     rep["sensors"] = sets;
     // Area-weighted averages per material.
     nlohmann::json mats = nlohmann::json::object();
@@ -543,6 +577,7 @@ int run_solve(const CommonOptions& o) {
 
     if (r.repaired) print_repair(scene, r.repair);
     warn_orientation(scene, r.orientation, r.repaired);
+    warn_gather(rep["sensors"]);
     if (!o.quiet) print_summary(scene, r, rep, total, out);
     if (!r.solution.converged) {
         std::fprintf(stderr,

@@ -51,6 +51,7 @@ void run_sensors(const Scene& scene, const RunOptions& opt, RunResult& r) {
         if (opt.settings.sensor_rays > 0)  // asked for: exactly that many
             sopt.gather_rays = sopt.max_gather_rays = opt.settings.sensor_rays;
         sopt.seed = opt.settings.seed;
+        r.sensor_options = sopt;
         r.sensors =
             compute_sensors(*r.geometry, scene.sensor_sets, r.solution.radiosity, sopt, &r.rays);
     }

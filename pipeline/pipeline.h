@@ -47,6 +47,7 @@ struct RunResult {
     bool repaired = false;    // --fix-orientation ran before meshing
     OrientationRepair repair;
     std::vector<std::vector<SensorReading>> sensors;
+    SensorOptions sensor_options;  // what the sensors were computed with
     size_t rays = 0;
     std::vector<std::pair<std::string, double>> timings;  // stage -> seconds, in order
 };

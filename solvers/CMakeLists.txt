@@ -16,7 +16,7 @@ add_library(radsim_radiosity radiosity/form_factors.cpp radiosity/direct_pass.cp
             radiosity/orientation.cpp)
 target_link_libraries(radsim_radiosity PUBLIC radsim_lights Eigen3::Eigen PRIVATE radsim_warnings)
 
-add_library(radsim_sensors sensors/sensors.cpp)
+add_library(radsim_sensors sensors/sensors.cpp sensors/stratified_gather.cpp)
 target_link_libraries(radsim_sensors PUBLIC radsim_radiosity PRIVATE radsim_warnings)
 
 # Hierarchical radiosity with clustering: the same geometry layer, its own element tree.

@@ -518,3 +518,30 @@ TEST(Cli, FixOrientationReversesTheInsideOutCeiling) {
     EXPECT_GT(fj["sensors"][0]["lux_avg"].get<double>(),
               1.05 * pj["sensors"][0]["lux_avg"].get<double>());
 }
+
+TEST(Cli, PointsWhoseGatherMissesItsTargetAreReported) {
+    // Floor points under a table that see the one lit wall through a slit:
+    // most cannot meet the gather's 0.3% at its ray limit. report.json gives
+    // each set's worst standard error and the points above the target, and a
+    // warning names the set; the furnace's points are exact and say nothing.
+    const std::string dir = ::testing::TempDir() + "gather_target/";
+    Proc p = run("solve " + test::source_path("tests/data/obstruction/scene.json") + " --out " +
+                 dir + " --quiet --threads 2");
+    ASSERT_EQ(p.status, 0) << p.err;
+    EXPECT_NE(p.err.find("sensor set 'under': at "), std::string::npos) << p.err;
+    std::ifstream f(dir + "report.json");
+    const auto g = nlohmann::json::parse(f)["sensors"][0]["gather"];
+    EXPECT_GT(g["points_over_target"].get<int>(), 0);
+    EXPECT_LT(g["points_over_target"].get<int>(), 24);
+    EXPECT_GT(g["std_error_rel_max"].get<double>(), g["target_rel"].get<double>());
+    EXPECT_EQ(g["max_rays"].get<int>(), 32768);
+
+    const std::string furnace = ::testing::TempDir() + "gather_target_furnace/";
+    p = run("solve " + test::source_path("data/furnace/scene.json") + " --out " + furnace +
+            " --quiet --threads 2");
+    ASSERT_EQ(p.status, 0) << p.err;
+    EXPECT_EQ(p.err.find("the gather's standard error"), std::string::npos) << p.err;
+    std::ifstream ff(furnace + "report.json");
+    for (const auto& s : nlohmann::json::parse(ff)["sensors"])
+        EXPECT_EQ(s["gather"]["points_over_target"].get<int>(), 0) << s["name"];
+}

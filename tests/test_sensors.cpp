@@ -8,6 +8,7 @@
 #include "solvers/radiosity/form_factors.h"
 #include "solvers/radiosity/radiosity_solver.h"
 #include "solvers/sensors/sensors.h"
+#include "solvers/sensors/stratified_gather.h"
 #include "solvers/views/path_tracer.h"
 #include "test_util.h"
 
@@ -220,7 +221,7 @@ TEST(Sensors, AGatherThroughADoorGetsTheRaysItNeeds) {
     // points' reading is the gather, and the bright part of their sky is
     // small. At a fixed 2048 rays their gathered light spreads by up to 1.6%
     // of the reading from seed to seed; the gather goes on in further rounds
-    // while the rounds' spread says its error is above 0.3%. Same radiosity,
+    // while its standard error is above 0.3%. Same radiosity,
     // six seeds, 16 of room B's points: the spread, and the mean against path
     // tracing.
     Scene scene = read_scene_file(test::source_path("data/two-rooms/scene.json"));
@@ -268,7 +269,7 @@ TEST(Sensors, AGatherThroughADoorGetsTheRaysItNeeds) {
     fixed.max_gather_rays = fixed.gather_rays;
     std::vector<double> mean, mean_fixed;
     const double spread = spread_of(adaptive, mean), spread_fixed = spread_of(fixed, mean_fixed);
-    // Measured: 0.55% (1.62% at a fixed 2048 rays; 0.28% at a fixed 32768).
+    // Measured: 0.58% (1.67% at a fixed 2048 rays).
     EXPECT_LT(spread, 0.008) << "worst seed-to-seed spread of room B's gathered light";
     EXPECT_GT(spread_fixed, 0.01)
         << "the test no longer tells the adaptive gather from a fixed one";
@@ -278,4 +279,95 @@ TEST(Sensors, AGatherThroughADoorGetsTheRaysItNeeds) {
         EXPECT_NEAR(mean[k], ref, 0.03 * ref)
             << "point " << k;  // the reference: about 1% noise at 200k samples
     }
+}
+
+TEST(Sensors, TheGatherHoldsItsErrorWhereAPointSeesLittle) {
+    // Floor points under a black table in a black room see the one lit wall
+    // (reflectance 0.8) only through the slit between the table's edge and
+    // the floor: a thin strip near their horizon is all their light. Same
+    // radiosity, 16 seeds of the gather at default settings. The gather's own
+    // standard error must be the seed-to-seed spread it claims, and where it
+    // says it met its target (gather_rel_error of the reading) it must have.
+    // The previous rule (the spread of four RQMC rounds) claimed its target at
+    // these points and spread up to 3%, 10 times it.
+    Scene scene = read_scene_file(test::source_path("tests/data/obstruction/scene.json"));
+    PatchMesh mesh = mesh_scene(scene, MeshingOptions{});
+    SceneGeometry geo(mesh);
+    SolveOptions so;
+    so.tolerance = 1e-6;
+    RadiositySolution sol = solve_radiosity(mesh, compute_form_factors(geo, {}), so);
+    const SensorSet& set = scene.sensor_sets.at(0);
+    const int seeds = 16;
+    const size_t n = set.points.size();
+    std::vector<double> s1(n, 0), s2(n, 0), claimed(n, 0);  // claimed: mean square std error
+    SensorOptions opt;
+    for (int seed = 1; seed <= seeds; ++seed) {
+        opt.seed = uint64_t(seed);
+        const auto r = compute_sensors(geo, {set}, sol.radiosity, opt);
+        for (size_t k = 0; k < n; ++k) {
+            const double y = luminance_y(r[0][k].total());
+            s1[k] += y / seeds;
+            s2[k] += y * y / seeds;
+            claimed[k] += r[0][k].std_error * r[0][k].std_error / seeds;
+        }
+    }
+    double ratio_sum = 0;
+    int met = 0;
+    for (size_t k = 0; k < n; ++k) {
+        const double var = std::max(0.0, s2[k] - s1[k] * s1[k]) * seeds / (seeds - 1);
+        ASSERT_GT(claimed[k], 0) << "point " << k;
+        ratio_sum += var / claimed[k];
+        if (std::sqrt(claimed[k]) <= opt.gather_rel_error * s1[k]) {
+            ++met;
+            // 16 seeds: the spread's own error is about 18% (1.5 at three sigma).
+            EXPECT_LT(std::sqrt(var), 1.5 * opt.gather_rel_error * s1[k])
+                << "point " << k << " met its target by its own estimate";
+        }
+    }
+    // The spread over the claimed error, in variance, pooled over the points
+    // (24 x 15 degrees of freedom: about 0.07 at one sigma). Measured: 1.11.
+    EXPECT_NEAR(ratio_sum / n, 1.0, 0.3) << "the gather's standard error is not its spread";
+    // The points close under the table cannot meet 0.3% at 32768 rays (up to
+    // 2.5%): the report says so (sensor_summary, warn_gather).
+    EXPECT_LT(met, int(n)) << "the scene no longer has points that see little";
+    EXPECT_GT(met, 0);
+}
+
+TEST(StratifiedGather, UnbiasedWithAnHonestErrorOnAThinStrip) {
+    // A bright strip 0.012 wide along one side of the unit square (the slit
+    // under a table, as the concentric map puts it): exact mean 0.72. The
+    // rounds after the first give their rays to the strata on the strip's
+    // edge. Over 400 seeds the estimate's mean must be the exact one (a
+    // stratum's samples pooled across rounds came out 12% low), and its
+    // claimed standard error the spread. Measured: mean 0.7209, spread 4.6%
+    // (plain Monte Carlo: 9.2%), spread / claimed in variance 0.96.
+    auto f = [](double u1, double u2) {
+        return u1 > 0.988 && std::abs(u2 - 0.5) < 0.3 ? 100.0 : 0.0;
+    };
+    const int seeds = 400;
+    double m1 = 0, m2 = 0, claimed = 0;
+    for (int seed = 0; seed < seeds; ++seed) {
+        Rng rng(uint64_t(seed) + 1, 7);
+        StratifiedGather g(2048);
+        std::vector<StratifiedGather::Sample> samples;
+        g.first_round(rng, samples);
+        for (int round = 0; round < 8; ++round) {
+            for (const auto& s : samples) {
+                const double v = f(s.u1, s.u2);
+                g.add(s.stratum, Rgb(v), v);
+            }
+            g.end_round();
+            samples.clear();
+            g.next_round(2048, rng, samples);
+        }
+        EXPECT_EQ(g.rays(), 8 * 2048);
+        const double e = g.estimate_y();
+        m1 += e / seeds;
+        m2 += e * e / seeds;
+        claimed += g.std_error_y() * g.std_error_y() / seeds;
+    }
+    const double var = (m2 - m1 * m1) * seeds / (seeds - 1);
+    EXPECT_NEAR(m1, 0.72, 4 * std::sqrt(var / seeds)) << "biased";
+    EXPECT_NEAR(var / claimed, 1.0, 0.25)
+        << "claimed standard error " << std::sqrt(claimed) << ", spread " << std::sqrt(var);
 }

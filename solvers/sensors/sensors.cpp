@@ -14,6 +14,7 @@
 #include "solvers/lights/direct_light.h"
 #include "solvers/lights/light_sampler.h"
 #include "solvers/lights/next_event.h"
+#include "solvers/sensors/stratified_gather.h"
 
 namespace radsim {
 
@@ -66,9 +67,6 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
         }
         return h + rho * hi / double(std::max(opt.near_field_rays, 1));
     };
-    // The gather's rounds (see below): kRounds of them make gather_rays (rounded up to a multiple).
-    constexpr int kRounds = 4;
-    const int per_round = std::max(1, (opt.gather_rays + kRounds - 1) / kRounds);
     std::atomic<size_t> rays{0};
     size_t total = 0;
     for (auto& set : sets) total += set.points.size();
@@ -78,8 +76,9 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
         out[s].resize(pts.size());
         tbb::parallel_for(
             tbb::blocked_range<size_t>(0, pts.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
-                std::vector<Ray> rv(static_cast<size_t>(per_round));
-                std::vector<Hit> hv(static_cast<size_t>(per_round));
+                std::vector<Ray> rv;
+                std::vector<Hit> hv;
+                std::vector<StratifiedGather::Sample> samples;
                 size_t local = 0;
                 for (size_t k = r.begin(); k != r.end(); ++k) {
                     if (stop_signal()) return;
@@ -103,57 +102,50 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
                             ind += reflected[j] * point_to_polygon_factor(x, n, tri, 3);
                         }
                     } else {
-                        // Cosine-weighted gather: E = pi * mean(L) = mean(B) over pdf cos/pi, by
-                        // randomised quasi-Monte Carlo: rounds of rays along a (0,2)-sequence, each
-                        // round scrambled afresh, so that the spread of the rounds' means estimates
-                        // the error (Owen 1997, "Monte Carlo variance of scrambled net
-                        // quadrature"). At least kRounds rounds (gather_rays in all); more while
-                        // the indirect part's standard error exceeds gather_rel_error of the
-                        // point's irradiance, up to max_gather_rays: a point lit only through a
-                        // door (a small bright patch in a dark hemisphere) gets the rays it needs.
+                        // Cosine-weighted gather, E = pi * mean(L) = mean(B) over pdf cos/pi,
+                        // by adaptive stratified sampling (stratified_gather.h): a first round of
+                        // gather_rays, then rounds of as many while the estimate's standard error
+                        // exceeds gather_rel_error of the point's irradiance, up to
+                        // max_gather_rays: a point lit only through a door or a slit (a small
+                        // bright patch in a dark hemisphere) gets the rays it needs, where they
+                        // are needed.
                         Rng rng = stream_rng(derive_key(seed, 1));
-                        Rgb sum(0.0);
-                        double ys = 0,
-                               yss = 0;  // sums of the rounds' mean luminances and their squares
-                        int rounds = 0, total_rays = 0;
+                        StratifiedGather gather(opt.gather_rays);
                         const double direct_y = luminance_y(out_k.direct);
-                        for (;;) {
-                            const uint32_t s1 = rng.next(), s2 = rng.next();
-                            for (int g = 0; g < per_round; ++g) {
-                                Vec3 d = to_world(
-                                    sample_cosine_hemisphere(van_der_corput(uint32_t(g), s1),
-                                                             sobol2(uint32_t(g), s2)),
-                                    n);
-                                rv[size_t(g)] = Ray{p, d, geo.point_epsilon(), HUGE_VAL};
-                            }
+                        samples.clear();
+                        gather.first_round(rng, samples);
+                        while (!samples.empty()) {
+                            rv.resize(samples.size());
+                            hv.resize(samples.size());
+                            for (size_t g = 0; g < samples.size(); ++g)
+                                rv[g] = Ray{
+                                    p,
+                                    to_world(sample_cosine_hemisphere(samples[g].u1, samples[g].u2),
+                                             n),
+                                    geo.point_epsilon(), HUGE_VAL};
                             geo.tracer().intersect_batch(rv.data(), rv.size(), hv.data(), true);
-                            Rgb round_sum(0.0);
-                            for (int g = 0; g < per_round; ++g) {
-                                int j = geo.classify(rv[size_t(g)], hv[size_t(g)]);
-                                if (j < 0) continue;
-                                if (near(j, hv[size_t(g)].t))
-                                    round_sum += reflected_at(
-                                        rv[size_t(g)].org + rv[size_t(g)].dir * hv[size_t(g)].t, j,
-                                        1, rng, local);
-                                else
-                                    round_sum += reflected[size_t(j)];
+                            for (size_t g = 0; g < samples.size(); ++g) {
+                                const int j = geo.classify(rv[g], hv[g]);
+                                Rgb v(0.0);
+                                if (j >= 0)
+                                    v = near(j, hv[g].t)
+                                            ? reflected_at(rv[g].org + rv[g].dir * hv[g].t, j, 1,
+                                                           rng, local)
+                                            : reflected[size_t(j)];
+                                gather.add(samples[g].stratum, v, luminance_y(v));
                             }
-                            sum += round_sum;
-                            total_rays += per_round;
-                            const double y = luminance_y(round_sum) / per_round;
-                            ys += y;
-                            yss += y * y;
-                            ++rounds;
-                            if (rounds < kRounds) continue;
-                            if (total_rays + per_round > opt.max_gather_rays) break;
-                            const double mean = ys / rounds,
-                                         var = std::max(
-                                             0.0, (yss - rounds * mean * mean) / (rounds - 1));
-                            if (std::sqrt(var / rounds) <= opt.gather_rel_error * (direct_y + mean))
+                            gather.end_round();
+                            samples.clear();
+                            const int round = opt.gather_rays;
+                            if (gather.rays() + round > opt.max_gather_rays ||
+                                gather.std_error_y() <=
+                                    opt.gather_rel_error * (direct_y + gather.estimate_y()))
                                 break;
+                            gather.next_round(round, rng, samples);
                         }
-                        ind = sum / double(total_rays);
-                        local += size_t(total_rays);
+                        ind = gather.estimate();
+                        out_k.std_error = gather.std_error_y();
+                        local += size_t(gather.rays());
                     }
                     out_k.indirect = ind;
                     progress_add();

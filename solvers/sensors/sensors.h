@@ -21,11 +21,11 @@
 namespace radsim {
 
 struct SensorOptions {
-    // Gather rays per point where the patches can occlude one another: at
-    // least gather_rays (in 4 independently scrambled rounds), more rounds
-    // while the gathered part's standard error (from the spread of the
-    // rounds) exceeds gather_rel_error of the point's irradiance, up to
-    // max_gather_rays.
+    // Gather rays per point where the patches can occlude one another: a
+    // first round of gather_rays over the hemisphere's strata, then rounds of
+    // as many, given to the strata that vary most, while the gathered part's
+    // standard error (stratified_gather.h) exceeds gather_rel_error of the
+    // point's irradiance, up to max_gather_rays.
     int gather_rays = 2048;
     double gather_rel_error = 0.003;
     int max_gather_rays = 32768;
@@ -51,6 +51,9 @@ struct SensorOptions {
 
 struct SensorReading {
     Rgb direct, indirect;
+    // The gather's standard error of the reflected part's luminance (Y,
+    // W/m^2); 0 where that part is the exact sum over the patches.
+    double std_error = 0;
     Rgb total() const { return direct + indirect; }
 };
 

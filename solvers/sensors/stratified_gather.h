@@ -1,0 +1,76 @@
+// Adaptive stratified sampling of a sensor point's cosine-weighted hemisphere,
+// with the standard error of its own estimate.
+#pragma once
+
+#include <vector>
+
+#include "core/sampling.h"
+#include "core/vec.h"
+
+namespace radsim {
+
+// The unit square (mapped onto the hemisphere by the concentric disk, which
+// keeps strata compact) is cut into G x G strata. The first round samples
+// every stratum alike; each further round gives one ray to every stratum and
+// the rest to the strata in proportion to their estimated standard deviation
+// (Neyman's 1934 optimal allocation; the hemisphere "super-samples" of Ward,
+// Rubinstein & Clear 1988, Radiance's -as). Points are iid and jittered
+// inside their stratum. Round r's estimate, decided before its samples are
+// drawn,
+//   E_r = sum_c A_c mean_{c,r},   Var(E_r) = sum_c A_c^2 s_c^2 / n_{c,r}   (A_c = 1/G^2),
+// is unbiased, and so is their mix weighted by the rounds' ray counts N_r:
+//   E = sum_r N_r E_r / N,        Var(E) = sum_c A_c^2 s_c^2 sum_r N_r^2 / n_{c,r} / N^2,
+// with s_c the standard deviation of all of stratum c's samples. (Pooling a
+// stratum's samples across rounds instead would be biased low: a stratum whose
+// first samples all missed a bright strip gets few more and keeps a low mean;
+// measured 12% low under a table.) Where a point sees a bright strip through
+// a slit, the strata on the strip carry the variance and get the rays, and the
+// error estimate says how far the reading can be trusted, which the spread of
+// four whole rounds (the previous rule) did not.
+class StratifiedGather {
+  public:
+    struct Sample {
+        double u1, u2;
+        int stratum;
+    };
+
+    // G = floor(sqrt(first_rays / 4)), within [1, 32]: at least four samples
+    // per stratum in the first round, first_rays in all.
+    explicit StratifiedGather(int first_rays);
+
+    // The first round's points, spread evenly over the strata.
+    void first_round(Rng& rng, std::vector<Sample>& out) const;
+    // A further round of `rays` points (at least the number of strata): one per
+    // stratum, the rest by the strata's standard deviations.
+    void next_round(int rays, Rng& rng, std::vector<Sample>& out) const;
+
+    // One sample of the current round: its value (the radiosity its ray
+    // found) and that value's luminance.
+    void add(int stratum, const Rgb& value, double y);
+    // Closes the current round: its estimate joins the mix.
+    void end_round();
+
+    Rgb estimate() const;        // E, over the closed rounds
+    double estimate_y() const;   // its luminance
+    double std_error_y() const;  // sqrt(Var(E)) of the luminance
+    int rays() const { return rays_; }
+
+  private:
+    struct Stratum {
+        double y = 0, yy = 0;  // all rounds: sums of the samples' luminance and its square
+        int n = 0;
+        double q = 0;  // sum_r N_r^2 / n_{c,r} over the closed rounds
+        Rgb round_sum{0.0};
+        double round_y = 0;
+        int round_n = 0;
+        double sd() const;  // standard deviation of all its samples (0 below two)
+    };
+    void push(int stratum, Rng& rng, std::vector<Sample>& out) const;
+
+    int g_ = 1, first_ = 1, rays_ = 0;
+    std::vector<Stratum> strata_;
+    Rgb mix_{0.0};  // sum_r N_r E_r
+    double mix_y_ = 0;
+};
+
+}  // namespace radsim
