@@ -4,6 +4,8 @@
 # hours: scripts/fuzz.sh 14400 (set ASAN_OPTIONS=detect_leaks=0: CGAL's exact
 # kernel keeps process-lifetime pools that LeakSanitizer reports at exit). A crash leaves crash-* files in build/fuzz/;
 # turn each into a test in tests/data/bad (scene/OBJ) or tests/test_meshing.cpp.
+# fuzz_export's seeds are fragments of the bundled real exports, made by
+# tests/fuzz/make_export_seeds.py. HARNESSES="mesh export" runs only those.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-30}
@@ -18,9 +20,13 @@ fi
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz
 status=0
-for f in scene obj mesh; do
+for f in ${HARNESSES:-scene obj mesh export}; do
     work=$(mktemp -d)
-    cp tests/fuzz/corpus/$f/* "$work"/ 2>/dev/null || true
+    if [ "$f" = export ]; then
+        python3 tests/fuzz/make_export_seeds.py "$work"
+    else
+        cp tests/fuzz/corpus/$f/* "$work"/ 2>/dev/null || true
+    fi
     echo "fuzz_$f: ${seconds} s"
     if ! (cd build/fuzz && ./tests/fuzz/fuzz_$f -max_total_time="$seconds" -max_len=65536 -timeout=10 \
               -rss_limit_mb=4096 -print_final_stats=1 "$work" 2>"fuzz_$f.log"); then
