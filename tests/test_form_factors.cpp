@@ -441,10 +441,19 @@ TEST(FormFactors, PoorlyMeasuredRowsStayWithinTheirCapAfterBalancing) {
 // so the energy balance cannot hide an excess. On the FZK-Haus (IFC products
 // passing through each other, lamps under ceilings) the quadratures and the
 // balancing leave thousands of rows past 1 before they are bounded.
-TEST(FormFactors, NoRowOfARealExportSumsPastConservation) {
-    Scene s = read_scene_file(test::source_path("data/fzk-haus/scene.json"));
+// The bundled real exports (IFC converted), at coarse patches and 64 rays:
+// the FZK-Haus at 1 m², the Duplex at 4 m² (its furniture still makes 120k
+// patches).
+struct RealExport {
+    const char* scene;
+    double max_patch_area;
+};
+class RealExports : public ::testing::TestWithParam<RealExport> {};
+
+TEST_P(RealExports, NoRowSumsPastConservationAndTheBalanceCloses) {
+    Scene s = read_scene_file(test::source_path(GetParam().scene));
     MeshingOptions mo;
-    mo.max_patch_area = 1.0;
+    mo.max_patch_area = GetParam().max_patch_area;
     PatchMesh mesh = mesh_scene(s, mo);
     SceneGeometry geo(mesh);
     FormFactorOptions opt;
@@ -465,8 +474,19 @@ TEST(FormFactors, NoRowOfARealExportSumsPastConservation) {
     EnergyBalance eb = energy_balance(mesh, ff, sol.radiosity, sol.irradiance);
     EXPECT_EQ(eb.excess, 0.0);
     EXPECT_GE(eb.escaped, 0.0);
-    EXPECT_LT(eb.rel_error, 1e-5);
+    EXPECT_LT(eb.rel_error, 1e-5) << "emitted " << eb.emitted << " absorbed " << eb.absorbed
+                                  << " escaped " << eb.escaped;
 }
+
+INSTANTIATE_TEST_SUITE_P(Data, RealExports,
+                         ::testing::Values(RealExport{"data/fzk-haus/scene.json", 1.0},
+                                           RealExport{"data/duplex/scene.json", 4.0}),
+                         [](const auto& info) {
+                             return std::string(info.param.scene).find("duplex") !=
+                                            std::string::npos
+                                        ? std::string("Duplex")
+                                        : std::string("FzkHaus");
+                         });
 
 // The command line's progress line (cli/progress_display.cpp) follows each
 // stage of the form factors to its end: every stage reports its own work and
