@@ -8,11 +8,12 @@ namespace radsim {
 
 struct BenchOptions {
     std::string what =
-        "all";  // solvers | views | switches | effort | scaling | direct | sensors | all
+        "all";  // solvers | views | switches | effort | scaling | direct | sensors | rooms | all
     std::string out = "bench-out";
     std::string radiance;  // directory of Radiance's binaries (rtrace, oconv) for `effort`
     std::vector<std::string>
         scenes;  // bundled scenes for `effort` and `scaling` (empty: their defaults)
+    std::vector<int> rooms{1, 2, 4, 8};  // `rooms`: building sizes, in rooms
     double tolerance =
         0;  // `switches`: run at this --tolerance instead of each scene's (0: the scene's)
 };
@@ -29,5 +30,6 @@ int bench_effort(const std::string& out, const std::string& radiance_dir,
 int bench_scaling(const std::string& out, const std::vector<std::string>& scenes);
 int bench_direct(const std::string& out, const std::vector<std::string>& scenes);
 int bench_sensors(const std::string& out, const std::vector<std::string>& scenes);
+int bench_rooms(const std::string& out, const std::vector<int>& rooms);
 
 }  // namespace radsim

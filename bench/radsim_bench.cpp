@@ -7,6 +7,7 @@
 //   scaling   bench_scaling.cpp     time and memory against patch count
 //   direct    bench_direct.cpp      the direct pass against closed forms and brute force
 //   sensors   bench_sensors.cpp     every sensor point against a path-traced reference
+//   rooms     bench_rooms.cpp       a building of N closed lit rooms, both meshes, against N
 // Tables go to stdout and to OUT/*.csv (default bench-out/), charts to OUT/*.png.
 #include <sys/stat.h>
 
@@ -57,16 +58,16 @@ int run_bench(const BenchOptions& b) {
     std::vector<std::string> sensor_scenes = b.scenes;
     if (sensor_scenes.empty()) sensor_scenes = {"cornell-box", "office", "two-rooms", "fzk-haus"};
     if (what == "sensors") return bench_sensors(b.out, sensor_scenes);
+    if (what == "rooms") return bench_rooms(b.out, b.rooms);
     if (what == "all")
         return bench_solvers(b.out) | bench_views(b.out) |
                bench_switches(b.out, switch_scenes, b.tolerance) |
                bench_effort(b.out, b.radiance, effort_scenes) |
                bench_scaling(b.out, scaling_scenes) | bench_direct(b.out, direct_scenes) |
-               bench_sensors(b.out, sensor_scenes);
+               bench_sensors(b.out, sensor_scenes) | bench_rooms(b.out, b.rooms);
     std::fprintf(stderr,
                  "radsim bench: '%s' is not a benchmark (solvers, views, switches, effort, "
-                 "scaling, direct, sensors, "
-                 "all)\n",
+                 "scaling, direct, sensors, rooms, all)\n",
                  what.c_str());
     return 2;
 }
@@ -79,9 +80,9 @@ int main(int argc, char** argv) {
     app.name("radsim bench");
     radsim::BenchOptions b;
     app.add_option("what", b.what,
-                   "solvers | views | switches | effort | scaling | direct | sensors | all")
-        ->check(CLI::IsMember(
-            {"solvers", "views", "switches", "effort", "scaling", "direct", "sensors", "all"}));
+                   "solvers | views | switches | effort | scaling | direct | sensors | rooms | all")
+        ->check(CLI::IsMember({"solvers", "views", "switches", "effort", "scaling", "direct",
+                               "sensors", "rooms", "all"}));
     app.add_option("--out", b.out,
                    "directory for the CSV tables and PNG charts (default bench-out)");
     app.add_option("--radiance", b.radiance,
@@ -89,6 +90,9 @@ int main(int argc, char** argv) {
     app.add_option("--scenes", b.scenes,
                    "bundled scenes for bench switches / effort / scaling / direct / sensors")
         ->delimiter(',');
+    app.add_option("--rooms", b.rooms, "bench rooms: building sizes in rooms (default 1,2,4,8)")
+        ->delimiter(',')
+        ->check(CLI::Range(1, 100000));
     app.add_option("--tolerance", b.tolerance,
                    "bench switches: solve every scene at this tolerance (and the rays it implies) "
                    "instead of its own")

@@ -126,6 +126,7 @@ enum class Stream : uint64_t {
     HierarchyProbe,      // hierarchical radiosity: escape probe rays of an input element
     HierarchyCoverage,   // hierarchical radiosity: a leaf's coverage rays (row normalisation)
     OrientationRepair,   // --fix-orientation: points and rays of a component (component, pass)
+    MeanFreePath,        // hierarchical radiosity: rays that measure the coarse mesh's scale
 };
 
 // A key derived from `key` for the index-th thing it decides for.

@@ -6,6 +6,7 @@
 #include "core/error.h"
 #include "pipeline/checkpoint.h"
 #include "pipeline/effort.h"
+#include "solvers/hierarchical/mean_free_path.h"
 
 namespace radsim {
 
@@ -60,9 +61,11 @@ void run_sensors(const Scene& scene, const RunOptions& opt, RunResult& r) {
 }  // namespace
 
 // Hierarchical radiosity (solvers/hierarchical/): the input elements are a
-// coarse mesh, a tenth of the scene's size at most (under max_patch_area when
-// it is given); the hierarchy refines them to the tolerance; its leaves are
-// the patches the sensors and the writers read.
+// coarse mesh, its edges a tenth of the scene's size or a quarter of its mean
+// free path, whichever is smaller (under max_patch_area when it is given):
+// a building of many rooms starts from the elements one of its rooms would,
+// and so refines each room as that room alone. The hierarchy refines them to
+// the tolerance; its leaves are the patches the sensors and the writers read.
 void run_hierarchical(const Scene& scene, const RunOptions& opt, RunResult& r) {
     const Settings& st = opt.settings;
     auto refuse = [](const std::string& what) {
@@ -82,6 +85,14 @@ void run_hierarchical(const Scene& scene, const RunOptions& opt, RunResult& r) {
     mo.max_patch_area = std::max(diag * diag / 100, 1e-12);
     if (st.max_patch_area_given) mo.max_patch_area = std::min(mo.max_patch_area, st.max_patch_area);
     PatchMesh coarse = mesh_scene(scene, mo, &r.mesh_stats);
+    {
+        const double edge = mean_free_path(SceneGeometry(coarse), 4096, st.seed) / 4;
+        if (edge > 0 && edge * edge < mo.max_patch_area) {
+            mo.max_patch_area = edge * edge;
+            check_stop();
+            coarse = mesh_scene(scene, mo, &r.mesh_stats);
+        }
+    }
     r.timings.push_back({"mesh", since(t)});
     check_stop();
     t = std::chrono::steady_clock::now();

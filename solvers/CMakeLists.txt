@@ -21,7 +21,7 @@ target_link_libraries(radsim_sensors PUBLIC radsim_radiosity PRIVATE radsim_warn
 
 # Hierarchical radiosity with clustering: the same geometry layer, its own element tree.
 add_library(radsim_hierarchical hierarchical/hierarchy.cpp hierarchical/link_estimate.cpp
-            hierarchical/hierarchical_solver.cpp)
+            hierarchical/hierarchical_solver.cpp hierarchical/mean_free_path.cpp)
 target_link_libraries(radsim_hierarchical PUBLIC radsim_radiosity PRIVATE radsim_warnings)
 
 add_library(radsim_views views/path_tracer.cpp views/final_gather.cpp)

@@ -7,6 +7,7 @@
 #include "meshing/mesher.h"
 #include "solvers/geometry/scene_geometry.h"
 #include "solvers/hierarchical/hierarchical_solver.h"
+#include "solvers/hierarchical/mean_free_path.h"
 #include "test_util.h"
 
 namespace radsim {
@@ -266,4 +267,32 @@ TEST(Hierarchical, RefinementFollowsTheTolerance) {
 }
 
 }  // namespace
+TEST(Hierarchical, MeanFreePathIsCauchysAndTheSameForOneRoomOrNine) {
+    // The coarse mesh's scale (pipeline: a quarter of the mean free path):
+    // in a closed convex room the mean chord of cosine rays is 4V/S (Cauchy),
+    // 2.4 m in 4 x 4 x 3 m and 2/3 of the side in a cube; nine copies of the
+    // room side by side give the one room's, where a tenth of the scene's
+    // diagonal (the rule before) grew with the building.
+    auto rooms = [](int n, double side_x, double side_y, double h) {
+        Scene s;
+        const int m = grey(s, "wall", 0.5);
+        for (int k = 0; k < n; ++k) {
+            const Vec3 o{(k % 3) * (side_x + 0.3), (k / 3) * (side_y + 0.3), 0};
+            s.add_box(o, o + Vec3(side_x, side_y, h), m, true, "room");
+        }
+        MeshingOptions mo;
+        mo.max_patch_area = 0.5;
+        return mesh_scene(s, mo);
+    };
+    const PatchMesh one = rooms(1, 4, 4, 3), nine = rooms(9, 4, 4, 3), cube = rooms(1, 1, 1, 1);
+    const double l1 = mean_free_path(SceneGeometry(one), 4096, 1),
+                 l9 = mean_free_path(SceneGeometry(nine), 4096, 1),
+                 lc = mean_free_path(SceneGeometry(cube), 4096, 1);
+    // Measured: 2.409, 2.391, 0.664 (4096 rays; the chords spread widely, to
+    // about 1% of the mean).
+    EXPECT_NEAR(l1, 2.4, 0.05);
+    EXPECT_NEAR(l9, 2.4, 0.05);
+    EXPECT_NEAR(lc, 2.0 / 3, 0.015);
+}
+
 }  // namespace radsim

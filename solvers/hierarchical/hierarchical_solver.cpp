@@ -35,7 +35,7 @@ class HierarchicalSolver {
     HierarchicalSolver(const SceneGeometry& geo, const HierarchicalOptions& opt)
         : geo_(geo), h_(geo.mesh()), opt_(opt) {
         eps_ = opt.tolerance;
-        min_area_ = opt.min_area > 0 ? opt.min_area : 1e-8 * geo.diagonal() * geo.diagonal();
+        min_area_ = opt.min_area > 0 ? opt.min_area : 1e-12 * geo.diagonal() * geo.diagonal();
         solve_tolerance_ = opt.solve_tolerance > 0 ? opt.solve_tolerance : opt.tolerance / 20;
     }
     HierarchicalResult run();

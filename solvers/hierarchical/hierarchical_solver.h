@@ -26,9 +26,9 @@ struct HierarchicalOptions {
     double tolerance = 1e-2;
     double floor_fraction = 0.05;
     uint64_t seed = 1;
-    int max_level = 6;           // an input element is split at most this many times (4^6 leaves)
-    double min_area = 0;         // m²; 0: 1e-8 of the scene's diagonal squared
-    int max_passes = 12;         // refine-and-solve passes
+    int max_level = 6;    // an input element is split at most this many times (4^6 leaves)
+    double min_area = 0;  // m²; 0: 1e-12 of the scene's diagonal squared (an edge of 1e-6 of it)
+    int max_passes = 12;  // refine-and-solve passes
     double solve_tolerance = 0;  // Jacobi's relative change; 0: tolerance / 20
     int max_sweeps = 500;
     // Off: every input element first links to every other one, O(n²) (the
