@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <deque>
 #include <map>
 #include <string>
@@ -735,6 +736,25 @@ std::array<K::Point_2, 4> padding_box(const std::vector<Ring2>& rings, double ma
             K::Point_2(hix + pad, hiy + pad), K::Point_2(lox - pad, hiy + pad)};
 }
 
+// Below this angle (radians) at a ring vertex, no Delaunay refinement.
+constexpr double kSharpestRefinable = 1e-4;
+
+// The smallest angle between the two edges at any vertex of the rings, in
+// radians (a spike or a crack; pi where a vertex is flat).
+double smallest_angle(const std::vector<Ring2>& rings) {
+    double smallest = M_PI;
+    for (const Ring2& r : rings)
+        for (size_t i = 0; i < r.size() && r.size() >= 3; ++i) {
+            const Vec2& v = r[i];
+            const Vec2& a = r[(i + r.size() - 1) % r.size()];
+            const Vec2& b = r[(i + 1) % r.size()];
+            const double ax = a.x - v.x, ay = a.y - v.y, bx = b.x - v.x, by = b.y - v.y;
+            smallest =
+                std::min(smallest, std::atan2(std::fabs(ax * by - ay * bx), ax * bx + ay * by));
+        }
+    return smallest;
+}
+
 // The constrained Delaunay triangulation of the rings (and the box's corners), domain marked.
 void build_cdt(CDT& cdt, const std::vector<Ring2>& rings, const std::array<K::Point_2, 4>* box) {
     cdt.clear();
@@ -913,14 +933,22 @@ RegionTriangles mesh_region_stages(const std::vector<Ring2>& polygons, double ma
     const size_t budget = size_t(8 * expected) + 4 * boundary_vertices + 64;
     const std::array<K::Point_2, 4> box = padding_box(rings, max_edge);
     CDT cdt;
-    if (rings_cross(rings)) {
-        // Rounded to doubles, the union's rings cross (clean_rings should
-        // leave none): the CDT alone, no refinement or contact edges.
+    // Rounded to doubles, the union's rings cross (clean_rings should leave
+    // none), or a vertex of theirs is a spike or a crack too sharp for
+    // Delaunay refinement (a fuzzed Duplex fragment had one of 1e-12 rad, and
+    // CGAL's refiner never returned from one step; real exports' sharpest are
+    // near 1 degree): the CDT alone, no refinement or contact edges (the
+    // mesher bisects its triangles to the patch area).
+    const bool cross = rings_cross(rings);
+    const double sharpest = cross ? M_PI : smallest_angle(rings);
+    if (cross || sharpest < kSharpestRefinable) {
         build_cdt(cdt, rings, nullptr);
         out.refined = false;
-        out.failure =
-            "its boundary rings cross after rounding; triangulated without refinement or contact "
-            "edges";
+        char angle[96];
+        std::snprintf(angle, sizeof angle, "its boundary has an angle of %.2g degrees",
+                      sharpest * 180 / M_PI);
+        out.failure = std::string(cross ? "its boundary rings cross after rounding" : angle) +
+                      "; triangulated without refinement or contact edges";
         export_domain(cdt, out);
         return out;
     }

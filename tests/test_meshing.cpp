@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <functional>
 #include <new>
@@ -438,8 +439,10 @@ TEST(Meshing, RegionsMeetingAtAnEdgeShareItsEndsExactly) {
 // child process first, so that a crash fails this test, not the binary.
 namespace {
 
-// Runs `work` in a child process: success if it finished, failure (with why) if it crashed.
-::testing::AssertionResult finishes_in_a_child(const std::function<void()>& work) {
+// Runs `work` in a child process: success if it finished, failure (with why)
+// if it crashed or had not finished after `seconds` (then it is killed).
+::testing::AssertionResult finishes_in_a_child(const std::function<void()>& work,
+                                               double seconds = 300) {
     pid_t pid = fork();
     if (pid < 0) return ::testing::AssertionFailure() << "fork failed";
     if (pid == 0) {
@@ -447,7 +450,18 @@ namespace {
         ::_exit(0);
     }
     int status = 0;
-    if (::waitpid(pid, &status, 0) != pid) return ::testing::AssertionFailure() << "waitpid failed";
+    for (double waited = 0;; waited += 0.05) {
+        const pid_t got = ::waitpid(pid, &status, WNOHANG);
+        if (got == pid) break;
+        if (got < 0) return ::testing::AssertionFailure() << "waitpid failed";
+        if (waited > seconds) {
+            ::kill(pid, SIGKILL);
+            ::waitpid(pid, &status, 0);
+            return ::testing::AssertionFailure()
+                   << "meshing had not finished after " << seconds << " s";
+        }
+        ::usleep(50000);
+    }
     if (WIFSIGNALED(status))
         return ::testing::AssertionFailure() << "meshing killed by signal " << WTERMSIG(status);
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
@@ -455,8 +469,9 @@ namespace {
     return ::testing::AssertionSuccess();
 }
 
-::testing::AssertionResult meshes_in_a_child(const std::string& scene, const MeshingOptions& mo) {
-    return finishes_in_a_child([&] { mesh_scene(read_scene_file(scene), mo); });
+::testing::AssertionResult meshes_in_a_child(const std::string& scene, const MeshingOptions& mo,
+                                             double seconds = 300) {
+    return finishes_in_a_child([&] { mesh_scene(read_scene_file(scene), mo); }, seconds);
 }
 
 }  // namespace
@@ -472,6 +487,23 @@ TEST(Meshing, DuplexBedSeamMeshesWithoutCrashing) {
     EXPECT_EQ(st.regions, 4u);  // the bed's plane, two slab triangles, the lamp
     EXPECT_NEAR(st.mesh_area, st.region_area, 1e-6 * st.region_area);
     EXPECT_NEAR(st.region_area, st.input_area, 1e-6 * st.input_area);
+}
+
+// The Duplex bed seam as the fuzz campaign mutated it (tests/data/duplex-spike/
+// README.md): a spike of 1e-12 rad in the bed's plane, on which CGAL's
+// Delaunay refinement never returned from a step. The region is meshed
+// without refinement, to the patch area, its area whole, and the run says so.
+TEST(Meshing, ASpikeTooSharpToRefineIsMeshedUnrefined) {
+    const std::string scene = test::source_path("tests/data/duplex-spike/scene.json");
+    Scene s = read_scene_file(scene);
+    MeshingOptions mo;
+    mo.max_patch_area = s.settings.max_patch_area;
+    ASSERT_TRUE(meshes_in_a_child(scene, mo, 120));
+    MeshingStats st;
+    PatchMesh m = mesh_scene(s, mo, &st);
+    EXPECT_EQ(st.fallback_regions, 1u);
+    for (size_t i = 0; i < m.size(); ++i) ASSERT_LE(m.area[i], mo.max_patch_area * (1 + 1e-6));
+    EXPECT_NEAR(st.mesh_area, st.region_area, 1e-6 * st.region_area);
 }
 
 // The whole Duplex apartment (data/duplex/; meshing about 4 s): no region
