@@ -75,8 +75,14 @@ constexpr int kBlockerTries = 3;
 
 bool DirectLight::certainly_blocked(const Box3& points, const Vec3& from, const Group& g,
                                     int skip_region, size_t* rays) const {
+    return certainly_blocked(points, from, g.centre, g.box, g.region, skip_region, rays);
+}
+
+bool DirectLight::certainly_blocked(const Box3& points, const Vec3& from, const Vec3& centre,
+                                    const Box3& target, int region, int skip_region,
+                                    size_t* rays) const {
     if (!use_shafts_ || geo_.mesh().region_rings.empty()) return false;
-    const Vec3 d = g.centre - from;
+    const Vec3 d = centre - from;
     const double len = length(d);
     if (!(len > 2 * geo_.epsilon())) return false;
     Ray ray{from, d, 0, 1 - geo_.epsilon() / len};
@@ -87,8 +93,8 @@ bool DirectLight::certainly_blocked(const Box3& points, const Vec3& from, const 
         if (rays) ++*rays;
         if (!h.hit()) return false;
         const int r = geo_.mesh().region[geo_.mesh().geom_patch[size_t(h.prim)]];
-        if (r == g.region) return false;
-        if (r != skip_region && geo_.blocks_shaft(r, points, g.box)) {
+        if (r == region) return false;
+        if (r != skip_region && geo_.blocks_shaft(r, points, target)) {
             shafts_blocked_.fetch_add(1, std::memory_order_relaxed);
             return true;
         }
@@ -139,8 +145,19 @@ void DirectLight::factors(const Vec3& p, const Vec3& n, int skip_region, uint64_
             for (size_t k = start; k < out.size(); ++k) out[k].second *= v;
             continue;
         }
-        // Penumbra: each patch of the group gets its own shadow rays.
+        // Penumbra, or every ray blocked: each patch of the group gets its own
+        // shadow rays, unless one surface blocks the whole shaft to it (a
+        // lamp's leaves in a room diagonal to the point's: no single wall
+        // blocks the shaft to the whole lamp, but one does to each leaf).
         for (size_t k = start; k < out.size(); ++k) {
+            const uint32_t e = uint32_t(out[k].first);
+            Box3 eb;
+            for (int c = 0; c < 3; ++c) eb.extend(m.vertex(e, c));
+            if (v == 0 &&
+                certainly_blocked(pb, o, m.centroid[e], eb, g.region, skip_region, rays)) {
+                out[k].second = 0;
+                continue;
+            }
             out[k].second *= visible_fraction(geo_, o, n, out[k].first, vis_rays,
                                               derive_key(gseed ^ 1, uint64_t(out[k].first)));
             if (rays) *rays += size_t(vis_rays);

@@ -101,9 +101,12 @@ class DirectLight {
     // Whether one of the first surfaces a ray from `from` towards the group's
     // centre meets is a region that blocks the whole shaft (SceneGeometry::
     // blocks_shaft): a lamp behind a wall then costs a ray or three instead of
-    // the coarse test's 64.
+    // the coarse test's 64. The second form is for any target box and its
+    // centre on `region` (a single patch of a group).
     bool certainly_blocked(const Box3& points, const Vec3& from, const Group& g, int skip_region,
                            size_t* rays) const;
+    bool certainly_blocked(const Box3& points, const Vec3& from, const Vec3& centre,
+                           const Box3& target, int region, int skip_region, size_t* rays) const;
     // Visible fraction of group g from p (irradiance-weighted ratio estimator);
     // `agree` is false when some rays were blocked and others were not.
     double group_visibility(const Group& g, const Vec3& p, const Vec3& n, uint64_t seed, int rays,
