@@ -359,6 +359,7 @@ nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_loa
                             {"shadow_refinements", h.shadow_refinements},
                             {"links_estimated", h.links_estimated},
                             {"passes", h.passes},
+                            {"refinement_done", h.refinement_done},
                             {"link_memory_mb", h.link_bytes / 1e6},
                             {"row_sum_min", h.row_sum_min},
                             {"row_sum_mean", h.row_sum_mean},
@@ -578,6 +579,12 @@ int run_solve(const CommonOptions& o) {
     if (r.repaired) print_repair(scene, r.repair);
     warn_orientation(scene, r.orientation, r.repaired);
     warn_gather(rep["sensors"]);
+    if (r.hierarchical && !r.hierarchy.refinement_done)
+        std::fprintf(stderr,
+                     "radsim: warning: the hierarchy's refinement stopped at its limit of %d "
+                     "passes with links still splitting: the answer may be short of the "
+                     "tolerance\n",
+                     r.hierarchy.passes);
     if (!o.quiet) print_summary(scene, r, rep, total, out);
     if (!r.solution.converged) {
         std::fprintf(stderr,

@@ -266,6 +266,25 @@ TEST(Hierarchical, RefinementFollowsTheTolerance) {
     EXPECT_GT(lit_floor(0.5, 1e-2), 2 * lit_floor(20.0, 1e-2));
 }
 
+TEST(Hierarchical, SaysWhenThePassLimitEndedTheRefinement) {
+    // A lamp over a floor refines over several passes: one pass is not
+    // enough, and the stats (report.json's hierarchy.refinement_done) say so.
+    auto lit_floor = [](int passes) {
+        Scene s;
+        const int w = grey(s, "w", 0.5);
+        const int lamp = grey(s, "lamp", 0.0, 100.0);
+        s.add_polygon(rect_z(0, 0, 4, 4, 0, true, w));
+        s.add_polygon(rect_z(1.9, 1.9, 2.1, 2.1, 1.0, false, lamp));
+        HierarchicalOptions opt;
+        opt.max_passes = passes;
+        return solve(s, opt, 4.0)->r.stats;
+    };
+    const HierarchicalStats cut = lit_floor(1), whole = lit_floor(12);
+    EXPECT_FALSE(cut.refinement_done);
+    EXPECT_TRUE(whole.refinement_done);
+    EXPECT_LT(whole.passes, 12);
+}
+
 }  // namespace
 TEST(Hierarchical, MeanFreePathIsCauchysAndTheSameForOneRoomOrNine) {
     // The coarse mesh's scale (pipeline: a quarter of the mean free path):

@@ -628,6 +628,7 @@ HierarchicalResult HierarchicalSolver::run() {
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         ++stats_.passes;
         if (pass > 0 && changed == 0) break;
+        stats_.refinement_done = pass + 1 < opt_.max_passes;
         converged = solve(change);
         update_floor();
         for (HNode& k : h_.nodes)

@@ -55,7 +55,8 @@ struct HierarchicalStats {
     size_t links_estimated = 0;     // over all passes, refinements included
     uint64_t rays = 0;
     int passes = 0, sweeps = 0;
-    double link_bytes = 0;                       // memory of the links at the end
+    bool refinement_done = true;  // false: max_passes ended it while links were still splitting
+    double link_bytes = 0;        // memory of the links at the end
     double link_seconds = 0, solve_seconds = 0;  // refinement (links), Jacobi sweeps
     // Each leaf's factors to everything (its own links and its ancestors'):
     // 1 in a closed scene; the spread measures the links' error.
