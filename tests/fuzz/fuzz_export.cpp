@@ -89,8 +89,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const radsim::PatchMesh mesh = radsim::mesh_scene(scene, mo, &st);
     for (size_t i = 0; i < mesh.size(); ++i)
         if (!(mesh.area[i] > 0) || !std::isfinite(mesh.area[i]) ||
-            mesh.area[i] > mo.max_patch_area * (1 + 1e-6))
+            mesh.area[i] > mo.max_patch_area * (1 + 1e-6)) {
+            std::fprintf(stderr, "fuzz_export: patch %zu of %zu has area %.9g m² (patch area %g)\n",
+                         i, mesh.size(), mesh.area[i], mo.max_patch_area);
             std::abort();
+        }
     // The mesh keeps the regions' area up to what the mesher's snap grid may
     // move (it gives input vertices their exact coordinates back: up to one
     // grid step each, so perimeter x step per polygon; mesher.cpp).
