@@ -34,8 +34,10 @@ class StratifiedGather {
         int stratum;
     };
 
-    // G = floor(sqrt(first_rays / 4)), within [1, 32]: at least four samples
-    // per stratum in the first round, first_rays in all.
+    // G = floor(sqrt(first_rays / 2)), within [1, 32]: at least two samples
+    // per stratum in the first round (a variance each), first_rays in all.
+    // (Four per stratum, G = 22 at 2048 rays, left the slit's strata too wide:
+    // 3.6% against 2.5% at the ray limit under the table.)
     explicit StratifiedGather(int first_rays);
 
     // The first round's points, spread evenly over the strata.
