@@ -542,6 +542,7 @@ TEST(Cli, PointsWhoseGatherMissesItsTargetAreReported) {
     ASSERT_EQ(p.status, 0) << p.err;
     EXPECT_EQ(p.err.find("the gather's standard error"), std::string::npos) << p.err;
     std::ifstream ff(furnace + "report.json");
-    for (const auto& s : nlohmann::json::parse(ff)["sensors"])
+    const nlohmann::json report = nlohmann::json::parse(ff);
+    for (const auto& s : report["sensors"])
         EXPECT_EQ(s["gather"]["points_over_target"].get<int>(), 0) << s["name"];
 }
