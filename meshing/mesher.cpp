@@ -25,7 +25,54 @@ struct Region {
     Vec3 n, t, b;
     double d;
     std::vector<int> polygons;
+    Box3 box;         // of its polygons
+    double snap = 0;  // its 2D grid step (mesh_scene)
+    double extent() const { return length(box.hi - box.lo); }
 };
+
+// The mesher's tolerances follow the size of what they compare, not the
+// scene's bounding box: one stray vertex kilometres away (site coordinates
+// in an export) must not make the whole building's planes 5 cm thick.
+// `scale` is a size of the scene that such outliers do not move (robust_scale);
+// a polygon may sit 1e-5 of that, or of the smaller of itself and the region
+// it is tested against when both are larger, off the region's plane.
+struct Tolerance {
+    double scale;
+    double dist(double a, double b) const { return 1e-5 * std::max(scale, std::min(a, b)); }
+};
+
+double extent_of(const std::vector<Vec3>& V) {
+    Box3 b;
+    for (const Vec3& v : V) b.extend(v);
+    return length(b.hi - b.lo);
+}
+
+// Diagonal of the box of the 1st to 99th percentile of the vertices' coordinates
+// on each axis: the size of the building without its stray far vertices. When
+// that is more than a quarter of the scene's diagonal nothing stands far off,
+// and the diagonal is kept (the meshes of ordinary scenes do not move).
+double robust_scale(const Scene& scene, double diag) {
+    std::vector<double> c[3];
+    for (const auto& p : scene.polygons)
+        for (const Vec3& v : p.vertices) {
+            c[0].push_back(v.x);
+            c[1].push_back(v.y);
+            c[2].push_back(v.z);
+        }
+    if (c[0].empty()) return diag;
+    Vec3 span;
+    double* out[3] = {&span.x, &span.y, &span.z};
+    for (int a = 0; a < 3; ++a) {
+        std::vector<double>& x = c[a];
+        const size_t lo = x.size() / 100, hi = x.size() - 1 - x.size() / 100;
+        std::nth_element(x.begin(), x.begin() + long(lo), x.end());
+        const double xl = x[lo];
+        std::nth_element(x.begin(), x.begin() + long(hi), x.end());
+        *out[a] = x[hi] - xl;
+    }
+    const double s = length(span);
+    return s > 0 && s < 0.25 * diag ? s : diag;
+}
 
 struct Key {
     int m, x, y, z;
@@ -40,7 +87,7 @@ struct KeyHash {
 
 // Groups polygons by material and oriented plane (within angle and distance
 // tolerances); buckets of quantised normals keep this near linear.
-std::vector<Region> find_regions(const Scene& scene, double dist_tol) {
+std::vector<Region> find_regions(const Scene& scene, const Tolerance& tol) {
     const double kCosTol = std::cos(0.25 * M_PI / 180);
     const double kQuant = 64;
     std::vector<Region> regions;
@@ -52,6 +99,7 @@ std::vector<Region> find_regions(const Scene& scene, double dist_tol) {
         Vec3 c;
         for (auto& v : p.vertices) c += v;
         c = c / double(p.vertices.size());
+        const double ext = extent_of(p.vertices);
         int qx = int(std::lround(n.x * kQuant)), qy = int(std::lround(n.y * kQuant)),
             qz = int(std::lround(n.z * kQuant));
         int found = -1;
@@ -63,6 +111,7 @@ std::vector<Region> find_regions(const Scene& scene, double dist_tol) {
                     for (int ri : it->second) {
                         const Region& r = regions[ri];
                         if (dot(r.n, n) < kCosTol) continue;
+                        const double dist_tol = tol.dist(ext, r.extent());
                         bool on = true;
                         for (auto& v : p.vertices)
                             on = on && std::fabs(dot(r.n, v) - r.d) <= dist_tol;
@@ -83,6 +132,7 @@ std::vector<Region> find_regions(const Scene& scene, double dist_tol) {
             buckets[{p.material, qx, qy, qz}].push_back(found);
         }
         regions[found].polygons.push_back(int(pi));
+        for (const Vec3& v : p.vertices) regions[found].box.extend(v);
     }
     return regions;
 }
@@ -156,8 +206,8 @@ void plane_contacts(const std::vector<Vec3>& V, const Vec3& nv, const Region& R,
 // makes them patch edges.
 std::vector<std::vector<std::array<Vec2, 2>>> find_contacts(const Scene& scene,
                                                             const std::vector<Region>& regions,
-                                                            const BoxTree& tree, double dist_tol,
-                                                            double near, double snap) {
+                                                            const BoxTree& tree,
+                                                            const Tolerance& tol, double near) {
     std::vector<std::vector<std::array<Vec2, 2>>> out(regions.size());
     std::vector<std::array<Vec3, 2>> segs;
     std::unordered_map<int, size_t>
@@ -169,14 +219,16 @@ std::vector<std::vector<std::array<Vec2, 2>>> find_contacts(const Scene& scene,
             const std::vector<Vec3>& V = scene.polygons[size_t(pi)].vertices;
             Box3 pb;
             for (const Vec3& v : V) pb.extend(v);
+            const double ext = length(pb.hi - pb.lo);
             pb = Box3{pb.lo - Vec3(near, near, near), pb.hi + Vec3(near, near, near)};
             tree.any([&](const Box3& box) { return box.overlaps(pb); },
                      [&](int rj) {
                          const Region& R = regions[size_t(rj)];
                          if (size_t(rj) == ri) return false;
                          segs.clear();
-                         plane_contacts(V, regions[ri].n, R, dist_tol, near, segs);
+                         plane_contacts(V, regions[ri].n, R, tol.dist(ext, R.extent()), near, segs);
                          const Vec3 o = R.n * R.d;
+                         const double snap = R.snap;
                          auto flat = [&](const Vec3& p) {
                              return Vec2{std::round(dot(p - o, R.t) / snap) * snap,
                                          std::round(dot(p - o, R.b) / snap) * snap};
@@ -230,15 +282,14 @@ std::vector<std::vector<std::array<Vec2, 2>>> find_contacts(const Scene& scene,
     return out;
 }
 
-// Bounding box of each region's polygons, grown by `pad`.
-std::vector<Box3> region_boxes(const Scene& scene, const std::vector<Region>& regions, double pad) {
+// Bounding box of each region's polygons, grown by the largest plane
+// tolerance a polygon may have against it.
+std::vector<Box3> region_boxes(const std::vector<Region>& regions, const Tolerance& tol) {
     std::vector<Box3> boxes(regions.size());
     for (size_t ri = 0; ri < regions.size(); ++ri) {
-        for (int pi : regions[ri].polygons)
-            for (const Vec3& v : scene.polygons[size_t(pi)].vertices) boxes[ri].extend(v);
-        if (!boxes[ri].empty())
-            boxes[ri] =
-                Box3{boxes[ri].lo - Vec3(pad, pad, pad), boxes[ri].hi + Vec3(pad, pad, pad)};
+        const Box3& b = regions[ri].box;
+        const double pad = tol.dist(regions[ri].extent(), regions[ri].extent());
+        if (!b.empty()) boxes[ri] = Box3{b.lo - Vec3(pad, pad, pad), b.hi + Vec3(pad, pad, pad)};
     }
     return boxes;
 }
@@ -250,7 +301,7 @@ std::vector<Box3> region_boxes(const Scene& scene, const std::vector<Region>& re
 // regions, in its 2D frame, snapped: mesh_region cuts them out.
 std::vector<std::vector<Ring2>> find_covers(const Scene& scene, const std::vector<Region>& regions,
                                             const std::vector<Box3>& boxes, const BoxTree& tree,
-                                            double dist_tol, double snap) {
+                                            const Tolerance& tol) {
     const double kCosTol = std::cos(0.25 * M_PI / 180);
     std::vector<std::vector<Ring2>> out(regions.size());
     for (size_t ri = 0; ri < regions.size(); ++ri) {
@@ -258,12 +309,14 @@ std::vector<std::vector<Ring2>> find_covers(const Scene& scene, const std::vecto
         const Region& r = regions[ri];
         if (boxes[ri].empty()) continue;
         const Vec3 o = r.n * r.d;
+        const double snap = r.snap;
         tree.any([&](const Box3& box) { return box.overlaps(boxes[ri]); },
                  [&](int rj) {
                      const Region& c = regions[size_t(rj)];
                      if (size_t(rj) <= ri || dot(c.n, r.n) < kCosTol) return false;
                      for (int pi : c.polygons) {
                          const std::vector<Vec3>& V = scene.polygons[size_t(pi)].vertices;
+                         const double dist_tol = tol.dist(extent_of(V), r.extent());
                          bool on = true;
                          for (const Vec3& v : V)
                              on = on && std::fabs(dot(r.n, v) - r.d) <= dist_tol;
@@ -289,14 +342,18 @@ double min_angle_deg(const Vec3& a, const Vec3& b, const Vec3& c) {
 }
 
 // Longest-edge bisection of triangles whose area exceeds `max_area` (only
-// needed where CGAL's refinement gave up).
-void split_oversize(RegionTriangles& rt, double max_area) {
+// needed where CGAL's refinement gave up). The area is that of the triangle
+// in 3D, its corners placed by `lift`: an input vertex gets its exact
+// coordinates back, up to a grid step from its snapped 2D point, which on an
+// unrefined sliver kilometres long is square metres of area.
+template <typename Lift>
+void split_oversize(RegionTriangles& rt, double max_area, const Lift& lift) {
     for (size_t k = 0; k < rt.tri.size() / 3; ++k) {
         for (int guard = 0; guard < 64; ++guard) {
             int* t = &rt.tri[3 * k];
             Vec2 p[3] = {rt.points[t[0]], rt.points[t[1]], rt.points[t[2]]};
-            double area = 0.5 * std::fabs((p[1].x - p[0].x) * (p[2].y - p[0].y) -
-                                          (p[2].x - p[0].x) * (p[1].y - p[0].y));
+            const Vec3 a3 = lift(p[0]);
+            const double area = 0.5 * length(cross(lift(p[1]) - a3, lift(p[2]) - a3));
             if (area <= max_area) break;
             int e = 0;
             double best = -1;
@@ -325,12 +382,15 @@ void warn_region(const Scene& scene, const Region& r, const RegionTriangles& rt)
     std::string what =
         rt.failure.empty() ? "slivers thinner than the simplification tolerance" : rt.failure;
     std::replace(what.begin(), what.end(), '\n', ' ');
-    std::fprintf(stderr,
-                 "radsim: warning: meshing the region of material '%s' at %s (%zu polygons): %s; "
-                 "%.3g m\xc2\xb2 left out\n",
-                 scene.materials[size_t(r.material)].name.c_str(),
-                 scene.polygons[size_t(r.polygons[0])].origin.c_str(), r.polygons.size(),
-                 what.c_str(), rt.dropped_area);
+    char lost[64] = "no area lost";
+    if (rt.dropped_area > 0)
+        std::snprintf(lost, sizeof lost, "%.3g m\xc2\xb2 left out", rt.dropped_area);
+    std::fprintf(
+        stderr,
+        "radsim: warning: meshing the region of material '%s' at %s (%zu polygons): %s; %s\n",
+        scene.materials[size_t(r.material)].name.c_str(),
+        scene.polygons[size_t(r.polygons[0])].origin.c_str(), r.polygons.size(), what.c_str(),
+        lost);
 }
 
 }  // namespace
@@ -347,27 +407,24 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
             hi = vmax(hi, v);
         }
     }
-    double diag = std::max(length(hi - lo), 1e-9);
-    const double dist_tol = 1e-5 * diag;  // how far a polygon may sit off its region's plane
-    // 2D grid that merges near-duplicate vertices: a power of two near 1e-7 of the
-    // scene, so that coordinates such as 0.5 or 3 stay exact.
-    const double snap = std::exp2(std::floor(std::log2(1e-7 * diag)));
+    const double diag = std::max(length(hi - lo), 1e-9);
+    const Tolerance tol{robust_scale(scene, diag)};
     const double max_edge =
         std::sqrt(4 * opt.max_patch_area / std::sqrt(3.0));  // equilateral of the target area
-    // Patches are refined to a little under max_patch_area: giving the input
-    // vertices back their exact coordinates (below) moves each by up to a
-    // grid step, which changes a triangle's area by at most perimeter x step.
-    const double area_target =
-        opt.max_patch_area - std::min(0.01 * opt.max_patch_area, 3 * max_edge * snap);
 
-    std::vector<Region> regions = find_regions(scene, dist_tol);
-    const std::vector<Box3> boxes = region_boxes(scene, regions, dist_tol);
+    std::vector<Region> regions = find_regions(scene, tol);
+    // Each region's 2D grid, which merges near-duplicate vertices: a power of
+    // two near 1e-7 of its size (of the scene's, for any smaller region), so
+    // that coordinates such as 0.5 or 3 stay exact.
+    for (Region& r : regions)
+        r.snap = std::exp2(std::floor(std::log2(1e-7 * std::max(tol.scale, r.extent()))));
+    const std::vector<Box3> boxes = region_boxes(regions, tol);
     const BoxTree tree(boxes);
     // Parallel surfaces closer in front of a region than a tenth of a patch edge
     // outline its patches (their shadow edge is sharp at the scale of a patch;
     // FZK-Haus: 7% more patches at a tenth, 23% at a quarter).
-    const auto contacts = find_contacts(scene, regions, tree, dist_tol, 0.1 * max_edge, snap);
-    const auto covers = find_covers(scene, regions, boxes, tree, dist_tol, snap);
+    const auto contacts = find_contacts(scene, regions, tree, tol, 0.1 * max_edge);
+    const auto covers = find_covers(scene, regions, boxes, tree, tol);
     PatchMesh m;
     m.region_rings.resize(regions.size());
     progress_begin("meshing", regions.size(), "regions");
@@ -376,6 +433,12 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
         if (ri > 0) progress_add();  // region ri - 1 is done
         const Region& r = regions[ri];
         const Vec3 origin = r.n * r.d;
+        const double snap = r.snap;
+        // Patches are refined to a little under max_patch_area: giving the input
+        // vertices back their exact coordinates (below) moves each by up to a
+        // grid step, which changes a triangle's area by at most perimeter x step.
+        const double area_target =
+            opt.max_patch_area - std::min(0.01 * opt.max_patch_area, 3 * max_edge * snap);
         std::vector<Ring2> rings;
         // Input vertices by their snapped 2D point: a patch vertex that is one
         // of them gets its exact 3D coordinates back, so that regions meeting
@@ -392,6 +455,10 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
             }
             rings.push_back(std::move(ring));
         }
+        auto lift = [&](const Vec2& p) {
+            auto it = input_vertex.find({p.x, p.y});
+            return it != input_vertex.end() ? it->second : origin + r.t * p.x + r.b * p.y;
+        };
         // Boundary detail far below the patch size (collinear remnants of slivers, export noise) is
         // dropped.
         RegionTriangles rt =
@@ -408,7 +475,7 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
         }
         if (!rt.refined) {
             st.fallback_regions++;
-            split_oversize(rt, area_target);
+            split_oversize(rt, area_target, lift);
         }
         st.region_area += rt.union_area;
         st.regions++;
@@ -421,11 +488,7 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
         const Material& mat = scene.materials[r.material];
         for (int side = 0; side < (mat.two_sided ? 2 : 1); ++side) {
             uint32_t base = uint32_t(m.positions.size());
-            for (const Vec2& p : rt.points) {
-                auto it = input_vertex.find({p.x, p.y});
-                m.positions.push_back(it != input_vertex.end() ? it->second
-                                                               : origin + r.t * p.x + r.b * p.y);
-            }
+            for (const Vec2& p : rt.points) m.positions.push_back(lift(p));
             size_t first_patch = m.area.size();
             for (size_t k = 0; k < rt.tri.size() / 3; ++k) {
                 uint32_t a = base + rt.tri[3 * k], b = base + rt.tri[3 * k + 1],

@@ -506,6 +506,50 @@ TEST(Meshing, ASpikeTooSharpToRefineIsMeshedUnrefined) {
     EXPECT_NEAR(st.mesh_area, st.region_area, 1e-6 * st.region_area);
 }
 
+// A fuzzed FZK-Haus fragment whose one wall reaches 5 km up (a stray vertex,
+// tests/data/stray-vertex/README.md): the wall is meshed unrefined and
+// bisected, and no patch may exceed the patch area once its input vertices
+// have their exact coordinates back (it was 0.58 m² at 0.25 m²).
+TEST(Meshing, AStrayFarVertexMakesNoPatchLargerThanAsked) {
+    const std::string scene = test::source_path("tests/data/stray-vertex/scene.json");
+    Scene s = read_scene_file(scene);
+    MeshingOptions mo;
+    mo.max_patch_area = s.settings.max_patch_area;
+    ASSERT_TRUE(meshes_in_a_child(scene, mo, 120));
+    MeshingStats st;
+    PatchMesh m = mesh_scene(s, mo, &st);
+    EXPECT_GE(st.fallback_regions, 1u);
+    for (size_t i = 0; i < m.size(); ++i)
+        ASSERT_LE(m.area[i], mo.max_patch_area * (1 + 1e-9)) << "patch " << i;
+}
+
+// A stray vertex 5 km away must not set the building's tolerances: a rug
+// 1 cm above a floor of its own material is its own surface (a plane
+// tolerance of 1e-5 of the 5 km diagonal, 5 cm, merged it into the floor and
+// lost its square metre).
+TEST(Meshing, AStrayFarVertexLeavesTheBuildingsTolerancesAlone) {
+    Scene s;
+    const int grey = test::grey(s, "grey", 0.5);
+    for (int i = 0; i < 10; ++i)  // the floor as an export gives it: 100 quads
+        for (int j = 0; j < 10; ++j)
+            s.add_polygon(
+                test::rect_z(0.4 * i, 0.4 * j, 0.4 * (i + 1), 0.4 * (j + 1), 0, true, grey));
+    s.add_polygon(test::rect_z(1.5, 1.5, 2.5, 2.5, 0.01, true, grey));
+    s.add_polygon({{{0, 0, 5000}, {1, 0, 5000}, {0, 0, 5001}}, grey, "stray"});
+    MeshingOptions mo;
+    mo.max_patch_area = 0.05;
+    MeshingStats st;
+    PatchMesh m = mesh_scene(s, mo, &st);
+    expect_good_mesh(m, st, 0.05, 16 + 1 + 0.5);
+    double rug = 0;
+    for (size_t i = 0; i < m.size(); ++i)
+        if (m.centroid[i].z > 0.005 && m.centroid[i].z < 1) {
+            rug += m.area[i];
+            EXPECT_NEAR(m.centroid[i].z, 0.01, 1e-12) << "patch " << i;
+        }
+    EXPECT_NEAR(rug, 1.0, 1e-6);
+}
+
 // The whole Duplex apartment (data/duplex/; meshing about 4 s): no region
 // needs CGAL's failure paths, and the patches cover the unions.
 TEST(Meshing, DuplexApartmentMeshesWhole) {
