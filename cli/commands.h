@@ -38,9 +38,10 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r);
 // "run"): checkpoint_fingerprint (pipeline/checkpoint.h) of the mesh, the seed
 // and rays_per_patch as the pipeline resolved it, mixed with every other
 // setting that changes the answer (solver, tolerance, max_iterations,
-// sensor_rays, refinement, and whether the matrix was stored), in 16 hex digits.
+// sensor_rays, refinement, and whether the matrix was stored) and the
+// luminaires, in 16 hex digits.
 std::string run_fingerprint(const PatchMesh& mesh, const Settings& settings, int rays_per_patch,
-                            bool matrix_free);
+                            bool matrix_free, const std::vector<Luminaire>& luminaires);
 std::string utc_now();  // "2026-01-31T12:00:00Z"
 
 }  // namespace radsim

@@ -136,6 +136,11 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
             run_pipeline(scene, po, run);
         }
         check_stop();
+        // The luminaires light the views as they light the patches (the
+        // pipeline made them for the gather; the path tracer's own run has none yet).
+        if (!scene.luminaires.empty() && !run.point_lights)
+            run.point_lights = std::make_unique<PointLights>(scene.luminaires, *run.geometry);
+        ro.luminaires = run.point_lights.get();
         progress_begin("render", 1, "tiles");
         if (r.method == "path")
             img = render_path(*run.geometry, *cam, ro, &stats);
@@ -173,7 +178,8 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
                          : run.ff.rays_per_patch;
     rep["run"] = {{"fingerprint", run_fingerprint(run.mesh, scene.settings, rays,
                                                   r.method == "path" ? scene.settings.matrix_free
-                                                                     : run.matrix_free)},
+                                                                     : run.matrix_free,
+                                                  scene.luminaires)},
                   {"finished", utc_now()}};
     // The images are one set, whole or absent, like a solve's outputs.
     OutputSet files(out);

@@ -62,7 +62,12 @@ nlohmann::json sensor_summary(const SensorSet& set, const std::vector<SensorRead
                               const SensorOptions& so) {
     double mn = HUGE_VAL, mx = 0, sum = 0, worst = 0;
     int over = 0;
+    size_t inside = 0;
     for (auto& x : r) {
+        if (x.inside) {  // inside a solid or outside the rooms: not a reading of the design
+            ++inside;
+            continue;
+        }
         double l = to_photometric(x.total());
         mn = std::min(mn, l);
         mx = std::max(mx, l);
@@ -71,10 +76,12 @@ nlohmann::json sensor_summary(const SensorSet& set, const std::vector<SensorRead
         worst = std::max(worst, rel);
         if (rel > so.gather_rel_error * (1 + 1e-9)) ++over;
     }
-    double avg = r.empty() ? 0 : sum / double(r.size());
+    const size_t counted = r.size() - inside;
+    double avg = counted == 0 ? 0 : sum / double(counted);
     return {{"name", set.name},
             {"points", r.size()},
-            {"lux_min", r.empty() ? 0 : mn},
+            {"points_inside", inside},
+            {"lux_min", counted == 0 ? 0 : mn},
             {"lux_avg", avg},
             {"lux_max", mx},
             {"uniformity_U0", avg > 0 ? mn / avg : 0},
@@ -100,6 +107,20 @@ void warn_gather(const nlohmann::json& sets) {
                      s["name"].get<std::string>().c_str(), over, s["points"].get<int>(),
                      100 * g["target_rel"].get<double>(), g["max_rays"].get<int>(),
                      100 * g["std_error_rel_max"].get<double>());
+    }
+}
+
+// One line on stderr per sensor set with points inside a solid or outside
+// every room (sensors.csv status "inside").
+void warn_inside(const nlohmann::json& sets) {
+    for (const auto& s : sets) {
+        const size_t inside = s["points_inside"].get<size_t>();
+        if (inside == 0) continue;
+        std::fprintf(stderr,
+                     "radsim: warning: sensor set '%s': %zu of %zu points are inside a solid or "
+                     "outside every room (most of their rays meet the backs of surfaces): their "
+                     "rows in sensors.csv say \"inside\", and Emin, Eavg and U0 leave them out\n",
+                     s["name"].get<std::string>().c_str(), inside, s["points"].get<size_t>());
     }
 }
 
@@ -138,7 +159,7 @@ std::vector<std::string> stale_outputs(const std::string& dir, const std::string
 }  // namespace
 
 std::string run_fingerprint(const PatchMesh& mesh, const Settings& settings, int rays_per_patch,
-                            bool matrix_free) {
+                            bool matrix_free, const std::vector<Luminaire>& luminaires) {
     Settings used = settings;
     used.rays_per_patch = rays_per_patch;
     uint64_t h = checkpoint_fingerprint(mesh, used);
@@ -159,6 +180,7 @@ std::string run_fingerprint(const PatchMesh& mesh, const Settings& settings, int
     mix(uint64_t(int64_t(settings.refine_passes)));
     mix(settings.hierarchical ? 1 : 0);
     mix_double(settings.refine_threshold);
+    if (!luminaires.empty()) mix(luminaires_fingerprint(luminaires));  // none: as before
     char b[24];
     std::snprintf(b, sizeof b, "%016" PRIx64, h);
     return b;
@@ -217,17 +239,19 @@ namespace {
 // sensors.csv (interface.md): one row per sensor point, in scene order.
 std::string sensors_csv(const Scene& scene, const RunResult& r) {
     std::ostringstream csv;
-    csv << "set,index,x,y,z,nx,ny,nz,E_r,E_g,E_b,lux\n";
+    csv << "set,index,x,y,z,nx,ny,nz,E_r,E_g,E_b,lux,lux_direct,lux_reflected,status\n";
     for (size_t s = 0; s < scene.sensor_sets.size(); ++s) {
         const SensorSet& set = scene.sensor_sets[s];
         for (size_t k = 0; k < set.points.size(); ++k) {
             const SensorPoint& p = set.points[k];
-            Rgb e = r.sensors[s][k].total();
+            const SensorReading& reading = r.sensors[s][k];
+            const Rgb e = reading.total();
             csv << set.name << ',' << k;
             for (double v : {p.position.x, p.position.y, p.position.z, p.normal.x, p.normal.y,
-                             p.normal.z, e.r, e.g, e.b, to_photometric(e)})
+                             p.normal.z, e.r, e.g, e.b, to_photometric(e),
+                             to_photometric(reading.direct), to_photometric(reading.indirect)})
                 csv << ',' << csv_number(v);
-            csv << '\n';
+            csv << ',' << (reading.inside ? "inside" : "ok") << '\n';
         }
     }
 
@@ -387,6 +411,26 @@ nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_loa
                      {"balance_rel_error", r.energy.rel_error},
                      {"escaped_by_rays_W", r.energy.escaped_rays},
                      {"excess_W", r.energy.excess}};
+    if (!scene.luminaires.empty()) {
+        // The luminaires and their first shot (W, grey): emitted = front +
+        // back + escaped, with the quadrature's excess over a luminaire's
+        // flux taken out (solvers/lights/point_lights.h).
+        const LuminaireShot& ls = r.luminaires;
+        nlohmann::json list = nlohmann::json::array();
+        for (const Luminaire& l : scene.luminaires)
+            list.push_back({{"name", l.name}, {"lumens", l.lumens()}});
+        rep["luminaires"] = {{"count", scene.luminaires.size()},
+                             {"lumens", r.point_lights ? r.point_lights->lumens() : 0.0},
+                             {"maintenance_factor", scene.maintenance_factor},
+                             {"first_shot",
+                              {{"emitted_W", ls.emitted},
+                               {"front_W", ls.front},
+                               {"back_W", ls.back},
+                               {"escaped_W", ls.escaped},
+                               {"escaped_by_rays_W", ls.escaped_rays},
+                               {"excess_W", ls.excess}}},
+                             {"list", list}};
+    }
     nlohmann::json tim;
     tim["load"] = t_load;
     for (auto& [k, v] : r.timings) tim[k] = v;
@@ -502,6 +546,9 @@ void print_summary(const Scene& scene, const RunResult& r, const nlohmann::json&
                 r.solution.converged ? "" : " (NOT converged)");
     std::printf("  energy: emitted %.6g W, absorbed %.6g W, escaped %.6g W, balance error %.1e\n",
                 r.energy.emitted, r.energy.absorbed, r.energy.escaped, r.energy.rel_error);
+    if (r.point_lights)
+        std::printf("  luminaires: %zu, %.6g lm (maintenance factor %.3g)\n",
+                    scene.luminaires.size(), r.point_lights->lumens(), scene.maintenance_factor);
     if (r.ff.rows_over_one > 0)
         std::printf(
             "  form factors: %zu rows summed past conservation and were bounded (%.3g m², most "
@@ -549,8 +596,8 @@ int run_solve(const CommonOptions& o) {
     double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     const std::string csv = sensors_csv(scene, r);
-    const std::string fingerprint =
-        run_fingerprint(r.mesh, scene.settings, r.ff.rays_per_patch, r.matrix_free);
+    const std::string fingerprint = run_fingerprint(r.mesh, scene.settings, r.ff.rays_per_patch,
+                                                    r.matrix_free, scene.luminaires);
     const nlohmann::json rep = solve_report(scene, r, t_load, total, fingerprint);
     check_finite(r);
 
@@ -579,6 +626,7 @@ int run_solve(const CommonOptions& o) {
     if (r.repaired) print_repair(scene, r.repair);
     warn_orientation(scene, r.orientation, r.repaired);
     warn_gather(rep["sensors"]);
+    warn_inside(rep["sensors"]);
     if (r.hierarchical && !r.hierarchy.refinement_done)
         std::fprintf(stderr,
                      "radsim: warning: the hierarchy's refinement stopped at its limit of %d "

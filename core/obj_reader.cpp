@@ -137,15 +137,17 @@ struct ObjParser {
         for (auto& p : pts) warp = std::fmax(warp, std::fabs(dot(p - pts[0], n)));
         const bool planar = warp <= 1e-6 * std::fmax(size, 1e-3);
         std::string origin = path + ":" + std::to_string(line_no);
+        const std::string surface = group.empty() ? std::string() : path + ": g " + group;
         if (planar || pts.size() == 3) {
-            scene.add_polygon({std::move(pts), material, origin});
+            scene.add_polygon({std::move(pts), material, origin, surface});
             return;
         }
         if (stats.warped_faces++ == 0) stats.first_warped_line = line_no;
         stats.worst_warp = std::fmax(stats.worst_warp, warp);
         for (size_t k = 1; k + 1 < pts.size(); ++k) {  // a warped face: fan into triangles
             std::vector<Vec3> t{pts[0], pts[k], pts[k + 1]};
-            if (polygon_area(t) > 1e-14) scene.add_polygon({std::move(t), material, origin});
+            if (polygon_area(t) > 1e-14)
+                scene.add_polygon({std::move(t), material, origin, surface});
         }
     }
 

@@ -127,6 +127,8 @@ enum class Stream : uint64_t {
     HierarchyCoverage,   // hierarchical radiosity: a leaf's coverage rays (row normalisation)
     OrientationRepair,   // --fix-orientation: points and rays of a component (component, pass)
     MeanFreePath,        // hierarchical radiosity: rays that measure the coarse mesh's scale
+    LuminaireShot,  // luminaires: points of a receiver and their shadow rays (luminaire, patch)
+    LuminaireFate,  // luminaires: rays over the sphere that find where the flux goes (luminaire)
 };
 
 // A key derived from `key` for the index-th thing it decides for.

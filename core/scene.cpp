@@ -1,6 +1,11 @@
 #include "core/scene.h"
 
 #include <cmath>
+#include <cstdio>
+#include <map>
+#include <tuple>
+
+#include "core/photometry.h"
 
 namespace radsim {
 
@@ -51,7 +56,67 @@ double Scene::total_area() const {
     return a;
 }
 
+namespace {
+
+// Connected pieces of the polygons of material m (sharing a vertex exactly):
+// the separate emitters a shared flux is split among.
+size_t separate_pieces(const std::vector<InputPolygon>& polygons, int m) {
+    std::vector<size_t> parent;
+    std::map<std::tuple<double, double, double>, size_t> first;  // vertex -> polygon
+    auto find = [&](size_t a) {
+        while (parent[a] != a) a = parent[a] = parent[parent[a]];
+        return a;
+    };
+    for (const InputPolygon& p : polygons) {
+        if (p.material != m) continue;
+        const size_t me = parent.size();
+        parent.push_back(me);
+        for (const Vec3& v : p.vertices) {
+            auto [it, fresh] = first.emplace(std::make_tuple(v.x, v.y, v.z), me);
+            if (!fresh) parent[find(me)] = find(it->second);
+        }
+    }
+    size_t roots = 0;
+    for (size_t k = 0; k < parent.size(); ++k) roots += find(k) == k;
+    return roots;
+}
+
+}  // namespace
+
 void Scene::resolve_emission() {
+    // Per-surface flux: every surface after the first of such a material
+    // gets a copy of it, "name#2", "name#3", ..., with the whole flux.
+    const size_t given = materials.size();
+    for (size_t m = 0; m < given; ++m) {
+        if (!materials[m].flux || !materials[m].per_surface) continue;
+        std::map<std::string, int> of_surface;
+        for (InputPolygon& p : polygons) {
+            if (p.material != int(m)) continue;
+            const std::string& key = p.surface.empty() ? p.origin : p.surface;
+            auto [it, fresh] = of_surface.emplace(key, int(m));
+            if (fresh && of_surface.size() > 1) {
+                Material copy = materials[m];
+                copy.name += "#" + std::to_string(of_surface.size());
+                it->second = add_material(std::move(copy));
+            }
+            p.material = it->second;
+        }
+    }
+    // A flux shared by separate pieces is split among them by area: say so,
+    // since six panels of one material given 18 W each emit 3 W.
+    for (size_t m = 0; m < given; ++m) {
+        const Material& mat = materials[m];
+        if (!mat.flux || mat.per_surface || mat.flux->is_zero()) continue;
+        const size_t pieces = separate_pieces(polygons, int(m));
+        if (pieces < 2) continue;
+        char buf[96];
+        std::snprintf(buf, sizeof buf, "%.4g W (%.4g lm)", mat.flux->sum() / 3,
+                      to_photometric(*mat.flux));
+        warnings.push_back(source + ": materials." + mat.name + ": its flux of " + buf +
+                           " is shared by " + std::to_string(pieces) +
+                           " separate surfaces, in proportion to their areas; if each should "
+                           "emit it, give \"per_surface\": true in its emission");
+    }
     std::vector<double> area(materials.size(), 0.0);
     for (const auto& p : polygons)
         if (p.material >= 0) area[p.material] += polygon_area(p.vertices);

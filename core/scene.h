@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/luminaire.h"
 #include "core/solver_method.h"
 #include "core/vec.h"
 
@@ -17,6 +18,9 @@ struct Material {
     Rgb exitance;     // emitted exitance M = pi L in W/m², resolved from radiance/exitance/flux
     std::optional<Rgb>
         flux;  // emission given as total flux (W) over all surfaces using the material
+    // The flux is each surface's, not the total (interface.md "per_surface"):
+    // every scene surface item or OBJ group, or OBJ face outside a group.
+    bool per_surface = false;
     bool two_sided = false;
     bool emits() const { return !exitance.is_zero() || (flux && !flux->is_zero()); }
 };
@@ -27,6 +31,9 @@ struct InputPolygon {
     int material = -1;
     std::string
         origin;  // where it came from, for messages: "scene.json: surfaces[2]" or "room.obj:14"
+    // The surface it is part of, for per-surface flux: its OBJ group
+    // ("room.obj: g lamp"); empty: its origin (a scene item, an OBJ face).
+    std::string surface = {};  // (initialised: three-field aggregates stay warning-free)
 };
 
 struct SensorPoint {
@@ -97,6 +104,8 @@ class Scene {
     std::vector<InputPolygon> polygons;
     std::vector<SensorSet> sensor_sets;
     std::vector<Camera> cameras;
+    std::vector<Luminaire> luminaires;
+    double maintenance_factor = 1;  // already in each luminaire's scale; reported
     Settings settings;
 };
 

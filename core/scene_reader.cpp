@@ -2,6 +2,7 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstring>
@@ -12,6 +13,7 @@
 
 #include "core/error.h"
 #include "core/obj_reader.h"
+#include "core/photometric_reader.h"
 #include "core/photometry.h"
 
 namespace radsim {
@@ -139,15 +141,24 @@ Material read_material(const Node& n, const std::string& name) {
     if (n.has("two_sided")) m.two_sided = n["two_sided"].boolean();
     if (n.has("emission")) {
         Node e = n["emission"];
-        e.expect_object({"radiance", "exitance", "flux"});
-        int count = e.has("radiance") + e.has("exitance") + e.has("flux");
-        if (count != 1) e.fail("give exactly one of radiance, exitance or flux");
+        e.expect_object({"radiance", "exitance", "flux", "lumens", "per_surface"});
+        int count = e.has("radiance") + e.has("exitance") + e.has("flux") + e.has("lumens");
+        if (count != 1) e.fail("give exactly one of radiance, exitance, flux or lumens");
         const double inf = HUGE_VAL;
         if (e.has("radiance"))
             m.exitance = read_rgb(e["radiance"], 0, inf, false, "radiance >= 0 in W/(m²·sr)") * kPi;
         if (e.has("exitance"))
             m.exitance = read_rgb(e["exitance"], 0, inf, false, "exitance >= 0 in W/m²");
         if (e.has("flux")) m.flux = read_rgb(e["flux"], 0, inf, false, "flux >= 0 in W");
+        // White light of that many lumens: a grey flux of lumens / 179 W
+        // (interface.md, "Units": lm = 179 Y(W)).
+        if (e.has("lumens"))
+            m.flux = Rgb(e["lumens"].number_in(0, inf, false, "lumens >= 0") / kLuminousEfficacy);
+        if (e.has("per_surface")) {
+            if (!m.flux)
+                e["per_surface"].fail("is for a flux or lumens, not a radiance or exitance");
+            m.per_surface = e["per_surface"].boolean();
+        }
     }
     return m;
 }
@@ -405,6 +416,122 @@ void read_camera(const Node& n, const std::string& name, Scene& scene, double un
     scene.cameras.push_back(c);
 }
 
+// A luminaire (interface.md, "Additions: Luminaires"): a file, a point or a
+// spot, placed and aimed; its candela scaled by dimming and the scene's
+// maintenance factor.
+void read_luminaire(const Node& n, Scene& scene, double unit, const std::string& dir, size_t index,
+                    std::set<std::string>& names) {
+    n.expect_object({"file", "point", "spot", "position", "aim", "rotate_deg", "c0", "dimming",
+                     "name", "array", "comment"});
+    const int kinds = n.has("file") + n.has("point") + n.has("spot");
+    if (kinds != 1) n.fail("needs exactly one of \"file\", \"point\" or \"spot\"");
+    Luminaire l;
+    l.name = n.has("name") ? n["name"].string() : "L" + std::to_string(index + 1);
+    if (l.name.empty() || l.name.find_first_of(",\"\n") != std::string::npos)
+        n["name"].fail("must be a non-empty name without commas, quotes or newlines");
+
+    l.origin = n.file + ": " + n.path;
+    l.position = n["position"].vec3() * unit;
+    if (!(length(l.position) <= kMaxCoordinate)) n["position"].fail("beyond 1e7 m from the origin");
+    const Vec3 aim = n.has("aim") ? n["aim"].vec3() : Vec3(0, 0, -1);
+    const Vec3 c0 = n.has("c0") ? n["c0"].vec3() : Vec3();
+    if (n.has("c0") && length(c0) == 0) n["c0"].fail("must not be zero");
+    if (n.has("c0") && n.has("rotate_deg")) n.fail("give rotate_deg or c0, not both");
+    const double rot =
+        n.has("rotate_deg") ? n["rotate_deg"].number_in(-360, 360, false, "-360 to 360") : 0;
+    if (!luminaire_frame(aim, c0, rot, l))
+        (length(aim) > 0 ? n["c0"] : n["aim"])
+            .fail(length(aim) > 0 ? "lies along the aim" : "must not be zero");
+    l.scale = n.has("dimming") ? n["dimming"].number_in(0, 1e6, false, "a factor >= 0") : 1.0;
+    const double inf = HUGE_VAL;
+    if (n.has("file")) {
+        const std::string rel = n["file"].string();
+        if (rel.empty()) n["file"].fail("is empty");
+        const std::string full = rel[0] == '/' ? rel : dir + rel;
+        try {
+            l.web = std::make_shared<PhotometricWeb>(read_photometric_file(full));
+        } catch (const InputError& e) {
+            // The file's own message, and where the scene names it.
+            throw InputError(std::string(e.what()) + " (" + n.file + ": " + n.path + ".file)");
+        }
+        // IES tilt data: the output's factor at the installed tilt, taken as the
+        // aim's angle from straight down (the position the lamp was measured in
+        // for every lamp-to-luminaire geometry), linear between its angles.
+        const PhotometricWeb& w = *l.web;
+        if (!w.tilt_angles.empty()) {
+            const double tilt =
+                std::acos(std::clamp(l.z.z, -1.0, 1.0)) * 180 / kPi;  // aim . (0, 0, -1) = z_z
+            const std::vector<double>& a = w.tilt_angles;
+            const std::vector<double>& f = w.tilt_factors;
+            double factor = tilt <= a.front() ? f.front() : f.back();
+            for (size_t k = 0; k + 1 < a.size(); ++k)
+                if (tilt >= a[k] && tilt <= a[k + 1])
+                    factor = f[k] + (f[k + 1] - f[k]) * (tilt - a[k]) / (a[k + 1] - a[k]);
+            l.scale *= factor;
+        }
+    } else if (n.has("point")) {
+        Node p = n["point"];
+        p.expect_object({"lumens", "intensity_cd", "flux"});
+        if (p.has("lumens") + p.has("intensity_cd") + p.has("flux") != 1)
+            p.fail("give exactly one of lumens, intensity_cd or flux");
+        double cd = 0;
+        if (p.has("lumens")) cd = p["lumens"].number_in(0, inf, false, "lumens >= 0") / (4 * kPi);
+        if (p.has("flux"))
+            cd = p["flux"].number_in(0, inf, false, "flux >= 0 in W") * kLuminousEfficacy /
+                 (4 * kPi);
+        if (p.has("intensity_cd")) cd = p["intensity_cd"].number_in(0, inf, false, "cd >= 0");
+        l.web = std::make_shared<PhotometricWeb>(isotropic_web(cd));
+    } else {
+        Node p = n["spot"];
+        p.expect_object({"lumens", "intensity_cd", "cone_deg", "falloff_deg"});
+        if (p.has("lumens") + p.has("intensity_cd") != 1)
+            p.fail("give exactly one of lumens or intensity_cd");
+        const double cone =
+            p["cone_deg"].number_in(0, 360, false, "0 to 360 degrees, the full angle");
+        if (!(cone > 0)) p["cone_deg"].fail("must be greater than 0");
+        const double falloff = p.has("falloff_deg")
+                                   ? p["falloff_deg"].number_in(0, 180, false, "0 to 180 degrees")
+                                   : 0;
+        PhotometricWeb w = spot_web(1, cone, falloff);
+        const double cd = p.has("intensity_cd")
+                              ? p["intensity_cd"].number_in(0, inf, false, "cd >= 0")
+                              : p["lumens"].number_in(0, inf, false, "lumens >= 0") / w.flux();
+        w = spot_web(cd, cone, falloff);
+        l.web = std::make_shared<PhotometricWeb>(std::move(w));
+    }
+    // An array (radsim's addition): count [nu, nv] copies at position + i u + j v,
+    // named NAME.1, NAME.2, ... (index j nu + i + 1).
+    long nu = 1, nv = 1;
+    Vec3 du, dv;
+    if (n.has("array")) {
+        Node a = n["array"];
+        a.expect_object({"count", "u", "v"});
+        Node c = a["count"];
+        if (!c.j.is_array() || c.j.size() != 2) c.fail("must be [nu, nv], got " + c.describe());
+        nu = c.at(0).integer(1, 100000);
+        nv = c.at(1).integer(1, 100000);
+        du = a.has("u") ? a["u"].vec3() * unit : Vec3();
+        dv = a.has("v") ? a["v"].vec3() * unit : Vec3();
+        if ((nu > 1 && !a.has("u")) || (nv > 1 && !a.has("v")))
+            a.fail("needs the step \"u\" for a count above 1 along it, and \"v\" likewise");
+        if (nu * nv + long(scene.luminaires.size()) > 100000)
+            c.fail("more than 100000 luminaires in the scene");
+    }
+    for (long j = 0; j < nv; ++j)
+        for (long i = 0; i < nu; ++i) {
+            Luminaire copy = l;
+            if (n.has("array")) {
+                copy.name += "." + std::to_string(j * nu + i + 1);
+                copy.position = l.position + du * double(i) + dv * double(j);
+                if (!(length(copy.position) <= kMaxCoordinate))
+                    n["array"].fail("a copy lies beyond 1e7 m from the origin");
+            }
+            if (!names.insert(copy.name).second)
+                n.fail("luminaire '" + copy.name + "' is defined twice");
+            scene.luminaires.push_back(std::move(copy));
+        }
+}
+
 void read_settings(const Node& n, Settings& s) {
     n.expect_object({"max_patch_area", "solver", "tolerance", "seed", "threads", "rays_per_patch",
                      "sensor_rays", "max_iterations", "refine", "refine_threshold", "matrix_free",
@@ -448,10 +575,11 @@ void scene_warnings(Scene& scene, const std::string& units) {
     bool emits = false;
     for (const auto& p : scene.polygons)
         emits = emits || !scene.materials[size_t(p.material)].exitance.is_zero();
+    for (const Luminaire& l : scene.luminaires) emits = emits || l.lumens() > 0;
     if (!emits && !scene.polygons.empty())
-        scene.warnings.push_back(
-            scene.source +
-            ": no surface emits light (no material has \"emission\"): every result is 0");
+        scene.warnings.push_back(scene.source +
+                                 ": no surface emits light (no material has \"emission\") "
+                                 "and no luminaire has output: every result is 0");
     Vec3 lo(HUGE_VAL, HUGE_VAL, HUGE_VAL), hi(-HUGE_VAL, -HUGE_VAL, -HUGE_VAL);
     for (const auto& p : scene.polygons)
         for (const Vec3& v : p.vertices) {
@@ -591,7 +719,7 @@ Scene read_scene_text(const std::string& text, const std::string& file) {
     }
     Node top{root, "", file};
     top.expect_object({"radsim", "name", "units", "materials", "surfaces", "sensors", "cameras",
-                       "settings", "comment", "description"});
+                       "luminaires", "maintenance_factor", "settings", "comment", "description"});
     if (!top.has("radsim")) top.fail("missing \"radsim\": 1 (the format version)");
     if (top["radsim"].number() != 1)
         top["radsim"].fail("format version " + top["radsim"].describe() +
@@ -643,6 +771,21 @@ Scene read_scene_text(const std::string& text, const std::string& file) {
         if (!cn.j.is_object()) cn.fail("must be an object of name -> camera");
         for (auto it = cn.j.begin(); it != cn.j.end(); ++it)
             read_camera(Node{it.value(), "cameras." + it.key(), file}, it.key(), scene, unit);
+    }
+    if (top.has("luminaires")) {
+        Node ln = top["luminaires"];
+        if (!ln.j.is_array()) ln.fail("must be an array of luminaires");
+        if (ln.j.size() > 100000) ln.fail("more than 100000 luminaires");
+        std::set<std::string> names;
+        for (size_t i = 0; i < ln.j.size(); ++i)
+            read_luminaire(ln.at(i), scene, unit, dir, i, names);
+    }
+    if (top.has("maintenance_factor")) {
+        scene.maintenance_factor =
+            top["maintenance_factor"].number_in(0, 1, false, "a factor in (0, 1]");
+        if (!(scene.maintenance_factor > 0))
+            top["maintenance_factor"].fail("must be greater than 0");
+        for (Luminaire& l : scene.luminaires) l.scale *= scene.maintenance_factor;
     }
     if (top.has("settings")) read_settings(top["settings"], scene.settings);
     scene.resolve_emission();

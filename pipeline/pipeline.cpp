@@ -53,10 +53,40 @@ void run_sensors(const Scene& scene, const RunOptions& opt, RunResult& r) {
             sopt.gather_rays = sopt.max_gather_rays = opt.settings.sensor_rays;
         sopt.seed = opt.settings.seed;
         r.sensor_options = sopt;
-        r.sensors =
-            compute_sensors(*r.geometry, scene.sensor_sets, r.solution.radiosity, sopt, &r.rays);
+        r.sensors = compute_sensors(*r.geometry, scene.sensor_sets, r.solution.radiosity, sopt,
+                                    &r.rays, r.point_lights.get());
     }
     r.timings.push_back({"sensors", since(t)});
+}
+// What only the uniform mesh with its stored matrix does with luminaires so
+// far: anything else is refused rather than answered without their light.
+void refuse_luminaires(const Scene& scene, const RunOptions& opt) {
+    if (scene.luminaires.empty()) return;
+    auto refuse = [](const std::string& what) {
+        throw InputError("radsim: the scene's luminaires are not yet lit with " + what +
+                         ": solve without it (the uniform mesh and its stored form factors)");
+    };
+    if (opt.settings.hierarchical) refuse("--mesh hierarchical");
+    if (opt.settings.matrix_free) refuse("--matrix-free");
+    if (opt.settings.refine_passes > 0) refuse("--refine");
+    if (!opt.checkpoint.empty()) refuse("--checkpoint");
+}
+
+// The physical balance with the luminaires: `eb` was taken on the solve's
+// emission E + rho H_lum (their first shot, reflected), so their flux
+// replaces that reflected part in `emitted`, what the patches absorbed of
+// it joins `absorbed`, and what left joins `escaped`.
+void add_luminaire_shot(EnergyBalance& eb, const PatchMesh& m, const LuminaireShot& shot) {
+    double reflected = 0;  // sum A mean(rho) H_lum, grey W
+    for (size_t i = 0; i < m.size(); ++i)
+        reflected += m.area[i] * (m.reflectance[i] * shot.irradiance[i]).sum() / 3;
+    eb.emitted += shot.emitted - reflected;
+    eb.absorbed += shot.front - reflected + shot.back;
+    eb.escaped += shot.escaped;
+    eb.escaped_rays += shot.escaped_rays;
+    eb.rel_error =
+        eb.emitted > 0 ? std::fabs(eb.emitted - eb.absorbed - eb.escaped) / eb.emitted : 0;
+    if (std::fabs(eb.escaped) <= 1e-6 * eb.emitted) eb.escaped = 0;
 }
 }  // namespace
 
@@ -142,6 +172,7 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
         run_pipeline(fixed, rest, r);
         return;
     }
+    refuse_luminaires(scene, opt);
     if (opt.settings.hierarchical) {
         run_hierarchical(scene, opt, r);
         return;
@@ -179,6 +210,11 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
         refuse_without_matrix(
             opt,
             fits ? "" : mb(need) + " MB over the memory limit of " + mb(opt.memory_limit) + " MB");
+        if (!scene.luminaires.empty())
+            throw LimitError("the form-factor matrix would need " + mb(need) +
+                             " MB, over the memory limit of " + mb(opt.memory_limit) +
+                             " MB, and the luminaires need it: raise --memory-limit or "
+                             "--max-patch-area");
         // The matrix would not fit (or was not wanted): shoot with rows computed on demand.
         r.matrix_free = true;
         MatrixFreeOptions mf;
@@ -198,10 +234,31 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
         run_sensors(scene, opt, r);
         return;
     }
+    // The luminaires' first shot: their direct light on every patch, which
+    // the patches reflect as if they emitted it (B = E + rho (H_lum + F B));
+    // the patches it lights start the form factors' waves with the emitters.
+    if (!scene.luminaires.empty()) {
+        const auto t_lum = std::chrono::steady_clock::now();
+        r.point_lights = std::make_unique<PointLights>(scene.luminaires, *r.geometry);
+        r.luminaires = r.point_lights->first_shot(opt.settings.seed);
+        r.rays += r.luminaires.rays;
+        fo.lit.resize(r.mesh.size());
+        for (size_t i = 0; i < r.mesh.size(); ++i)
+            fo.lit[i] = !r.luminaires.irradiance[i].is_zero();
+        r.timings.push_back({"luminaires", since(t_lum)});
+        check_stop();
+        t = std::chrono::steady_clock::now();
+    }
     r.ff = compute_form_factors(*r.geometry, fo);
     r.rays += r.ff.rays;
     r.timings.push_back({"form_factors", since(t)});
     check_stop();
+    std::vector<Rgb> own_exitance;
+    if (!scene.luminaires.empty()) {
+        own_exitance = r.mesh.exitance;
+        for (size_t i = 0; i < r.mesh.size(); ++i)
+            r.mesh.exitance[i] += r.mesh.reflectance[i] * r.luminaires.irradiance[i];
+    }
 
     t = std::chrono::steady_clock::now();
     SolveOptions so;
@@ -258,6 +315,12 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
     }
     r.energy = energy_balance(r.mesh, r.ff, r.solution.radiosity, r.solution.irradiance);
     r.orientation = check_orientation(r.mesh, r.ff, r.solution);
+    if (!own_exitance.empty()) {
+        r.mesh.exitance = std::move(own_exitance);
+        add_luminaire_shot(r.energy, r.mesh, r.luminaires);
+        for (size_t i = 0; i < r.mesh.size(); ++i)
+            r.solution.irradiance[i] += r.luminaires.irradiance[i];
+    }
     check_stop();
 
     run_sensors(scene, opt, r);

@@ -46,6 +46,10 @@ struct RunResult {
     Orientation orientation;  // light on back faces (empty when matrix-free)
     bool repaired = false;    // --fix-orientation ran before meshing
     OrientationRepair repair;
+    // The luminaires (core/luminaire.h) as point sources, and their first
+    // shot into the patches; null and empty when the scene has none.
+    std::unique_ptr<PointLights> point_lights;
+    LuminaireShot luminaires;
     std::vector<std::vector<SensorReading>> sensors;
     SensorOptions sensor_options;  // what the sensors were computed with
     size_t rays = 0;

@@ -3,7 +3,9 @@
 # for SECONDS (default 30) on its seed corpus in tests/fuzz/corpus. To fuzz for
 # hours: scripts/fuzz.sh 14400 (set ASAN_OPTIONS=detect_leaks=0: CGAL's exact
 # kernel keeps process-lifetime pools that LeakSanitizer reports at exit). A crash leaves crash-* files in build/fuzz/;
-# turn each into a test in tests/data/bad (scene/OBJ) or tests/test_meshing.cpp.
+# turn each into a test in tests/data/bad (scene/OBJ), tests/test_meshing.cpp or, for
+# fuzz_photometry (first byte even: IES, odd: EULUMDAT), tests/test_ies_reader.cpp
+# or tests/test_ldt_reader.cpp.
 # fuzz_export's seeds are fragments of the bundled real exports, made by
 # tests/fuzz/make_export_seeds.py. HARNESSES="mesh export" runs only those.
 set -euo pipefail
@@ -20,7 +22,7 @@ fi
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz
 status=0
-for f in ${HARNESSES:-scene obj mesh export}; do
+for f in ${HARNESSES:-scene obj mesh export photometry}; do
     work=$(mktemp -d)
     if [ "$f" = export ]; then
         python3 tests/fuzz/make_export_seeds.py "$work"

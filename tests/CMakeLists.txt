@@ -32,6 +32,10 @@ radsim_test(test_random_streams test_random_streams.cpp)
 radsim_test(test_path_tracer test_path_tracer.cpp)
 radsim_test(test_views test_views.cpp)
 radsim_test(test_radiance_export test_radiance_export.cpp)
+radsim_test(test_photometric_web test_photometric_web.cpp)
+radsim_test(test_ies_reader test_ies_reader.cpp)
+radsim_test(test_ldt_reader test_ldt_reader.cpp)
+radsim_test(test_luminaires test_luminaires.cpp)
 # Tests that open X connections run one at a time: two OpenGL clients at once
 # on one Xvfb have failed under AddressSanitizer.
 radsim_test(test_pipeline test_pipeline.cpp)

@@ -107,16 +107,19 @@ TEST(Cli, SolveFurnaceWritesTheSpecFiles) {
     std::ifstream csv(out + "/sensors.csv");
     std::string header;
     std::getline(csv, header);
-    EXPECT_EQ(header, "set,index,x,y,z,nx,ny,nz,E_r,E_g,E_b,lux");
+    EXPECT_EQ(header, "set,index,x,y,z,nx,ny,nz,E_r,E_g,E_b,lux,lux_direct,lux_reflected,status");
     std::string row;
     int rows = 0;
     while (std::getline(csv, row)) {
         std::vector<std::string> f;
         std::stringstream ss(row);
         for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
-        ASSERT_EQ(f.size(), 12u) << row;
+        ASSERT_EQ(f.size(), 15u) << row;
         EXPECT_NEAR(std::stod(f[9]), 2.0, 0.01) << row;
         EXPECT_NEAR(std::stod(f[11]), 2.0 * 179, 179 * 0.01) << row;
+        // Direct plus reflected is the whole; a point in the furnace is in no solid.
+        EXPECT_NEAR(std::stod(f[12]) + std::stod(f[13]), std::stod(f[11]), 1e-6 * std::stod(f[11]));
+        EXPECT_EQ(f[14], "ok") << row;
         ++rows;
     }
     EXPECT_GT(rows, 0);
@@ -151,7 +154,7 @@ TEST(Cli, SolveHierarchicalFurnace) {
     std::getline(csv, row);
     int rows = 0;
     while (std::getline(csv, row)) {
-        const double lux = std::stod(row.substr(row.rfind(',') + 1));
+        const double lux = test::csv_lux(row);
         EXPECT_NEAR(lux, 2.0 * 179, 2.0 * 179 * 1e-2) << row;
         ++rows;
     }
@@ -273,8 +276,8 @@ TEST(Cli, CoarseToleranceIsCheaperAndWithinIt) {
         EXPECT_EQ(p.status, 0) << p.err;
         std::ifstream f(dir + tol + "/sensors.csv");
         std::string line;
-        std::getline(f, line);  // header; lux is the last column
-        while (std::getline(f, line)) lux.push_back(std::stod(line.substr(line.rfind(',') + 1)));
+        std::getline(f, line);  // header
+        while (std::getline(f, line)) lux.push_back(test::csv_lux(line));
         std::ifstream r(dir + tol + "/report.json");
         nlohmann::json rep = nlohmann::json::parse(r);
         EXPECT_EQ(rep["tolerance"].get<double>(), std::stod(tol));

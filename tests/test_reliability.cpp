@@ -414,7 +414,7 @@ TEST(Limits, MatrixThatDoesNotFitIsSolvedWithoutStoringIt) {
         std::stringstream ss(csv);
         std::string line;
         std::getline(ss, line);
-        while (std::getline(ss, line)) v.push_back(std::stod(line.substr(line.rfind(',') + 1)));
+        while (std::getline(ss, line)) v.push_back(test::csv_lux(line));
         return v;
     };
     std::vector<double> x = lux(slurp(a + "/sensors.csv")), y = lux(slurp(b + "/sensors.csv"));

@@ -371,3 +371,27 @@ TEST(StratifiedGather, UnbiasedWithAnHonestErrorOnAThinStrip) {
     EXPECT_NEAR(var / claimed, 1.0, 0.25)
         << "claimed standard error " << std::sqrt(claimed) << ", spread " << std::sqrt(var);
 }
+
+// A sensor inside a block (a solid: outward faces) or outside a closed room
+// meets the backs of surfaces with most of its rays: it reads "inside", and
+// one on the floor beside the block does not.
+TEST(Sensors, PointsInsideASolidOrOutsideTheRoomAreMarked) {
+    Scene scene = read_scene_text(R"({"radsim": 1,
+      "materials": {"grey": {"reflectance": 0.5}, "lamp": {"emission": {"exitance": 100}}},
+      "surfaces": [
+        {"box": {"min": [0, 0, 0], "max": [4, 4, 3]}, "material": "grey", "faces": "inward"},
+        {"box": {"min": [1, 1, 0], "max": [2, 2, 0.8]}, "material": "grey"},
+        {"polygon": [[1.5, 1.5, 2.99], [2.5, 1.5, 2.99], [2.5, 2.5, 2.99], [1.5, 2.5, 2.99]], "material": "lamp"}],
+      "sensors": [{"name": "s", "points": [[1.5, 1.5, 0.4, 0, 0, 1], [3, 3, 0.1, 0, 0, 1],
+                                            [6, 2, 1, -1, 0, 0], [1.5, 1.5, 0.4, 1, 0, 0]]}]})",
+                                  "inside.json");
+    PatchMesh mesh = mesh_scene(scene, MeshingOptions{});
+    SceneGeometry geo(mesh);
+    SolveOptions so;
+    const RadiositySolution sol = solve_radiosity(mesh, compute_form_factors(geo, {}), so);
+    const auto r = compute_sensors(geo, scene.sensor_sets, sol.radiosity, SensorOptions{});
+    EXPECT_TRUE(r[0][0].inside);   // in the block, facing up
+    EXPECT_FALSE(r[0][1].inside);  // on the floor
+    EXPECT_TRUE(r[0][2].inside);   // outside the room, facing its wall
+    EXPECT_TRUE(r[0][3].inside);   // in the block, facing its side
+}

@@ -21,6 +21,14 @@ inline SolverMethod solver(const std::string& name) {
     return m;
 }
 
+// The lux column (the 12th: set,index,x,y,z,nx,ny,nz,E_r,E_g,E_b,lux,...) of
+// a sensors.csv row.
+inline double csv_lux(const std::string& row) {
+    size_t at = 0;
+    for (int comma = 0; comma < 11 && at != std::string::npos; ++comma) at = row.find(',', at) + 1;
+    return std::stod(row.substr(at, row.find(',', at) - at));
+}
+
 inline std::string source_path(const std::string& rel) {
     return std::string(RADSIM_SOURCE_DIR) + "/" + rel;
 }

@@ -33,6 +33,9 @@ struct FormFactorOptions {
     bool shaft_culling =
         true;  // no shadow rays where no surface enters a receiver's shaft to a luminaire
     bool skip_unlit = true;  // no rows for patches that no light reaches (see compute_form_factors)
+    // Patches lit by light that is not a patch's (the luminaires' first shot):
+    // where the rows' waves start besides the emitters. Empty: none.
+    std::vector<uint8_t> lit;
     bool near_pairs = false;  // closed-form kernel for near and touching pairs too (near_pairs.h);
                               // off: measured no gain on the bundled scenes (bench switches)
     double near_reach = 2.0;  // how near: box grown by this many patch radii

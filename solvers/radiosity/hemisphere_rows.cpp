@@ -54,7 +54,8 @@ HemisphereRows hemisphere_rows(const SceneGeometry& geo, const FormFactorOptions
     std::vector<uint8_t>& computed = out.computed;
     std::vector<uint8_t> probed(n, 0);
     for (size_t i = 0; i < n; ++i)
-        reached[i].store(kinds.emitter[i] || !direct[i].empty() || !opt.skip_unlit,
+        reached[i].store(kinds.emitter[i] || !direct[i].empty() || !opt.skip_unlit ||
+                             (!opt.lit.empty() && opt.lit[i]),
                          std::memory_order_relaxed);
     tbb::enumerable_thread_specific<RowScratch> scratch([&] {
         RowScratch s;

@@ -21,8 +21,8 @@ namespace radsim {
 std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo,
                                                         const std::vector<SensorSet>& sets,
                                                         const std::vector<Rgb>& B,
-                                                        const SensorOptions& opt,
-                                                        size_t* rays_out) {
+                                                        const SensorOptions& opt, size_t* rays_out,
+                                                        const PointLights* luminaires) {
     const PatchMesh& m = geo.mesh();
     // The reflected part of each patch's radiosity; emission is counted as direct light.
     std::vector<Rgb> reflected(m.size());
@@ -32,6 +32,7 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
     DirectLight lights(geo, true, opt.shaft_culling);
     lights.confirm_hidden(true);
     const LightSampler light_sampler(m, true);
+    const PointLights* lum = luminaires && !luminaires->empty() ? luminaires : nullptr;
     // A hit at distance t on patch j is in j's near field.
     auto near = [&](int j, double t) {
         return opt.near_field > 0 && !m.reflectance[size_t(j)].is_zero() &&
@@ -50,6 +51,10 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
         Rgb h = light_sampler.empty() ? Rgb(0.0)
                                       : sample_direct(geo, light_sampler, j, x, rng, false, count) *
                                             kPi;  // rho H_direct
+        if (lum) {                                // and the luminaires': one, chosen by flux
+            const Vec3& nj = m.normal[size_t(j)];
+            h += rho * lum->sample_irradiance(x, nj, geo.offset(x, j), rng.uniform(), &count);
+        }
         Rgb hi(0.0);
         for (int s = 0; s < opt.near_field_rays; ++s) {
             Ray r2{geo.offset(x, j),
@@ -88,6 +93,7 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
                     const uint64_t seed = stream_key(opt.seed, Stream::SensorPoint, s, k);
                     SensorReading& out_k = out[s][k];
                     out_k.direct = lights.irradiance(x, n, seed, opt.visibility_rays, &local, &p);
+                    if (lum) out_k.direct += lum->irradiance(x, n, &p, &local);
                     if (B.empty()) continue;
                     Rgb ind(0.0);
                     if (geo.sees_all_unoccluded(p)) {
@@ -114,6 +120,10 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
                         const double direct_y = luminance_y(out_k.direct);
                         samples.clear();
                         gather.first_round(rng, samples);
+                        // Of the first round's rays, those that met a surface and those
+                        // that met a back face.
+                        size_t hits = 0, backs = 0, first = samples.size();
+                        bool first_round = true;
                         while (!samples.empty()) {
                             rv.resize(samples.size());
                             hv.resize(samples.size());
@@ -126,6 +136,8 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
                             geo.tracer().intersect_batch(rv.data(), rv.size(), hv.data(), true);
                             for (size_t g = 0; g < samples.size(); ++g) {
                                 const int j = geo.classify(rv[g], hv[g]);
+                                backs += j == SceneGeometry::kBack;
+                                hits += j != SceneGeometry::kMiss;
                                 Rgb v(0.0);
                                 if (j >= 0)
                                     v = near(j, hv[g].t)
@@ -135,6 +147,10 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
                                 gather.add(samples[g].stratum, v, luminance_y(v));
                             }
                             gather.end_round();
+                            // Most of what it sees is the backs of surfaces (rays into the
+                            // open sky decide nothing: an open scene's points see it).
+                            if (first_round) out_k.inside = 2 * backs > hits && 4 * hits >= first;
+                            first_round = false;
                             samples.clear();
                             const int round = opt.gather_rays;
                             if (gather.rays() + round > opt.max_gather_rays ||

@@ -16,6 +16,7 @@
 
 #include "core/scene.h"
 #include "solvers/geometry/scene_geometry.h"
+#include "solvers/lights/point_lights.h"
 #include "solvers/radiosity/radiosity_solver.h"
 
 namespace radsim {
@@ -54,14 +55,17 @@ struct SensorReading {
     // The gather's standard error of the reflected part's luminance (Y,
     // W/m^2); 0 where that part is the exact sum over the patches.
     double std_error = 0;
+    // Most of what its first gather rays met (a quarter of them at least) was
+    // the backs of one-sided surfaces: the point is
+    // inside a solid (a table, a wall) or outside a closed building
+    // (sensors.csv status "inside"; left out of Emin, Eavg and U0).
+    bool inside = false;
     Rgb total() const { return direct + indirect; }
 };
 
 // One vector per sensor set, in scene order.
-std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo,
-                                                        const std::vector<SensorSet>& sets,
-                                                        const std::vector<Rgb>& radiosity,
-                                                        const SensorOptions& opt,
-                                                        size_t* rays = nullptr);
+std::vector<std::vector<SensorReading>> compute_sensors(
+    const SceneGeometry& geo, const std::vector<SensorSet>& sets, const std::vector<Rgb>& radiosity,
+    const SensorOptions& opt, size_t* rays = nullptr, const PointLights* luminaires = nullptr);
 
 }  // namespace radsim

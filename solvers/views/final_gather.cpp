@@ -99,6 +99,11 @@ Image render_gather(const SceneGeometry& geo, const Camera& cam, const std::vect
         // combined by multiple importance sampling (Veach 1997, power heuristic),
         // which tames the 1/r² of emitters next to the shaded point.
         if (!lights.empty()) L += sample_direct(geo, lights, id, p, rng, true, rays);
+        if (opt.luminaires && !opt.luminaires->empty())  // and the point lights'
+            L += rho *
+                 opt.luminaires->sample_irradiance(p, m.normal[i], geo.offset(p, id), rng.uniform(),
+                                                   &rays) *
+                 kInvPi;
         // One cosine-distributed gather ray: f cos / pdf = rho, incoming radiance (B_j - M_j)/pi.
         double u1 = rng.uniform(), u2 = rng.uniform();
         Vec3 local = sample_cosine_hemisphere(u1, u2);

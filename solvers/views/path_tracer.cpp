@@ -132,6 +132,11 @@ Rgb trace_path(const SceneGeometry& geo, const LightSampler& lights, const Rende
         if (rho.is_zero()) break;
 
         if (nee) L += beta * sample_direct(geo, lights, id, p, rng, true, rays);
+        // A point light cannot be hit by a continuation: light sampling alone, no MIS.
+        if (opt.luminaires && !opt.luminaires->empty())
+            L += beta * rho *
+                 opt.luminaires->sample_irradiance(p, n, geo.offset(p, id), rng.uniform(), &rays) *
+                 kInvPi;
 
         // Cosine-weighted continuation: f cos / pdf = rho.
         double u1 = rng.uniform(), u2 = rng.uniform();
@@ -205,6 +210,9 @@ Rgb path_traced_irradiance(const SceneGeometry& geo, const Vec3& at, const Vec3&
                 trace_path(geo, lights, opt, nee, r, cosine_hemisphere_pdf(local.z), 1, rng, rays) *
                 kPi;
         }
+        // The luminaires' direct light: one, chosen by flux, with its shadow ray.
+        if (opt.luminaires && !opt.luminaires->empty())
+            sample += opt.luminaires->sample_irradiance(at, n, p, rng.uniform(), &rays);
         sum += sample;
         const double y = luminance_y(sample);
         y_sum += y;

@@ -22,6 +22,7 @@
 #include "core/scene.h"
 #include "solvers/geometry/scene_geometry.h"
 #include "solvers/lights/next_event.h"
+#include "solvers/lights/point_lights.h"
 
 namespace radsim {
 
@@ -38,6 +39,9 @@ struct RenderOptions {
     bool next_event = true;             // false: BSDF sampling only (a cross-check of the MIS)
     int max_depth = 64;  // path vertices after the first hit: 0 emitters only, 1 direct light
     PixelFilter filter = PixelFilter::Box;
+    // The scene's luminaires (point sources, solvers/lights/point_lights.h):
+    // one, chosen by flux, lights every diffuse vertex; none when null.
+    const PointLights* luminaires = nullptr;
     // Called after each finished 16×16 tile from a worker thread (must be thread-safe).
     std::function<void(size_t tiles_done, size_t tiles_total)> progress;
 };

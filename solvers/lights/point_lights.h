@@ -1,0 +1,66 @@
+// The scene's luminaires as point sources (core/luminaire.h): the
+// illuminance law E = I(w) cos(theta) / r^2 with one shadow ray, exact for a
+// point (IES Lighting Handbook, "the inverse-square cosine law"), at sensor
+// points, and their first shot into the patches of the radiosity solution.
+// Within ten times the size of a luminaire's luminous opening (the file's
+// width and length; its height is not modelled) the opening is an area
+// source instead: a grid of points over it, each with its share of the
+// web's intensity, each with its shadow ray.
+// Light is white: a luminous intensity of I cd is I / 179 W/sr in each channel
+// (interface.md, "Units").
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "core/luminaire.h"
+#include "solvers/geometry/scene_geometry.h"
+
+namespace radsim {
+
+// Where the luminaires' flux goes in the first shot (W, grey).
+struct LuminaireShot {
+    std::vector<Rgb> irradiance;  // per patch: direct irradiance on its front, W/m²
+    double emitted = 0;           // the luminaires' flux
+    double front = 0;             // reaching the patches' fronts: sum A H
+    double back = 0;              // absorbed by the backs of one-sided surfaces
+    double escaped = 0;           // emitted - front - back: leaving through openings
+    double excess = 0;            // what the quadrature put past a luminaire's flux, taken out
+    double escaped_rays = 0;      // escaped as rays from the luminaires measured it
+    size_t rays = 0;
+};
+
+class PointLights {
+  public:
+    PointLights(const std::vector<Luminaire>& luminaires, const SceneGeometry& geo);
+
+    bool empty() const { return lum_.empty(); }
+    size_t size() const { return lum_.size(); }
+    double lumens() const { return lumens_; }
+
+    // Irradiance at x (unit normal n) from every luminaire; the shadow rays
+    // leave from `from` (x when null). `rays` counts them.
+    Rgb irradiance(const Vec3& x, const Vec3& n, const Vec3* from, size_t* rays) const;
+    // The same estimated from one luminaire chosen in proportion to its flux
+    // by u in [0, 1) (unbiased; for the gather's near field).
+    Rgb sample_irradiance(const Vec3& x, const Vec3& n, const Vec3& from, double u,
+                          size_t* rays) const;
+
+    // The first shot: each patch's mean direct irradiance over stratified
+    // points (more where a luminaire is close to the patch for its size),
+    // luminaire by luminaire; a luminaire whose shot sums past its flux (the
+    // quadrature's error on a closed room) is scaled down to it, so that the
+    // energy balance closes. `fate_rays` rays per luminaire, in proportion to
+    // its intensity, measure the escaped flux independently.
+    LuminaireShot first_shot(uint64_t seed, int fate_rays = 65536) const;
+
+  private:
+    // Irradiance at x (normal n) from luminaire l, the shadow ray from `from`.
+    double from_one(size_t l, const Vec3& x, const Vec3& n, const Vec3& from, size_t* rays) const;
+
+    const SceneGeometry& geo_;
+    std::vector<Luminaire> lum_;
+    std::vector<double> cdf_;  // by flux, for sample_irradiance
+    double lumens_ = 0;
+};
+
+}  // namespace radsim
