@@ -22,6 +22,7 @@
 #include "pipeline/pipeline.h"
 #include "solvers/views/final_gather.h"
 #include "solvers/views/path_tracer.h"
+#include "solvers/views/view_probe.h"
 #include "viewer/vtk_output.h"
 
 namespace radsim {
@@ -32,6 +33,50 @@ nlohmann::json repair_report(const Scene& scene,
 void print_repair(const Scene& scene, const OrientationRepair& rep);  // solve_command.cpp
 
 namespace {
+
+// <camera>_render.json's "view": what the camera's probe saw (view_probe.h).
+nlohmann::json view_report(const Scene& scene, const ViewProbe& p) {
+    nlohmann::json mats = nlohmann::json::array();
+    for (auto& [m, n] : p.back_materials)
+        mats.push_back({{"material", scene.materials[size_t(m)].name}, {"share", p.share(n)}});
+    return {{"probe_rays", p.rays},
+            {"front_share", p.share(p.front)},
+            {"back_share", p.share(p.back)},
+            {"miss_share", p.share(p.miss)},
+            {"back_materials", mats}};
+}
+
+// One line on stderr when the camera sees nothing, or sees backs of surfaces.
+void warn_view(const Scene& scene, const Camera& cam, const ViewProbe& p) {
+    if (p.sees_nothing()) {
+        std::fprintf(stderr,
+                     "radsim: warning: camera '%s' sees no surface (none of %d rays through its "
+                     "image meets one): it is outside the model and aimed away from it, or its "
+                     "eye and target are wrong; the image is black\n",
+                     cam.name.c_str(), p.rays);
+        return;
+    }
+    if (!p.sees_backs()) return;
+    std::string mats;
+    for (auto& [m, n] : p.back_materials) {
+        if (mats.size() > 80) {
+            mats += ", ...";
+            break;
+        }
+        char share[32];
+        std::snprintf(share, sizeof share, " %.0f%%", 100 * p.share(n));
+        mats += (mats.empty() ? "'" : ", '") + scene.materials[size_t(m)].name + "'" + share;
+    }
+    const bool inside = 2 * p.back > p.front + p.back;
+    std::fprintf(stderr,
+                 "radsim: warning: camera '%s': %.0f%% of its view is the backs of one-sided "
+                 "surfaces (material %s), black in the image: %s (--fix-orientation, two_sided: "
+                 "true, or fix the model)\n",
+                 cam.name.c_str(), 100 * p.share(p.back), mats.c_str(),
+                 inside ? "is the camera inside a solid or outside the building, or are they wound "
+                          "the wrong way?"
+                        : "are they wound the wrong way?");
+}
 
 // False-colour luminance (cd/m²), log scale from the 1st to the 99th
 // percentile, with a colour bar, its tick values and the unit along the right edge.
@@ -121,6 +166,7 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
     Image img;
     RenderStats stats;
     RunResult run;
+    ViewProbe probe;
     {
         ProgressDisplay display(!o.quiet);
         if (r.method == "path") {
@@ -141,6 +187,7 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
         if (!scene.luminaires.empty() && !run.point_lights)
             run.point_lights = std::make_unique<PointLights>(scene.luminaires, *run.geometry);
         ro.luminaires = run.point_lights.get();
+        probe = probe_view(*run.geometry, *cam);
         progress_begin("render", 1, "tiles");
         if (r.method == "path")
             img = render_path(*run.geometry, *cam, ro, &stats);
@@ -169,6 +216,7 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
                           {"samples_per_s", stats.seconds > 0 ? stats.samples / stats.seconds : 0},
                           {"mean_luminance_cd_m2", kLuminousEfficacy * mean},
                           {"invalid_samples", stats.invalid_samples}};
+    rep["view"] = view_report(scene, probe);
     if (run.repaired) rep["orientation"] = {{"repaired", repair_report(scene, run.repair)}};
     // The run rendered: the path tracer resolves rays_per_patch as the pipeline would.
     const int rays = r.method == "path"
@@ -197,6 +245,7 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
     files.commit({cam->name + "_luminance.png"});  // an earlier render's map is not of this one
     write_html_report(out);  // refreshes the page of an earlier solve in the same directory
     if (run.repaired) print_repair(scene, run.repair);
+    warn_view(scene, *cam, probe);
     if (!o.quiet)
         std::printf(
             "radsim render: %s camera %s, %s, %dx%d at %d spp: %.2f s render (%.3g samples/s), "

@@ -1,6 +1,7 @@
 #include <dirent.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
@@ -58,12 +59,17 @@ namespace {
 // Figures EN 12464-1 asks of a work plane: Emin, Eavg, Emax and U0 = Emin/Eavg;
 // and the gather's own standard error, largest relative to a point's
 // reading, with the points where it stayed above its target.
-nlohmann::json sensor_summary(const SensorSet& set, const std::vector<SensorReading>& r,
-                              const SensorOptions& so) {
+nlohmann::json sensor_summary(const Scene& scene, const SensorSet& set,
+                              const std::vector<SensorReading>& r, const SensorOptions& so) {
     double mn = HUGE_VAL, mx = 0, sum = 0, worst = 0;
     int over = 0;
-    size_t inside = 0;
+    size_t inside = 0, facing_backs = 0;
+    std::vector<size_t> back_points(scene.materials.size(), 0);  // per material
     for (auto& x : r) {
+        if (x.faces_backs()) {
+            ++facing_backs;
+            if (x.back_material >= 0) ++back_points[size_t(x.back_material)];
+        }
         if (x.inside) {  // inside a solid or outside the rooms: not a reading of the design
             ++inside;
             continue;
@@ -78,9 +84,21 @@ nlohmann::json sensor_summary(const SensorSet& set, const std::vector<SensorRead
     }
     const size_t counted = r.size() - inside;
     double avg = counted == 0 ? 0 : sum / double(counted);
+    // The materials whose backs those points see, most points first.
+    std::vector<size_t> order;
+    for (size_t m = 0; m < back_points.size(); ++m)
+        if (back_points[m] > 0) order.push_back(m);
+    std::sort(order.begin(), order.end(),
+              [&](size_t a, size_t b) { return back_points[a] > back_points[b]; });
+    nlohmann::json back_materials = nlohmann::json::array();
+    for (size_t m : order)
+        back_materials.push_back(
+            {{"material", scene.materials[m].name}, {"points", back_points[m]}});
     return {{"name", set.name},
             {"points", r.size()},
             {"points_inside", inside},
+            {"points_facing_backs", facing_backs},
+            {"back_materials", back_materials},
             {"lux_min", counted == 0 ? 0 : mn},
             {"lux_avg", avg},
             {"lux_max", mx},
@@ -121,6 +139,31 @@ void warn_inside(const nlohmann::json& sets) {
                      "outside every room (most of their rays meet the backs of surfaces): their "
                      "rows in sensors.csv say \"inside\", and Emin, Eavg and U0 leave them out\n",
                      s["name"].get<std::string>().c_str(), inside, s["points"].get<size_t>());
+    }
+}
+
+// One line on stderr per sensor set with points that see a fifth or more of
+// back faces (SensorReading::faces_backs): a surface over them is wound the
+// wrong way, and they read low.
+void warn_back_faces(const nlohmann::json& sets) {
+    for (const auto& s : sets) {
+        const size_t n = s["points_facing_backs"].get<size_t>();
+        if (n == 0) continue;
+        std::string mats;
+        for (const auto& m : s["back_materials"]) {
+            if (mats.size() > 80) {
+                mats += ", ...";
+                break;
+            }
+            mats += (mats.empty() ? "'" : ", '") + m["material"].get<std::string>() + "'";
+        }
+        std::fprintf(stderr,
+                     "radsim: warning: sensor set '%s': %zu of %zu points see the backs of "
+                     "one-sided surfaces over a fifth or more of what they see (material %s): "
+                     "wound the wrong way, they absorb the light there and the points read low "
+                     "(--fix-orientation, two_sided: true, or fix the model)\n",
+                     s["name"].get<std::string>().c_str(), n, s["points"].get<size_t>(),
+                     mats.empty() ? "unknown" : mats.c_str());
     }
 }
 
@@ -490,7 +533,7 @@ nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_loa
     }
     nlohmann::json sets = nlohmann::json::array();
     for (size_t s = 0; s < scene.sensor_sets.size(); ++s)
-        sets.push_back(sensor_summary(scene.sensor_sets[s], r.sensors[s], r.sensor_options));
+        sets.push_back(sensor_summary(scene, scene.sensor_sets[s], r.sensors[s], r.sensor_options));
     rep["sensors"] = sets;
     // Area-weighted averages per material.
     nlohmann::json mats = nlohmann::json::object();
@@ -627,6 +670,7 @@ int run_solve(const CommonOptions& o) {
     warn_orientation(scene, r.orientation, r.repaired);
     warn_gather(rep["sensors"]);
     warn_inside(rep["sensors"]);
+    warn_back_faces(rep["sensors"]);
     if (r.hierarchical && !r.hierarchy.refinement_done)
         std::fprintf(stderr,
                      "radsim: warning: the hierarchy's refinement stopped at its limit of %d "

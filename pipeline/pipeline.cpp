@@ -55,6 +55,12 @@ void run_sensors(const Scene& scene, const RunOptions& opt, RunResult& r) {
         r.sensor_options = sopt;
         r.sensors = compute_sensors(*r.geometry, scene.sensor_sets, r.solution.radiosity, sopt,
                                     &r.rays, r.point_lights.get());
+        // Points that see mostly the back of a suspect (wound the wrong way)
+        // material are in the room, not inside a solid.
+        std::vector<char> suspect(scene.materials.size(), 0);
+        for (const MaterialOrientation& m : r.orientation.materials)
+            if (m.suspect) suspect[size_t(m.material)] = 1;
+        attribute_back_faces(r.sensors, suspect);
     }
     r.timings.push_back({"sensors", since(t)});
 }

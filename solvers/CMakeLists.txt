@@ -25,7 +25,7 @@ add_library(radsim_hierarchical hierarchical/hierarchy.cpp hierarchical/link_est
             hierarchical/hierarchical_solver.cpp hierarchical/mean_free_path.cpp)
 target_link_libraries(radsim_hierarchical PUBLIC radsim_radiosity PRIVATE radsim_warnings)
 
-add_library(radsim_views views/path_tracer.cpp views/final_gather.cpp)
+add_library(radsim_views views/path_tracer.cpp views/final_gather.cpp views/view_probe.cpp)
 target_link_libraries(radsim_views PUBLIC radsim_lights PRIVATE radsim_warnings)
 
 # All of them, for the pipeline and the tests.

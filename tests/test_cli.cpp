@@ -473,6 +473,111 @@ TEST(Cli, InsideOutCeilingIsWarnedAbout) {
     EXPECT_TRUE(fj["orientation"]["emitters"].empty());
 }
 
+// Sensors and cameras that see back faces (issue 16): the inside-out room of
+// InsideOutCeilingIsWarnedAbout with a work plane, a point outside the room
+// and three cameras. The work plane's points (1.2 m under the ceiling) see
+// the ceiling's back over up to two thirds of their hemisphere: they stay
+// readings of the room (not "inside": the ceiling is the orientation check's
+// suspect) and are warned about by name; the point outside sees only the walls' backs and is
+// "inside". A camera in the room sees the ceiling's back, one outside sees the walls' backs, one
+// aimed away sees nothing. Wound the right way, the same room warns of none of it and reads more
+// light.
+TEST(Cli, SensorsAndCamerasThatSeeBackFacesAreWarnedAbout) {
+    const std::string dir = ::testing::TempDir() + "back_faces/";
+    std::filesystem::create_directories(dir);
+    auto write = [&](const std::string& name, const std::string& ceiling) {
+        std::ofstream(dir + name) << R"({
+  "radsim": 1, "name": "room", "units": "m",
+  "materials": {"wall": {"reflectance": 0.5}, "plaster": {"reflectance": 0.7},
+                "lamp": {"reflectance": 0, "emission": {"flux": 100}}},
+  "surfaces": [
+    {"polygon": [[0,0,0], [4,0,0], [4,4,0], [0,4,0]], "material": "wall"},
+    {"polygon": [[0,0,0], [0,0,3], [4,0,3], [4,0,0]], "material": "wall"},
+    {"polygon": [[4,0,0], [4,0,3], [4,4,3], [4,4,0]], "material": "wall"},
+    {"polygon": [[4,4,0], [4,4,3], [0,4,3], [0,4,0]], "material": "wall"},
+    {"polygon": [[0,4,0], [0,4,3], [0,0,3], [0,0,0]], "material": "wall"},
+    {"polygon": )" + ceiling + R"(, "material": "plaster"},
+    {"polygon": [[1.5,1.5,2.95], [1.5,2.5,2.95], [2.5,2.5,2.95], [2.5,1.5,2.95]], "material": "lamp"}
+  ],
+  "sensors": [
+    {"name": "workplane", "grid": {"origin": [0.25,0.25,1.8], "u": [3.5,0,0], "v": [0,3.5,0],
+                                   "nu": 7, "nv": 7, "normal": [0,0,1]}},
+    {"name": "outside", "points": [[2, -1, 1.0, 0, 1, 0]]}],
+  "cameras": {
+    "room": {"eye": [3.5,3.5,1.6], "target": [0.5,0.5,1.8], "fov_deg": 60, "width": 64, "height": 48},
+    "away": {"eye": [2,-1,1.6], "target": [2,-5,1.6], "fov_deg": 60, "width": 64, "height": 48},
+    "outside": {"eye": [2,-3,1.6], "target": [2,2,1.6], "fov_deg": 60, "width": 64, "height": 48}},
+  "settings": {"max_patch_area": 0.25, "rays_per_patch": 256, "tolerance": 0.0001}
+})";
+    };
+    write("inside_out.json", "[[0,0,3], [4,0,3], [4,4,3], [0,4,3]]");
+    write("right_way.json", "[[0,0,3], [0,4,3], [4,4,3], [4,0,3]]");
+
+    Proc r = run("solve " + dir + "inside_out.json --out " + dir + "io --quiet");
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find("radsim: warning: sensor set 'workplane': 49 of 49 points see the backs "
+                         "of one-sided surfaces over a fifth or more of what they see (material "
+                         "'plaster')"),
+              std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("radsim: warning: sensor set 'outside': 1 of 1 points are inside"),
+              std::string::npos)
+        << r.err;
+    nlohmann::json io = nlohmann::json::parse(std::ifstream(dir + "io/report.json"));
+    const nlohmann::json& wp = io["sensors"][0];
+    EXPECT_EQ(wp["points_inside"], 0);
+    EXPECT_EQ(wp["points_facing_backs"], 49);
+    ASSERT_EQ(wp["back_materials"].size(), 1u);
+    EXPECT_EQ(wp["back_materials"][0]["material"], "plaster");
+    EXPECT_EQ(wp["back_materials"][0]["points"], 49);
+    EXPECT_EQ(io["sensors"][1]["points_inside"], 1);
+    EXPECT_EQ(io["sensors"][1]["points_facing_backs"], 0);
+
+    auto render = [&](const std::string& scene, const std::string& out, const std::string& cam,
+                      nlohmann::json& view) {
+        Proc p = run("render " + dir + scene + " --camera " + cam + " --out " + dir + out +
+                     " --quiet --spp 1");
+        EXPECT_EQ(p.status, 0) << p.err;
+        view = nlohmann::json::parse(std::ifstream(dir + out + "/" + cam + "_render.json"))["view"];
+        return p.err;
+    };
+    nlohmann::json v;
+    std::string err = render("inside_out.json", "io", "room", v);
+    EXPECT_NE(err.find("radsim: warning: camera 'room': "), std::string::npos) << err;
+    EXPECT_NE(err.find("(material 'plaster' "), std::string::npos) << err;
+    EXPECT_GT(v["back_share"].get<double>(), 0.1) << v;
+    EXPECT_EQ(v["miss_share"], 0.0) << v;
+    ASSERT_EQ(v["back_materials"].size(), 1u) << v;
+    EXPECT_EQ(v["back_materials"][0]["material"], "plaster");
+    EXPECT_EQ(v["probe_rays"], 64 * 48);
+
+    err = render("inside_out.json", "io", "away", v);
+    EXPECT_NE(err.find("radsim: warning: camera 'away' sees no surface"), std::string::npos) << err;
+    EXPECT_EQ(v["miss_share"], 1.0) << v;
+
+    err = render("inside_out.json", "io", "outside", v);
+    EXPECT_NE(err.find("radsim: warning: camera 'outside': "), std::string::npos) << err;
+    EXPECT_NE(err.find("inside a solid or outside the building"), std::string::npos) << err;
+    EXPECT_EQ(v["front_share"], 0.0) << v;
+    EXPECT_GT(v["back_share"].get<double>(), 0.5) << v;
+    EXPECT_EQ(v["back_materials"][0]["material"], "wall");
+
+    // Wound the right way: nothing to warn of in the room, and the work plane
+    // gets the ceiling's reflected light.
+    Proc ok = run("solve " + dir + "right_way.json --out " + dir + "ok --quiet");
+    ASSERT_EQ(ok.status, 0) << ok.err;
+    EXPECT_EQ(ok.err.find("workplane"), std::string::npos) << ok.err;
+    EXPECT_EQ(ok.err.find("plaster"), std::string::npos) << ok.err;
+    nlohmann::json okj = nlohmann::json::parse(std::ifstream(dir + "ok/report.json"));
+    EXPECT_EQ(okj["sensors"][0]["points_facing_backs"], 0);
+    EXPECT_EQ(okj["sensors"][0]["points_inside"], 0);
+    EXPECT_GT(okj["sensors"][0]["lux_avg"].get<double>(), 1.1 * wp["lux_avg"].get<double>());
+    err = render("right_way.json", "ok", "room", v);
+    EXPECT_EQ(err.find("warning"), std::string::npos) << err;
+    EXPECT_EQ(v["back_share"], 0.0) << v;
+    EXPECT_EQ(v["front_share"], 1.0) << v;
+}
+
 // --fix-orientation (and the scene's "fix_orientation"): a 2 m closed room
 // whose ceiling is wound out of it. Without the flag the warning names the
 // flag and report.json has no "repaired"; with it one line on stderr names

@@ -18,6 +18,37 @@
 
 namespace radsim {
 
+namespace {
+
+// A point's back hits come from a handful of materials: a short list beats a map.
+void count_material(std::vector<std::pair<int, uint32_t>>& counts, int material) {
+    for (auto& [mat, n] : counts)
+        if (mat == material) {
+            ++n;
+            return;
+        }
+    counts.emplace_back(material, 1);
+}
+
+int most_counted(const std::vector<std::pair<int, uint32_t>>& counts) {
+    int best = -1;
+    uint32_t most = 0;
+    for (auto& [mat, n] : counts)
+        if (n > most) best = mat, most = n;
+    return best;
+}
+
+}  // namespace
+
+void attribute_back_faces(std::vector<std::vector<SensorReading>>& readings,
+                          const std::vector<char>& suspect) {
+    for (auto& set : readings)
+        for (SensorReading& r : set)
+            if (r.inside && r.back_material >= 0 && size_t(r.back_material) < suspect.size() &&
+                suspect[size_t(r.back_material)])
+                r.inside = false;
+}
+
 std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo,
                                                         const std::vector<SensorSet>& sets,
                                                         const std::vector<Rgb>& B,
@@ -84,6 +115,7 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
                 std::vector<Ray> rv;
                 std::vector<Hit> hv;
                 std::vector<StratifiedGather::Sample> samples;
+                std::vector<std::pair<int, uint32_t>> back_materials;
                 size_t local = 0;
                 for (size_t k = r.begin(); k != r.end(); ++k) {
                     if (stop_signal()) return;
@@ -124,6 +156,7 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
                         // that met a back face.
                         size_t hits = 0, backs = 0, first = samples.size();
                         bool first_round = true;
+                        back_materials.clear();  // (material, back hits) of the first round
                         while (!samples.empty()) {
                             rv.resize(samples.size());
                             hv.resize(samples.size());
@@ -138,6 +171,9 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
                                 const int j = geo.classify(rv[g], hv[g]);
                                 backs += j == SceneGeometry::kBack;
                                 hits += j != SceneGeometry::kMiss;
+                                if (first_round && j == SceneGeometry::kBack)
+                                    count_material(back_materials,
+                                                   m.material[m.geom_patch[size_t(hv[g].prim)]]);
                                 Rgb v(0.0);
                                 if (j >= 0)
                                     v = near(j, hv[g].t)
@@ -149,7 +185,13 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
                             gather.end_round();
                             // Most of what it sees is the backs of surfaces (rays into the
                             // open sky decide nothing: an open scene's points see it).
-                            if (first_round) out_k.inside = 2 * backs > hits && 4 * hits >= first;
+                            if (first_round) {
+                                out_k.inside = 2 * backs > hits && 4 * hits >= first;
+                                out_k.first_rays = uint32_t(first);
+                                out_k.first_hits = uint32_t(hits);
+                                out_k.first_backs = uint32_t(backs);
+                                out_k.back_material = most_counted(back_materials);
+                            }
                             first_round = false;
                             samples.clear();
                             const int round = opt.gather_rays;

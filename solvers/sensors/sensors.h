@@ -60,8 +60,29 @@ struct SensorReading {
     // inside a solid (a table, a wall) or outside a closed building
     // (sensors.csv status "inside"; left out of Emin, Eavg and U0).
     bool inside = false;
+    // The first round of gather rays (none where the exact sum was taken):
+    // how many there were, how many met a surface, how many of those met the
+    // back of a one-sided surface, and the material met most among the backs
+    // (-1: none).
+    uint32_t first_rays = 0, first_hits = 0, first_backs = 0;
+    int back_material = -1;
+    // A fifth or more of what the point sees (and a twentieth of its rays) is
+    // back faces, and it is not `inside`: a surface it looks at is wound the
+    // wrong way (issue 16; the solve warns with the material's name).
+    bool faces_backs() const {
+        return !inside && first_backs > 0 && 5 * uint64_t(first_backs) >= first_hits &&
+               20 * uint64_t(first_backs) >= first_rays;
+    }
     Rgb total() const { return direct + indirect; }
 };
+
+// Points marked `inside` whose back hits are mostly on a material that the
+// orientation check suspects (`suspect[material]`, orientation.h) are in the
+// room, under a surface wound the wrong way (a work plane under an inside-out
+// ceiling sees its back over half of its hemisphere): they are readings of
+// the design again, and faces_backs() says why they read low.
+void attribute_back_faces(std::vector<std::vector<SensorReading>>& readings,
+                          const std::vector<char>& suspect);
 
 // One vector per sensor set, in scene order.
 std::vector<std::vector<SensorReading>> compute_sensors(
