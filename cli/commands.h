@@ -41,7 +41,8 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r);
 // sensor_rays, refinement, and whether the matrix was stored) and the
 // luminaires, in 16 hex digits.
 std::string run_fingerprint(const PatchMesh& mesh, const Settings& settings, int rays_per_patch,
-                            bool matrix_free, const std::vector<Luminaire>& luminaires);
+                            bool matrix_free, const std::vector<Luminaire>& luminaires,
+                            const SkySettings* sky = nullptr);
 std::string utc_now();  // "2026-01-31T12:00:00Z"
 
 }  // namespace radsim

@@ -187,6 +187,8 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
         if (!scene.luminaires.empty() && !run.point_lights)
             run.point_lights = std::make_unique<PointLights>(scene.luminaires, *run.geometry);
         ro.luminaires = run.point_lights.get();
+        if (scene.sky && !run.sky) run.sky = std::make_unique<Sky>(*scene.sky);
+        ro.sky = run.sky.get();
         probe = probe_view(*run.geometry, *cam);
         progress_begin("render", 1, "tiles");
         if (r.method == "path")
@@ -224,11 +226,12 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
                                 ? scene.settings.rays_per_patch
                                 : effort_rays_per_patch(scene.settings.tolerance, run.mesh.size()))
                          : run.ff.rays_per_patch;
-    rep["run"] = {{"fingerprint", run_fingerprint(run.mesh, scene.settings, rays,
-                                                  r.method == "path" ? scene.settings.matrix_free
-                                                                     : run.matrix_free,
-                                                  scene.luminaires)},
-                  {"finished", utc_now()}};
+    rep["run"] = {
+        {"fingerprint",
+         run_fingerprint(run.mesh, scene.settings, rays,
+                         r.method == "path" ? scene.settings.matrix_free : run.matrix_free,
+                         scene.luminaires, scene.sky ? &*scene.sky : nullptr)},
+        {"finished", utc_now()}};
     // The images are one set, whole or absent, like a solve's outputs.
     OutputSet files(out);
     files.write(cam->name + ".pfm", pfm_data(img));

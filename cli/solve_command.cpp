@@ -94,20 +94,26 @@ nlohmann::json sensor_summary(const Scene& scene, const SensorSet& set,
     for (size_t m : order)
         back_materials.push_back(
             {{"material", scene.materials[m].name}, {"points", back_points[m]}});
-    return {{"name", set.name},
-            {"points", r.size()},
-            {"points_inside", inside},
-            {"points_facing_backs", facing_backs},
-            {"back_materials", back_materials},
-            {"lux_min", counted == 0 ? 0 : mn},
-            {"lux_avg", avg},
-            {"lux_max", mx},
-            {"uniformity_U0", avg > 0 ? mn / avg : 0},
-            {"gather",
-             {{"std_error_rel_max", worst},
-              {"target_rel", so.gather_rel_error},
-              {"max_rays", so.max_gather_rays},
-              {"points_over_target", over}}}};
+    nlohmann::json out = {{"name", set.name},
+                          {"points", r.size()},
+                          {"points_inside", inside},
+                          {"points_facing_backs", facing_backs},
+                          {"back_materials", back_materials},
+                          {"lux_min", counted == 0 ? 0 : mn},
+                          {"lux_avg", avg},
+                          {"lux_max", mx},
+                          {"uniformity_U0", avg > 0 ? mn / avg : 0},
+                          {"gather",
+                           {{"std_error_rel_max", worst},
+                            {"target_rel", so.gather_rel_error},
+                            {"max_rays", so.max_gather_rays},
+                            {"points_over_target", over}}}};
+    if (scene.sky) {  // percent of the unobstructed sky's horizontal illuminance
+        const double e_h = scene.sky->diffuse_horizontal_lux;
+        out["daylight_factor_min"] = counted == 0 ? 0 : 100 * mn / e_h;
+        out["daylight_factor_avg"] = 100 * avg / e_h;
+    }
+    return out;
 }
 
 // One line on stderr per sensor set with points whose gather stayed above
@@ -202,7 +208,8 @@ std::vector<std::string> stale_outputs(const std::string& dir, const std::string
 }  // namespace
 
 std::string run_fingerprint(const PatchMesh& mesh, const Settings& settings, int rays_per_patch,
-                            bool matrix_free, const std::vector<Luminaire>& luminaires) {
+                            bool matrix_free, const std::vector<Luminaire>& luminaires,
+                            const SkySettings* sky) {
     Settings used = settings;
     used.rays_per_patch = rays_per_patch;
     uint64_t h = checkpoint_fingerprint(mesh, used);
@@ -224,6 +231,11 @@ std::string run_fingerprint(const PatchMesh& mesh, const Settings& settings, int
     mix(settings.hierarchical ? 1 : 0);
     mix_double(settings.refine_threshold);
     if (!luminaires.empty()) mix(luminaires_fingerprint(luminaires));  // none: as before
+    if (sky) {                                                         // likewise
+        mix(std::hash<std::string>{}(sky->type));
+        mix_double(sky->diffuse_horizontal_lux);
+        mix_double(sky->ground_reflectance);
+    }
     char b[24];
     std::snprintf(b, sizeof b, "%016" PRIx64, h);
     return b;
@@ -282,7 +294,11 @@ namespace {
 // sensors.csv (interface.md): one row per sensor point, in scene order.
 std::string sensors_csv(const Scene& scene, const RunResult& r) {
     std::ostringstream csv;
-    csv << "set,index,x,y,z,nx,ny,nz,E_r,E_g,E_b,lux,lux_direct,lux_reflected,status\n";
+    // Under a sky, the daylight factor: the illuminance as a percentage of the
+    // unobstructed sky's horizontal illuminance (CIE 171:2006, 5.9; core/sky.h).
+    const double e_h = scene.sky ? scene.sky->diffuse_horizontal_lux : 0;
+    csv << "set,index,x,y,z,nx,ny,nz,E_r,E_g,E_b,lux,lux_direct,lux_reflected,status"
+        << (scene.sky ? ",daylight_factor\n" : "\n");
     for (size_t s = 0; s < scene.sensor_sets.size(); ++s) {
         const SensorSet& set = scene.sensor_sets[s];
         for (size_t k = 0; k < set.points.size(); ++k) {
@@ -294,7 +310,9 @@ std::string sensors_csv(const Scene& scene, const RunResult& r) {
                              p.normal.z, e.r, e.g, e.b, to_photometric(e),
                              to_photometric(reading.direct), to_photometric(reading.indirect)})
                 csv << ',' << csv_number(v);
-            csv << ',' << (reading.inside ? "inside" : "ok") << '\n';
+            csv << ',' << (reading.inside ? "inside" : "ok");
+            if (scene.sky) csv << ',' << csv_number(100 * to_photometric(e) / e_h);
+            csv << '\n';
         }
     }
 
@@ -639,8 +657,9 @@ int run_solve(const CommonOptions& o) {
     double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     const std::string csv = sensors_csv(scene, r);
-    const std::string fingerprint = run_fingerprint(r.mesh, scene.settings, r.ff.rays_per_patch,
-                                                    r.matrix_free, scene.luminaires);
+    const std::string fingerprint =
+        run_fingerprint(r.mesh, scene.settings, r.ff.rays_per_patch, r.matrix_free,
+                        scene.luminaires, scene.sky ? &*scene.sky : nullptr);
     const nlohmann::json rep = solve_report(scene, r, t_load, total, fingerprint);
     check_finite(r);
 

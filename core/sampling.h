@@ -129,6 +129,7 @@ enum class Stream : uint64_t {
     MeanFreePath,        // hierarchical radiosity: rays that measure the coarse mesh's scale
     LuminaireShot,  // luminaires: points of a receiver and their shadow rays (luminaire, patch)
     LuminaireFate,  // luminaires: rays over the sphere that find where the flux goes (luminaire)
+    SkyShot,        // daylight: points and rays of a patch that look for the sky (patch, side)
 };
 
 // A key derived from `key` for the index-th thing it decides for.

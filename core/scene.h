@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/luminaire.h"
+#include "core/sky.h"
 #include "core/solver_method.h"
 #include "core/vec.h"
 
@@ -105,7 +106,8 @@ class Scene {
     std::vector<SensorSet> sensor_sets;
     std::vector<Camera> cameras;
     std::vector<Luminaire> luminaires;
-    double maintenance_factor = 1;  // already in each luminaire's scale; reported
+    double maintenance_factor = 1;   // already in each luminaire's scale; reported
+    std::optional<SkySettings> sky;  // daylight (core/sky.h)
     Settings settings;
 };
 

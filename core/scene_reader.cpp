@@ -103,6 +103,50 @@ struct Node {
     }
 };
 
+// "site" (interface.md, "Daylight"): checked; it places the sun, which no
+// built sky type has yet.
+void read_site(const Node& n) {
+    n.expect_object({"latitude", "longitude", "timezone", "north_deg"});
+    if (n.has("latitude")) n["latitude"].number_in(-90, 90, false, "-90 to 90 degrees");
+    if (n.has("longitude")) n["longitude"].number_in(-180, 180, false, "-180 to 180 degrees");
+    if (n.has("timezone")) n["timezone"].number_in(-12, 14, false, "-12 to 14 hours from UTC");
+    if (n.has("north_deg")) n["north_deg"].number_in(-360, 360, false, "-360 to 360 degrees");
+}
+
+// "sky" (interface.md, "Daylight"; core/sky.h). The CIE overcast sky is
+// built; the clear sky, the 15 general types and the sun are not yet, and
+// are refused rather than answered without them.
+SkySettings read_sky(const Node& n) {
+    n.expect_object({"type", "date", "time", "diffuse_horizontal_lux", "direct_normal_lux",
+                     "ground_reflectance"});
+    SkySettings s;
+    if (n.has("type")) {
+        s.type = n["type"].string();
+        if (s.type == "cie-clear" || s.type.rfind("cie-15:", 0) == 0)
+            n["type"].fail("'" + s.type +
+                           "' is not built yet (it needs the sun's position): use "
+                           "\"cie-overcast\"");
+        if (s.type != "cie-overcast")
+            n["type"].fail("'" + s.type + "' is not a sky (cie-overcast, cie-clear, cie-15:N)");
+    }
+    if (n.has("date")) n["date"].string();
+    if (n.has("time")) n["time"].string();
+    if (n.has("diffuse_horizontal_lux")) {
+        s.diffuse_horizontal_lux = n["diffuse_horizontal_lux"].positive();
+        if (s.diffuse_horizontal_lux > 2e5)
+            n["diffuse_horizontal_lux"].fail("is over 200000 lux (no sky is that bright)");
+    } else if (n.has("date") || n.has("time")) {
+        n.fail(
+            "the sky's brightness from its date and time is not built yet: give "
+            "\"diffuse_horizontal_lux\"");
+    }
+    if (n.has("direct_normal_lux") && n["direct_normal_lux"].number() != 0)
+        n["direct_normal_lux"].fail("must be 0: the overcast sky has no sun");
+    if (n.has("ground_reflectance"))
+        s.ground_reflectance = n["ground_reflectance"].number_in(0, 1, true, "0 to below 1");
+    return s;
+}
+
 std::string dir_of(const std::string& path) {
     size_t s = path.find_last_of('/');
     return s == std::string::npos ? std::string() : path.substr(0, s + 1);
@@ -576,6 +620,7 @@ void scene_warnings(Scene& scene, const std::string& units) {
     for (const auto& p : scene.polygons)
         emits = emits || !scene.materials[size_t(p.material)].exitance.is_zero();
     for (const Luminaire& l : scene.luminaires) emits = emits || l.lumens() > 0;
+    emits = emits || scene.sky.has_value();
     if (!emits && !scene.polygons.empty())
         scene.warnings.push_back(scene.source +
                                  ": no surface emits light (no material has \"emission\") "
@@ -719,7 +764,8 @@ Scene read_scene_text(const std::string& text, const std::string& file) {
     }
     Node top{root, "", file};
     top.expect_object({"radsim", "name", "units", "materials", "surfaces", "sensors", "cameras",
-                       "luminaires", "maintenance_factor", "settings", "comment", "description"});
+                       "luminaires", "maintenance_factor", "site", "sky", "settings", "comment",
+                       "description"});
     if (!top.has("radsim")) top.fail("missing \"radsim\": 1 (the format version)");
     if (top["radsim"].number() != 1)
         top["radsim"].fail("format version " + top["radsim"].describe() +
@@ -787,6 +833,8 @@ Scene read_scene_text(const std::string& text, const std::string& file) {
             top["maintenance_factor"].fail("must be greater than 0");
         for (Luminaire& l : scene.luminaires) l.scale *= scene.maintenance_factor;
     }
+    if (top.has("site")) read_site(top["site"]);
+    if (top.has("sky")) scene.sky = read_sky(top["sky"]);
     if (top.has("settings")) read_settings(top["settings"], scene.settings);
     scene.resolve_emission();
     scene_warnings(scene, top.has("units") ? top["units"].string() : std::string("m"));

@@ -7,6 +7,7 @@
 #include "pipeline/checkpoint.h"
 #include "pipeline/effort.h"
 #include "solvers/hierarchical/mean_free_path.h"
+#include "solvers/lights/sky_light.h"
 
 namespace radsim {
 
@@ -54,7 +55,7 @@ void run_sensors(const Scene& scene, const RunOptions& opt, RunResult& r) {
         sopt.seed = opt.settings.seed;
         r.sensor_options = sopt;
         r.sensors = compute_sensors(*r.geometry, scene.sensor_sets, r.solution.radiosity, sopt,
-                                    &r.rays, r.point_lights.get());
+                                    &r.rays, r.point_lights.get(), r.sky.get());
         // Points that see mostly the back of a suspect (wound the wrong way)
         // material are in the room, not inside a solid.
         std::vector<char> suspect(scene.materials.size(), 0);
@@ -67,9 +68,10 @@ void run_sensors(const Scene& scene, const RunOptions& opt, RunResult& r) {
 // What only the uniform mesh with its stored matrix does with luminaires so
 // far: anything else is refused rather than answered without their light.
 void refuse_luminaires(const Scene& scene, const RunOptions& opt) {
-    if (scene.luminaires.empty()) return;
-    auto refuse = [](const std::string& what) {
-        throw InputError("radsim: the scene's luminaires are not yet lit with " + what +
+    if (scene.luminaires.empty() && !scene.sky) return;
+    const std::string who = scene.luminaires.empty() ? "sky is" : "luminaires are";
+    auto refuse = [&](const std::string& what) {
+        throw InputError("radsim: the scene's " + who + " not yet lit with " + what +
                          ": solve without it (the uniform mesh and its stored form factors)");
     };
     if (opt.settings.hierarchical) refuse("--mesh hierarchical");
@@ -216,11 +218,12 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
         refuse_without_matrix(
             opt,
             fits ? "" : mb(need) + " MB over the memory limit of " + mb(opt.memory_limit) + " MB");
-        if (!scene.luminaires.empty())
-            throw LimitError("the form-factor matrix would need " + mb(need) +
-                             " MB, over the memory limit of " + mb(opt.memory_limit) +
-                             " MB, and the luminaires need it: raise --memory-limit or "
-                             "--max-patch-area");
+        if (!scene.luminaires.empty() || scene.sky)
+            throw LimitError(
+                "the form-factor matrix would need " + mb(need) + " MB, over the memory limit of " +
+                mb(opt.memory_limit) + " MB, and the " +
+                std::string(scene.luminaires.empty() ? "sky needs" : "luminaires need") +
+                " it: raise --memory-limit or --max-patch-area");
         // The matrix would not fit (or was not wanted): shoot with rows computed on demand.
         r.matrix_free = true;
         MatrixFreeOptions mf;
@@ -243,10 +246,18 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
     // The luminaires' first shot: their direct light on every patch, which
     // the patches reflect as if they emitted it (B = E + rho (H_lum + F B));
     // the patches it lights start the form factors' waves with the emitters.
-    if (!scene.luminaires.empty()) {
+    // The sky's (sky_light.h) joins theirs.
+    const bool shot = !scene.luminaires.empty() || scene.sky;
+    if (shot) {
         const auto t_lum = std::chrono::steady_clock::now();
-        r.point_lights = std::make_unique<PointLights>(scene.luminaires, *r.geometry);
-        r.luminaires = r.point_lights->first_shot(opt.settings.seed);
+        if (!scene.luminaires.empty()) {
+            r.point_lights = std::make_unique<PointLights>(scene.luminaires, *r.geometry);
+            r.luminaires = r.point_lights->first_shot(opt.settings.seed);
+        }
+        if (scene.sky) {
+            r.sky = std::make_unique<Sky>(*scene.sky);
+            add_shot(r.luminaires, sky_first_shot(*r.geometry, *r.sky, opt.settings.seed));
+        }
         r.rays += r.luminaires.rays;
         fo.lit.resize(r.mesh.size());
         for (size_t i = 0; i < r.mesh.size(); ++i)
@@ -260,7 +271,7 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
     r.timings.push_back({"form_factors", since(t)});
     check_stop();
     std::vector<Rgb> own_exitance;
-    if (!scene.luminaires.empty()) {
+    if (shot) {
         own_exitance = r.mesh.exitance;
         for (size_t i = 0; i < r.mesh.size(); ++i)
             r.mesh.exitance[i] += r.mesh.reflectance[i] * r.luminaires.irradiance[i];

@@ -49,7 +49,8 @@ struct RunResult {
     // The luminaires (core/luminaire.h) as point sources, and their first
     // shot into the patches; null and empty when the scene has none.
     std::unique_ptr<PointLights> point_lights;
-    LuminaireShot luminaires;
+    std::unique_ptr<Sky> sky;  // the scene's sky, for the sensors and views
+    LuminaireShot luminaires;  // the first shot of the luminaires and the sky
     std::vector<std::vector<SensorReading>> sensors;
     SensorOptions sensor_options;  // what the sensors were computed with
     size_t rays = 0;

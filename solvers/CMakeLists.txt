@@ -8,7 +8,7 @@ add_library(radsim_geometry geometry/scene_geometry.cpp geometry/visibility.cpp 
 target_link_libraries(radsim_geometry PUBLIC radsim_meshing radsim_core TBB::tbb PRIVATE radsim_warnings)
 
 add_library(radsim_lights lights/direct_light.cpp lights/light_sampler.cpp lights/next_event.cpp
-            lights/point_lights.cpp)
+            lights/point_lights.cpp lights/sky_light.cpp)
 target_link_libraries(radsim_lights PUBLIC radsim_geometry PRIVATE radsim_warnings)
 
 add_library(radsim_radiosity radiosity/form_factors.cpp radiosity/direct_pass.cpp

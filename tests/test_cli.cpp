@@ -654,3 +654,39 @@ TEST(Cli, PointsWhoseGatherMissesItsTargetAreReported) {
     for (const auto& s : report["sensors"])
         EXPECT_EQ(s["gather"]["points_over_target"].get<int>(), 0) << s["name"];
 }
+
+// Daylight through the command line: sensors.csv gains daylight_factor, the
+// report its set figures, and the run's fingerprint follows the sky.
+TEST(Cli, ASkyAddsTheDaylightFactorAndChangesTheFingerprint) {
+    const std::string dir = ::testing::TempDir() + "sky_cli/";
+    std::filesystem::create_directories(dir);
+    auto write = [&](const std::string& name, const std::string& ground) {
+        std::ofstream(dir + name) << R"({"radsim": 1, "name": "open",
+  "materials": {"ground": {"reflectance": 0.2}},
+  "surfaces": [{"polygon": [[0,0,0],[10,0,0],[10,10,0],[0,10,0]], "material": "ground"}],
+  "sky": {"type": "cie-overcast", "diffuse_horizontal_lux": 8000, "ground_reflectance": )" +
+                                         ground + R"(},
+  "sensors": [{"name": "p", "points": [[5,5,0.5,0,0,1]]}], "settings": {"max_patch_area": 1}})";
+    };
+    write("a.json", "0.2");
+    write("b.json", "0.3");
+    Proc a = run("solve " + dir + "a.json --out " + dir + "a --quiet");
+    Proc b = run("solve " + dir + "b.json --out " + dir + "b --quiet");
+    ASSERT_EQ(a.status, 0) << a.err;
+    ASSERT_EQ(b.status, 0) << b.err;
+    EXPECT_EQ(a.err, "");  // a sky is light: no "no surface emits light" warning
+    std::ifstream csv(dir + "a/sensors.csv");
+    std::string header, row;
+    std::getline(csv, header);
+    std::getline(csv, row);
+    EXPECT_EQ(header,
+              "set,index,x,y,z,nx,ny,nz,E_r,E_g,E_b,lux,lux_direct,lux_reflected,status,"
+              "daylight_factor");
+    const double df = std::stod(row.substr(row.rfind(',') + 1));
+    EXPECT_NEAR(df, 100 * test::csv_lux(row) / 8000, 1e-6);
+    EXPECT_NEAR(df, 100, 0.5);
+    nlohmann::json ja = nlohmann::json::parse(std::ifstream(dir + "a/report.json"));
+    nlohmann::json jb = nlohmann::json::parse(std::ifstream(dir + "b/report.json"));
+    EXPECT_NEAR(ja["sensors"][0]["daylight_factor_avg"].get<double>(), df, 1e-6);
+    EXPECT_NE(ja["run"]["fingerprint"], jb["run"]["fingerprint"]);
+}

@@ -10,13 +10,12 @@
 
 #include "core/error.h"
 #include "core/photometric_reader.h"
+#include "core/photometry.h"
 #include "test_util.h"
 
 using namespace radsim;
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // A downlight in LM-63-2002 form: 2 lamps of 1500 lm, multiplier 2, ballast
 // 0.9, feet, a round opening of 0.5 ft; 3 vertical angles, 2 planes (0-180).

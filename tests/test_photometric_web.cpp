@@ -7,12 +7,11 @@
 
 #include "core/error.h"
 #include "core/photometric_web.h"
+#include "core/photometry.h"
 
 using namespace radsim;
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 std::vector<double> steps(double a, double b, double step) {
     std::vector<double> v;

@@ -49,11 +49,9 @@ void attribute_back_faces(std::vector<std::vector<SensorReading>>& readings,
                 r.inside = false;
 }
 
-std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo,
-                                                        const std::vector<SensorSet>& sets,
-                                                        const std::vector<Rgb>& B,
-                                                        const SensorOptions& opt, size_t* rays_out,
-                                                        const PointLights* luminaires) {
+std::vector<std::vector<SensorReading>> compute_sensors(
+    const SceneGeometry& geo, const std::vector<SensorSet>& sets, const std::vector<Rgb>& B,
+    const SensorOptions& opt, size_t* rays_out, const PointLights* luminaires, const Sky* sky) {
     const PatchMesh& m = geo.mesh();
     // The reflected part of each patch's radiosity; emission is counted as direct light.
     std::vector<Rgb> reflected(m.size());
@@ -95,6 +93,7 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
             Hit hit;
             const int k = geo.trace(r2, &hit);
             ++count;
+            if (k == SceneGeometry::kMiss && sky) hi += kPi * sky->radiance(r2.dir);  // as a B
             if (k < 0) continue;
             if (level < opt.near_field_depth && near(k, hit.t))
                 hi += reflected_at(r2.org + r2.dir * hit.t, k, level + 1, rng, count);
@@ -126,9 +125,9 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
                     SensorReading& out_k = out[s][k];
                     out_k.direct = lights.irradiance(x, n, seed, opt.visibility_rays, &local, &p);
                     if (lum) out_k.direct += lum->irradiance(x, n, &p, &local);
-                    if (B.empty()) continue;
+                    if (B.empty() && !sky) continue;
                     Rgb ind(0.0);
-                    if (geo.sees_all_unoccluded(p)) {
+                    if (!sky && geo.sees_all_unoccluded(p)) {
                         // Exact for piecewise-constant radiosity: E = sum_j B_j F_{dA -> j}. No
                         // near field here: with its one light sample per hit it cost this sum its
                         // exactness (furnace sensors 2.0 -> 1.988), and nothing occludes the light
@@ -175,7 +174,9 @@ std::vector<std::vector<SensorReading>> compute_sensors(const SceneGeometry& geo
                                     count_material(back_materials,
                                                    m.material[m.geom_patch[size_t(hv[g].prim)]]);
                                 Rgb v(0.0);
-                                if (j >= 0)
+                                if (j == SceneGeometry::kMiss && sky)
+                                    v = kPi * sky->radiance(rv[g].dir);  // as a B
+                                else if (j >= 0)
                                     v = near(j, hv[g].t)
                                             ? reflected_at(rv[g].org + rv[g].dir * hv[g].t, j, 1,
                                                            rng, local)

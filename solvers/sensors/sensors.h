@@ -2,7 +2,10 @@
 // direct light from the emitters by the closed-form point-to-polygon factor
 // times a visibility fraction, plus the light reflected by the patches,
 // gathered with cosine-distributed rays into the radiosity solution (or, where
-// nothing can occlude, summed exactly with the point-to-patch factors).
+// nothing can occlude, summed exactly with the point-to-patch factors). Under
+// a sky, gather rays that leave the scene see it (core/sky.h): the sky's light
+// is counted with the reflected part, as sensors.csv's lux_direct is the
+// emitters', luminaires' and sun's.
 //
 // A patch's radiosity is its mean. Seen from close by (a sensor at the foot
 // of a wall or of a block) that mean is the wrong value for the part of the
@@ -15,6 +18,7 @@
 #include <vector>
 
 #include "core/scene.h"
+#include "core/sky.h"
 #include "solvers/geometry/scene_geometry.h"
 #include "solvers/lights/point_lights.h"
 #include "solvers/radiosity/radiosity_solver.h"
@@ -87,6 +91,7 @@ void attribute_back_faces(std::vector<std::vector<SensorReading>>& readings,
 // One vector per sensor set, in scene order.
 std::vector<std::vector<SensorReading>> compute_sensors(
     const SceneGeometry& geo, const std::vector<SensorSet>& sets, const std::vector<Rgb>& radiosity,
-    const SensorOptions& opt, size_t* rays = nullptr, const PointLights* luminaires = nullptr);
+    const SensorOptions& opt, size_t* rays = nullptr, const PointLights* luminaires = nullptr,
+    const Sky* sky = nullptr);
 
 }  // namespace radsim

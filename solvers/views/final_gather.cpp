@@ -72,6 +72,7 @@ Image render_gather(const SceneGeometry& geo, const Camera& cam, const std::vect
             Hit h;
             int id = geo.trace(r, &h);
             ++rays;
+            if (id == SceneGeometry::kMiss && opt.sky) return opt.sky->radiance(r.dir);
             if (id < 0) return Rgb(0.0);
             return interpolate(m, vb, B, h, id) * kInvPi;
         };
@@ -89,6 +90,7 @@ Image render_gather(const SceneGeometry& geo, const Camera& cam, const std::vect
         Hit h;
         const int id = geo.trace(r, &h);
         ++rays;
+        if (id == SceneGeometry::kMiss && opt.sky) return opt.sky->radiance(r.dir);
         if (id < 0) return Rgb(0.0);
         const size_t i = size_t(id);
         Rgb L = m.exitance[i] * kInvPi;
@@ -112,6 +114,7 @@ Image render_gather(const SceneGeometry& geo, const Camera& cam, const std::vect
         Hit gh;
         const int j = geo.trace(g, &gh);
         ++rays;
+        if (j == SceneGeometry::kMiss && opt.sky) return L + rho * opt.sky->radiance(g.dir);
         if (j < 0) return L;
         L += rho * reflected[size_t(j)] * kInvPi;
         if (!m.exitance[size_t(j)].is_zero() && !lights.empty()) {

@@ -109,6 +109,8 @@ Rgb trace_path(const SceneGeometry& geo, const LightSampler& lights, const Rende
         Hit hit;
         const int id = geo.trace(ray, &hit);
         ++rays;
+        // The sky, seen by BSDF sampling alone (no light sampling of it: no MIS).
+        if (id == SceneGeometry::kMiss && opt.sky) L += beta * opt.sky->radiance(ray.dir);
         if (id < 0) break;  // left the scene, or the black back of a one-sided surface
         const size_t i = size_t(id);
         const Vec3 p = ray.org + ray.dir * hit.t;

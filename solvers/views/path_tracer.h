@@ -20,6 +20,7 @@
 #include "core/ray_tracer.h"
 #include "core/sampling.h"
 #include "core/scene.h"
+#include "core/sky.h"
 #include "solvers/geometry/scene_geometry.h"
 #include "solvers/lights/next_event.h"
 #include "solvers/lights/point_lights.h"
@@ -42,6 +43,8 @@ struct RenderOptions {
     // The scene's luminaires (point sources, solvers/lights/point_lights.h):
     // one, chosen by flux, lights every diffuse vertex; none when null.
     const PointLights* luminaires = nullptr;
+    // The scene's sky (core/sky.h): what rays that leave the scene see.
+    const Sky* sky = nullptr;
     // Called after each finished 16×16 tile from a worker thread (must be thread-safe).
     std::function<void(size_t tiles_done, size_t tiles_total)> progress;
 };

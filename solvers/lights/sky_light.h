@@ -1,0 +1,25 @@
+// The sky's first shot into the patches (issue 18, daylight; core/sky.h):
+// each patch's mean irradiance from the sky and the ground beyond the model,
+//     H_sky = integral over the hemisphere of L_sky(w) V(x, w) cos dw,
+// estimated with cosine-distributed rays from stratified points over the
+// patch, H = pi mean(L_sky over the rays that leave the scene), V being 0
+// where a ray meets the model. A patch that sees the sky over only part of
+// its hemisphere (through a window) takes 16 times the rays of the first
+// round. The light it finds is what the sky puts into the scene: the energy
+// balance's emitted power (LuminaireShot: front, back, nothing escaped).
+#pragma once
+#include <cstdint>
+
+#include "core/sky.h"
+#include "solvers/geometry/scene_geometry.h"
+#include "solvers/lights/point_lights.h"
+
+namespace radsim {
+
+LuminaireShot sky_first_shot(const SceneGeometry& geo, const Sky& sky, uint64_t seed,
+                             int first_rays = 64);
+
+// Adds `b` (another source's shot) to `a`.
+void add_shot(LuminaireShot& a, const LuminaireShot& b);
+
+}  // namespace radsim

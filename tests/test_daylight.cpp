@@ -1,0 +1,181 @@
+// Daylight (issue 18; core/sky.h, solvers/lights/sky_light.h): the CIE
+// overcast sky against its closed forms, its first shot and sensors on an
+// unobstructed floor, a room lit through a window against path tracing, and
+// the scene keys.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "core/error.h"
+#include "core/photometry.h"
+#include "core/scene_reader.h"
+#include "core/sky.h"
+#include "pipeline/pipeline.h"
+#include "solvers/views/path_tracer.h"
+#include "test_util.h"
+
+using namespace radsim;
+
+namespace {
+
+void solve(const Scene& s, RunResult& r) {
+    RunOptions opt;
+    opt.settings = s.settings;
+    run_pipeline(s, opt, r);
+}
+
+// A 10 m floor at z = 0 under an overcast sky of 10,000 lx with a ground of
+// 0.2; the points: 0.5 m over the floor facing up, 100 m beside it facing
+// away from it (+x), on the floor facing up.
+const char* kOpenFloor = R"({"radsim": 1, "name": "open",
+  "materials": {"ground": {"reflectance": 0.2}},
+  "surfaces": [{"polygon": [[0,0,0],[10,0,0],[10,10,0],[0,10,0]], "material": "ground"}],
+  "sky": {"type": "cie-overcast", "diffuse_horizontal_lux": 10000, "ground_reflectance": 0.2},
+  "sensors": [{"name": "p", "points": [[5,5,0.5,0,0,1], [105,5,1,1,0,0], [5,5,0,0,0,1]]}],
+  "settings": {"max_patch_area": 1}})";
+
+}  // namespace
+
+// L = L_z (1 + 2 cos theta) / 3 integrates to E_h = 7 pi L_z / 9 over the
+// hemisphere (midpoint rule, 400 x 800 cells, good to 1e-5 here); the
+// horizon is a third of the zenith; the ground is rho_g E_h / pi.
+TEST(Sky, TheOvercastSkyIntegratesToItsHorizontalIlluminance) {
+    SkySettings ss;
+    ss.diffuse_horizontal_lux = 12345;
+    ss.ground_reflectance = 0.3;
+    const Sky sky(ss);
+    const int nt = 400, np = 800;
+    double e = 0;
+    for (int i = 0; i < nt; ++i)
+        for (int j = 0; j < np; ++j) {
+            const double t = (i + 0.5) * (kPi / 2) / nt, ph = (j + 0.5) * 2 * kPi / np;
+            const Vec3 d{std::sin(t) * std::cos(ph), std::sin(t) * std::sin(ph), std::cos(t)};
+            e += to_photometric(sky.radiance(d)) * std::cos(t) * std::sin(t) * (kPi / 2 / nt) *
+                 (2 * kPi / np);
+        }
+    EXPECT_NEAR(e, 12345, 1e-5 * 12345);
+    EXPECT_NEAR(sky.zenith_cd_m2(), 9 * 12345 / (7 * kPi), 1e-9);
+    EXPECT_NEAR(to_photometric(sky.radiance({0, 0, 2})), sky.zenith_cd_m2(), 1e-9);
+    EXPECT_NEAR(to_photometric(sky.radiance({1, 0, 1e-12})), sky.zenith_cd_m2() / 3, 1e-6);
+    EXPECT_NEAR(to_photometric(sky.radiance({0.3, 0.1, -1})), 0.3 * 12345 / kPi, 1e-9);
+}
+
+// Nothing in the way: a point facing up reads E_h (daylight factor 100%), one
+// facing sideways the vertical closed form E_h ((pi/6 + 4/9) / (7 pi / 9) +
+// rho_g / 2) (half of the sky's gradation and half of the ground), and the
+// floor's first shot is E_h on its top and rho_g E_h under it. The energy
+// balance closes: the sky's power in is what lands.
+TEST(Daylight, AnUnobstructedPointReadsTheSkyAndTheGround) {
+    const Scene s = read_scene_text(kOpenFloor, "open.json");
+    RunResult r;
+    solve(s, r);
+    const double eh = 10000;
+    const double vertical = eh * ((kPi / 6 + 4.0 / 9) / (7 * kPi / 9) + 0.2 / 2);
+    EXPECT_NEAR(to_photometric(r.sensors[0][0].total()), eh, 0.005 * eh);
+    EXPECT_NEAR(to_photometric(r.sensors[0][1].total()), vertical, 0.005 * vertical);
+    EXPECT_NEAR(to_photometric(r.sensors[0][2].total()), eh, 0.005 * eh);
+    EXPECT_EQ(to_photometric(r.sensors[0][0].direct), 0.0);  // the sky is not "direct"
+    double front = 0, area = 0;
+    for (size_t i = 0; i < r.mesh.size(); ++i) {
+        const double h = to_photometric(r.luminaires.irradiance[i]);
+        EXPECT_NEAR(h, eh, 0.03 * eh) << "patch " << i;  // 64 rays, each its own direction
+        front += h * r.mesh.area[i];
+        area += r.mesh.area[i];
+    }
+    EXPECT_NEAR(front / area, eh, 0.003 * eh);
+    EXPECT_NEAR(r.luminaires.back * kLuminousEfficacy, 0.2 * eh * area, 0.003 * 0.2 * eh * area);
+    EXPECT_NEAR(r.energy.emitted, r.luminaires.front + r.luminaires.back, 1e-9 * r.energy.emitted);
+    EXPECT_LT(r.energy.rel_error, 1e-9);
+}
+
+// A 4 x 4 x 3 m grey room with a 2 x 1.2 m opening in one wall (no glass):
+// the sensors' sky and reflected light against the path tracer's estimate
+// (independent: it follows paths out of the opening to the sky), at points
+// near and far from the opening and on a wall.
+TEST(Daylight, ARoomLitThroughAWindowAgreesWithPathTracing) {
+    const Scene s = read_scene_text(R"({"radsim": 1, "name": "window-room",
+      "materials": {"grey": {"reflectance": 0.5}, "floor": {"reflectance": 0.3}},
+      "surfaces": [
+        {"polygon": [[0,0,0],[4,0,0],[4,4,0],[0,4,0]], "material": "floor"},
+        {"polygon": [[0,0,3],[0,4,3],[4,4,3],[4,0,3]], "material": "grey"},
+        {"polygon": [[0,4,0],[4,4,0],[4,4,3],[0,4,3]], "material": "grey"},
+        {"polygon": [[0,0,0],[0,4,0],[0,4,3],[0,0,3]], "material": "grey"},
+        {"polygon": [[4,0,0],[4,0,3],[4,4,3],[4,4,0]], "material": "grey"},
+        {"polygon": [[0,0,0],[0,0,0.9],[4,0,0.9],[4,0,0]], "material": "grey"},
+        {"polygon": [[0,0,2.1],[0,0,3],[4,0,3],[4,0,2.1]], "material": "grey"},
+        {"polygon": [[0,0,0.9],[0,0,2.1],[1,0,2.1],[1,0,0.9]], "material": "grey"},
+        {"polygon": [[3,0,0.9],[3,0,2.1],[4,0,2.1],[4,0,0.9]], "material": "grey"}],
+      "sky": {"type": "cie-overcast", "diffuse_horizontal_lux": 10000, "ground_reflectance": 0.2},
+      "sensors": [{"name": "p", "points": [[2, 1, 0.8, 0, 0, 1], [2, 3.5, 0.8, 0, 0, 1],
+                                           [0.01, 2, 1.5, 1, 0, 0]]}],
+      "settings": {"max_patch_area": 0.1}})",
+                                    "window.json");
+    RunResult r;
+    solve(s, r);
+    EXPECT_LT(r.energy.rel_error, 1e-6);
+    EXPECT_GT(r.energy.escaped, 0.0);  // light reflected back out of the opening
+    RenderOptions ro;
+    ro.sky = r.sky.get();
+    for (size_t k = 0; k < s.sensor_sets[0].points.size(); ++k) {
+        const SensorPoint& p = s.sensor_sets[0].points[k];
+        double var = 0;
+        const int n = 200000;
+        const double y = luminance_y(path_traced_irradiance(*r.geometry, p.position, p.normal, n,
+                                                            11 + k, ro, nullptr, &var));
+        const double se = std::sqrt(var / n), got = luminance_y(r.sensors[0][k].total());
+        std::printf("point %zu: solve %.5g lx, path %.5g +- %.2g (%.2f%%)\n", k,
+                    got * kLuminousEfficacy, y * kLuminousEfficacy, se * kLuminousEfficacy,
+                    100 * (got - y) / y);
+        EXPECT_NEAR(got, y, 3 * se + 0.015 * y) << "point " << k;
+    }
+}
+
+// What is not built is refused, one line naming the key; the rest is checked.
+TEST(Daylight, SkyKeysAreCheckedAndWhatIsNotBuiltIsRefused) {
+    struct Case {
+        const char* sky;
+        const char* expect;
+    };
+    const Case cases[] = {
+        {R"("sky": {"type": "cie-clear"})", "room.json: sky.type: 'cie-clear' is not built yet"},
+        {R"("sky": {"type": "cie-15:7"})", "room.json: sky.type: 'cie-15:7' is not built yet"},
+        {R"("sky": {"type": "blue"})", "room.json: sky.type: 'blue' is not a sky"},
+        {R"("sky": {"ground_reflectance": 1})",
+         "room.json: sky.ground_reflectance: 1 is out of range"},
+        {R"("sky": {"direct_normal_lux": 5000})", "room.json: sky.direct_normal_lux: must be 0"},
+        {R"("sky": {"date": "2026-06-21", "time": "12:00"})",
+         "room.json: sky: the sky's brightness from its date and time is not built yet"},
+        {R"("sky": {"diffuse_horizontal_lux": -5})",
+         "sky.diffuse_horizontal_lux: -5 must be greater"},
+        {R"("sky": {"turbidity": 3})", "room.json: sky: unknown key \"turbidity\""},
+        {R"("site": {"latitude": 95})", "room.json: site.latitude: 95 is out of range"},
+    };
+    for (const Case& c : cases) {
+        std::string e;
+        try {
+            read_scene_text(std::string(R"({"radsim": 1, "materials": {"g": {"reflectance": 0.5}},
+              "surfaces": [{"polygon": [[0,0,0],[1,0,0],[1,1,0]], "material": "g"}], )") +
+                                c.sky + "}",
+                            "room.json");
+        } catch (const InputError& err) {
+            e = err.what();
+        }
+        EXPECT_NE(e.find(c.expect), std::string::npos)
+            << "got: " << e << "\nexpected: " << c.expect;
+        EXPECT_EQ(e.find('\n'), std::string::npos);
+    }
+    // What only the stored matrix does with the sky so far is refused.
+    Scene s = read_scene_text(kOpenFloor, "open.json");
+    s.settings.hierarchical = true;
+    RunResult r;
+    try {
+        solve(s, r);
+        ADD_FAILURE() << "a hierarchical solve of a sky was not refused";
+    } catch (const InputError& err) {
+        EXPECT_NE(
+            std::string(err.what()).find("the scene's sky is not yet lit with --mesh hierarchical"),
+            std::string::npos)
+            << err.what();
+    }
+}
