@@ -171,8 +171,10 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
         ProgressDisplay display(!o.quiet);
         if (r.method == "path") {
             MeshingOptions mo;
-            mo.max_patch_area = scene.settings.max_patch_area;
-            run.mesh = mesh_scene(repaired_scene(scene, scene.settings, run), mo, &run.mesh_stats);
+            const Scene used = repaired_scene(scene, scene.settings, run);
+            run.patch_size = uniform_patch_area(used, scene.settings);  // as the pipeline's
+            mo.max_patch_area = run.patch_size.area;
+            run.mesh = mesh_scene(used, mo, &run.mesh_stats);
             run.geometry = std::make_unique<SceneGeometry>(run.mesh);
         } else {
             RunOptions po;

@@ -514,7 +514,11 @@ nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_loa
         {"covered_area_m2", ms.covered_area},
         {"recovered_regions", ms.recovered_regions},
         {"dropped_area_m2", ms.dropped_area},
-        {"max_patch_area_m2", scene.settings.max_patch_area}};
+        {"max_patch_area_m2", r.hierarchical ? scene.settings.max_patch_area : r.patch_size.area},
+        {"patch_area_from", r.hierarchical || !r.patch_size.from_scene
+                                ? "given"
+                                : (r.patch_size.budget ? "patch_budget" : "mean_free_path")},
+        {"mean_free_path_m", r.patch_size.mean_free_path}};
     {
         nlohmann::json passes = nlohmann::json::array();
         for (auto& rs : r.refine_stats)
@@ -607,6 +611,17 @@ void print_summary(const Scene& scene, const RunResult& r, const nlohmann::json&
                 r.solution.converged ? "" : " (NOT converged)");
     std::printf("  energy: emitted %.6g W, absorbed %.6g W, escaped %.6g W, balance error %.1e\n",
                 r.energy.emitted, r.energy.absorbed, r.energy.escaped, r.energy.rel_error);
+    if (!r.hierarchical && r.patch_size.from_scene) {
+        char why[96];
+        if (r.patch_size.budget)
+            std::snprintf(why, sizeof why, "coarsened to the patch budget");
+        else if (r.patch_size.mean_free_path > 0)
+            std::snprintf(why, sizeof why, "edges of 1/%.0f of the mean free path, %.3g m",
+                          kEdgesPerFreePath, r.patch_size.mean_free_path);
+        else
+            std::snprintf(why, sizeof why, "edges of 1/30 of the scene's diagonal");
+        std::printf("  patch area: %.3g m² (%s; max_patch_area sets it)\n", r.patch_size.area, why);
+    }
     if (r.point_lights)
         std::printf("  luminaires: %zu, %.6g lm (maintenance factor %.3g)\n",
                     scene.luminaires.size(), r.point_lights->lumens(), scene.maintenance_factor);

@@ -466,7 +466,7 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
                         std::max(10 * snap, 1e-4 * max_edge), contacts[ri], covers[ri]);
         st.dropped_area += rt.dropped_area;
         st.recovered_regions += !rt.failure.empty();
-        if (!rt.failure.empty() || rt.dropped_area > 0) warn_region(scene, r, rt);
+        if (opt.warn && (!rt.failure.empty() || rt.dropped_area > 0)) warn_region(scene, r, rt);
         if (!rt.angle_bounded) st.size_only_regions++;
         st.covered_area += rt.covered_area;
         if (rt.tri.empty()) {

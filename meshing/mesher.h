@@ -17,6 +17,7 @@ namespace radsim {
 struct MeshingOptions {
     double max_patch_area = 0.05;    // m²
     double min_angle_bound = 0.125;  // CGAL's B = sin²(min angle): 0.125 -> 20.7°
+    bool warn = true;  // a line on stderr per region CGAL failed on (off for trial meshes)
 };
 
 struct MeshingStats {

@@ -98,6 +98,56 @@ void add_luminaire_shot(EnergyBalance& eb, const PatchMesh& m, const LuminaireSh
 }
 }  // namespace
 
+PatchSize uniform_patch_area(const Scene& scene, const Settings& st) {
+    PatchSize ps;
+    ps.area = st.max_patch_area;
+    if (st.max_patch_area_given) return ps;
+    ps.from_scene = true;
+    Box3 box;
+    for (const InputPolygon& p : scene.polygons)
+        for (const Vec3& v : p.vertices) box.extend(v);
+    const double diag = box.empty() ? 1.0 : length(box.hi - box.lo);
+    // A trial mesh of edges about a tenth of the scene to measure it on.
+    MeshingOptions mo;
+    mo.max_patch_area = std::max(diag * diag / 100, 1e-12);
+    mo.warn = false;  // the real mesh warns
+    const PatchMesh coarse = mesh_scene(scene, mo);
+    if (coarse.size() == 0) return ps;
+    ps.mean_free_path = mean_free_path(SceneGeometry(coarse), 16384, st.seed);
+    const double edge = ps.mean_free_path > 0 ? ps.mean_free_path / kEdgesPerFreePath : diag / 30;
+    ps.area = std::max(edge * edge, 1e-12);
+    // The patches that an area a makes, predicted from the trial mesh: each
+    // region at least as many as it has there (its shape's minimum: a window
+    // frame is thin at any patch size), else twice its area over a (Delaunay
+    // refinement to an area bound makes triangles of about half the bound:
+    // 1.65x on the Cornell box). Coarser by a quarter until the prediction
+    // fits the budget.
+    std::vector<double> region_area;
+    std::vector<size_t> region_patches;
+    for (size_t i = 0; i < coarse.size(); ++i) {
+        const size_t g = size_t(coarse.region[i]);
+        if (g >= region_area.size()) region_area.resize(g + 1, 0), region_patches.resize(g + 1, 0);
+        region_area[g] += coarse.area[i];
+        ++region_patches[g];
+    }
+    auto predicted = [&](double a) {
+        double n = 0;
+        for (size_t g = 0; g < region_area.size(); ++g)
+            n += std::max(double(region_patches[g]), 2 * region_area[g] / a);
+        return n;
+    };
+    // The budget is over the patches the shapes need anyway (their minimum):
+    // a model of a thousand small furnishings still gets room-sized surfaces
+    // meshed for their light.
+    double minimum = 0;
+    for (size_t n : region_patches) minimum += double(n);
+    while (predicted(ps.area) > minimum + kPatchBudget && ps.area < mo.max_patch_area) {
+        ps.area *= 1.25;
+        ps.budget = true;
+    }
+    return ps;
+}
+
 // Hierarchical radiosity (solvers/hierarchical/): the input elements are a
 // coarse mesh, its edges a tenth of the scene's size or a quarter of its mean
 // free path, whichever is smaller (under max_patch_area when it is given):
@@ -187,7 +237,8 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
     }
     auto t = std::chrono::steady_clock::now();
     MeshingOptions mo;
-    mo.max_patch_area = opt.settings.max_patch_area;
+    r.patch_size = uniform_patch_area(scene, opt.settings);
+    mo.max_patch_area = r.patch_size.area;
     // Estimate the patch count before meshing so a hopeless request fails fast.
     double expected = scene.total_area() / mo.max_patch_area;
     if (opt.memory_limit > 0 && expected * 400 > opt.memory_limit)
@@ -307,7 +358,7 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
         t = std::chrono::steady_clock::now();
         RefineOptions ro;
         ro.threshold = opt.settings.refine_threshold;
-        ro.min_area = opt.settings.max_patch_area / 64;
+        ro.min_area = r.patch_size.area / 64;
         RefineStats rs;
         PatchMesh finer = refine_patches(r.mesh, r.solution.radiosity, ro, &rs);
         r.refine_stats.push_back(rs);

@@ -28,6 +28,23 @@ struct RunOptions {
     std::string checkpoint;  // --checkpoint FILE: resume from it when it exists, keep it up to date
 };
 
+// The uniform mesh's patch area. Given (the scene's or the command line's
+// max_patch_area), that; else the scene's own length scale decides it, so
+// that a Cornell box in millimetres and a campus in kilometres are meshed
+// alike: an edge of a twelfth of the mean free path (mean_free_path.h, 4V/S
+// in a closed room: 0.37 m in the Cornell box, 2.4 m in a 4 x 4 x 3 m room),
+// or a thirtieth of the scene's diagonal where no ray meets a surface, and
+// no finer than makes about kPatchBudget patches more than the shapes need at
+// any size (predicted from the trial mesh the free path is measured on).
+struct PatchSize {
+    double area = 0;            // m²
+    double mean_free_path = 0;  // m; 0 when the area was given or no ray met a surface
+    bool from_scene = false;    // not given: derived as above
+    bool budget = false;        // the patch budget decided it
+};
+constexpr double kEdgesPerFreePath = 12;
+constexpr double kPatchBudget = 80000;
+
 // The geometry refers to the mesh, so a RunResult stays where it was made.
 struct RunResult {
     RunResult() = default;
@@ -36,6 +53,7 @@ struct RunResult {
     PatchMesh mesh;
     MeshingStats mesh_stats;
     std::vector<RefineStats> refine_stats;  // one per adaptive pass
+    PatchSize patch_size;                   // of the uniform mesh
     bool matrix_free = false;               // solved without storing the form factors
     bool hierarchical = false;              // mesh: the leaves of the hierarchy
     HierarchicalStats hierarchy;
@@ -56,6 +74,8 @@ struct RunResult {
     size_t rays = 0;
     std::vector<std::pair<std::string, double>> timings;  // stage -> seconds, in order
 };
+
+PatchSize uniform_patch_area(const Scene& scene, const Settings& settings);
 
 void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r);
 

@@ -2,9 +2,12 @@
 // silently ignores, and the limits it checks before each stage.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "core/error.h"
+#include "core/photometry.h"
 #include "core/scene_reader.h"
 #include "pipeline/checkpoint.h"
 #include "pipeline/pipeline.h"
@@ -100,4 +103,69 @@ TEST(Pipeline, FingerprintFollowsAPatchsFacing) {
 }
 
 }  // namespace
+namespace {
+
+// A 4 x 4 x 3 room with a 1 m lamp in its ceiling and a table, every length
+// times `s`, the lamp's flux unchanged; no max_patch_area.
+std::string room_at_scale(double s) {
+    auto v = [s](double x, double y, double z) {
+        return "[" + std::to_string(x * s) + "," + std::to_string(y * s) + "," +
+               std::to_string(z * s) + "]";
+    };
+    return R"({"radsim": 1, "name": "scaled",
+      "materials": {"grey": {"reflectance": 0.5}, "lamp": {"emission": {"flux": 100}}},
+      "surfaces": [
+        {"box": {"min": )" +
+           v(0, 0, 0) + R"(, "max": )" + v(4, 4, 3) +
+           R"(}, "material": "grey", "faces": "inward"},
+        {"box": {"min": )" +
+           v(1, 1, 0) + R"(, "max": )" + v(2.2, 2, 0.75) + R"(}, "material": "grey"},
+        {"polygon": [)" +
+           v(1.5, 1.5, 2.99) + "," + v(1.5, 2.5, 2.99) + "," + v(2.5, 2.5, 2.99) + "," +
+           v(2.5, 1.5, 2.99) + R"(], "material": "lamp"}],
+      "sensors": [{"name": "p", "points": [[)" +
+           std::to_string(3 * s) + "," + std::to_string(3 * s) + "," + std::to_string(0.8 * s) +
+           R"(, 0, 0, 1]]}]})";
+}
+
+}  // namespace
+
+// Defaults at any scale (issue 17): without max_patch_area the uniform mesh
+// takes its patch size from the scene's mean free path, so the same room at
+// a centimetre, a metre and a hundred metres is meshed alike (today's fixed
+// 0.05 m² made 1 patch per wall of the small one and refused the large one),
+// and its illuminance scales as 1 / s² exactly as the physics says.
+TEST(Pipeline, TheDefaultMeshFollowsTheScenesScale) {
+    size_t patches[3];
+    double lux_s2[3], area[3];
+    const double scales[3] = {0.01, 1, 100};
+    for (int k = 0; k < 3; ++k) {
+        Scene s = read_scene_text(room_at_scale(scales[k]), "scaled.json");
+        RunResult r;
+        RunOptions opt;
+        opt.settings = s.settings;
+        run_pipeline(s, opt, r);
+        patches[k] = r.mesh.size();
+        area[k] = r.patch_size.area / (scales[k] * scales[k]);
+        lux_s2[k] = luminance_y(r.sensors[0][0].total()) * scales[k] * scales[k];
+        std::printf("scale %g: %zu patches, patch area %.5g s² m², free path %.4g s m, E s² %.6g\n",
+                    scales[k], patches[k], area[k], r.patch_size.mean_free_path / scales[k],
+                    kLuminousEfficacy * lux_s2[k]);
+        EXPECT_TRUE(r.patch_size.from_scene);
+        EXPECT_FALSE(r.patch_size.budget);
+        // 4V/S of the room less the table: about 2.3 m, times the scale.
+        EXPECT_NEAR(r.patch_size.mean_free_path / scales[k], 2.3, 0.2) << "scale " << scales[k];
+    }
+    for (int k : {0, 2}) {
+        // The free path is measured with 16,384 rays on a trial mesh whose
+        // snapping differs with the scale (a power-of-two grid): 0.4% apart.
+        EXPECT_NEAR(area[k], area[1], 0.03 * area[1]) << "scale " << scales[k];
+        EXPECT_NEAR(double(patches[k]), double(patches[1]), 0.03 * double(patches[1]))
+            << "scale " << scales[k];
+        EXPECT_NEAR(lux_s2[k], lux_s2[1], 0.01 * lux_s2[1]) << "scale " << scales[k];
+    }
+    // An edge of a twelfth of the free path: about 0.2 m in the 4 m room.
+    EXPECT_NEAR(std::sqrt(area[1]), 2.3 / kEdgesPerFreePath, 0.02);
+}
+
 }  // namespace radsim
