@@ -56,6 +56,15 @@ void make_output_dir(const std::string& dir) {
 
 namespace {
 
+// The daylight factor is of the sky alone (CIE 171:2006, 5.9): it is
+// written where nothing else emits light.
+bool daylight_only(const Scene& scene) {
+    if (!scene.sky || !scene.luminaires.empty()) return false;
+    for (const InputPolygon& p : scene.polygons)
+        if (!scene.materials[size_t(p.material)].exitance.is_zero()) return false;
+    return true;
+}
+
 // Figures EN 12464-1 asks of a work plane: Emin, Eavg, Emax and U0 = Emin/Eavg;
 // and the gather's own standard error, largest relative to a point's
 // reading, with the points where it stayed above its target.
@@ -108,7 +117,7 @@ nlohmann::json sensor_summary(const Scene& scene, const SensorSet& set,
                             {"target_rel", so.gather_rel_error},
                             {"max_rays", so.max_gather_rays},
                             {"points_over_target", over}}}};
-    if (scene.sky) {  // percent of the unobstructed sky's horizontal illuminance
+    if (daylight_only(scene)) {  // percent of the unobstructed sky's horizontal illuminance
         const double e_h = scene.sky->diffuse_horizontal_lux;
         out["daylight_factor_min"] = counted == 0 ? 0 : 100 * mn / e_h;
         out["daylight_factor_avg"] = 100 * avg / e_h;
@@ -296,7 +305,9 @@ std::string sensors_csv(const Scene& scene, const RunResult& r) {
     std::ostringstream csv;
     // Under a sky, the daylight factor: the illuminance as a percentage of the
     // unobstructed sky's horizontal illuminance (CIE 171:2006, 5.9; core/sky.h).
+    // With electric light as well its field is empty (daylight_only).
     const double e_h = scene.sky ? scene.sky->diffuse_horizontal_lux : 0;
+    const bool daylight = daylight_only(scene);
     csv << "set,index,x,y,z,nx,ny,nz,E_r,E_g,E_b,lux,lux_direct,lux_reflected,status"
         << (scene.sky ? ",daylight_factor\n" : "\n");
     for (size_t s = 0; s < scene.sensor_sets.size(); ++s) {
@@ -311,7 +322,8 @@ std::string sensors_csv(const Scene& scene, const RunResult& r) {
                              to_photometric(reading.direct), to_photometric(reading.indirect)})
                 csv << ',' << csv_number(v);
             csv << ',' << (reading.inside ? "inside" : "ok");
-            if (scene.sky) csv << ',' << csv_number(100 * to_photometric(e) / e_h);
+            if (scene.sky) csv << ',';
+            if (daylight) csv << csv_number(100 * to_photometric(e) / e_h);  // else empty
             csv << '\n';
         }
     }
@@ -476,7 +488,10 @@ nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_loa
         // The luminaires and their first shot (W, grey): emitted = front +
         // back + escaped, with the quadrature's excess over a luminaire's
         // flux taken out (solvers/lights/point_lights.h).
-        const LuminaireShot& ls = r.luminaires;
+        LuminaireShot ls = r.luminaires;  // less the sky's part
+        ls.emitted -= r.sky_shot.emitted;
+        ls.front -= r.sky_shot.front;
+        ls.back -= r.sky_shot.back;
         nlohmann::json list = nlohmann::json::array();
         for (const Luminaire& l : scene.luminaires)
             list.push_back({{"name", l.name}, {"lumens", l.lumens()}});
@@ -491,6 +506,21 @@ nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_loa
                                {"escaped_by_rays_W", ls.escaped_rays},
                                {"excess_W", ls.excess}}},
                              {"list", list}};
+    }
+    if (scene.sky) {
+        // The sky and its first shot (W, grey): the light that lands on the
+        // model, on fronts and on the backs of one-sided surfaces (the outside
+        // of a building's shell), solvers/lights/sky_light.h.
+        const SkySettings& sk = *scene.sky;
+        rep["sky"] = {{"type", sk.type},
+                      {"diffuse_horizontal_lux", sk.diffuse_horizontal_lux},
+                      {"ground_reflectance", sk.ground_reflectance},
+                      {"zenith_cd_m2", Sky(sk).zenith_cd_m2()},
+                      {"daylight_factor", daylight_only(scene)},
+                      {"first_shot",
+                       {{"landed_W", r.sky_shot.emitted},
+                        {"front_W", r.sky_shot.front},
+                        {"back_W", r.sky_shot.back}}}};
     }
     nlohmann::json tim;
     tim["load"] = t_load;
@@ -622,6 +652,12 @@ void print_summary(const Scene& scene, const RunResult& r, const nlohmann::json&
             std::snprintf(why, sizeof why, "edges of 1/30 of the scene's diagonal");
         std::printf("  patch area: %.3g m² (%s; max_patch_area sets it)\n", r.patch_size.area, why);
     }
+    if (scene.sky)
+        std::printf(
+            "  sky: %s, %.6g lx horizontal, ground %.3g: %.6g W land on the model (%.3g W on "
+            "the backs of one-sided surfaces)\n",
+            scene.sky->type.c_str(), scene.sky->diffuse_horizontal_lux,
+            scene.sky->ground_reflectance, r.sky_shot.emitted, r.sky_shot.back);
     if (r.point_lights)
         std::printf("  luminaires: %zu, %.6g lm (maintenance factor %.3g)\n",
                     scene.luminaires.size(), r.point_lights->lumens(), scene.maintenance_factor);

@@ -307,7 +307,10 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
         }
         if (scene.sky) {
             r.sky = std::make_unique<Sky>(*scene.sky);
-            add_shot(r.luminaires, sky_first_shot(*r.geometry, *r.sky, opt.settings.seed));
+            LuminaireShot sky_shot = sky_first_shot(*r.geometry, *r.sky, opt.settings.seed);
+            add_shot(r.luminaires, sky_shot);
+            sky_shot.irradiance = {};
+            r.sky_shot = std::move(sky_shot);
         }
         r.rays += r.luminaires.rays;
         fo.lit.resize(r.mesh.size());

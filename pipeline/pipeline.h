@@ -69,6 +69,7 @@ struct RunResult {
     std::unique_ptr<PointLights> point_lights;
     std::unique_ptr<Sky> sky;  // the scene's sky, for the sensors and views
     LuminaireShot luminaires;  // the first shot of the luminaires and the sky
+    LuminaireShot sky_shot;    // the sky's part of it: its totals (no irradiance)
     std::vector<std::vector<SensorReading>> sensors;
     SensorOptions sensor_options;  // what the sensors were computed with
     size_t rays = 0;

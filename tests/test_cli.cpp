@@ -660,8 +660,9 @@ TEST(Cli, PointsWhoseGatherMissesItsTargetAreReported) {
 TEST(Cli, ASkyAddsTheDaylightFactorAndChangesTheFingerprint) {
     const std::string dir = ::testing::TempDir() + "sky_cli/";
     std::filesystem::create_directories(dir);
-    auto write = [&](const std::string& name, const std::string& ground) {
-        std::ofstream(dir + name) << R"({"radsim": 1, "name": "open",
+    auto write = [&](const std::string& name, const std::string& ground,
+                     const std::string& extra = "") {
+        std::ofstream(dir + name) << R"({"radsim": 1, "name": "open",)" + extra + R"(
   "materials": {"ground": {"reflectance": 0.2}},
   "surfaces": [{"polygon": [[0,0,0],[10,0,0],[10,10,0],[0,10,0]], "material": "ground"}],
   "sky": {"type": "cie-overcast", "diffuse_horizontal_lux": 8000, "ground_reflectance": )" +
@@ -689,4 +690,28 @@ TEST(Cli, ASkyAddsTheDaylightFactorAndChangesTheFingerprint) {
     nlohmann::json jb = nlohmann::json::parse(std::ifstream(dir + "b/report.json"));
     EXPECT_NEAR(ja["sensors"][0]["daylight_factor_avg"].get<double>(), df, 1e-6);
     EXPECT_NE(ja["run"]["fingerprint"], jb["run"]["fingerprint"]);
+    // The sky's light lands on the floor's top (E_h) and, from the ground
+    // beyond the model, on its underside (rho_g E_h): 100 m² x 1.2 x 8000 / 179 W.
+    const nlohmann::json& shot = ja["sky"]["first_shot"];
+    EXPECT_NEAR(shot["landed_W"].get<double>(), 100 * 1.2 * 8000 / 179.0, 0.005 * 536.3);
+    EXPECT_NEAR(shot["landed_W"].get<double>(),
+                shot["front_W"].get<double>() + shot["back_W"].get<double>(), 1e-9);
+    EXPECT_EQ(ja["sky"]["daylight_factor"], true);
+
+    // With a lamp as well, the daylight factor (of the sky alone) is left
+    // empty, and the luminaires' first shot is theirs alone.
+    write("c.json", "0.2", R"(
+  "luminaires": [{"point": {"lumens": 1790}, "position": [5, 5, 3]}],)");
+    Proc c = run("solve " + dir + "c.json --out " + dir + "c --quiet");
+    ASSERT_EQ(c.status, 0) << c.err;
+    std::ifstream ccsv(dir + "c/sensors.csv");
+    std::getline(ccsv, header);
+    std::getline(ccsv, row);
+    EXPECT_EQ(row.back(), ',') << row;
+    nlohmann::json jc = nlohmann::json::parse(std::ifstream(dir + "c/report.json"));
+    EXPECT_EQ(jc["sky"]["daylight_factor"], false);
+    EXPECT_FALSE(jc["sensors"][0].contains("daylight_factor_avg"));
+    EXPECT_NEAR(jc["luminaires"]["first_shot"]["emitted_W"].get<double>(), 10.0, 1e-9);
+    EXPECT_NEAR(jc["sky"]["first_shot"]["landed_W"].get<double>(), shot["landed_W"].get<double>(),
+                1e-9);
 }
