@@ -179,3 +179,48 @@ TEST(Daylight, SkyKeysAreCheckedAndWhatIsNotBuiltIsRefused) {
             << err.what();
     }
 }
+
+// The sky component under a roof opening (as CIE 171:2006's test case 5.9
+// sets it): a black 4 x 4 x 3 m room whose roof has a 1 x 1 m hole over its
+// centre; a floor point's illuminance is the overcast sky seen through the
+// hole, E = integral over the hole of L(w) cos(theta_p) cos(theta_h) / r² dA,
+// computed here by a 400 x 400 midpoint rule over the hole (independent of
+// radsim's rays). Points under the centre, under an edge and in a corner, at
+// default settings (the gather's target: 0.3% standard error).
+TEST(Daylight, TheSkyComponentUnderARoofOpeningIsTheSkysIntegral) {
+    const Scene s = read_scene_text(R"({"radsim": 1, "name": "roof-opening",
+      "materials": {"black": {"reflectance": 0}},
+      "surfaces": [
+        {"polygon": [[0,0,0],[4,0,0],[4,4,0],[0,4,0]], "material": "black"},
+        {"polygon": [[0,4,0],[4,4,0],[4,4,3],[0,4,3]], "material": "black"},
+        {"polygon": [[0,0,0],[0,4,0],[0,4,3],[0,0,3]], "material": "black"},
+        {"polygon": [[4,0,0],[4,0,3],[4,4,3],[4,4,0]], "material": "black"},
+        {"polygon": [[0,0,0],[0,0,3],[4,0,3],[4,0,0]], "material": "black"},
+        {"polygon": [[0,0,3],[0,1.5,3],[4,1.5,3],[4,0,3]], "material": "black"},
+        {"polygon": [[0,2.5,3],[0,4,3],[4,4,3],[4,2.5,3]], "material": "black"},
+        {"polygon": [[0,1.5,3],[0,2.5,3],[1.5,2.5,3],[1.5,1.5,3]], "material": "black"},
+        {"polygon": [[2.5,1.5,3],[2.5,2.5,3],[4,2.5,3],[4,1.5,3]], "material": "black"}],
+      "sky": {"type": "cie-overcast", "diffuse_horizontal_lux": 10000},
+      "sensors": [{"name": "p", "points": [[2, 2, 0, 0, 0, 1], [2.5, 2, 0.8, 0, 0, 1],
+                                           [0.3, 0.3, 0, 0, 0, 1]]}]})",
+                                    "roof.json");
+    RunResult r;
+    solve(s, r);
+    const Sky sky(*s.sky);
+    for (size_t k = 0; k < s.sensor_sets[0].points.size(); ++k) {
+        const Vec3 x = s.sensor_sets[0].points[k].position;
+        const int n = 400;
+        double e = 0;
+        for (int i = 0; i < n; ++i)
+            for (int j = 0; j < n; ++j) {
+                const Vec3 q{1.5 + (i + 0.5) / n, 1.5 + (j + 0.5) / n, 3.0};
+                const Vec3 d = q - x;
+                const double r2 = dot(d, d), c = d.z / std::sqrt(r2);  // both cosines
+                e += to_photometric(sky.radiance(d)) * c * c / r2 / (n * n);
+            }
+        const double got = to_photometric(r.sensors[0][k].total());
+        std::printf("point %zu: %.5g lx, the integral %.5g lx (%+.2f%%)\n", k, got, e,
+                    100 * (got - e) / e);
+        EXPECT_NEAR(got, e, 0.01 * e) << "point " << k;
+    }
+}
