@@ -98,18 +98,30 @@ void add_luminaire_shot(EnergyBalance& eb, const PatchMesh& m, const LuminaireSh
 }
 }  // namespace
 
+namespace {
+
+// Patches of at most (diagonal / 10)²: the trial mesh of the default patch
+// size and the hierarchy's input elements start from it.
+MeshingOptions trial_meshing(const Scene& scene) {
+    Box3 box;
+    for (const InputPolygon& p : scene.polygons)
+        for (const Vec3& v : p.vertices) box.extend(v);
+    const double diag = box.empty() ? 1.0 : length(box.hi - box.lo);
+    MeshingOptions mo;
+    mo.max_patch_area = std::max(diag * diag / 100, 1e-12);
+    return mo;
+}
+
+}  // namespace
+
 PatchSize uniform_patch_area(const Scene& scene, const Settings& st) {
     PatchSize ps;
     ps.area = st.max_patch_area;
     if (st.max_patch_area_given) return ps;
     ps.from_scene = true;
-    Box3 box;
-    for (const InputPolygon& p : scene.polygons)
-        for (const Vec3& v : p.vertices) box.extend(v);
-    const double diag = box.empty() ? 1.0 : length(box.hi - box.lo);
     // A trial mesh of edges about a tenth of the scene to measure it on.
-    MeshingOptions mo;
-    mo.max_patch_area = std::max(diag * diag / 100, 1e-12);
+    MeshingOptions mo = trial_meshing(scene);
+    const double diag = 10 * std::sqrt(mo.max_patch_area);
     mo.warn = false;  // the real mesh warns
     const PatchMesh coarse = mesh_scene(scene, mo);
     if (coarse.size() == 0) return ps;
@@ -165,12 +177,7 @@ void run_hierarchical(const Scene& scene, const RunOptions& opt, RunResult& r) {
     if (!opt.checkpoint.empty()) refuse("--checkpoint");
     if (st.matrix_free) refuse("--matrix-free");
     auto t = std::chrono::steady_clock::now();
-    Box3 box;
-    for (const InputPolygon& p : scene.polygons)
-        for (const Vec3& v : p.vertices) box.extend(v);
-    const double diag = box.empty() ? 1.0 : length(box.hi - box.lo);
-    MeshingOptions mo;
-    mo.max_patch_area = std::max(diag * diag / 100, 1e-12);
+    MeshingOptions mo = trial_meshing(scene);
     if (st.max_patch_area_given) mo.max_patch_area = std::min(mo.max_patch_area, st.max_patch_area);
     PatchMesh coarse = mesh_scene(scene, mo, &r.mesh_stats);
     {
