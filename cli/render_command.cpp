@@ -49,6 +49,7 @@ nlohmann::json view_report(const Scene& scene, const ViewProbe& p) {
 // One line on stderr when the camera sees nothing, or sees backs of surfaces.
 void warn_view(const Scene& scene, const Camera& cam, const ViewProbe& p) {
     if (p.sees_nothing()) {
+        if (scene.sky) return;  // it sees the sky
         std::fprintf(stderr,
                      "radsim: warning: camera '%s' sees no surface (none of %d rays through its "
                      "image meets one): it is outside the model and aimed away from it, or its "
