@@ -34,6 +34,10 @@ find_package(tinyobjloader REQUIRED)
 find_package(Threads REQUIRED)
 set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
 find_package(CGAL REQUIRED)
+# The sun's position (core/solar_position.cpp): Debian's libnova-dev, no CMake config.
+find_library(NOVA_LIBRARY nova REQUIRED)
+find_path(NOVA_INCLUDE_DIR libnova/solar.h REQUIRED)
+include_directories(SYSTEM ${NOVA_INCLUDE_DIR})
 
 add_library(radsim_warnings INTERFACE)
 target_compile_options(radsim_warnings INTERFACE -Wall -Wextra -Wno-unused-parameter)

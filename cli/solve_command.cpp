@@ -244,6 +244,11 @@ std::string run_fingerprint(const PatchMesh& mesh, const Settings& settings, int
         mix(std::hash<std::string>{}(sky->type));
         mix_double(sky->diffuse_horizontal_lux);
         mix_double(sky->ground_reflectance);
+        if (sky->has_sun) {  // where the sun stands shapes the sky
+            mix_double(sky->sun.altitude_deg);
+            mix_double(sky->sun.azimuth_deg);
+            mix_double(sky->site.north_deg);
+        }
     }
     char b[24];
     std::snprintf(b, sizeof b, "%016" PRIx64, h);
@@ -512,10 +517,14 @@ nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_loa
         // model, on fronts and on the backs of one-sided surfaces (the outside
         // of a building's shell), solvers/lights/sky_light.h.
         const SkySettings& sk = *scene.sky;
+        const Sky sky(sk);
         rep["sky"] = {{"type", sk.type},
+                      {"sun", sk.has_sun ? nlohmann::json{{"altitude_deg", sk.sun.altitude_deg},
+                                                          {"azimuth_deg", sk.sun.azimuth_deg}}
+                                         : nlohmann::json(nullptr)},
                       {"diffuse_horizontal_lux", sk.diffuse_horizontal_lux},
                       {"ground_reflectance", sk.ground_reflectance},
-                      {"zenith_cd_m2", Sky(sk).zenith_cd_m2()},
+                      {"zenith_cd_m2", sky.zenith_cd_m2()},
                       {"daylight_factor", daylight_only(scene)},
                       {"first_shot",
                        {{"landed_W", r.sky_shot.emitted},

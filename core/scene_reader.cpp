@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -103,45 +104,95 @@ struct Node {
     }
 };
 
-// "site" (interface.md, "Daylight"): checked; it places the sun, which no
-// built sky type has yet.
-void read_site(const Node& n) {
+// "site" (interface.md, "Daylight"): where the sun stands over the model.
+Site read_site(const Node& n) {
     n.expect_object({"latitude", "longitude", "timezone", "north_deg"});
-    if (n.has("latitude")) n["latitude"].number_in(-90, 90, false, "-90 to 90 degrees");
-    if (n.has("longitude")) n["longitude"].number_in(-180, 180, false, "-180 to 180 degrees");
-    if (n.has("timezone")) n["timezone"].number_in(-12, 14, false, "-12 to 14 hours from UTC");
-    if (n.has("north_deg")) n["north_deg"].number_in(-360, 360, false, "-360 to 360 degrees");
+    Site s;
+    if (n.has("latitude"))
+        s.latitude = n["latitude"].number_in(-90, 90, false, "-90 to 90 degrees");
+    if (n.has("longitude"))
+        s.longitude = n["longitude"].number_in(-180, 180, false, "-180 to 180 degrees");
+    if (n.has("timezone"))
+        s.timezone = n["timezone"].number_in(-12, 14, false, "-12 to 14 hours from UTC");
+    if (n.has("north_deg"))
+        s.north_deg = n["north_deg"].number_in(-360, 360, false, "-360 to 360 degrees");
+    return s;
 }
 
-// "sky" (interface.md, "Daylight"; core/sky.h). The CIE overcast sky is
-// built; the clear sky, the 15 general types and the sun are not yet, and
-// are refused rather than answered without them.
-SkySettings read_sky(const Node& n) {
+// "YYYY-MM-DD" and "HH:MM" or "HH:MM:SS", strictly.
+void read_date_time(const Node& date, const Node& time, LocalTime& t) {
+    const std::string d = date.string(), h = time.string();
+    int y, mo, dd, hh, mi, n = 0;
+    double sec = 0;
+    if (std::sscanf(d.c_str(), "%4d-%2d-%2d%n", &y, &mo, &dd, &n) != 3 || size_t(n) != d.size() ||
+        d.size() != 10 || mo < 1 || mo > 12 || dd < 1 || dd > 31 || y < 1800 || y > 2200)
+        date.fail("'" + d + "' is not a date YYYY-MM-DD (1800 to 2200)");
+    n = 0;
+    const int got = std::sscanf(h.c_str(), "%2d:%2d%n", &hh, &mi, &n);
+    size_t used = size_t(n);
+    if (got == 2 && used < h.size()) {
+        int m2 = 0;
+        if (std::sscanf(h.c_str() + used, ":%lf%n", &sec, &m2) == 1) used += size_t(m2);
+    }
+    if (got != 2 || used != h.size() || hh < 0 || hh > 23 || mi < 0 || mi > 59 || sec < 0 ||
+        sec >= 60)
+        time.fail("'" + h + "' is not a time HH:MM or HH:MM:SS");
+    t = {y, mo, dd, hh, mi, sec};
+}
+
+// "sky" (interface.md, "Daylight"; core/sky.h): the CIE overcast sky, the
+// clear sky and the 15 general types (the sun's position from the site,
+// date and time where the type's indicatrix needs it). The sun's beam and a
+// brightness from the date and time alone are not built yet, and are refused
+// rather than answered without them.
+SkySettings read_sky(const Node& n, const Site& site, bool has_site) {
     n.expect_object({"type", "date", "time", "diffuse_horizontal_lux", "direct_normal_lux",
                      "ground_reflectance"});
     SkySettings s;
+    s.site = site;
     if (n.has("type")) {
         s.type = n["type"].string();
-        if (s.type == "cie-clear" || s.type.rfind("cie-15:", 0) == 0)
-            n["type"].fail("'" + s.type +
-                           "' is not built yet (it needs the sun's position): use "
-                           "\"cie-overcast\"");
-        if (s.type != "cie-overcast")
-            n["type"].fail("'" + s.type + "' is not a sky (cie-overcast, cie-clear, cie-15:N)");
+        int k = 0, used = 0;
+        if (s.type == "cie-clear")
+            s.general_type = 12;
+        else if (s.type.rfind("cie-15:", 0) == 0 &&
+                 std::sscanf(s.type.c_str() + 7, "%d%n", &k, &used) == 1 &&
+                 size_t(used) + 7 == s.type.size() && k >= 1 && k <= 15 &&
+                 s.type.find_first_of("+- ", 7) == std::string::npos)
+            s.general_type = k;
+        else if (s.type != "cie-overcast")
+            n["type"].fail(
+                "'" + s.type +
+                "' is not a sky (cie-overcast, cie-clear, cie-15:N with N from 1 to 15)");
     }
-    if (n.has("date")) n["date"].string();
-    if (n.has("time")) n["time"].string();
+    if (n.has("date") != n.has("time"))
+        n.fail(std::string("\"") + (n.has("date") ? "date" : "time") + "\" without \"" +
+               (n.has("date") ? "time" : "date") + "\"");
+    LocalTime t;
+    if (n.has("date")) read_date_time(n["date"], n["time"], t);
+    if (s.general_type > 0 && general_sky_needs_sun(s.general_type)) {
+        if (!n.has("date") || !has_site)
+            n.fail("type '" + s.type +
+                   "' needs the sun's position: give \"date\", \"time\" and a top-level "
+                   "\"site\" (latitude, longitude, timezone)");
+        s.sun = solar_position(site, t);
+        s.has_sun = true;
+        if (s.sun.altitude_deg <= 0)
+            n["time"].fail("the sun is below the horizon then (altitude " +
+                           Node::fmt(s.sun.altitude_deg) + " degrees at that site)");
+    }
     if (n.has("diffuse_horizontal_lux")) {
         s.diffuse_horizontal_lux = n["diffuse_horizontal_lux"].positive();
         if (s.diffuse_horizontal_lux > 2e5)
             n["diffuse_horizontal_lux"].fail("is over 200000 lux (no sky is that bright)");
-    } else if (n.has("date") || n.has("time")) {
+    } else if (n.has("date")) {
         n.fail(
             "the sky's brightness from its date and time is not built yet: give "
             "\"diffuse_horizontal_lux\"");
     }
     if (n.has("direct_normal_lux") && n["direct_normal_lux"].number() != 0)
-        n["direct_normal_lux"].fail("must be 0: the overcast sky has no sun");
+        n["direct_normal_lux"].fail(
+            "must be 0: the sun's beam is not built yet (the sky's diffuse light alone)");
     if (n.has("ground_reflectance"))
         s.ground_reflectance = n["ground_reflectance"].number_in(0, 1, true, "0 to below 1");
     return s;
@@ -833,8 +884,8 @@ Scene read_scene_text(const std::string& text, const std::string& file) {
             top["maintenance_factor"].fail("must be greater than 0");
         for (Luminaire& l : scene.luminaires) l.scale *= scene.maintenance_factor;
     }
-    if (top.has("site")) read_site(top["site"]);
-    if (top.has("sky")) scene.sky = read_sky(top["sky"]);
+    const Site site = top.has("site") ? read_site(top["site"]) : Site{};
+    if (top.has("sky")) scene.sky = read_sky(top["sky"], site, top.has("site"));
     if (top.has("settings")) read_settings(top["settings"], scene.settings);
     scene.resolve_emission();
     scene_warnings(scene, top.has("units") ? top["units"].string() : std::string("m"));

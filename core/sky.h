@@ -1,29 +1,55 @@
 // The sky as a light source (issue 18, daylight; interface.md "Daylight").
-// Built so far: the CIE standard overcast sky (Moon & Spencer 1942, adopted
-// by the CIE in 1955; ISO 15469 / CIE S 011 keeps it as a separate formula),
-// whose luminance at zenith angle theta is
-//     L(theta) = L_z (1 + 2 cos theta) / 3,
-// and whose unobstructed horizontal illuminance is
-//     E_h = integral L cos dw = (7 pi / 9) L_z,
-// so that L_z = 9 E_h / (7 pi) for a given diffuse horizontal illuminance.
-// Below the horizon lies a uniform Lambertian ground of reflectance rho_g lit
-// by the unobstructed sky: L_ground = rho_g E_h / pi.
-// The daylight factor is the illuminance at a point as a percentage of E_h
-// (CIE 171:2006, 5.9). Scenes are z-up (interface.md: +z is the zenith).
-// Light is white: a luminance of L cd/m^2 is L / 179 W/(m^2 sr) per channel.
+//
+// The CIE standard overcast sky (Moon & Spencer 1942, adopted by the CIE in
+// 1955; ISO 15469 / CIE S 011 keeps it as a separate formula), whose
+// luminance at zenith angle Z is
+//     L(Z) = L_z (1 + 2 cos Z) / 3,
+// and whose unobstructed horizontal illuminance is E_h = (7 pi / 9) L_z.
+//
+// The CIE standard general sky (ISO 15469:2004 / CIE S 011/E:2003): 15
+// types, from overcast to cloudless, each a gradation function of the zenith
+// angle Z and an indicatrix function of the angle chi from the sun,
+//     phi(Z) = 1 + a exp(b / cos Z),  phi(pi/2) = 1,
+//     f(chi) = 1 + c (exp(d chi) - exp(d pi / 2)) + e cos^2 chi,
+//     L / L_z = f(chi) phi(Z) / (f(Z_s) phi(0)),
+// with (a, b) one of six gradation groups and (c, d, e) one of six
+// indicatrix groups (Darula & Kittler 2002); type 12 is the CIE standard
+// clear sky. L_z follows from the given diffuse horizontal illuminance by
+// integrating the distribution over the hemisphere.
+//
+// Below the horizon lies a uniform Lambertian ground of reflectance rho_g
+// lit by the unobstructed sky: L_ground = rho_g E_h / pi. The daylight factor
+// is the illuminance at a point as a percentage of E_h (CIE 171:2006, 5.9).
+// Scenes are z-up: +z is the zenith. Light is white: a luminance of L cd/m^2
+// is L / 179 W/(m^2 sr) per channel.
 #pragma once
 #include <string>
 
 #include "core/photometry.h"
+#include "core/solar_position.h"
 #include "core/vec.h"
 
 namespace radsim {
 
 struct SkySettings {
-    std::string type = "cie-overcast";
+    std::string type = "cie-overcast";      // or "cie-clear", "cie-15:N"
+    int general_type = 0;                   // 1..15 for the general sky; 0 the overcast formula
     double diffuse_horizontal_lux = 10000;  // E_h of the unobstructed sky
     double ground_reflectance = 0.2;
+    // Where the sun stands (general types whose indicatrix depends on it),
+    // from the site, date and time.
+    bool has_sun = false;
+    SunPosition sun;
+    Site site;
 };
+
+// The (a, b, c, d, e) of general sky type 1..15.
+struct GeneralSkyParameters {
+    double a, b, c, d, e;
+};
+GeneralSkyParameters general_sky_parameters(int type);
+// Types whose indicatrix is 1 everywhere (1, 3, 5): they need no sun.
+bool general_sky_needs_sun(int type);
 
 class Sky {
   public:
@@ -37,9 +63,16 @@ class Sky {
     double zenith_cd_m2() const { return zenith_; }
     // The unobstructed sky's horizontal illuminance, lux (E_h).
     double horizontal_lux() const { return s_.diffuse_horizontal_lux; }
+    // The unit vector towards the sun in scene coordinates (general types).
+    const Vec3& sun_direction() const { return sun_; }
 
   private:
+    // L / L_z above the horizon, unit `d` with d.z > 0.
+    double relative(const Vec3& d) const;
     SkySettings s_;
+    GeneralSkyParameters p_{};
+    Vec3 sun_{0, 0, 1};
+    double norm_ = 1;    // f(Z_s) phi(0)
     double zenith_ = 0;  // L_z, cd/m^2
     double ground_ = 0;  // L_ground, cd/m^2
 };

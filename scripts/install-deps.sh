@@ -6,7 +6,7 @@ set -euo pipefail
 pkgs=(build-essential cmake ninja-build ccache pkg-config
       libcgal-dev libgmp-dev libmpfr-dev libembree-dev libopenmesh-dev libeigen3-dev
       libvtk9-dev libgtest-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
-      libtinyobjloader-dev libtbb-dev xvfb xauth clang-format)
+      libtinyobjloader-dev libtbb-dev libnova-dev xvfb xauth clang-format)
 
 missing=()
 for p in "${pkgs[@]}"; do

@@ -61,6 +61,78 @@ TEST(Sky, TheOvercastSkyIntegratesToItsHorizontalIlluminance) {
     EXPECT_NEAR(to_photometric(sky.radiance({0.3, 0.1, -1})), 0.3 * 12345 / kPi, 1e-9);
 }
 
+// Every general sky type (ISO 15469) integrates to the diffuse horizontal
+// illuminance it was given (a finer quadrature than the constructor's), is
+// L_z at the zenith, and is brightest towards the sun where its indicatrix
+// peaks there; types 1, 3 and 5 do not depend on the sun at all.
+TEST(Sky, GeneralSkiesIntegrateToTheirHorizontalIlluminance) {
+    for (int type = 1; type <= 15; ++type) {
+        SkySettings ss;
+        ss.type = "cie-15:" + std::to_string(type);
+        ss.general_type = type;
+        ss.diffuse_horizontal_lux = 20000;
+        ss.has_sun = true;
+        ss.sun = {35.0, 135.0};  // altitude, azimuth (south-east)
+        const Sky sky(ss);
+        const int nt = 400, np = 1600;
+        double e = 0;
+        for (int i = 0; i < nt; ++i)
+            for (int j = 0; j < np; ++j) {
+                const double t = (i + 0.5) * (kPi / 2) / nt, ph = (j + 0.5) * 2 * kPi / np;
+                const Vec3 d{std::sin(t) * std::cos(ph), std::sin(t) * std::sin(ph), std::cos(t)};
+                e += to_photometric(sky.radiance(d)) * std::cos(t) * std::sin(t) * (kPi / 2 / nt) *
+                     (2 * kPi / np);
+            }
+        EXPECT_NEAR(e, 20000, 2e-4 * 20000) << "type " << type;
+        EXPECT_NEAR(to_photometric(sky.radiance({0, 0, 1})), sky.zenith_cd_m2(),
+                    1e-9 * sky.zenith_cd_m2())
+            << "type " << type;
+        const Vec3 sun = sky.sun_direction();
+        EXPECT_NEAR(sun.z, std::sin(35 * kPi / 180), 1e-12);
+        EXPECT_GT(sun.x, 0);                     // east is +x with north along +y
+        EXPECT_LT(sun.y, 0);                     // south
+        const Vec3 away{-sun.x, -sun.y, sun.z};  // the same altitude, opposite azimuth
+        const double l_sun = to_photometric(sky.radiance(sun)),
+                     l_away = to_photometric(sky.radiance(away));
+        if (general_sky_needs_sun(type))
+            EXPECT_GT(l_sun, 1.5 * l_away) << "type " << type;
+        else
+            EXPECT_NEAR(l_sun, l_away, 1e-9 * l_sun) << "type " << type;
+    }
+    // Type 12, the CIE standard clear sky, with the sun at 35 degrees: the
+    // horizon opposite the sun is darker than the zenith, the circumsolar
+    // sky many times brighter.
+    SkySettings clear;
+    clear.general_type = 12;
+    clear.has_sun = true;
+    clear.sun = {35.0, 180.0};
+    const Sky c(clear);
+    EXPECT_GT(to_photometric(c.radiance(c.sun_direction())), 5 * c.zenith_cd_m2());
+}
+
+// The sun over Karlsruhe (49.0 N, 8.4 E, UTC+1) by libnova: at the June
+// solstice it culminates at 90 - 49.0 + 23.44 degrees, due south, at about
+// 12:28 local time (12:00 UTC less 8.4 degrees of longitude, 34 min, plus
+// the equation of time's 2 min, plus the zone's hour); at 07:00 it stands in
+// the east. At the equinox the equation of time is 7.5 min: noon at 12:34.
+TEST(Sky, TheSunStandsWhereTheAlmanacSays) {
+    Site ka;
+    ka.latitude = 49.0;
+    ka.longitude = 8.4;
+    ka.timezone = 1;
+    const SunPosition noon = solar_position(ka, {2026, 6, 21, 12, 28, 0});
+    EXPECT_NEAR(noon.altitude_deg, 90 - 49.0 + 23.44, 0.1);
+    EXPECT_NEAR(noon.azimuth_deg, 180, 1.0);
+    const SunPosition morning = solar_position(ka, {2026, 6, 21, 7, 0, 0});
+    EXPECT_GT(morning.azimuth_deg, 60);
+    EXPECT_LT(morning.azimuth_deg, 100);
+    EXPECT_GT(morning.altitude_deg, 10);
+    // The equinox: the noon altitude is the colatitude, within the day's
+    // change of declination.
+    const SunPosition equinox = solar_position(ka, {2026, 3, 20, 12, 34, 0});
+    EXPECT_NEAR(equinox.altitude_deg, 90 - 49.0, 0.5);
+}
+
 // Nothing in the way: a point facing up reads E_h (daylight factor 100%), one
 // facing sideways the vertical closed form E_h ((pi/6 + 4/9) / (7 pi / 9) +
 // rho_g / 2) (half of the sky's gradation and half of the ground), and the
@@ -94,7 +166,14 @@ TEST(Daylight, AnUnobstructedPointReadsTheSkyAndTheGround) {
 // (independent: it follows paths out of the opening to the sky), at points
 // near and far from the opening and on a wall.
 TEST(Daylight, ARoomLitThroughAWindowAgreesWithPathTracing) {
-    const Scene s = read_scene_text(R"({"radsim": 1, "name": "window-room",
+    // Under the overcast sky, and under the clear sky with the sun in front of
+    // the opening (it faces south: -y, north being +y) and high at noon.
+    const char* const skies[] = {
+        R"("sky": {"type": "cie-overcast", "diffuse_horizontal_lux": 10000, "ground_reflectance": 0.2})",
+        R"("site": {"latitude": 49, "longitude": 8.4, "timezone": 1},
+      "sky": {"type": "cie-clear", "date": "2026-06-21", "time": "12:28", "diffuse_horizontal_lux": 15000})"};
+    for (const char* sky : skies) {
+        const Scene s = read_scene_text(std::string(R"({"radsim": 1, "name": "window-room",
       "materials": {"grey": {"reflectance": 0.5}, "floor": {"reflectance": 0.3}},
       "surfaces": [
         {"polygon": [[0,0,0],[4,0,0],[4,4,0],[0,4,0]], "material": "floor"},
@@ -106,28 +185,29 @@ TEST(Daylight, ARoomLitThroughAWindowAgreesWithPathTracing) {
         {"polygon": [[0,0,2.1],[0,0,3],[4,0,3],[4,0,2.1]], "material": "grey"},
         {"polygon": [[0,0,0.9],[0,0,2.1],[1,0,2.1],[1,0,0.9]], "material": "grey"},
         {"polygon": [[3,0,0.9],[3,0,2.1],[4,0,2.1],[4,0,0.9]], "material": "grey"}],
-      "sky": {"type": "cie-overcast", "diffuse_horizontal_lux": 10000, "ground_reflectance": 0.2},
+      )") + sky + R"(,
       "sensors": [{"name": "p", "points": [[2, 1, 0.8, 0, 0, 1], [2, 3.5, 0.8, 0, 0, 1],
                                            [0.01, 2, 1.5, 1, 0, 0]]}],
       "settings": {"max_patch_area": 0.1}})",
-                                    "window.json");
-    RunResult r;
-    solve(s, r);
-    EXPECT_LT(r.energy.rel_error, 1e-6);
-    EXPECT_GT(r.energy.escaped, 0.0);  // light reflected back out of the opening
-    RenderOptions ro;
-    ro.sky = r.sky.get();
-    for (size_t k = 0; k < s.sensor_sets[0].points.size(); ++k) {
-        const SensorPoint& p = s.sensor_sets[0].points[k];
-        double var = 0;
-        const int n = 200000;
-        const double y = luminance_y(path_traced_irradiance(*r.geometry, p.position, p.normal, n,
-                                                            11 + k, ro, nullptr, &var));
-        const double se = std::sqrt(var / n), got = luminance_y(r.sensors[0][k].total());
-        std::printf("point %zu: solve %.5g lx, path %.5g +- %.2g (%.2f%%)\n", k,
-                    got * kLuminousEfficacy, y * kLuminousEfficacy, se * kLuminousEfficacy,
-                    100 * (got - y) / y);
-        EXPECT_NEAR(got, y, 3 * se + 0.015 * y) << "point " << k;
+                                        "window.json");
+        RunResult r;
+        solve(s, r);
+        EXPECT_LT(r.energy.rel_error, 1e-6);
+        EXPECT_GT(r.energy.escaped, 0.0);  // light reflected back out of the opening
+        RenderOptions ro;
+        ro.sky = r.sky.get();
+        for (size_t k = 0; k < s.sensor_sets[0].points.size(); ++k) {
+            const SensorPoint& p = s.sensor_sets[0].points[k];
+            double var = 0;
+            const int n = 200000;
+            const double y = luminance_y(path_traced_irradiance(*r.geometry, p.position, p.normal,
+                                                                n, 11 + k, ro, nullptr, &var));
+            const double se = std::sqrt(var / n), got = luminance_y(r.sensors[0][k].total());
+            std::printf("point %zu: solve %.5g lx, path %.5g +- %.2g (%.2f%%)\n", k,
+                        got * kLuminousEfficacy, y * kLuminousEfficacy, se * kLuminousEfficacy,
+                        100 * (got - y) / y);
+            EXPECT_NEAR(got, y, 3 * se + 0.015 * y) << "point " << k;
+        }
     }
 }
 
@@ -138,12 +218,27 @@ TEST(Daylight, SkyKeysAreCheckedAndWhatIsNotBuiltIsRefused) {
         const char* expect;
     };
     const Case cases[] = {
-        {R"("sky": {"type": "cie-clear"})", "room.json: sky.type: 'cie-clear' is not built yet"},
-        {R"("sky": {"type": "cie-15:7"})", "room.json: sky.type: 'cie-15:7' is not built yet"},
+        {R"("sky": {"type": "cie-clear"})",
+         "room.json: sky: type 'cie-clear' needs the sun's position: give \"date\""},
+        {R"("sky": {"type": "cie-15:7", "date": "2026-06-21", "time": "12:00",
+                    "diffuse_horizontal_lux": 20000})",
+         "room.json: sky: type 'cie-15:7' needs the sun's position"},
+        {R"("sky": {"type": "cie-15:16"})", "room.json: sky.type: 'cie-15:16' is not a sky"},
+        {R"("sky": {"type": "cie-15:+3"})", "room.json: sky.type: 'cie-15:+3' is not a sky"},
         {R"("sky": {"type": "blue"})", "room.json: sky.type: 'blue' is not a sky"},
+        {R"("site": {"latitude": 49, "longitude": 8.4, "timezone": 1},
+            "sky": {"type": "cie-clear", "date": "2026-06-21", "time": "23:00",
+                    "diffuse_horizontal_lux": 20000})",
+         "room.json: sky.time: the sun is below the horizon then"},
+        {R"("sky": {"date": "2026-13-01", "time": "12:00", "diffuse_horizontal_lux": 1})",
+         "room.json: sky.date: '2026-13-01' is not a date"},
+        {R"("sky": {"date": "2026-06-21", "time": "12h", "diffuse_horizontal_lux": 1})",
+         "room.json: sky.time: '12h' is not a time"},
+        {R"("sky": {"date": "2026-06-21"})", "room.json: sky: \"date\" without \"time\""},
         {R"("sky": {"ground_reflectance": 1})",
          "room.json: sky.ground_reflectance: 1 is out of range"},
-        {R"("sky": {"direct_normal_lux": 5000})", "room.json: sky.direct_normal_lux: must be 0"},
+        {R"("sky": {"direct_normal_lux": 5000})",
+         "room.json: sky.direct_normal_lux: must be 0: the sun's beam is not built yet"},
         {R"("sky": {"date": "2026-06-21", "time": "12:00"})",
          "room.json: sky: the sky's brightness from its date and time is not built yet"},
         {R"("sky": {"diffuse_horizontal_lux": -5})",
