@@ -38,6 +38,43 @@ int most_counted(const std::vector<std::pair<int, uint32_t>>& counts) {
     return best;
 }
 
+// What the first gather round saw: most of it the backs of surfaces makes
+// the point `inside` (rays into the open sky decide nothing: an open
+// scene's points see it).
+void record_first_round(SensorReading& r, size_t rays, size_t hits, size_t backs,
+                        const std::vector<std::pair<int, uint32_t>>& back_materials) {
+    r.inside = 2 * backs > hits && 4 * hits >= rays;
+    r.first_rays = uint32_t(rays);
+    r.first_hits = uint32_t(hits);
+    r.first_backs = uint32_t(backs);
+    r.back_material = most_counted(back_materials);
+}
+
+// Exact for piecewise-constant radiosity: E = sum_j B_j F_{dA -> j}. No near
+// field here: with its one light sample per hit it cost this sum its
+// exactness (furnace sensors 2.0 -> 1.988), and nothing occludes the light
+// in a convex room.
+Rgb exact_reflected(const PatchMesh& m, const std::vector<Rgb>& reflected, const Vec3& x,
+                    const Vec3& n) {
+    Rgb e(0.0);
+    for (size_t j = 0; j < m.size(); ++j) {
+        if (reflected[j].is_zero()) continue;
+        const Vec3 tri[3] = {m.vertex(uint32_t(j), 0), m.vertex(uint32_t(j), 1),
+                             m.vertex(uint32_t(j), 2)};
+        e += reflected[j] * point_to_polygon_factor(x, n, tri, 3);
+    }
+    return e;
+}
+
+// The gather's rays of `samples`, cosine-distributed about n from p.
+void cosine_rays(const std::vector<StratifiedGather::Sample>& samples, const Vec3& p, const Vec3& n,
+                 double tnear, std::vector<Ray>& rv) {
+    rv.resize(samples.size());
+    for (size_t g = 0; g < samples.size(); ++g)
+        rv[g] = Ray{p, to_world(sample_cosine_hemisphere(samples[g].u1, samples[g].u2), n), tnear,
+                    HUGE_VAL};
+}
+
 }  // namespace
 
 void attribute_back_faces(std::vector<std::vector<SensorReading>>& readings,
@@ -128,16 +165,7 @@ std::vector<std::vector<SensorReading>> compute_sensors(
                     if (B.empty() && !sky) continue;
                     Rgb ind(0.0);
                     if (!sky && geo.sees_all_unoccluded(p)) {
-                        // Exact for piecewise-constant radiosity: E = sum_j B_j F_{dA -> j}. No
-                        // near field here: with its one light sample per hit it cost this sum its
-                        // exactness (furnace sensors 2.0 -> 1.988), and nothing occludes the light
-                        // in a convex room.
-                        for (size_t j = 0; j < m.size(); ++j) {
-                            if (reflected[j].is_zero()) continue;
-                            const Vec3 tri[3] = {m.vertex(uint32_t(j), 0), m.vertex(uint32_t(j), 1),
-                                                 m.vertex(uint32_t(j), 2)};
-                            ind += reflected[j] * point_to_polygon_factor(x, n, tri, 3);
-                        }
+                        ind = exact_reflected(m, reflected, x, n);
                     } else {
                         // Cosine-weighted gather, E = pi * mean(L) = mean(B) over pdf cos/pi,
                         // by adaptive stratified sampling (stratified_gather.h): a first round of
@@ -157,14 +185,8 @@ std::vector<std::vector<SensorReading>> compute_sensors(
                         bool first_round = true;
                         back_materials.clear();  // (material, back hits) of the first round
                         while (!samples.empty()) {
-                            rv.resize(samples.size());
+                            cosine_rays(samples, p, n, geo.point_epsilon(), rv);
                             hv.resize(samples.size());
-                            for (size_t g = 0; g < samples.size(); ++g)
-                                rv[g] = Ray{
-                                    p,
-                                    to_world(sample_cosine_hemisphere(samples[g].u1, samples[g].u2),
-                                             n),
-                                    geo.point_epsilon(), HUGE_VAL};
                             geo.tracer().intersect_batch(rv.data(), rv.size(), hv.data(), true);
                             for (size_t g = 0; g < samples.size(); ++g) {
                                 const int j = geo.classify(rv[g], hv[g]);
@@ -184,15 +206,8 @@ std::vector<std::vector<SensorReading>> compute_sensors(
                                 gather.add(samples[g].stratum, v, luminance_y(v));
                             }
                             gather.end_round();
-                            // Most of what it sees is the backs of surfaces (rays into the
-                            // open sky decide nothing: an open scene's points see it).
-                            if (first_round) {
-                                out_k.inside = 2 * backs > hits && 4 * hits >= first;
-                                out_k.first_rays = uint32_t(first);
-                                out_k.first_hits = uint32_t(hits);
-                                out_k.first_backs = uint32_t(backs);
-                                out_k.back_material = most_counted(back_materials);
-                            }
+                            if (first_round)
+                                record_first_round(out_k, first, hits, backs, back_materials);
                             first_round = false;
                             samples.clear();
                             const int round = opt.gather_rays;
