@@ -127,6 +127,10 @@ void read_date_time(const Node& date, const Node& time, LocalTime& t) {
     if (std::sscanf(d.c_str(), "%4d-%2d-%2d%n", &y, &mo, &dd, &n) != 3 || size_t(n) != d.size() ||
         d.size() != 10 || mo < 1 || mo > 12 || dd < 1 || dd > 31 || y < 1800 || y > 2200)
         date.fail("'" + d + "' is not a date YYYY-MM-DD (1800 to 2200)");
+    static const int kDays[12] = {31, 29, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
+    const bool leap = (y % 4 == 0 && y % 100 != 0) || y % 400 == 0;
+    if (dd > kDays[mo - 1] || (mo == 2 && dd == 29 && !leap))
+        date.fail("'" + d + "': that month has no day " + std::to_string(dd));
     n = 0;
     const int got = std::sscanf(h.c_str(), "%2d:%2d%n", &hh, &mi, &n);
     size_t used = size_t(n);
