@@ -489,6 +489,8 @@ nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_loa
                      {"balance_rel_error", r.energy.rel_error},
                      {"escaped_by_rays_W", r.energy.escaped_rays},
                      {"excess_W", r.energy.excess}};
+    // Light that crossed clear glass (counted once: the pane took it first).
+    if (scene.glazed()) rep["energy"]["transmitted_W"] = r.energy.transmitted;
     if (!scene.luminaires.empty()) {
         // The luminaires and their first shot (W, grey): emitted = front +
         // back + escaped, with the quadrature's excess over a luminaire's
@@ -497,6 +499,7 @@ nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_loa
         ls.emitted -= r.sky_shot.emitted;
         ls.front -= r.sky_shot.front;
         ls.back -= r.sky_shot.back;
+        ls.transmitted -= r.sky_shot.transmitted;
         nlohmann::json list = nlohmann::json::array();
         for (const Luminaire& l : scene.luminaires)
             list.push_back({{"name", l.name}, {"lumens", l.lumens()}});
@@ -511,6 +514,7 @@ nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_loa
                                {"escaped_by_rays_W", ls.escaped_rays},
                                {"excess_W", ls.excess}}},
                              {"list", list}};
+        if (scene.glazed()) rep["luminaires"]["first_shot"]["transmitted_W"] = ls.transmitted;
     }
     if (scene.sky) {
         // The sky and its first shot (W, grey): the light that lands on the
@@ -530,6 +534,7 @@ nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_loa
                        {{"landed_W", r.sky_shot.emitted},
                         {"front_W", r.sky_shot.front},
                         {"back_W", r.sky_shot.back}}}};
+        if (scene.glazed()) rep["sky"]["first_shot"]["transmitted_W"] = r.sky_shot.transmitted;
     }
     nlohmann::json tim;
     tim["load"] = t_load;
@@ -650,6 +655,8 @@ void print_summary(const Scene& scene, const RunResult& r, const nlohmann::json&
                 r.solution.converged ? "" : " (NOT converged)");
     std::printf("  energy: emitted %.6g W, absorbed %.6g W, escaped %.6g W, balance error %.1e\n",
                 r.energy.emitted, r.energy.absorbed, r.energy.escaped, r.energy.rel_error);
+    if (scene.glazed())
+        std::printf("  glazing: %.6g W crossed clear glass\n", r.energy.transmitted);
     if (!r.hierarchical && r.patch_size.from_scene) {
         char why[96];
         if (r.patch_size.budget)

@@ -22,6 +22,9 @@ struct PatchMesh {
     std::vector<Vec3> centroid, normal;
     std::vector<double> area;
     std::vector<Rgb> reflectance, exitance;  // exitance: emitted W/m²
+    // Clear glazing's normal transmittance (core/glazing.h), per patch; empty
+    // when nothing transmits (then every patch is opaque).
+    std::vector<Rgb> transmittance;
     std::vector<int> material;
     std::vector<int> region;       // planar region id (coplanar, same material)
     std::vector<int> twin;         // back-side patch of a two-sided triangle, or -1
@@ -37,6 +40,8 @@ struct PatchMesh {
     std::vector<std::vector<std::vector<Vec3>>> region_rings;
 
     size_t size() const { return area.size(); }
+    bool glazed() const { return !transmittance.empty(); }
+    bool clear(size_t patch) const { return glazed() && !transmittance[patch].is_zero(); }
     Vec3 vertex(uint32_t patch, int k) const { return positions[tri[3 * patch + k]]; }
     double total_area() const;
     // Patch that a ray hitting geometry triangle k reaches, given which side it hit; -1 for the

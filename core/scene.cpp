@@ -129,4 +129,10 @@ void Scene::resolve_emission() {
     }
 }
 
+bool Scene::glazed() const {
+    for (const Material& m : materials)
+        if (m.transmits()) return true;
+    return false;
+}
+
 }  // namespace radsim

@@ -23,6 +23,12 @@ struct Material {
     // every scene surface item or OBJ group, or OBJ face outside a group.
     bool per_surface = false;
     bool two_sided = false;
+    // Clear glazing (core/glazing.h): the normal transmittance, each channel
+    // with reflectance + transmittance < 1; zero: opaque. Light crosses it
+    // straight on, by the pane's angular transmittance; a transmitting
+    // material is two-sided.
+    Rgb transmittance;
+    bool transmits() const { return !transmittance.is_zero(); }
     bool emits() const { return !exitance.is_zero() || (flux && !flux->is_zero()); }
 };
 
@@ -100,6 +106,7 @@ class Scene {
     // Turns flux emission into exitance by the total area of the polygons that use it.
     void resolve_emission();
     double total_area() const;
+    bool glazed() const;  // some material transmits (clear glazing)
 
     std::vector<Material> materials;
     std::vector<InputPolygon> polygons;

@@ -217,8 +217,38 @@ Rgb read_rgb(const Node& n, double lo, double hi, bool hi_open, const char* allo
                n.at(2).number_in(lo, hi, hi_open, allowed));
 }
 
+// "transmittance" and "glazing" (interface.md, "Transmission"): clear glass
+// of that normal transmittance; the diffusing kind is refused until built.
+void read_glazing(const Node& n, Material& m) {
+    if (n.has("glazing")) {
+        Node g = n["glazing"];
+        if (!g.j.is_string() || (g.j != "clear" && g.j != "diffuse"))
+            g.fail("must be \"clear\" or \"diffuse\", got " + g.describe());
+        if (g.j == "diffuse")
+            g.fail(
+                "diffuse glazing is not built yet: give \"clear\" (a diffusing pane "
+                "can be modelled as an opaque emitter for now)");
+        if (!n.has("transmittance")) g.fail("needs a transmittance");
+    }
+    if (!n.has("transmittance")) return;
+    Node t = n["transmittance"];
+    m.transmittance = read_rgb(t, 0, 1, true, "0 to below 1");
+    static const char* const kChannel[3] = {"red", "green", "blue"};
+    const bool grey = m.reflectance.r == m.reflectance.g && m.reflectance.g == m.reflectance.b &&
+                      m.transmittance.r == m.transmittance.g &&
+                      m.transmittance.g == m.transmittance.b;
+    for (int c = 0; c < 3; ++c)
+        if (!(m.reflectance[c] + m.transmittance[c] < 1))
+            t.fail("reflectance + transmittance is " +
+                   Node::fmt(m.reflectance[c] + m.transmittance[c]) +
+                   (grey ? std::string() : std::string(" in ") + kChannel[c]) +
+                   ", not below 1 (the pane would create light)");
+    if (m.transmits()) m.two_sided = true;
+}
+
 Material read_material(const Node& n, const std::string& name) {
-    n.expect_object({"reflectance", "emission", "two_sided", "comment"});
+    n.expect_object(
+        {"reflectance", "emission", "two_sided", "transmittance", "glazing", "comment"});
     Material m;
     m.name = name;
     if (n.has("reflectance")) {
@@ -238,6 +268,7 @@ Material read_material(const Node& n, const std::string& name) {
             r.fail("must be a number or an array of 3 numbers, got " + r.describe());
     }
     if (n.has("two_sided")) m.two_sided = n["two_sided"].boolean();
+    read_glazing(n, m);
     if (n.has("emission")) {
         Node e = n["emission"];
         e.expect_object({"radiance", "exitance", "flux", "lumens", "per_surface"});

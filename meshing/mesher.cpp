@@ -427,6 +427,8 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
     const auto covers = find_covers(scene, regions, boxes, tree, tol);
     PatchMesh m;
     m.region_rings.resize(regions.size());
+    const bool glazed = std::any_of(scene.materials.begin(), scene.materials.end(),
+                                    [](const Material& mat) { return mat.transmits(); });
     progress_begin("meshing", regions.size(), "regions");
     for (size_t ri = 0; ri < regions.size(); ++ri) {
         check_stop();
@@ -503,6 +505,7 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
                 m.area.push_back(area);
                 m.reflectance.push_back(mat.reflectance);
                 m.exitance.push_back(mat.exitance);
+                if (glazed) m.transmittance.push_back(mat.transmittance);
                 m.material.push_back(r.material);
                 m.region.push_back(int(ri));
                 m.is_twin.push_back(uint8_t(side));

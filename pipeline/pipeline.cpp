@@ -67,11 +67,15 @@ void run_sensors(const Scene& scene, const RunOptions& opt, RunResult& r) {
 }
 // What only the uniform mesh with its stored matrix does with luminaires so
 // far: anything else is refused rather than answered without their light.
+// Clear glazing likewise: those paths would treat the panes as opaque.
 void refuse_luminaires(const Scene& scene, const RunOptions& opt) {
-    if (scene.luminaires.empty() && !scene.sky) return;
-    const std::string who = scene.luminaires.empty() ? "sky is" : "luminaires are";
+    const bool glazed = scene.glazed();
+    if (scene.luminaires.empty() && !scene.sky && !glazed) return;
+    const std::string who = !scene.luminaires.empty() ? "luminaires are not yet lit"
+                            : scene.sky               ? "sky is not yet lit"
+                                                      : "glazing is not yet crossed by light";
     auto refuse = [&](const std::string& what) {
-        throw InputError("radsim: the scene's " + who + " not yet lit with " + what +
+        throw InputError("radsim: the scene's " + who + " with " + what +
                          ": solve without it (the uniform mesh and its stored form factors)");
     };
     if (opt.settings.hierarchical) refuse("--mesh hierarchical");
@@ -89,7 +93,8 @@ void add_luminaire_shot(EnergyBalance& eb, const PatchMesh& m, const LuminaireSh
     for (size_t i = 0; i < m.size(); ++i)
         reflected += m.area[i] * (m.reflectance[i] * shot.irradiance[i]).sum() / 3;
     eb.emitted += shot.emitted - reflected;
-    eb.absorbed += shot.front - reflected + shot.back;
+    eb.absorbed += shot.front - shot.transmitted - reflected + shot.back;
+    eb.transmitted += shot.transmitted;
     eb.escaped += shot.escaped;
     eb.escaped_rays += shot.escaped_rays;
     eb.rel_error =
@@ -276,12 +281,14 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
         refuse_without_matrix(
             opt,
             fits ? "" : mb(need) + " MB over the memory limit of " + mb(opt.memory_limit) + " MB");
-        if (!scene.luminaires.empty() || scene.sky)
-            throw LimitError(
-                "the form-factor matrix would need " + mb(need) + " MB, over the memory limit of " +
-                mb(opt.memory_limit) + " MB, and the " +
-                std::string(scene.luminaires.empty() ? "sky needs" : "luminaires need") +
-                " it: raise --memory-limit or --max-patch-area");
+        if (!scene.luminaires.empty() || scene.sky || scene.glazed())
+            throw LimitError("the form-factor matrix would need " + mb(need) +
+                             " MB, over the memory limit of " + mb(opt.memory_limit) +
+                             " MB, and the " +
+                             std::string(!scene.luminaires.empty() ? "luminaires need"
+                                         : scene.sky               ? "sky needs"
+                                                                   : "glazing needs") +
+                             " it: raise --memory-limit or --max-patch-area");
         // The matrix would not fit (or was not wanted): shoot with rows computed on demand.
         r.matrix_free = true;
         MatrixFreeOptions mf;

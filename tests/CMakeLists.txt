@@ -37,6 +37,7 @@ radsim_test(test_ies_reader test_ies_reader.cpp)
 radsim_test(test_ldt_reader test_ldt_reader.cpp)
 radsim_test(test_luminaires test_luminaires.cpp)
 radsim_test(test_daylight test_daylight.cpp)
+radsim_test(test_glazing test_glazing.cpp)
 # Tests that open X connections run one at a time: two OpenGL clients at once
 # on one Xvfb have failed under AddressSanitizer.
 radsim_test(test_pipeline test_pipeline.cpp)

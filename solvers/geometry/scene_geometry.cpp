@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 
+#include "core/glazing.h"
 #include "core/sampling.h"
 #include "solvers/geometry/shaft.h"
 
@@ -49,8 +50,15 @@ SceneGeometry::SceneGeometry(const PatchMesh& mesh, bool brute_force) : mesh_(me
         planes_.push_back({n, dot(n, c)});
     }
     if (!convex_) planes_.clear();
+    // A pane of clear glass is no certain occluder: it gets none.
+    std::vector<uint8_t> clear_region(mesh.region_rings.size(), 0);
+    for (size_t p = 0; p < mesh.size() && mesh.glazed(); ++p)
+        if (mesh.clear(p) && size_t(mesh.region[p]) < clear_region.size())
+            clear_region[size_t(mesh.region[p])] = 1;
     occluders_.reserve(mesh.region_rings.size());
-    for (const auto& rings : mesh.region_rings) occluders_.emplace_back(rings);
+    for (size_t r = 0; r < mesh.region_rings.size(); ++r)
+        occluders_.emplace_back(clear_region[r] ? std::vector<std::vector<Vec3>>{}
+                                                : mesh.region_rings[r]);
 }
 
 bool SceneGeometry::sees_all_unoccluded(const Vec3& p) const {
@@ -100,6 +108,22 @@ Vec3 SceneGeometry::sensor_origin(const Vec3& p, const Vec3& n) const {
     Hit h = tracer_->intersect(back);
     if (h.hit() && dot(n, mesh_.normal[mesh_.geom_patch[h.prim]]) > 0) return p + n * eps_;
     return p;
+}
+
+Rgb SceneGeometry::transmission(int patch, const Vec3& d) const {
+    const double c = dot(d, mesh_.normal[size_t(patch)]) / length(d);
+    return clear_glass_transmittance(mesh_.transmittance[size_t(patch)], c);
+}
+
+Rgb SceneGeometry::segment_transmittance(const Ray& r, bool* crossed) const {
+    if (crossed) *crossed = false;
+    if (!tracer_->occluded(r)) return Rgb(1.0);
+    if (!glazed()) return Rgb(0.0);
+    Rgb w(1.0);
+    bool any = false;
+    const int id = trace_glazed(r, nullptr, w, [&](int, const Hit&, const Rgb&) { any = true; });
+    if (crossed) *crossed = any && id == kMiss;
+    return id == kMiss ? w : Rgb(0.0);
 }
 
 Vec3 SceneGeometry::sample_point(int patch, double u1, double u2) const {

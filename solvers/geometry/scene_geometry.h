@@ -61,6 +61,44 @@ class SceneGeometry {
     Vec3 offset(const Vec3& p, int patch) const { return p + mesh_.normal[patch] * eps_; }
     Vec3 sample_point(int patch, double u1, double u2) const;
 
+    // Clear glazing (core/glazing.h, PatchMesh::transmittance): light crosses a
+    // pane straight on, by its transmittance at the angle it meets it.
+    bool glazed() const { return mesh_.glazed(); }
+    // The transmittance of pane `patch` (either side) for direction d.
+    Rgb transmission(int patch, const Vec3& d) const;
+    // The same ray from just beyond its hit h: the next float above h.t, so
+    // that Embree does not return that triangle again, and a surface the pane
+    // meets (the floor under a partition) is still found where the ray
+    // reaches the joint (a step of epsilon() would step over it).
+    Ray beyond(const Ray& r, const Hit& h) const {
+        Ray b = r;
+        b.tnear = double(std::nextafter(float(h.t), HUGE_VALF));
+        return b;
+    }
+    // A shadow ray's transmittance: 0 where an opaque surface blocks it, else
+    // the product of the panes it crosses (occluded() where nothing is glazed);
+    // *crossed tells whether it crossed any.
+    Rgb segment_transmittance(const Ray& r, bool* crossed = nullptr) const;
+    // trace() on through clear glass: for each pane met, visit(id, hit, w)
+    // with the weight w of the light before it; returns what the ray meets
+    // beyond the panes (kMiss, kBack or a patch) in *hit, with `weight`
+    // multiplied by their transmittances. At most kMaxPanes are crossed.
+    static constexpr int kMaxPanes = 16;
+    template <class Visit>
+    int trace_glazed(Ray r, Hit* hit, Rgb& weight, Visit&& visit) const {
+        Hit h = tracer_->intersect(r);
+        int id = classify(r, h);
+        for (int k = 0; id >= 0 && mesh_.clear(size_t(id)) && k < kMaxPanes; ++k) {
+            visit(id, h, weight);
+            weight = weight * transmission(id, r.dir);
+            r = beyond(r, h);
+            h = tracer_->intersect(r);
+            id = classify(r, h);
+        }
+        if (hit) *hit = h;
+        return id;
+    }
+
   private:
     const PatchMesh& mesh_;
     std::unique_ptr<RayTracer> tracer_;

@@ -43,23 +43,32 @@ bool really_crosses(const Ray& ray, const Vec3& a, const Vec3& b, const Vec3& c,
 // else light beside a lamp in a ceiling, close to its plane, loses the rays
 // to its near edge). A hit that is neither is looked past. Only blocked rays
 // are looked at again, so the common unblocked case costs one occlusion test.
-bool blocked_short_of(const SceneGeometry& geo, const Ray& ray, int emitter_region) {
-    if (!geo.tracer().occluded(ray)) return false;
+double passed_short_of(const SceneGeometry& geo, const Ray& ray, int emitter_region) {
+    if (!geo.tracer().occluded(ray)) return 1;
     const PatchMesh& m = geo.mesh();
     constexpr int kLookPast = 4;  // false hits come at most one per plane the ray grazes
     Ray r = ray;
-    for (int k = 0; k < kLookPast; ++k) {
+    double pass = 1;
+    for (int looked = 0, panes = 0;;) {
         const Hit h = geo.tracer().intersect(r);
-        if (!h.hit()) return false;
+        if (!h.hit()) return pass;
         const uint32_t p = m.geom_patch[size_t(h.prim)];
         if (m.region[p] != emitter_region && really_crosses(ray, m.vertex(p, 0), m.vertex(p, 1),
-                                                            m.vertex(p, 2), geo.point_epsilon()))
-            return true;
+                                                            m.vertex(p, 2), geo.point_epsilon())) {
+            // A pane of clear glass passes its share at this angle (grey).
+            if (!m.clear(p) || ++panes > SceneGeometry::kMaxPanes) return 0;
+            pass *= geo.transmission(int(p), ray.dir).sum() / 3;
+        } else if (++looked > kLookPast) {
+            return 0;
+        }
         // Past it: the next float above its t, so that Embree does not return it again.
         r.tnear = double(std::nextafter(float(h.t), HUGE_VALF));
-        if (!(r.tnear < r.tfar)) return false;
+        if (!(r.tnear < r.tfar)) return pass;
     }
-    return true;
+}
+
+bool blocked_short_of(const SceneGeometry& geo, const Ray& ray, int emitter_region) {
+    return passed_short_of(geo, ray, emitter_region) == 0;
 }
 
 double visible_fraction(const SceneGeometry& geo, const Vec3& p, const Vec3& n, int e, int rays,
@@ -83,7 +92,7 @@ double visible_fraction(const SceneGeometry& geo, const Vec3& p, const Vec3& n, 
         // The segment from p to just short of the emitter: hits there are the emitter itself.
         double len = std::sqrt(r2);
         Ray ray{p, d, 0, 1 - geo.epsilon() / len};
-        if (!blocked_short_of(geo, ray, m.region[e])) vsum += w;
+        vsum += w * passed_short_of(geo, ray, m.region[e]);
     }
     return wsum > 0 ? vsum / wsum : 1.0;
 }
@@ -119,8 +128,9 @@ double surface_visible_fraction(const SceneGeometry& geo, const EmitterSurface& 
         wsum += w;
         double len = std::sqrt(r2);
         Ray ray{p, d, 0, 1 - geo.epsilon() / len};
-        if (ray.tfar <= 0 || !blocked_short_of(geo, ray, s.region)) {
-            vsum += w;
+        const double pass = ray.tfar <= 0 ? 1.0 : passed_short_of(geo, ray, s.region);
+        if (pass > 0) {
+            vsum += w * pass;
             ++clear;
         } else {
             ++blocked;

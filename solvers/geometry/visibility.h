@@ -16,6 +16,9 @@ namespace radsim {
 // the lamp's edge; a hit counts only where the segment crosses the triangle
 // in double precision.
 bool blocked_short_of(const SceneGeometry& geo, const Ray& ray, int emitter_region);
+// The share of the light that gets through: 0 where it is blocked, else the
+// product of the clear panes' (grey) transmittances it crosses.
+double passed_short_of(const SceneGeometry& geo, const Ray& ray, int emitter_region);
 
 // Irradiance-weighted visible fraction of triangle e seen from (p, n): the
 // ratio estimator sum w V / sum w with w = cos cos / r² at stratified points.

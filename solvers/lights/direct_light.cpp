@@ -232,6 +232,7 @@ void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& 
         const uint64_t gseed = derive_key(seed, gi);
         // Coarse visibility: one ray from each point to a stratified point of the region.
         int blocked = 0, clear = 0;
+        double passed = 0;  // the rays' sum of what got through (clear glass: its transmittance)
         if (!unblocked) {
             // At least 64 coarse rays, cycling over the (visibility) points, before
             // a unanimous answer is trusted: where the true visible fraction is
@@ -242,11 +243,15 @@ void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& 
             for (size_t k = 0; k < coarse; ++k) {
                 bool agree;
                 double v = group_visibility(g, points[k % K], n, derive_key(gseed, k), 1, agree);
-                (v > 0.5 ? clear : blocked)++;
+                (v > 0 ? clear : blocked)++;
+                passed += v;
             }
             if (rays) *rays += coarse;
         }
-        const bool partial = !unblocked && clear > 0 && blocked > 0;
+        // Behind clear glass (rays through it pass less than all) the
+        // receiver is treated as partly visible too: the panes' transmittance
+        // varies with the angle across it.
+        const bool partial = !unblocked && clear > 0 && (blocked > 0 || passed < clear);
         if (partial) {
             // Partly visible: per emitter patch, Lambert's closed forms at all its
             // points times the visible fraction measured at the first Kv points

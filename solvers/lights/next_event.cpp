@@ -19,19 +19,22 @@ Rgb sample_direct(const SceneGeometry& geo, const LightSampler& lights, int patc
     Vec3 wi = d / std::sqrt(dist2);
     double cos_s = dot(n, wi), cos_l = -dot(ls.n, wi);
     if (cos_s <= 0 || cos_l <= 0) return Rgb(0.0);
+    Rgb pass(1.0);
     if (!geo.convex()) {
         // Both ends pushed off their surfaces; a convex enclosure needs no test.
+        // Clear glass on the way passes its transmittance.
         Vec3 o = geo.offset(p, patch), q = ls.p + ls.n * geo.epsilon();
         Vec3 oq = q - o;
         double len = length(oq);
         Ray shadow{o, oq / len, 0.0, len - geo.epsilon()};
         ++rays;
-        if (shadow.tfar > 0 && geo.tracer().occluded(shadow)) return Rgb(0.0);
+        if (shadow.tfar > 0) pass = geo.segment_transmittance(shadow);
+        if (pass.is_zero()) return Rgb(0.0);
     }
     // Solid-angle density of the light sample: p_A r² / cos_l.
     double pdf_w = ls.pdf_area * dist2 / cos_l;
     double w = mis ? power_heuristic(pdf_w, cosine_hemisphere_pdf(cos_s)) : 1.0;
-    return ls.radiance * m.reflectance[size_t(patch)] * (kInvPi * cos_s * w / pdf_w);
+    return pass * ls.radiance * m.reflectance[size_t(patch)] * (kInvPi * cos_s * w / pdf_w);
 }
 
 }  // namespace radsim

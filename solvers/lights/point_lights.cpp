@@ -26,9 +26,10 @@ namespace {
 
 // Irradiance at x (normal n) from a point source at q sending `cd` towards
 // x; shadow ray from `from`, stopped a few epsilons short of q (a luminaire
-// mounted on a ceiling sits in the ceiling's plane).
+// mounted on a ceiling sits in the ceiling's plane), through clear glass by
+// its (grey) transmittance; what crossed a pane is added to *through too.
 double point_law(const SceneGeometry& geo, const Luminaire& lum, const Vec3& q, const Vec3& x,
-                 const Vec3& n, const Vec3& from, size_t* rays) {
+                 const Vec3& n, const Vec3& from, size_t* rays, double* through) {
     const Vec3 d = q - x;
     const double r2 = dot(d, d);
     if (!(r2 > 0)) return 0;
@@ -41,17 +42,21 @@ double point_law(const SceneGeometry& geo, const Luminaire& lum, const Vec3& q, 
     const double len = length(seg);
     if (!(len > 0)) return 0;
     Ray ray{from, seg, geo.point_epsilon() / len, 1 - 10 * geo.epsilon() / len};
+    double pass = 1;
     if (ray.tfar > ray.tnear) {
         if (rays) ++*rays;
-        if (geo.tracer().occluded(ray)) return 0;
+        bool crossed = false;
+        pass = geo.segment_transmittance(ray, &crossed).sum() / 3;
+        if (!(pass > 0)) return 0;
+        if (crossed && through) *through += pass * cd * cos_theta / r2;
     }
-    return cd * cos_theta / r2;
+    return pass * cd * cos_theta / r2;
 }
 
 }  // namespace
 
-double PointLights::from_one(size_t l, const Vec3& x, const Vec3& n, const Vec3& from,
-                             size_t* rays) const {
+double PointLights::from_one(size_t l, const Vec3& x, const Vec3& n, const Vec3& from, size_t* rays,
+                             double* through) const {
     const Luminaire& lum = lum_[l];
     const PhotometricWeb& web = *lum.web;
     const double size = std::max(web.length, web.width);
@@ -62,8 +67,12 @@ double PointLights::from_one(size_t l, const Vec3& x, const Vec3& n, const Vec3&
     // area source: an N x N midpoint grid over it (N by distance), each point sending 1/N^2 of the
     // web's intensity (the far-field distribution of every part of the opening; the "near-field"
     // model of lighting programs).
-    if (!(size > 0) || dist >= 10 * size)
-        return point_law(geo_, lum, lum.position, x, n, from, rays) / kLuminousEfficacy;
+    double crossed = 0;  // of the sum, what crossed clear glass
+    if (!(size > 0) || dist >= 10 * size) {
+        const double e = point_law(geo_, lum, lum.position, x, n, from, rays, &crossed);
+        if (through) *through += crossed / kLuminousEfficacy;
+        return e / kLuminousEfficacy;
+    }
     const int grid = dist >= 3 * size ? 4 : dist >= size ? 8 : 16;
     double sum = 0;
     for (int i = 0; i < grid; ++i)
@@ -83,8 +92,9 @@ double PointLights::from_one(size_t l, const Vec3& x, const Vec3& n, const Vec3&
                 v = 0.5 * r * std::sin(phi);
             }
             const Vec3 q = lum.position + lum.x * (u * web.length) + lum.y * (v * web.width);
-            sum += point_law(geo_, lum, q, x, n, from, rays);
+            sum += point_law(geo_, lum, q, x, n, from, rays, &crossed);
         }
+    if (through) *through += crossed / (grid * grid) / kLuminousEfficacy;
     return sum / (grid * grid) / kLuminousEfficacy;
 }
 
@@ -107,7 +117,7 @@ LuminaireShot PointLights::first_shot(uint64_t seed, int fate_rays) const {
     const PatchMesh& m = geo_.mesh();
     LuminaireShot shot;
     shot.irradiance.assign(m.size(), Rgb(0.0));
-    std::vector<double> front(m.size()), back(m.size());
+    std::vector<double> front(m.size()), back(m.size()), glazed(m.size());
     for (size_t l = 0; l < lum_.size(); ++l) {
         check_stop();
         const Luminaire& lum = lum_[l];
@@ -128,24 +138,26 @@ LuminaireShot PointLights::first_shot(uint64_t seed, int fate_rays) const {
                 // within a few patch sizes (1/r^2 varies across the patch).
                 const int k_points = dist < 1.5 * size ? 256 : dist < 4 * size ? 64 : 16;
                 const Scramble2 sc = scrambles(stream_key(seed, Stream::LuminaireShot, l, r));
-                double f = 0, b = 0;
+                double f = 0, b = 0, t = 0;
                 for (int k = 0; k < k_points; ++k) {
                     double u1, u2;
                     sample_02(uint32_t(k), sc, u1, u2);
                     const Vec3 p = geo_.sample_point(int(r), u1, u2);
-                    if (side > 0) f += from_one(l, p, n, geo_.offset(p, int(r)), &local);
+                    if (side > 0) f += from_one(l, p, n, geo_.offset(p, int(r)), &local, &t);
                     if (one_sided && side < 0)
                         b += from_one(l, p, -n, p - n * geo_.epsilon(), &local);
                 }
                 front[r] = f / k_points;
                 back[r] = b / k_points;
+                glazed[r] = t / k_points;
             }
         });
         for (size_t t : rays) shot.rays += t;
-        double sum_front = 0, sum_back = 0;
+        double sum_front = 0, sum_back = 0, sum_glazed = 0;
         for (size_t r = 0; r < m.size(); ++r) {
             sum_front += m.area[r] * front[r];
             sum_back += m.area[r] * back[r];
+            sum_glazed += m.area[r] * glazed[r];
         }
         // The escaped flux measured: rays over the sphere, weighted by intensity.
         double all = 0, missed = 0;
@@ -163,7 +175,10 @@ LuminaireShot PointLights::first_shot(uint64_t seed, int fate_rays) const {
                 const Ray ray{lum.position, w, geo_.point_epsilon(), HUGE_VAL};
                 ++shot.rays;
                 Hit hit;
-                if (geo_.trace(ray, &hit) == SceneGeometry::kMiss) missed += cd;
+                Rgb pass(1.0);  // through clear glass, by its transmittance
+                if (geo_.trace_glazed(ray, &hit, pass, [](int, const Hit&, const Rgb&) {}) ==
+                    SceneGeometry::kMiss)
+                    missed += cd * pass.sum() / 3;
             }
             if (all > 0) shot.escaped_rays += watts * missed / all;
         }
@@ -171,12 +186,14 @@ LuminaireShot PointLights::first_shot(uint64_t seed, int fate_rays) const {
         // the whole flux, and the shot is scaled to it (as row_balance.cpp
         // does for the rows of a closed room); elsewhere a shot that sums
         // past the flux (the quadrature's error) is bounded by it.
-        const double sum = sum_front + sum_back;
+        // What crossed a pane landed on it too: the flux taken is the rest.
+        const double sum = sum_front + sum_back - sum_glazed;
         double scale = 1;
         if (sum > watts) shot.excess += sum - watts;
         if (sum > 0 && (sum > watts || (all > 0 && missed == 0))) scale = watts / sum;
         for (size_t r = 0; r < m.size(); ++r) shot.irradiance[r] += Rgb(scale * front[r]);
         shot.front += scale * sum_front;
+        shot.transmitted += scale * sum_glazed;
         shot.back += scale * sum_back;
         shot.escaped += std::max(0.0, watts - scale * sum);
     }

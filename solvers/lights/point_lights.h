@@ -26,6 +26,9 @@ struct LuminaireShot {
     double escaped = 0;           // emitted - front - back: leaving through openings
     double excess = 0;            // what the quadrature put past a luminaire's flux, taken out
     double escaped_rays = 0;      // escaped as rays from the luminaires measured it
+    // Of `front`, what crossed clear glass to get there: it landed on the
+    // pane as well, and is counted once (in the pane's share).
+    double transmitted = 0;
     size_t rays = 0;
 };
 
@@ -55,7 +58,9 @@ class PointLights {
 
   private:
     // Irradiance at x (normal n) from luminaire l, the shadow ray from `from`.
-    double from_one(size_t l, const Vec3& x, const Vec3& n, const Vec3& from, size_t* rays) const;
+    // *through (when given) gains what of it crossed clear glass.
+    double from_one(size_t l, const Vec3& x, const Vec3& n, const Vec3& from, size_t* rays,
+                    double* through = nullptr) const;
 
     const SceneGeometry& geo_;
     std::vector<Luminaire> lum_;

@@ -91,6 +91,7 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
             " MB: raise --max-patch-area, lower rays_per_patch, or raise --memory-limit");
     ff.escape.assign(n, 0.0);
     ff.back.assign(n, 0.0);
+    if (geo.glazed()) ff.through.assign(n, 0.0);
     const RowKinds kinds = classify_rows(geo, opt, ff);
     ff.emitter_patches = kinds.emitters.size();
     ff.visibility_skipped = opt.skip_visibility_if_convex && geo.convex();
@@ -119,8 +120,8 @@ FormFactors compute_form_factors(const SceneGeometry& geo, const FormFactorOptio
         for (SpMat::InnerIterator it(ff.G, i); it; ++it) s += it.value();
         ff.row_sum[i] = s / m.area[i];
         // Light a patch sends out lands somewhere at most once (row_balance.cpp, bound_rows).
-        RADSIM_DCHECK(ff.row_sum[i] >= 0 && ff.row_sum[i] + ff.back[i] + ff.escape[i] <= 1 + 1e-5,
-                      "row + back + escape of F within [0, 1]");
+        RADSIM_DCHECK(ff.row_sum[i] >= 0 && ff.row_sum[i] <= ff.kept(i) + 1e-5,
+                      "row + back + escape - through of F within [0, 1]");
     }
 #if RADSIM_DCHECK_ENABLED
     for (int i = 0; i < int(n); ++i)

@@ -49,6 +49,14 @@ struct FormFactorStats {
     std::vector<double>
         back;  // fraction that hits the back of a one-sided surface (absorbed there)
     std::vector<double> row_sum;  // sum_j F_ij
+    // Fraction of patch i's light that crosses clear glass (hemisphere_rows):
+    // it lands both on the pane and beyond it, so the row holds that much
+    // more than 1 - escape - back. Empty where nothing is glazed.
+    std::vector<double> through;
+    // What row i's factors hold of its light: 1 - escape - back + through.
+    double kept(size_t i) const {
+        return 1 - escape[i] - back[i] + (through.empty() ? 0.0 : through[i]);
+    }
     // Where those back hits landed, for the orientation check (orientation.h):
     // row i's one-sided patches whose backs its rays hit, with the fraction of
     // its rays that did, back_hits[back_start[i] .. back_start[i+1]) (CSR,

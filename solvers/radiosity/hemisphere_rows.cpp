@@ -74,9 +74,27 @@ HemisphereRows hemisphere_rows(const SceneGeometry& geo, const FormFactorOptions
             s.rays[k] = Ray{geo.offset(p, int(i)), d, 0, HUGE_VAL};
         }
         geo.tracer().intersect_batch(s.rays.data(), size_t(R), s.hits.data(), false);
-        size_t miss = 0;
+        size_t miss = 0, through = 0;
         for (int k = 0; k < R; ++k) {
             int j = geo.classify(s.rays[k], s.hits[k]);
+            // A pane of clear glass takes the hit and lets the ray on with
+            // the probability of its (grey) transmittance at that angle
+            // (Russian roulette, so that the counts stay whole): G_ij then
+            // holds A_i F_ij τ for the pairs that see each other through it,
+            // symmetric as τ is the same both ways.
+            for (int pane = 0; j >= 0 && m.clear(size_t(j)) && pane < SceneGeometry::kMaxPanes;
+                 ++pane) {
+                if (size_t(j) != i && s.count[j]++ == 0) s.touched.push_back(j);
+                const double tau = geo.transmission(j, s.rays[k].dir).sum() / 3;
+                if (!(rng.uniform() < tau)) {
+                    j = int(i);  // absorbed or reflected by the pane: counted
+                    break;
+                }
+                ++through;
+                s.rays[k] = geo.beyond(s.rays[k], s.hits[k]);
+                s.hits[k] = geo.tracer().intersect(s.rays[k]);
+                j = geo.classify(s.rays[k], s.hits[k]);
+            }
             if (j == SceneGeometry::kMiss) {
                 ++miss;
                 continue;
@@ -90,6 +108,7 @@ HemisphereRows hemisphere_rows(const SceneGeometry& geo, const FormFactorOptions
             if (s.count[j]++ == 0) s.touched.push_back(j);
         }
         ff.escape[i] = double(miss) / R;
+        if (!ff.through.empty()) ff.through[i] = double(through) / R;
         ff.back[i] = double(s.backs.size()) / R;
         if (!s.backs.empty()) {
             std::sort(s.backs.begin(), s.backs.end());
@@ -111,7 +130,7 @@ HemisphereRows hemisphere_rows(const SceneGeometry& geo, const FormFactorOptions
             s.count[j] = 0;
         }
         s.touched.clear();
-        rays += size_t(R);
+        rays += size_t(R) + through;
         progress_add();
     };
     // Probe: does any of a few cosine rays of patch i hit the front of a reached patch?

@@ -297,10 +297,15 @@ EnergyBalance energy_balance(const PatchMesh& m, const FormFactors& ff, const st
     for (size_t i = 0; i < m.size(); ++i) {
         eb.emitted += m.area[i] * m.exitance[i].sum();
         Rgb absorbed = (Rgb(1.0) - m.reflectance[i]) * H[i];
-        eb.absorbed += m.area[i] * absorbed.sum() + m.area[i] * B[i].sum() * ff.back[i];
+        // What crossed clear glass reached the pane too, whose H holds it:
+        // it is not the pane's to absorb (FormFactorStats::through).
+        const double out = m.area[i] * B[i].sum(),
+                     through = ff.through.empty() ? 0.0 : out * ff.through[i];
+        eb.absorbed += m.area[i] * absorbed.sum() + out * ff.back[i] - through;
+        eb.transmitted += through;
         // A row within float rounding of conservation (row_balance.cpp)
         // counts as it is; one further past it creates light.
-        const double out = m.area[i] * B[i].sum(), leave = 1 - ff.row_sum[i] - ff.back[i];
+        const double leave = ff.kept(i) + ff.escape[i] - ff.row_sum[i];  // 1 - row - back + through
         if (leave >= -1e-5)
             eb.escaped += out * leave;
         else
@@ -313,6 +318,7 @@ EnergyBalance energy_balance(const PatchMesh& m, const FormFactors& ff, const st
     eb.escaped /= 3;
     eb.excess /= 3;
     eb.escaped_rays /= 3;
+    eb.transmitted /= 3;
     eb.rel_error =
         eb.emitted > 0 ? std::fabs(eb.emitted - eb.absorbed - eb.escaped) / eb.emitted : 0;
     // Within the balance's own resolution (1e-6 of the emitted light, the

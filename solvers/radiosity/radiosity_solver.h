@@ -51,6 +51,7 @@ struct RadiositySolution {
 struct EnergyBalance {
     double emitted = 0, absorbed = 0, escaped = 0, rel_error = 0;
     double escaped_rays = 0, excess = 0;
+    double transmitted = 0;  // crossed clear glass (absorbed beyond it, not by the pane)
 };
 
 RadiositySolution solve_radiosity(const PatchMesh& mesh, const FormFactors& ff,

@@ -1,6 +1,7 @@
 // Stage 5 of the form factors (form_factor_stages.h): every row of G made to
-// sum to what its own rays measured, A_i (1 - escape_i - back_i), so that a
-// closed room conserves energy exactly (row + back + escape = 1).
+// sum to what its own rays measured, A_i (1 - escape_i - back_i + through_i)
+// (FormFactorStats::kept), so that a closed room conserves energy exactly
+// (row + back + escape = 1, plus what crossed clear glass).
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -56,7 +57,7 @@ bool rescale_emitter_rows(const PatchMesh& m, const FormFactorOptions& opt, cons
                 (kinds.accurate(size_t(e), size_t(g.inner[k])) ? direct : other) += g.value[k];
         }
         if (direct <= 0) continue;
-        double c = std::clamp((m.area[e] * (1 - ff.back[e]) - mc - other) / direct, 0.9, 1.1);
+        double c = std::clamp((m.area[e] * ff.kept(size_t(e)) - mc - other) / direct, 0.9, 1.1);
         if (c == 1.0) continue;
         for (int64_t k = g.outer[e]; k < g.outer[e + 1]; ++k)
             if (closed[size_t(k)] && kinds.accurate(size_t(e), size_t(g.inner[k]))) {
@@ -82,7 +83,7 @@ std::vector<double> row_targets(const PatchMesh& m, const std::vector<uint8_t>& 
     std::vector<double> target(m.size(), -1);
     for (size_t i = 0; i < m.size(); ++i) {
         if (!computed[i]) continue;
-        const double share = 1 - ff.escape[i] - ff.back[i];
+        const double share = ff.kept(i);
         const double excess = closed_sum[i] / m.area[i] - share;
         if (excess > 0) {
             double from_back = std::min(ff.back[i], excess);
@@ -106,8 +107,7 @@ void cap_poor_rows(const PatchMesh& m, const std::vector<uint8_t>& computed,
                    const Rows& g, const std::vector<uint8_t>& closed, const FormFactorStats& ff) {
     for (size_t i = 0; i < m.size(); ++i) {
         if (!computed[i] || target[i] > 0) continue;
-        double cap = std::max(0.0, m.area[i] * (1 - ff.escape[i] - ff.back[i]) - closed_sum[i]),
-               mc = 0;
+        double cap = std::max(0.0, m.area[i] * ff.kept(i) - closed_sum[i]), mc = 0;
         for (int64_t k = g.outer[i]; k < g.outer[i + 1]; ++k)
             if (!closed[size_t(k)]) mc += g.value[k];
         if (mc <= cap) continue;
@@ -175,7 +175,7 @@ void bound_rows(const PatchMesh& m, const Rows& g, FormFactorStats& ff) {
     for (size_t i = 0; i < m.size(); ++i) {
         double s = 0;
         for (int64_t k = g.outer[i]; k < g.outer[i + 1]; ++k) s += g.value[k];
-        const double limit = m.area[i] * std::max(0.0, 1 - ff.back[i] - ff.escape[i]);
+        const double limit = m.area[i] * std::max(0.0, ff.kept(i));
         if (!(s > limit + kConservationSlack * m.area[i])) continue;
         const double c = limit / s;
         for (int64_t k = g.outer[i]; k < g.outer[i + 1]; ++k) {

@@ -104,6 +104,15 @@ std::vector<std::vector<SensorReading>> compute_sensors(
         return opt.near_field > 0 && !m.reflectance[size_t(j)].is_zero() &&
                t * t < opt.near_field * opt.near_field * m.area[size_t(j)];
     };
+    // A ray that met patch j (hit h) and, where j is clear glass, goes on
+    // through it: the panes' own reflected radiosity is added to v, and what
+    // the ray meets beyond is returned (h updated) with the panes' transmittance in w.
+    auto past_glass = [&](const Ray& ray, Hit& h, int j, Rgb& v, Rgb& w) {
+        w = Rgb(1.0);
+        if (j < 0 || !m.clear(size_t(j))) return j;
+        return geo.trace_glazed(
+            ray, &h, w, [&](int g, const Hit&, const Rgb& wg) { v += wg * reflected[size_t(g)]; });
+    };
     // Near field: the reflected radiosity at point x of patch j itself,
     // rho_j (H_direct(x) + H_indirect(x)): the direct part from one light
     // sample, the indirect one from secondary cosine rays into the solution
@@ -128,14 +137,15 @@ std::vector<std::vector<SensorReading>> compute_sensors(
                             m.normal[size_t(j)]),
                    0.0, HUGE_VAL};
             Hit hit;
-            const int k = geo.trace(r2, &hit);
+            Rgb w;
+            const int k = past_glass(r2, hit, geo.trace(r2, &hit), hi, w);
             ++count;
-            if (k == SceneGeometry::kMiss && sky) hi += kPi * sky->radiance(r2.dir);  // as a B
+            if (k == SceneGeometry::kMiss && sky) hi += w * kPi * sky->radiance(r2.dir);  // as a B
             if (k < 0) continue;
             if (level < opt.near_field_depth && near(k, hit.t))
-                hi += reflected_at(r2.org + r2.dir * hit.t, k, level + 1, rng, count);
+                hi += w * reflected_at(r2.org + r2.dir * hit.t, k, level + 1, rng, count);
             else
-                hi += reflected[size_t(k)];
+                hi += w * reflected[size_t(k)];
         }
         return h + rho * hi / double(std::max(opt.near_field_rays, 1));
     };
@@ -195,14 +205,15 @@ std::vector<std::vector<SensorReading>> compute_sensors(
                                 if (first_round && j == SceneGeometry::kBack)
                                     count_material(back_materials,
                                                    m.material[m.geom_patch[size_t(hv[g].prim)]]);
-                                Rgb v(0.0);
-                                if (j == SceneGeometry::kMiss && sky)
-                                    v = kPi * sky->radiance(rv[g].dir);  // as a B
-                                else if (j >= 0)
-                                    v = near(j, hv[g].t)
-                                            ? reflected_at(rv[g].org + rv[g].dir * hv[g].t, j, 1,
-                                                           rng, local)
-                                            : reflected[size_t(j)];
+                                Rgb v(0.0), w;
+                                const int jb = past_glass(rv[g], hv[g], j, v, w);
+                                if (jb == SceneGeometry::kMiss && sky)
+                                    v += w * kPi * sky->radiance(rv[g].dir);  // as a B
+                                else if (jb >= 0)
+                                    v += w * (near(jb, hv[g].t)
+                                                  ? reflected_at(rv[g].org + rv[g].dir * hv[g].t,
+                                                                 jb, 1, rng, local)
+                                                  : reflected[size_t(jb)]);
                                 gather.add(samples[g].stratum, v, luminance_y(v));
                             }
                             gather.end_round();

@@ -70,11 +70,15 @@ Image render_gather(const SceneGeometry& geo, const Camera& cam, const std::vect
         const std::vector<Rgb> vb = vertex_radiosity(m, B);
         auto preview = [&](const Ray& r, Rng&, size_t& rays) -> Rgb {
             Hit h;
-            int id = geo.trace(r, &h);
+            Rgb L(0.0), w(1.0);  // through clear glass: each pane's B, and what lies beyond
+            int id = geo.trace_glazed(r, &h, w, [&](int g, const Hit& hg, const Rgb& wg) {
+                L += wg * interpolate(m, vb, B, hg, g) * kInvPi;
+                ++rays;
+            });
             ++rays;
-            if (id == SceneGeometry::kMiss && opt.sky) return opt.sky->radiance(r.dir);
-            if (id < 0) return Rgb(0.0);
-            return interpolate(m, vb, B, h, id) * kInvPi;
+            if (id == SceneGeometry::kMiss && opt.sky) return L + w * opt.sky->radiance(r.dir);
+            if (id < 0) return L;
+            return L + w * interpolate(m, vb, B, h, id) * kInvPi;
         };
         return render_detail::render_image(cam, opt, preview, stats, variance);
     }
@@ -86,12 +90,8 @@ Image render_gather(const SceneGeometry& geo, const Camera& cam, const std::vect
         reflected[j] = Rgb(std::max(d.r, 0.0), std::max(d.g, 0.0), std::max(d.b, 0.0));
     }
     const LightSampler lights(m, opt.power_light_selection);
-    auto gather = [&](const Ray& r, Rng& rng, size_t& rays) -> Rgb {
-        Hit h;
-        const int id = geo.trace(r, &h);
-        ++rays;
-        if (id == SceneGeometry::kMiss && opt.sky) return opt.sky->radiance(r.dir);
-        if (id < 0) return Rgb(0.0);
+    // One shading point: patch id hit at h by ray r.
+    auto shade = [&](const Ray& r, int id, const Hit& h, Rng& rng, size_t& rays) -> Rgb {
         const size_t i = size_t(id);
         Rgb L = m.exitance[i] * kInvPi;
         const Rgb& rho = m.reflectance[i];
@@ -112,19 +112,37 @@ Image render_gather(const SceneGeometry& geo, const Camera& cam, const std::vect
         if (local.z <= 0) return L;
         Ray g{geo.offset(p, id), to_world(local, m.normal[i]), 0.0, HUGE_VAL};
         Hit gh;
-        const int j = geo.trace(g, &gh);
+        Rgb w(1.0);  // through clear glass: the panes' reflected B, and what lies beyond
+        const int j = geo.trace_glazed(g, &gh, w, [&](int q, const Hit&, const Rgb& wq) {
+            L += rho * wq * reflected[size_t(q)] * kInvPi;
+            ++rays;
+        });
         ++rays;
-        if (j == SceneGeometry::kMiss && opt.sky) return L + rho * opt.sky->radiance(g.dir);
+        if (j == SceneGeometry::kMiss && opt.sky) return L + rho * w * opt.sky->radiance(g.dir);
         if (j < 0) return L;
-        L += rho * reflected[size_t(j)] * kInvPi;
+        L += rho * w * reflected[size_t(j)] * kInvPi;
         if (!m.exitance[size_t(j)].is_zero() && !lights.empty()) {
             double cos_l = -dot(g.dir, m.normal[size_t(j)]);
             double pdf_light =
                 cos_l > 0 ? lights.pmf(j) / m.area[size_t(j)] * gh.t * gh.t / cos_l : 0.0;
-            double w = power_heuristic(cosine_hemisphere_pdf(local.z), pdf_light);
-            L += rho * m.exitance[size_t(j)] * (kInvPi * w);
+            double wm = power_heuristic(cosine_hemisphere_pdf(local.z), pdf_light);
+            L += rho * w * m.exitance[size_t(j)] * (kInvPi * wm);
         }
         return L;
+    };
+    // A camera ray: the surface it meets, seen through any clear glass on
+    // the way (each pane shaded as a surface, what lies beyond by its transmittance).
+    auto gather = [&](const Ray& r, Rng& rng, size_t& rays) -> Rgb {
+        Hit h;
+        Rgb L(0.0), w(1.0);
+        const int id = geo.trace_glazed(r, &h, w, [&](int g, const Hit& hg, const Rgb& wg) {
+            L += wg * shade(r, g, hg, rng, rays);
+            ++rays;
+        });
+        ++rays;
+        if (id == SceneGeometry::kMiss && opt.sky) return L + w * opt.sky->radiance(r.dir);
+        if (id < 0) return L;
+        return L + w * shade(r, id, h, rng, rays);
     };
     return render_detail::render_image(cam, opt, gather, stats, variance);
 }

@@ -107,28 +107,50 @@ Rgb trace_path(const SceneGeometry& geo, const LightSampler& lights, const Rende
     Rgb L(0.0), beta(1.0);
     for (int depth = first_depth;; ++depth) {
         Hit hit;
-        const int id = geo.trace(ray, &hit);
+        int id = geo.trace(ray, &hit);
         ++rays;
+        // Emission seen at patch `e` (hit h): unweighted from the camera or
+        // without light sampling, else by MIS against the light sampler's
+        // density of the point, in solid angle from the previous vertex.
+        auto emitted = [&](size_t e, const Hit& h) {
+            if (m.exitance[e].is_zero()) return;
+            const Rgb le = m.exitance[e] * kInvPi;
+            if (depth == 0 || !nee) {
+                L += beta * le;
+                return;
+            }
+            const double cos_l = -dot(ray.dir, m.normal[e]);
+            const double pdf_light =
+                cos_l > 0 ? lights.pmf(int(e)) / m.area[e] * h.t * h.t / cos_l : 0.0;
+            L += beta * le * power_heuristic(bsdf_pdf, pdf_light);
+        };
+        // Clear glass: the pane's diffuse reflection or, with the probability
+        // of its share tau / (tau + rho), straight on through it (a delta
+        // lobe: the previous vertex's density still weighs what lies beyond).
+        bool on_pane = false;
+        for (int pane = 0; id >= 0 && m.clear(size_t(id)) && pane < SceneGeometry::kMaxPanes;
+             ++pane) {
+            emitted(size_t(id), hit);
+            const Rgb tau = geo.transmission(id, ray.dir);
+            const double ts = tau.sum(), rs = m.reflectance[size_t(id)].sum();
+            const double pt = ts + rs > 0 ? ts / (ts + rs) : 0.0;
+            if (!(rng.uniform() < pt)) {
+                beta = beta / (1 - pt);
+                on_pane = true;
+                break;
+            }
+            beta = beta * tau / pt;
+            ray = geo.beyond(ray, hit);
+            id = geo.trace(ray, &hit);
+            ++rays;
+        }
         // The sky, seen by BSDF sampling alone (no light sampling of it: no MIS).
         if (id == SceneGeometry::kMiss && opt.sky) L += beta * opt.sky->radiance(ray.dir);
         if (id < 0) break;  // left the scene, or the black back of a one-sided surface
         const size_t i = size_t(id);
         const Vec3 p = ray.org + ray.dir * hit.t;
         const Vec3 n = m.normal[i];
-
-        if (!m.exitance[i].is_zero()) {
-            const Rgb le = m.exitance[i] * kInvPi;
-            if (depth == 0 || !nee) {
-                L += beta * le;
-            } else {
-                // The light sampler's density of this point, in solid angle from the previous
-                // vertex.
-                double cos_l = -dot(ray.dir, n);
-                double pdf_light =
-                    cos_l > 0 ? lights.pmf(id) / m.area[i] * hit.t * hit.t / cos_l : 0.0;
-                L += beta * le * power_heuristic(bsdf_pdf, pdf_light);
-            }
-        }
+        if (!on_pane) emitted(i, hit);
         if (depth >= opt.max_depth) break;
         const Rgb& rho = m.reflectance[i];
         if (rho.is_zero()) break;
@@ -196,10 +218,12 @@ Rgb path_traced_irradiance(const SceneGeometry& geo, const Vec3& at, const Vec3&
                     double len = length(pq);
                     Ray shadow{p, pq / len, 0.0, len - geo.epsilon()};
                     ++rays;
-                    if (shadow.tfar <= 0 || !geo.tracer().occluded(shadow)) {
+                    const Rgb pass =
+                        shadow.tfar <= 0 ? Rgb(1.0) : geo.segment_transmittance(shadow);
+                    if (!pass.is_zero()) {
                         double pdf_w = ls.pdf_area * d2 / cl;
                         double w = power_heuristic(pdf_w, cosine_hemisphere_pdf(cs));
-                        sample += ls.radiance * (cs * w / pdf_w);
+                        sample += pass * ls.radiance * (cs * w / pdf_w);
                     }
                 }
             }

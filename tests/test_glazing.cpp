@@ -1,0 +1,265 @@
+// Clear glazing (issue 18; core/glazing.h and the panes' crossing in every
+// stage): the pane's angular transmittance against CIE 171:2006's clear-glass
+// curve, the sky under a glazed roof opening against the sky's integral, a
+// closed room divided by a glass partition and a glazed window against path
+// tracing with their energy balances, and the material keys.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "core/error.h"
+#include "core/glazing.h"
+#include "core/photometry.h"
+#include "core/scene_reader.h"
+#include "core/sky.h"
+#include "pipeline/pipeline.h"
+#include "solvers/views/path_tracer.h"
+#include "test_util.h"
+
+using namespace radsim;
+
+namespace {
+
+void solve(const Scene& s, RunResult& r) {
+    RunOptions opt;
+    opt.settings = s.settings;
+    run_pipeline(s, opt, r);
+}
+
+// The directional transmittance of 6 mm clear float glass that CIE 171:2006
+// uses for its glazed test case (5.10), after Tregenza & Sharples,
+// "Daylighting algorithms" (1993), algorithm 2.34; c = cos θ. 0.8788 at
+// normal incidence.
+double cie171_clear_glass(double c) {
+    return -0.028378 +
+           c * (3.156075 + c * (-3.058376 + c * (-1.428919 + c * (4.014235 + c * -1.775827))));
+}
+
+// Each sensor point's reading against the path tracer's estimate (200,000
+// paths): within 3 standard errors and `rel` of it.
+void expect_path_traced(const Scene& s, const RunResult& r, double rel) {
+    RenderOptions ro;
+    ro.sky = r.sky.get();
+    for (size_t k = 0; k < s.sensor_sets[0].points.size(); ++k) {
+        const SensorPoint& p = s.sensor_sets[0].points[k];
+        double var = 0;
+        const int n = 200000;
+        const double y = luminance_y(path_traced_irradiance(*r.geometry, p.position, p.normal, n,
+                                                            11 + k, ro, nullptr, &var));
+        const double se = std::sqrt(var / n), got = luminance_y(r.sensors[0][k].total());
+        std::printf("point %zu: solve %.5g lx, path %.5g +- %.2g (%+.2f%%)\n", k,
+                    got * kLuminousEfficacy, y * kLuminousEfficacy, se * kLuminousEfficacy,
+                    100 * (got - y) / y);
+        EXPECT_NEAR(got, y, 3 * se + rel * y) << "point " << k;
+    }
+}
+
+}  // namespace
+
+// The slab of index 1.52 meets its normal transmittance exactly, falls to 0
+// at grazing incidence without rising on the way, and follows CIE 171's
+// clear-glass curve (an independent fit to measured glass) to within 0.006
+// from 0 to 80 degrees; the hemispherical transmittance of the 0.88 pane is
+// the curve's cosine-weighted mean.
+TEST(Glazing, ClearGlassFollowsFresnelAndCie171sGlassCurve) {
+    for (double tau : {0.05, 0.5, 0.8788, 0.918, 0.95})
+        EXPECT_NEAR(clear_glass_transmittance(tau, 1.0), tau, 1e-12) << tau;
+    EXPECT_EQ(clear_glass_transmittance(0.88, 0.0), 0.0);
+    EXPECT_EQ(clear_glass_transmittance(0.0, 0.5), 0.0);
+    double prev = 1, worst = 0;
+    for (int deg = 0; deg <= 90; ++deg) {
+        const double c = std::cos(deg * kPi / 180);
+        const double t = clear_glass_transmittance(0.8788, c);
+        EXPECT_LE(t, prev + 1e-12) << deg;
+        prev = t;
+        if (deg <= 80) worst = std::max(worst, std::fabs(t - cie171_clear_glass(c)));
+    }
+    std::printf("clear glass 0.8788 against CIE 171's curve, 0-80 deg: worst %.4f\n", worst);
+    EXPECT_LT(worst, 0.006);
+    // Either side: the pane is symmetric.
+    EXPECT_EQ(clear_glass_transmittance(0.7, -0.3), clear_glass_transmittance(0.7, 0.3));
+    // 2 ∫ τ cos sin dθ by a 20,000-step midpoint rule in θ (the function
+    // integrates in cos² θ).
+    double h = 0;
+    for (int k = 0; k < 20000; ++k) {
+        const double th = (k + 0.5) / 20000 * kPi / 2;
+        h += 2 * clear_glass_transmittance(0.88, std::cos(th)) * std::cos(th) * std::sin(th) *
+             (kPi / 2 / 20000);
+    }
+    EXPECT_NEAR(clear_glass_hemispherical(0.88), h, 1e-5);
+    std::printf("hemispherical transmittance of the 0.88 pane: %.4f\n", h);
+}
+
+// CIE 171:2006's test case 5.10: the black 4 x 4 x 3 m room of 5.9 whose 1 x
+// 1 m roof opening is glazed with clear glass (normal transmittance 0.88,
+// reflectance 0.08). A floor point's illuminance is the overcast sky seen
+// through the pane, E = integral over it of L(w) τ(θ_h) cos θ_p cos θ_h / r²
+// dA (a 400 x 400 midpoint rule here, with radsim's τ: the curve itself is
+// the test above); it is printed against CIE's own curve too.
+TEST(Glazing, TheSkyComponentUnderAGlazedRoofOpeningIsTheSkysIntegralThroughThePane) {
+    const Scene s = read_scene_text(R"({"radsim": 1, "name": "glazed-roof",
+      "materials": {"black": {"reflectance": 0},
+                    "glass": {"reflectance": 0.08, "transmittance": 0.88, "glazing": "clear"}},
+      "surfaces": [
+        {"polygon": [[0,0,0],[4,0,0],[4,4,0],[0,4,0]], "material": "black"},
+        {"polygon": [[0,4,0],[4,4,0],[4,4,3],[0,4,3]], "material": "black"},
+        {"polygon": [[0,0,0],[0,4,0],[0,4,3],[0,0,3]], "material": "black"},
+        {"polygon": [[4,0,0],[4,0,3],[4,4,3],[4,4,0]], "material": "black"},
+        {"polygon": [[0,0,0],[0,0,3],[4,0,3],[4,0,0]], "material": "black"},
+        {"polygon": [[0,0,3],[0,1.5,3],[4,1.5,3],[4,0,3]], "material": "black"},
+        {"polygon": [[0,2.5,3],[0,4,3],[4,4,3],[4,2.5,3]], "material": "black"},
+        {"polygon": [[0,1.5,3],[0,2.5,3],[1.5,2.5,3],[1.5,1.5,3]], "material": "black"},
+        {"polygon": [[2.5,1.5,3],[2.5,2.5,3],[4,2.5,3],[4,1.5,3]], "material": "black"},
+        {"polygon": [[1.5,1.5,3],[1.5,2.5,3],[2.5,2.5,3],[2.5,1.5,3]], "material": "glass"}],
+      "sky": {"type": "cie-overcast", "diffuse_horizontal_lux": 10000},
+      "sensors": [{"name": "p", "points": [[2, 2, 0, 0, 0, 1], [2.5, 2, 0.8, 0, 0, 1],
+                                           [0.3, 0.3, 0, 0, 0, 1]]}]})",
+                                    "roof.json");
+    RunResult r;
+    solve(s, r);
+    const Sky sky(*s.sky);
+    for (size_t k = 0; k < s.sensor_sets[0].points.size(); ++k) {
+        const Vec3 x = s.sensor_sets[0].points[k].position;
+        const int n = 400;
+        double e = 0, e_cie = 0;
+        for (int i = 0; i < n; ++i)
+            for (int j = 0; j < n; ++j) {
+                const Vec3 q{1.5 + (i + 0.5) / n, 1.5 + (j + 0.5) / n, 3.0};
+                const Vec3 d = q - x;
+                const double r2 = dot(d, d), c = d.z / std::sqrt(r2);  // both cosines
+                const double l = to_photometric(sky.radiance(d)) * c * c / r2 / (n * n);
+                e += l * clear_glass_transmittance(0.88, c);
+                e_cie += l * cie171_clear_glass(c) * (0.88 / cie171_clear_glass(1));
+            }
+        const double got = to_photometric(r.sensors[0][k].total());
+        std::printf(
+            "point %zu: %.5g lx, the integral %.5g lx (%+.2f%%); with CIE's curve %.5g lx\n", k,
+            got, e, 100 * (got - e) / e, e_cie);
+        EXPECT_NEAR(got, e, 0.01 * e) << "point " << k;
+    }
+    // The pane takes the sky's light first: what crosses it is not counted twice.
+    EXPECT_GT(r.sky_shot.transmitted, 0.0);
+    EXPECT_LT(r.energy.rel_error, 1e-6);
+}
+
+// A closed grey room divided at x = 2 by a clear glass partition, lit by a
+// ceiling lamp on one side: the points on both sides against path tracing,
+// nothing escapes, and the balance closes with the light that crossed the
+// glass counted once.
+TEST(Glazing, AGlassPartitionPassesTheLightItShouldAndTheBalanceCloses) {
+    const Scene s = read_scene_text(R"({"radsim": 1, "name": "partition",
+      "materials": {"grey": {"reflectance": 0.5},
+                    "glass": {"reflectance": 0.08, "transmittance": 0.85},
+                    "lamp": {"emission": {"lumens": 3000}}},
+      "surfaces": [
+        {"polygon": [[0,0,0],[4,0,0],[4,4,0],[0,4,0]], "material": "grey"},
+        {"polygon": [[0,0,3],[0,4,3],[4,4,3],[4,0,3]], "material": "grey"},
+        {"polygon": [[0,4,0],[4,4,0],[4,4,3],[0,4,3]], "material": "grey"},
+        {"polygon": [[0,0,0],[0,4,0],[0,4,3],[0,0,3]], "material": "grey"},
+        {"polygon": [[4,0,0],[4,0,3],[4,4,3],[4,4,0]], "material": "grey"},
+        {"polygon": [[0,0,0],[0,0,3],[4,0,3],[4,0,0]], "material": "grey"},
+        {"polygon": [[2,0,0],[2,4,0],[2,4,3],[2,0,3]], "material": "glass"},
+        {"polygon": [[0.5,1.5,2.99],[0.5,2.5,2.99],[1.5,2.5,2.99],[1.5,1.5,2.99]], "material": "lamp"}],
+      "sensors": [{"name": "p", "points": [[1, 2, 0.8, 0, 0, 1], [3, 2, 0.8, 0, 0, 1],
+                                           [3.99, 2, 1.5, -1, 0, 0]]}]})",
+                                    "partition.json");
+    RunResult r;
+    solve(s, r);
+    EXPECT_LT(r.energy.rel_error, 1e-6);
+    EXPECT_EQ(r.energy.escaped, 0.0);
+    EXPECT_GT(r.energy.transmitted, 0.0);
+    std::printf("emitted %.5g W, absorbed %.5g W, crossed the glass %.5g W\n", r.energy.emitted,
+                r.energy.absorbed, r.energy.transmitted);
+    // 0.6%: the mesh's own error here is 0.4% (0.02-0.40%); a direct pass
+    // that let the lamp through the glass untouched read +0.8% and +1.45%.
+    expect_path_traced(s, r, 0.006);
+}
+
+// The grey room of test_daylight's window test with its 2 x 1.2 m opening
+// glazed: under the overcast sky, against path tracing.
+TEST(Glazing, AGlazedWindowAgreesWithPathTracing) {
+    const Scene s = read_scene_text(R"({"radsim": 1, "name": "glazed-window",
+      "materials": {"grey": {"reflectance": 0.5}, "floor": {"reflectance": 0.3},
+                    "glass": {"reflectance": 0.08, "transmittance": 0.88, "glazing": "clear"}},
+      "surfaces": [
+        {"polygon": [[0,0,0],[4,0,0],[4,4,0],[0,4,0]], "material": "floor"},
+        {"polygon": [[0,0,3],[0,4,3],[4,4,3],[4,0,3]], "material": "grey"},
+        {"polygon": [[0,4,0],[4,4,0],[4,4,3],[0,4,3]], "material": "grey"},
+        {"polygon": [[0,0,0],[0,4,0],[0,4,3],[0,0,3]], "material": "grey"},
+        {"polygon": [[4,0,0],[4,0,3],[4,4,3],[4,4,0]], "material": "grey"},
+        {"polygon": [[0,0,0],[0,0,0.9],[4,0,0.9],[4,0,0]], "material": "grey"},
+        {"polygon": [[0,0,2.1],[0,0,3],[4,0,3],[4,0,2.1]], "material": "grey"},
+        {"polygon": [[0,0,0.9],[0,0,2.1],[1,0,2.1],[1,0,0.9]], "material": "grey"},
+        {"polygon": [[3,0,0.9],[3,0,2.1],[4,0,2.1],[4,0,0.9]], "material": "grey"},
+        {"polygon": [[1,0,0.9],[1,0,2.1],[3,0,2.1],[3,0,0.9]], "material": "glass"}],
+      "sky": {"type": "cie-overcast", "diffuse_horizontal_lux": 10000, "ground_reflectance": 0.2},
+      "sensors": [{"name": "p", "points": [[2, 1, 0.8, 0, 0, 1], [2, 3.5, 0.8, 0, 0, 1],
+                                           [0.01, 2, 1.5, 1, 0, 0]]}],
+      "settings": {"max_patch_area": 0.1}})",
+                                    "window.json");
+    RunResult r;
+    solve(s, r);
+    EXPECT_LT(r.energy.rel_error, 1e-6);
+    EXPECT_GT(r.energy.escaped, 0.0);  // reflected back out through the glass
+    EXPECT_GT(r.energy.transmitted, 0.0);
+    expect_path_traced(s, r, 0.015);  // as test_daylight's unglazed window
+}
+
+// The keys: a pane that would create light, a transmittance without a
+// number, diffusing glazing (not built yet) and a glazing without a
+// transmittance are refused with one line naming the place; a hierarchical
+// solve of a glazed scene is refused rather than answered with opaque panes.
+TEST(Glazing, MaterialKeysAreCheckedAndWhatIsNotBuiltIsRefused) {
+    struct Case {
+        const char* material;
+        const char* expect;
+    };
+    const Case cases[] = {
+        {R"({"reflectance": 0.2, "transmittance": 0.8})",
+         "room.json: materials.g.transmittance: reflectance + transmittance is 1, not below 1"},
+        {R"({"reflectance": [0.1, 0.1, 0.3], "transmittance": [0.5, 0.5, 0.7]})",
+         "reflectance + transmittance is 1 in blue, not below 1"},
+        {R"({"transmittance": 1})", "room.json: materials.g.transmittance: 1 is out of range"},
+        {R"({"transmittance": "clear"})", "room.json: materials.g.transmittance: must be a number"},
+        {R"({"transmittance": 0.5, "glazing": "diffuse"})",
+         "room.json: materials.g.glazing: diffuse glazing is not built yet"},
+        {R"({"transmittance": 0.5, "glazing": "frosted"})",
+         "room.json: materials.g.glazing: must be \"clear\" or \"diffuse\""},
+        {R"({"glazing": "clear"})", "room.json: materials.g.glazing: needs a transmittance"},
+    };
+    for (const Case& c : cases) {
+        std::string e;
+        try {
+            read_scene_text(
+                std::string(R"({"radsim": 1, "materials": {"g": )") + c.material +
+                    R"(}, "surfaces": [{"polygon": [[0,0,0],[1,0,0],[1,1,0]], "material": "g"}]})",
+                "room.json");
+        } catch (const InputError& err) {
+            e = err.what();
+        }
+        EXPECT_NE(e.find(c.expect), std::string::npos)
+            << "got: " << e << "\nexpected: " << c.expect;
+        EXPECT_EQ(e.find('\n'), std::string::npos);
+    }
+    // A transmitting material is two-sided: a pane has two faces.
+    Scene s = read_scene_text(R"({"radsim": 1, "materials": {"g": {"transmittance": 0.8},
+                                   "lamp": {"emission": {"flux": 1}}},
+      "surfaces": [{"polygon": [[0,0,0],[1,0,0],[1,1,0]], "material": "g"},
+                   {"polygon": [[0,0,1],[0,1,1],[1,0,1]], "material": "lamp"}]})",
+                              "room.json");
+    EXPECT_TRUE(s.materials[0].two_sided);
+    EXPECT_TRUE(s.glazed());
+    s.settings.hierarchical = true;
+    RunResult r;
+    try {
+        solve(s, r);
+        ADD_FAILURE() << "a hierarchical solve of glazing was not refused";
+    } catch (const InputError& err) {
+        EXPECT_NE(std::string(err.what())
+                      .find("the scene's glazing is not yet crossed by light "
+                            "with --mesh hierarchical"),
+                  std::string::npos)
+            << err.what();
+    }
+}
