@@ -57,9 +57,9 @@ void make_output_dir(const std::string& dir) {
 namespace {
 
 // The daylight factor is of the sky alone (CIE 171:2006, 5.9): it is
-// written where nothing else emits light.
+// written where nothing else emits light, the sun's beam included.
 bool daylight_only(const Scene& scene) {
-    if (!scene.sky || !scene.luminaires.empty()) return false;
+    if (!scene.sky || !scene.luminaires.empty() || scene.sky->direct_normal_lux > 0) return false;
     for (const InputPolygon& p : scene.polygons)
         if (!scene.materials[size_t(p.material)].exitance.is_zero()) return false;
     return true;
@@ -249,6 +249,7 @@ std::string run_fingerprint(const PatchMesh& mesh, const Settings& settings, int
             mix_double(sky->sun.azimuth_deg);
             mix_double(sky->site.north_deg);
         }
+        if (sky->direct_normal_lux > 0) mix_double(sky->direct_normal_lux);  // none: as before
     }
     char b[24];
     std::snprintf(b, sizeof b, "%016" PRIx64, h);
@@ -527,13 +528,15 @@ nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_loa
                                                           {"azimuth_deg", sk.sun.azimuth_deg}}
                                          : nlohmann::json(nullptr)},
                       {"diffuse_horizontal_lux", sk.diffuse_horizontal_lux},
+                      {"direct_normal_lux", sk.direct_normal_lux},
                       {"ground_reflectance", sk.ground_reflectance},
                       {"zenith_cd_m2", sky.zenith_cd_m2()},
                       {"daylight_factor", daylight_only(scene)},
                       {"first_shot",
                        {{"landed_W", r.sky_shot.emitted},
                         {"front_W", r.sky_shot.front},
-                        {"back_W", r.sky_shot.back}}}};
+                        {"back_W", r.sky_shot.back},
+                        {"sun_W", r.sky_shot.sun}}}};
         if (scene.glazed()) rep["sky"]["first_shot"]["transmitted_W"] = r.sky_shot.transmitted;
     }
     nlohmann::json tim;
@@ -674,6 +677,11 @@ void print_summary(const Scene& scene, const RunResult& r, const nlohmann::json&
             "the backs of one-sided surfaces)\n",
             scene.sky->type.c_str(), scene.sky->diffuse_horizontal_lux,
             scene.sky->ground_reflectance, r.sky_shot.emitted, r.sky_shot.back);
+    if (scene.sky && scene.sky->direct_normal_lux > 0)
+        std::printf(
+            "  sun: %.6g lx direct normal at altitude %.1f°, azimuth %.1f°: %.6g W of it land\n",
+            scene.sky->direct_normal_lux, scene.sky->sun.altitude_deg, scene.sky->sun.azimuth_deg,
+            r.sky_shot.sun);
     if (r.point_lights)
         std::printf("  luminaires: %zu, %.6g lm (maintenance factor %.3g)\n",
                     scene.luminaires.size(), r.point_lights->lumens(), scene.maintenance_factor);

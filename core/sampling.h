@@ -130,6 +130,7 @@ enum class Stream : uint64_t {
     LuminaireShot,  // luminaires: points of a receiver and their shadow rays (luminaire, patch)
     LuminaireFate,  // luminaires: rays over the sphere that find where the flux goes (luminaire)
     SkyShot,        // daylight: points and rays of a patch that look for the sky (patch, side)
+    SunBeam,        // daylight: points of a patch and their shadow rays to the sun (patch, side)
 };
 
 // A key derived from `key` for the index-th thing it decides for.

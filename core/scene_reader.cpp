@@ -146,9 +146,9 @@ void read_date_time(const Node& date, const Node& time, LocalTime& t) {
 
 // "sky" (interface.md, "Daylight"; core/sky.h): the CIE overcast sky, the
 // clear sky and the 15 general types (the sun's position from the site,
-// date and time where the type's indicatrix needs it). The sun's beam and a
-// brightness from the date and time alone are not built yet, and are refused
-// rather than answered without them.
+// date and time where the type's indicatrix or the sun's beam needs it). A
+// brightness from the date and time alone is not built yet, and is refused
+// rather than answered without it.
 SkySettings read_sky(const Node& n, const Site& site, bool has_site) {
     n.expect_object({"type", "date", "time", "diffuse_horizontal_lux", "direct_normal_lux",
                      "ground_reflectance"});
@@ -174,17 +174,20 @@ SkySettings read_sky(const Node& n, const Site& site, bool has_site) {
                (n.has("date") ? "time" : "date") + "\"");
     LocalTime t;
     if (n.has("date")) read_date_time(n["date"], n["time"], t);
-    if (s.general_type > 0 && general_sky_needs_sun(s.general_type)) {
+    // The sun's position, for `who` (the key that needs it) and `why`.
+    auto place_sun = [&](const Node& who, const std::string& why) {
         if (!n.has("date") || !has_site)
-            n.fail("type '" + s.type +
-                   "' needs the sun's position: give \"date\", \"time\" and a top-level "
-                   "\"site\" (latitude, longitude, timezone)");
+            who.fail(why +
+                     " needs the sun's position: give \"date\", \"time\" and a top-level "
+                     "\"site\" (latitude, longitude, timezone)");
         s.sun = solar_position(site, t);
         s.has_sun = true;
         if (s.sun.altitude_deg <= 0)
             n["time"].fail("the sun is below the horizon then (altitude " +
                            Node::fmt(s.sun.altitude_deg) + " degrees at that site)");
-    }
+    };
+    if (s.general_type > 0 && general_sky_needs_sun(s.general_type))
+        place_sun(n, "type '" + s.type + "'");
     if (n.has("diffuse_horizontal_lux")) {
         s.diffuse_horizontal_lux = n["diffuse_horizontal_lux"].positive();
         if (s.diffuse_horizontal_lux > 2e5)
@@ -194,9 +197,13 @@ SkySettings read_sky(const Node& n, const Site& site, bool has_site) {
             "the sky's brightness from its date and time is not built yet: give "
             "\"diffuse_horizontal_lux\"");
     }
-    if (n.has("direct_normal_lux") && n["direct_normal_lux"].number() != 0)
-        n["direct_normal_lux"].fail(
-            "must be 0: the sun's beam is not built yet (the sky's diffuse light alone)");
+    if (n.has("direct_normal_lux")) {
+        // The solar constant's illuminance outside the atmosphere is about 133,000 lx.
+        s.direct_normal_lux = n["direct_normal_lux"].number_in(
+            0, 1.4e5, false, "0 to 140000 lux (the sun outside the atmosphere gives 133000)");
+        if (s.direct_normal_lux > 0 && !s.has_sun)
+            place_sun(n["direct_normal_lux"], "the sun's beam");
+    }
     if (n.has("ground_reflectance"))
         s.ground_reflectance = n["ground_reflectance"].number_in(0, 1, true, "0 to below 1");
     return s;

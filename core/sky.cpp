@@ -1,5 +1,6 @@
 #include "core/sky.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace radsim {
@@ -35,15 +36,15 @@ GeneralSkyParameters general_sky_parameters(int type) {
 bool general_sky_needs_sun(int type) { return kTypeGroups[type - 1][1] != 0; }
 
 Sky::Sky(const SkySettings& s) : s_(s) {
+    if (s.has_sun) {
+        // Azimuth from north through east; north is the scene's +y turned
+        // north_deg clockwise (seen from above).
+        const double alt = s.sun.altitude_deg * kPi / 180;
+        const double az = (s.sun.azimuth_deg + s.site.north_deg) * kPi / 180;
+        sun_ = {std::cos(alt) * std::sin(az), std::cos(alt) * std::cos(az), std::sin(alt)};
+    }
     if (s.general_type > 0) {
         p_ = general_sky_parameters(s.general_type);
-        if (s.has_sun) {
-            // Azimuth from north through east; north is the scene's +y turned
-            // north_deg clockwise (seen from above).
-            const double alt = s.sun.altitude_deg * kPi / 180;
-            const double az = (s.sun.azimuth_deg + s.site.north_deg) * kPi / 180;
-            sun_ = {std::cos(alt) * std::sin(az), std::cos(alt) * std::cos(az), std::sin(alt)};
-        }
         const double zs = std::acos(std::min(1.0, std::max(-1.0, sun_.z)));
         norm_ = indicatrix(p_, zs) * gradation(p_, 1.0);
         // E_h = L_z * integral of (L / L_z) cos Z dw: a midpoint rule over
@@ -63,7 +64,8 @@ Sky::Sky(const SkySettings& s) : s_(s) {
     } else {
         zenith_ = 9 * s.diffuse_horizontal_lux / (7 * kPi);
     }
-    ground_ = s.ground_reflectance * s.diffuse_horizontal_lux / kPi;
+    const double beam_h = has_beam() ? s.direct_normal_lux * std::max(0.0, sun_.z) : 0.0;
+    ground_ = s.ground_reflectance * (s.diffuse_horizontal_lux + beam_h) / kPi;
 }
 
 double Sky::relative(const Vec3& d) const {

@@ -18,10 +18,9 @@
 // integrating the distribution over the hemisphere.
 //
 // Below the horizon lies a uniform Lambertian ground of reflectance rho_g
-// lit by the unobstructed sky: L_ground = rho_g E_h / pi. The daylight factor
-// is the illuminance at a point as a percentage of E_h (CIE 171:2006, 5.9).
-// Scenes are z-up: +z is the zenith. Light is white: a luminance of L cd/m^2
-// is L / 179 W/(m^2 sr) per channel.
+// lit by the unobstructed sky and sun: L_ground = rho_g (E_h + E_dn sin a_s) / pi. The daylight
+// factor is the illuminance at a point as a percentage of E_h (CIE 171:2006, 5.9). Scenes are z-up:
+// +z is the zenith. Light is white: a luminance of L cd/m^2 is L / 179 W/(m^2 sr) per channel.
 #pragma once
 #include <string>
 
@@ -41,6 +40,10 @@ struct SkySettings {
     bool has_sun = false;
     SunPosition sun;
     Site site;
+    // The sun's beam: illuminance on a plane facing the sun, lux (0: none).
+    // A parallel beam from the sun's centre (its 0.53 degree disc is not
+    // resolved: shadows are sharp).
+    double direct_normal_lux = 0;
 };
 
 // The (a, b, c, d, e) of general sky type 1..15.
@@ -63,8 +66,15 @@ class Sky {
     double zenith_cd_m2() const { return zenith_; }
     // The unobstructed sky's horizontal illuminance, lux (E_h).
     double horizontal_lux() const { return s_.diffuse_horizontal_lux; }
-    // The unit vector towards the sun in scene coordinates (general types).
+    // The unit vector towards the sun in scene coordinates (where it was placed).
     const Vec3& sun_direction() const { return sun_; }
+    // The sun's beam: whether there is one, and its irradiance on an
+    // unobstructed surface of unit normal n, E_dn max(0, n . s), W/m² per channel.
+    bool has_beam() const { return s_.has_sun && s_.direct_normal_lux > 0; }
+    Rgb beam_irradiance(const Vec3& n) const {
+        const double c = dot(n, sun_);
+        return Rgb(has_beam() && c > 0 ? s_.direct_normal_lux * c / kLuminousEfficacy : 0.0);
+    }
 
   private:
     // L / L_z above the horizon, unit `d` with d.z > 0.

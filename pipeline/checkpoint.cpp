@@ -41,6 +41,10 @@ uint64_t checkpoint_fingerprint(const PatchMesh& m, const Settings& s) {
         // Each channel: a colour's channels swapped keep its sum.
         for (const Rgb& c : {m.reflectance[i], m.exitance[i]})
             h = mix64(h ^ bits(c.r) ^ (bits(c.g) << 1) ^ (bits(c.b) << 2));
+        if (m.glazed()) {  // (nothing glazed: as before)
+            const Rgb& t = m.transmittance[i];
+            h = mix64(h ^ bits(t.r) ^ (bits(t.g) << 1) ^ (bits(t.b) << 2));
+        }
     }
     h = mix64(h ^ s.seed);
     h = mix64(h ^ uint64_t(s.rays_per_patch));

@@ -199,14 +199,14 @@ TEST(Daylight, ARoomLitThroughAWindowAgreesWithPathTracing) {
         for (size_t k = 0; k < s.sensor_sets[0].points.size(); ++k) {
             const SensorPoint& p = s.sensor_sets[0].points[k];
             double var = 0;
-            const int n = 200000;
+            const int n = 1000000;  // 200,000 stray by 1.1% at the back of the room
             const double y = luminance_y(path_traced_irradiance(*r.geometry, p.position, p.normal,
                                                                 n, 11 + k, ro, nullptr, &var));
             const double se = std::sqrt(var / n), got = luminance_y(r.sensors[0][k].total());
             std::printf("point %zu: solve %.5g lx, path %.5g +- %.2g (%.2f%%)\n", k,
                         got * kLuminousEfficacy, y * kLuminousEfficacy, se * kLuminousEfficacy,
                         100 * (got - y) / y);
-            EXPECT_NEAR(got, y, 3 * se + 0.015 * y) << "point " << k;
+            EXPECT_NEAR(got, y, 3 * se + 0.0075 * y) << "point " << k;
         }
     }
 }
@@ -242,7 +242,9 @@ TEST(Daylight, SkyKeysAreCheckedAndWhatIsNotBuiltIsRefused) {
         {R"("sky": {"ground_reflectance": 1})",
          "room.json: sky.ground_reflectance: 1 is out of range"},
         {R"("sky": {"direct_normal_lux": 5000})",
-         "room.json: sky.direct_normal_lux: must be 0: the sun's beam is not built yet"},
+         "room.json: sky.direct_normal_lux: the sun's beam needs the sun's position"},
+        {R"("sky": {"direct_normal_lux": 200000})",
+         "room.json: sky.direct_normal_lux: 200000 is out of range"},
         {R"("sky": {"date": "2026-06-21", "time": "12:00"})",
          "room.json: sky: the sky's brightness from its date and time is not built yet"},
         {R"("sky": {"diffuse_horizontal_lux": -5})",
@@ -321,5 +323,114 @@ TEST(Daylight, TheSkyComponentUnderARoofOpeningIsTheSkysIntegral) {
         std::printf("point %zu: %.5g lx, the integral %.5g lx (%+.2f%%)\n", k, got, e,
                     100 * (got - e) / e);
         EXPECT_NEAR(got, e, 0.01 * e) << "point " << k;
+    }
+}
+
+// The sun's beam (direct_normal_lux): an open 10 m floor with a 1 m cube on
+// it, under the overcast sky and a sun of 60,000 lx at Karlsruhe on a June
+// afternoon. A point over the cube reads E_h + E_dn sin(altitude); the beam
+// is direct light, E_dn cos(incidence) where the point sees the sun and 0
+// in the cube's shadow; a wall facing the sun's azimuth takes E_dn
+// cos(altitude). What the model takes of the beam is E_dn sin(altitude)
+// times the floor's area: the cube's shadow falls on the floor, so every
+// beam ray the cube takes the floor would have taken (the patches' first
+// shot, by stratified shadow rays).
+TEST(Daylight, TheSunsBeamLightsWhatSeesItAndNotWhatIsInShadow) {
+    const Scene s = read_scene_text(R"({"radsim": 1, "name": "sun",
+      "materials": {"ground": {"reflectance": 0.2}, "cube": {"reflectance": 0.5}},
+      "surfaces": [{"polygon": [[0,0,0],[10,0,0],[10,10,0],[0,10,0]], "material": "ground"},
+                   {"box": {"min": [5,5,0], "max": [6,6,1]}, "material": "cube"}],
+      "site": {"latitude": 49, "longitude": 8.4, "timezone": 1},
+      "sky": {"type": "cie-overcast", "date": "2026-06-21", "time": "15:00",
+              "diffuse_horizontal_lux": 10000, "direct_normal_lux": 60000,
+              "ground_reflectance": 0.2},
+      "sensors": [{"name": "p", "points": [[5.5, 5.5, 1.5, 0, 0, 1], [2, 2, 0.01, 0, 0, 1]]}],
+      "settings": {"max_patch_area": 0.05}})",
+                                    "sun.json");
+    const SunPosition sun = s.sky->sun;
+    const double alt = sun.altitude_deg * kPi / 180, az = sun.azimuth_deg * kPi / 180;
+    const Vec3 to_sun{std::cos(alt) * std::sin(az), std::cos(alt) * std::cos(az), std::sin(alt)};
+    std::printf("sun: altitude %.2f, azimuth %.2f\n", sun.altitude_deg, sun.azimuth_deg);
+    ASSERT_GT(sun.altitude_deg, 30);
+    // A floor point in the cube's shadow, 0.2 m beyond its foot away from the sun;
+    // a wall point beside the cube facing the sun's azimuth horizontally.
+    const Vec3 shade = Vec3(5.5, 5.5, 0.01) -
+                       Vec3(to_sun.x, to_sun.y, 0) / length(Vec3(to_sun.x, to_sun.y, 0)) * 0.7;
+    const Vec3 facing = Vec3(to_sun.x, to_sun.y, 0) / length(Vec3(to_sun.x, to_sun.y, 0));
+    Scene t = s;
+    t.sensor_sets[0].points.push_back({shade, {0, 0, 1}});
+    t.sensor_sets[0].points.push_back({Vec3(2, 8, 1), facing});
+    RunResult r;
+    solve(t, r);
+    const double e_dn = 60000, e_h = 10000;
+    auto direct = [&](size_t k) { return to_photometric(r.sensors[0][k].direct); };
+    auto total = [&](size_t k) { return to_photometric(r.sensors[0][k].total()); };
+    std::printf(
+        "over the cube %.6g lx, open floor %.6g (direct %.6g), in the shadow %.6g "
+        "(direct %.6g), facing the sun %.6g (direct %.6g)\n",
+        total(0), total(1), direct(1), total(2), direct(2), total(3), direct(3));
+    EXPECT_NEAR(total(0), e_h + e_dn * std::sin(alt), 0.003 * (e_h + e_dn * std::sin(alt)));
+    EXPECT_NEAR(direct(1), e_dn * std::sin(alt), 1e-9 * e_dn);
+    EXPECT_EQ(direct(2), 0.0);
+    EXPECT_NEAR(direct(3), e_dn * std::cos(alt), 1e-9 * e_dn);
+    // The shadow's light is the sky and what the floor and cube reflect.
+    EXPECT_GT(total(2), 0.5 * e_h);
+    EXPECT_LT(total(2), e_h);
+    const double landed = e_dn / kLuminousEfficacy * std::sin(alt) * 100;
+    std::printf("the beam on the model %.6g W, E_dn sin(alt) A_floor %.6g W (%+.3f%%)\n",
+                r.sky_shot.sun, landed, 100 * (r.sky_shot.sun - landed) / landed);
+    EXPECT_NEAR(r.sky_shot.sun, landed, 0.002 * landed);
+    EXPECT_LT(r.energy.rel_error, 1e-6);
+}
+
+// The windowed room of the path-tracing test above with its opening glazed,
+// under the CIE clear sky and the sun's beam at noon in June (the sun in
+// front of the window, high): the sunlit patch on the floor lights the room.
+// Points in the beam and out of it against path tracing. (The sunspot's
+// reflections as a radiosity solve read the same with the spot replaced by
+// an emitting floor patch, which path tracing confirms within 0.25%.)
+TEST(Daylight, SunThroughAGlazedWindowAgreesWithPathTracing) {
+    const Scene s = read_scene_text(R"({"radsim": 1, "name": "sun-window",
+      "materials": {"grey": {"reflectance": 0.5}, "floor": {"reflectance": 0.3},
+                    "glass": {"reflectance": 0.08, "transmittance": 0.88}},
+      "surfaces": [
+        {"polygon": [[0,0,0],[4,0,0],[4,4,0],[0,4,0]], "material": "floor"},
+        {"polygon": [[0,0,3],[0,4,3],[4,4,3],[4,0,3]], "material": "grey"},
+        {"polygon": [[0,4,0],[4,4,0],[4,4,3],[0,4,3]], "material": "grey"},
+        {"polygon": [[0,0,0],[0,4,0],[0,4,3],[0,0,3]], "material": "grey"},
+        {"polygon": [[4,0,0],[4,0,3],[4,4,3],[4,4,0]], "material": "grey"},
+        {"polygon": [[0,0,0],[0,0,0.9],[4,0,0.9],[4,0,0]], "material": "grey"},
+        {"polygon": [[0,0,2.1],[0,0,3],[4,0,3],[4,0,2.1]], "material": "grey"},
+        {"polygon": [[0,0,0.9],[0,0,2.1],[1,0,2.1],[1,0,0.9]], "material": "grey"},
+        {"polygon": [[3,0,0.9],[3,0,2.1],[4,0,2.1],[4,0,0.9]], "material": "grey"},
+        {"polygon": [[1,0,0.9],[1,0,2.1],[3,0,2.1],[3,0,0.9]], "material": "glass"}],
+      "site": {"latitude": 49, "longitude": 8.4, "timezone": 1},
+      "sky": {"type": "cie-clear", "date": "2026-06-21", "time": "12:28",
+              "diffuse_horizontal_lux": 15000, "direct_normal_lux": 70000},
+      "sensors": [{"name": "p", "points": [[2, 0.3, 0.8, 0, 0, 1], [2, 1.5, 0.8, 0, 0, 1],
+                                           [2, 3.5, 0.8, 0, 0, 1], [0.01, 2, 1.5, 1, 0, 0]]}],
+      "settings": {"max_patch_area": 0.05}})",
+                                    "sun-window.json");
+    RunResult r;
+    solve(s, r);
+    EXPECT_LT(r.energy.rel_error, 1e-6);
+    EXPECT_GT(r.sky_shot.sun, 0.0);
+    EXPECT_GT(to_photometric(r.sensors[0][0].direct), 40000.0);  // in the beam
+    EXPECT_EQ(to_photometric(r.sensors[0][1].direct), 0.0);      // beside it
+    RenderOptions ro;
+    ro.sky = r.sky.get();
+    for (size_t k = 0; k < s.sensor_sets[0].points.size(); ++k) {
+        const SensorPoint& p = s.sensor_sets[0].points[k];
+        double var = 0;
+        // A million paths: the sunspot is found only by paths that land on
+        // it, and 200,000 of them still stray by 3 of their standard errors.
+        const int n = 1000000;
+        const double y = luminance_y(path_traced_irradiance(*r.geometry, p.position, p.normal, n,
+                                                            31 + k, ro, nullptr, &var));
+        const double se = std::sqrt(var / n), got = luminance_y(r.sensors[0][k].total());
+        std::printf("point %zu: solve %.5g lx, path %.5g +- %.2g (%+.2f%%)\n", k,
+                    got * kLuminousEfficacy, y * kLuminousEfficacy, se * kLuminousEfficacy,
+                    100 * (got - y) / y);
+        EXPECT_NEAR(got, y, 3 * se + 0.015 * y) << "point " << k;
     }
 }

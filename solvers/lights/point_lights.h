@@ -29,6 +29,7 @@ struct LuminaireShot {
     // Of `front`, what crossed clear glass to get there: it landed on the
     // pane as well, and is counted once (in the pane's share).
     double transmitted = 0;
+    double sun = 0;  // of front + back, the sun's beam (the sky's shot only)
     size_t rays = 0;
 };
 

@@ -50,6 +50,42 @@ Rgb sky_sum(const SceneGeometry& geo, const Sky& sky, int r, int side, const Vec
     return sum * kPi;
 }
 
+// The sun's beam on side `side` of patch r (normal n_side): E_dn cos times
+// the mean of what gets through to the sun (a shadow ray each, clear glass
+// passing its transmittance) at stratified points: 16 that decide, then 64
+// fresh ones where they disagree (a shadow edge across the patch) or 16
+// (fresh too: see the sky's probe below). `through` gains what crossed glass.
+Rgb beam_on(const SceneGeometry& geo, const Sky& sky, int r, int side, const Vec3& n_side,
+            uint64_t seed, size_t& rays, Rgb& through) {
+    const Rgb e = sky.beam_irradiance(n_side);
+    if (e.is_zero()) return Rgb(0.0);
+    const Scramble2 sc = scrambles(stream_key(seed, Stream::SunBeam, uint64_t(r), uint64_t(side)));
+    auto pass_at = [&](uint32_t k, bool& crossed) {
+        double u1, u2;
+        sample_02(k, sc, u1, u2);
+        const Vec3 p = geo.sample_point(r, u1, u2);
+        const Vec3 o = side == 0 ? geo.offset(p, r) : p + n_side * geo.epsilon();
+        ++rays;
+        return geo.segment_transmittance(Ray{o, sky.sun_direction(), 0.0, HUGE_VAL}, &crossed);
+    };
+    constexpr uint32_t kProbe = 16, kEdge = 64;
+    uint32_t lit = 0;
+    for (uint32_t k = 0; k < kProbe; ++k) {
+        bool crossed;
+        lit += !pass_at(k, crossed).is_zero();
+    }
+    const uint32_t n = lit > 0 && lit < kProbe ? kEdge : kProbe;
+    Rgb sum(0.0), glazed(0.0);
+    for (uint32_t k = kProbe; k < kProbe + n; ++k) {
+        bool crossed = false;
+        const Rgb pass = pass_at(k, crossed);
+        sum += pass;
+        if (crossed) glazed += pass;
+    }
+    through += e * glazed / double(n);
+    return e * sum / double(n);
+}
+
 }  // namespace
 
 LuminaireShot sky_first_shot(const SceneGeometry& geo, const Sky& sky, uint64_t seed,
@@ -57,8 +93,8 @@ LuminaireShot sky_first_shot(const SceneGeometry& geo, const Sky& sky, uint64_t 
     const PatchMesh& m = geo.mesh();
     LuminaireShot shot;
     shot.irradiance.assign(m.size(), Rgb(0.0));
-    std::vector<double> back(m.size(), 0.0), through(m.size(), 0.0);
-    const uint32_t n1 = uint32_t(std::max(first_rays, 1)), n2 = 15 * n1;
+    std::vector<double> back(m.size(), 0.0), through(m.size(), 0.0), sun(m.size(), 0.0);
+    const uint32_t n1 = uint32_t(std::max(first_rays, 1)), n2 = 16 * n1;
     tbb::enumerable_thread_specific<size_t> ray_count(0);
     tbb::parallel_for(tbb::blocked_range<size_t>(0, m.size(), 64), [&](const auto& range) {
         std::vector<Ray> rays;
@@ -74,19 +110,31 @@ LuminaireShot sky_first_shot(const SceneGeometry& geo, const Sky& sky, uint64_t 
                 const Scramble2 points = scrambles(stream_key(seed, Stream::SkyShot, r, 2 * side));
                 const Scramble2 dirs =
                     scrambles(stream_key(seed, Stream::SkyShot, r, 2 * side + 1));
+                // A probe of n1 rays decides how many rays the estimate takes:
+                // n2 where the patch sees the sky in part (through a window),
+                // n1 elsewhere; the estimate's own rays are fresh ones. (Its
+                // rays must not be the probe's: a probe that found no sky
+                // would answer 0 for every patch that sees it small, and
+                // the first rounds of a window's far patches read half
+                // their sky, 2-4% of a room's ground light.)
                 uint32_t escaped = 0;
                 Rgb glazed(0.0);
-                Rgb sum = sky_sum(geo, sky, int(r), side, n, points, dirs, 0, n1, rays, hits,
-                                  escaped, glazed);
-                uint32_t total = n1;
-                if (escaped > 0 && escaped < n1) {  // a partial view of the sky: more rays
-                    sum += sky_sum(geo, sky, int(r), side, n, points, dirs, n1, n2, rays, hits,
-                                   escaped, glazed);
-                    total += n2;
-                }
-                local += total;
-                const Rgb h = sum / double(total);
+                sky_sum(geo, sky, int(r), side, n, points, dirs, 0, n1, rays, hits, escaped,
+                        glazed);
+                const uint32_t total = escaped > 0 && escaped < n1 ? n2 : n1;
+                glazed = Rgb(0.0);
+                const Rgb sum = sky_sum(geo, sky, int(r), side, n, points, dirs, n1, total, rays,
+                                        hits, escaped, glazed);
+                local += n1 + total;
+                Rgb h = sum / double(total);
                 through[r] += kPi * glazed.sum() / 3 / double(total);
+                if (sky.has_beam()) {
+                    Rgb beam_glazed(0.0);
+                    const Rgb beam = beam_on(geo, sky, int(r), side, n, seed, local, beam_glazed);
+                    h += beam;
+                    through[r] += beam_glazed.sum() / 3;
+                    sun[r] += m.area[r] * beam.sum() / 3;
+                }
                 if (side == 0)
                     shot.irradiance[r] = h;
                 else
@@ -100,10 +148,19 @@ LuminaireShot sky_first_shot(const SceneGeometry& geo, const Sky& sky, uint64_t 
         shot.front += m.area[r] * shot.irradiance[r].sum() / 3;
         shot.back += m.area[r] * back[r];
         shot.transmitted += m.area[r] * through[r];
+        shot.sun += sun[r];
     }
     // What crossed a pane landed on the pane first: the sky's power in is the rest.
     shot.emitted = shot.front + shot.back - shot.transmitted;
     return shot;
+}
+
+Rgb beam_at(const SceneGeometry& geo, const Sky& sky, const Vec3& n, const Vec3& from,
+            size_t* rays) {
+    const Rgb e = sky.beam_irradiance(n);
+    if (e.is_zero()) return e;
+    if (rays) ++*rays;
+    return e * geo.segment_transmittance(Ray{from, sky.sun_direction(), 0.0, HUGE_VAL});
 }
 
 void add_shot(LuminaireShot& a, const LuminaireShot& b) {
@@ -116,6 +173,7 @@ void add_shot(LuminaireShot& a, const LuminaireShot& b) {
     a.excess += b.excess;
     a.escaped_rays += b.escaped_rays;
     a.transmitted += b.transmitted;
+    a.sun += b.sun;
     a.rays += b.rays;
 }
 

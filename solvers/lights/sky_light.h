@@ -3,10 +3,12 @@
 //     H_sky = integral over the hemisphere of L_sky(w) V(x, w) cos dw,
 // estimated with cosine-distributed rays from stratified points over the
 // patch, H = pi mean(L_sky over the rays that leave the scene), V being 0
-// where a ray meets the model. A patch that sees the sky over only part of
-// its hemisphere (through a window) takes 16 times the rays of the first
-// round. The light it finds is what the sky puts into the scene: the energy
-// balance's emitted power (LuminaireShot: front, back, nothing escaped).
+// where a ray meets the model. A probe of as many rays decides the
+// estimate's own: 16 times as many where a patch sees the sky over only part
+// of its hemisphere (through a window). The sun's beam, where the sky has one, adds E_dn cos times
+// the share of stratified points that see the sun (shadow rays; clear glass passes its
+// transmittance). The light it finds is what the sky puts into the scene: the energy balance's
+// emitted power (LuminaireShot: front, back, nothing escaped).
 #pragma once
 #include <cstdint>
 
@@ -18,6 +20,12 @@ namespace radsim {
 
 LuminaireShot sky_first_shot(const SceneGeometry& geo, const Sky& sky, uint64_t seed,
                              int first_rays = 64);
+
+// The sun's beam at a point of unit normal n whose shadow ray leaves from
+// `from`: E_dn max(0, n . s) times what gets through (0 in shadow, clear
+// glass its transmittance), W/m²; 0 without a beam. `rays` counts the ray.
+Rgb beam_at(const SceneGeometry& geo, const Sky& sky, const Vec3& n, const Vec3& from,
+            size_t* rays);
 
 // Adds `b` (another source's shot) to `a`.
 void add_shot(LuminaireShot& a, const LuminaireShot& b);

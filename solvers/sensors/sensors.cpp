@@ -14,6 +14,7 @@
 #include "solvers/lights/direct_light.h"
 #include "solvers/lights/light_sampler.h"
 #include "solvers/lights/next_event.h"
+#include "solvers/lights/sky_light.h"
 #include "solvers/sensors/stratified_gather.h"
 
 namespace radsim {
@@ -130,6 +131,8 @@ std::vector<std::vector<SensorReading>> compute_sensors(
             const Vec3& nj = m.normal[size_t(j)];
             h += rho * lum->sample_irradiance(x, nj, geo.offset(x, j), rng.uniform(), &count);
         }
+        if (sky)  // and the sun's
+            h += rho * beam_at(geo, *sky, m.normal[size_t(j)], geo.offset(x, j), &count);
         Rgb hi(0.0);
         for (int s = 0; s < opt.near_field_rays; ++s) {
             Ray r2{geo.offset(x, j),
@@ -172,6 +175,7 @@ std::vector<std::vector<SensorReading>> compute_sensors(
                     SensorReading& out_k = out[s][k];
                     out_k.direct = lights.irradiance(x, n, seed, opt.visibility_rays, &local, &p);
                     if (lum) out_k.direct += lum->irradiance(x, n, &p, &local);
+                    if (sky) out_k.direct += beam_at(geo, *sky, n, p, &local);
                     if (B.empty() && !sky) continue;
                     Rgb ind(0.0);
                     if (!sky && geo.sees_all_unoccluded(p)) {

@@ -7,6 +7,7 @@
 #include "core/photometry.h"
 #include "core/sampling.h"
 #include "solvers/lights/next_event.h"
+#include "solvers/lights/sky_light.h"
 
 namespace radsim {
 
@@ -106,6 +107,8 @@ Image render_gather(const SceneGeometry& geo, const Camera& cam, const std::vect
                  opt.luminaires->sample_irradiance(p, m.normal[i], geo.offset(p, id), rng.uniform(),
                                                    &rays) *
                  kInvPi;
+        if (opt.sky)  // and the sun's beam
+            L += rho * beam_at(geo, *opt.sky, m.normal[i], geo.offset(p, id), &rays) * kInvPi;
         // One cosine-distributed gather ray: f cos / pdf = rho, incoming radiance (B_j - M_j)/pi.
         double u1 = rng.uniform(), u2 = rng.uniform();
         Vec3 local = sample_cosine_hemisphere(u1, u2);

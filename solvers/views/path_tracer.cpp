@@ -11,6 +11,7 @@
 #include "core/camera.h"
 #include "core/error.h"
 #include "core/photometry.h"
+#include "solvers/lights/sky_light.h"
 
 namespace radsim {
 
@@ -161,6 +162,8 @@ Rgb trace_path(const SceneGeometry& geo, const LightSampler& lights, const Rende
             L += beta * rho *
                  opt.luminaires->sample_irradiance(p, n, geo.offset(p, id), rng.uniform(), &rays) *
                  kInvPi;
+        // Nor the sun's parallel beam.
+        if (opt.sky) L += beta * rho * beam_at(geo, *opt.sky, n, geo.offset(p, id), &rays) * kInvPi;
 
         // Cosine-weighted continuation: f cos / pdf = rho.
         double u1 = rng.uniform(), u2 = rng.uniform();
@@ -236,9 +239,11 @@ Rgb path_traced_irradiance(const SceneGeometry& geo, const Vec3& at, const Vec3&
                 trace_path(geo, lights, opt, nee, r, cosine_hemisphere_pdf(local.z), 1, rng, rays) *
                 kPi;
         }
-        // The luminaires' direct light: one, chosen by flux, with its shadow ray.
+        // The luminaires' direct light: one, chosen by flux, with its shadow
+        // ray; and the sun's beam.
         if (opt.luminaires && !opt.luminaires->empty())
             sample += opt.luminaires->sample_irradiance(at, n, p, rng.uniform(), &rays);
+        if (opt.sky) sample += beam_at(geo, *opt.sky, n, p, &rays);
         sum += sample;
         const double y = luminance_y(sample);
         y_sum += y;
