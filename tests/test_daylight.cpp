@@ -388,7 +388,11 @@ TEST(Daylight, TheSunsBeamLightsWhatSeesItAndNotWhatIsInShadow) {
 // front of the window, high): the sunlit patch on the floor lights the room.
 // Points in the beam and out of it against path tracing. (The sunspot's
 // reflections as a radiosity solve read the same with the spot replaced by
-// an emitting floor patch, which path tracing confirms within 0.25%.)
+// an emitting floor patch, which path tracing confirms within 0.25%.) The
+// sensors take 65,536 gather rays each: at the back of the room the adaptive
+// gather's readings spread by 1.3% from seed to seed (the ceiling over the
+// sunspot is a small bright region its first round misses), three times
+// what it claims, and this test is of the light, not of that.
 TEST(Daylight, SunThroughAGlazedWindowAgreesWithPathTracing) {
     const Scene s = read_scene_text(R"({"radsim": 1, "name": "sun-window",
       "materials": {"grey": {"reflectance": 0.5}, "floor": {"reflectance": 0.3},
@@ -409,7 +413,7 @@ TEST(Daylight, SunThroughAGlazedWindowAgreesWithPathTracing) {
               "diffuse_horizontal_lux": 15000, "direct_normal_lux": 70000},
       "sensors": [{"name": "p", "points": [[2, 0.3, 0.8, 0, 0, 1], [2, 1.5, 0.8, 0, 0, 1],
                                            [2, 3.5, 0.8, 0, 0, 1], [0.01, 2, 1.5, 1, 0, 0]]}],
-      "settings": {"max_patch_area": 0.05}})",
+      "settings": {"max_patch_area": 0.05, "sensor_rays": 65536}})",
                                     "sun-window.json");
     RunResult r;
     solve(s, r);
@@ -431,6 +435,6 @@ TEST(Daylight, SunThroughAGlazedWindowAgreesWithPathTracing) {
         std::printf("point %zu: solve %.5g lx, path %.5g +- %.2g (%+.2f%%)\n", k,
                     got * kLuminousEfficacy, y * kLuminousEfficacy, se * kLuminousEfficacy,
                     100 * (got - y) / y);
-        EXPECT_NEAR(got, y, 3 * se + 0.015 * y) << "point " << k;
+        EXPECT_NEAR(got, y, 3 * se + 0.0075 * y) << "point " << k;
     }
 }

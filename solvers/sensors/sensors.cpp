@@ -192,23 +192,26 @@ std::vector<std::vector<SensorReading>> compute_sensors(
                         StratifiedGather gather(opt.gather_rays);
                         const double direct_y = luminance_y(out_k.direct);
                         samples.clear();
-                        gather.first_round(rng, samples);
                         // Of the first round's rays, those that met a surface and those
                         // that met a back face.
-                        size_t hits = 0, backs = 0, first = samples.size();
-                        bool first_round = true;
+                        size_t hits = 0, backs = 0;
                         back_materials.clear();  // (material, back hits) of the first round
-                        while (!samples.empty()) {
+                        // Traces the round's samples into the gather and closes it.
+                        auto trace_round = [&](bool first_round) {
+                            const size_t first = samples.size();
                             cosine_rays(samples, p, n, geo.point_epsilon(), rv);
                             hv.resize(samples.size());
                             geo.tracer().intersect_batch(rv.data(), rv.size(), hv.data(), true);
                             for (size_t g = 0; g < samples.size(); ++g) {
                                 const int j = geo.classify(rv[g], hv[g]);
-                                backs += j == SceneGeometry::kBack;
-                                hits += j != SceneGeometry::kMiss;
-                                if (first_round && j == SceneGeometry::kBack)
-                                    count_material(back_materials,
-                                                   m.material[m.geom_patch[size_t(hv[g].prim)]]);
+                                if (first_round) {
+                                    backs += j == SceneGeometry::kBack;
+                                    hits += j != SceneGeometry::kMiss;
+                                    if (j == SceneGeometry::kBack)
+                                        count_material(
+                                            back_materials,
+                                            m.material[m.geom_patch[size_t(hv[g].prim)]]);
+                                }
                                 Rgb v(0.0), w;
                                 const int jb = past_glass(rv[g], hv[g], j, v, w);
                                 if (jb == SceneGeometry::kMiss && sky)
@@ -223,14 +226,33 @@ std::vector<std::vector<SensorReading>> compute_sensors(
                             gather.end_round();
                             if (first_round)
                                 record_first_round(out_k, first, hits, backs, back_materials);
-                            first_round = false;
                             samples.clear();
-                            const int round = opt.gather_rays;
-                            if (gather.rays() + round > opt.max_gather_rays ||
-                                gather.std_error_y() <=
-                                    opt.gather_rel_error * (direct_y + gather.estimate_y()))
-                                break;
+                        };
+                        gather.first_round(rng, samples);
+                        trace_round(true);
+                        const int round = opt.gather_rays;
+                        // (With no error target the rounds run to the limit
+                        // whatever they find: nothing to correct.)
+                        const bool adaptive =
+                            opt.max_gather_rays > opt.gather_rays && opt.gather_rel_error > 0;
+                        while (adaptive && gather.rays() + round <= opt.max_gather_rays &&
+                               gather.std_error_y() >
+                                   opt.gather_rel_error * (direct_y + gather.estimate_y())) {
                             gather.next_round(round, rng, samples);
+                            trace_round(false);
+                        }
+                        if (adaptive) {
+                            // The rounds so far decided how many rays the point needs
+                            // and where: they are the pilot. The estimate is a fresh
+                            // round of as many rays with their allocation (stopping
+                            // when the rounds look good enough biased the mix high:
+                            // +0.3% to +1.2% where a point sees the sky through an
+                            // opening, tests/test_daylight.cpp).
+                            const int pilot = gather.rays();
+                            local += size_t(pilot);
+                            gather.restart_estimate();
+                            gather.final_round(rng, samples);
+                            trace_round(false);
                         }
                         ind = gather.estimate();
                         out_k.std_error = gather.std_error_y();

@@ -31,9 +31,18 @@ void StratifiedGather::first_round(Rng& rng, std::vector<Sample>& out) const {
 void StratifiedGather::next_round(int rays, Rng& rng, std::vector<Sample>& out) const {
     const size_t cells = strata_.size();
     for (size_t c = 0; c < cells; ++c) push(int(c), rng, out);
+    allocate(rays - int(cells), rng, out);
+}
+
+void StratifiedGather::final_round(Rng& rng, std::vector<Sample>& out) const {
+    for (size_t c = 0; c < strata_.size(); ++c)
+        for (int k = 0; k < strata_[c].n; ++k) push(int(c), rng, out);
+}
+
+void StratifiedGather::allocate(int rest, Rng& rng, std::vector<Sample>& out) const {
+    const size_t cells = strata_.size();
     double total = 0;
     for (const Stratum& s : strata_) total += s.sd();
-    const int rest = rays - int(cells);
     if (!(total > 0) || rest <= 0) return;
     // Systematic rounding of rest * sd_c / sum(sd): `rest` in all, each
     // stratum within one of its share.
@@ -76,6 +85,13 @@ void StratifiedGather::end_round() {
     mix_ += e * (a * round_rays);
     mix_y_ += ey * a * round_rays;
     rays_ += round_rays;
+}
+
+void StratifiedGather::restart_estimate() {
+    for (Stratum& s : strata_) s.q = 0;
+    mix_ = Rgb(0.0);
+    mix_y_ = 0;
+    rays_ = 0;
 }
 
 Rgb StratifiedGather::estimate() const { return rays_ > 0 ? mix_ / double(rays_) : Rgb(0.0); }

@@ -45,12 +45,21 @@ class StratifiedGather {
     // A further round of `rays` points (at least the number of strata): one per
     // stratum, the rest by the strata's standard deviations.
     void next_round(int rays, Rng& rng, std::vector<Sample>& out) const;
+    // The round after a pilot (restart_estimate): as many points in each
+    // stratum as the pilot put there, so that the estimate's variance is the
+    // pilot mix's, which the strata's standard deviations measure.
+    void final_round(Rng& rng, std::vector<Sample>& out) const;
 
     // One sample of the current round: its value (the radiosity its ray
     // found) and that value's luminance.
     void add(int stratum, const Rgb& value, double y);
     // Closes the current round: its estimate joins the mix.
     void end_round();
+    // Drops the closed rounds from the estimate (they become a pilot: their
+    // samples still set the strata's standard deviations, and so the next
+    // round's allocation); the rounds after it make the estimate, unbiased
+    // whatever the pilot decided.
+    void restart_estimate();
 
     Rgb estimate() const;        // E, over the closed rounds
     double estimate_y() const;   // its luminance
@@ -68,6 +77,8 @@ class StratifiedGather {
         double sd() const;  // standard deviation of all its samples (0 below two)
     };
     void push(int stratum, Rng& rng, std::vector<Sample>& out) const;
+    // `rest` points to the strata in proportion to their standard deviations.
+    void allocate(int rest, Rng& rng, std::vector<Sample>& out) const;
 
     int g_ = 1, first_ = 1, rays_ = 0;
     std::vector<Stratum> strata_;
