@@ -26,6 +26,29 @@ struct RowScratch {
     std::vector<Hit> hits;
 };
 
+// A ray of row i that met patch j (hit h): where j is a pane of clear glass,
+// the pane takes the hit (`count`) and lets the ray on with the probability
+// of its (grey) transmittance at that angle (Russian roulette, so that the
+// counts stay whole; `through` counts the crossings): G_ij then holds
+// A_i F_ij τ for the pairs that see each other through it, symmetric as τ is
+// the same both ways. Returns what the ray ends on: i itself where a pane
+// stopped it (absorbed or reflected there: counted already).
+template <class Count>
+int through_panes(const SceneGeometry& geo, size_t i, Ray& ray, Hit& hit, int j, Rng& rng,
+                  size_t& through, Count&& count) {
+    const PatchMesh& m = geo.mesh();
+    for (int pane = 0; j >= 0 && m.clear(size_t(j)) && pane < SceneGeometry::kMaxPanes; ++pane) {
+        if (size_t(j) != i) count(j);
+        const double tau = geo.transmission(j, ray.dir).sum() / 3;
+        if (!(rng.uniform() < tau)) return int(i);
+        ++through;
+        ray = geo.beyond(ray, hit);
+        hit = geo.tracer().intersect(ray);
+        j = geo.classify(ray, hit);
+    }
+    return j;
+}
+
 }  // namespace
 
 // Hemisphere rays, row by row, in waves outwards from the light: first
@@ -77,24 +100,10 @@ HemisphereRows hemisphere_rows(const SceneGeometry& geo, const FormFactorOptions
         size_t miss = 0, through = 0;
         for (int k = 0; k < R; ++k) {
             int j = geo.classify(s.rays[k], s.hits[k]);
-            // A pane of clear glass takes the hit and lets the ray on with
-            // the probability of its (grey) transmittance at that angle
-            // (Russian roulette, so that the counts stay whole): G_ij then
-            // holds A_i F_ij τ for the pairs that see each other through it,
-            // symmetric as τ is the same both ways.
-            for (int pane = 0; j >= 0 && m.clear(size_t(j)) && pane < SceneGeometry::kMaxPanes;
-                 ++pane) {
-                if (size_t(j) != i && s.count[j]++ == 0) s.touched.push_back(j);
-                const double tau = geo.transmission(j, s.rays[k].dir).sum() / 3;
-                if (!(rng.uniform() < tau)) {
-                    j = int(i);  // absorbed or reflected by the pane: counted
-                    break;
-                }
-                ++through;
-                s.rays[k] = geo.beyond(s.rays[k], s.hits[k]);
-                s.hits[k] = geo.tracer().intersect(s.rays[k]);
-                j = geo.classify(s.rays[k], s.hits[k]);
-            }
+            if (m.glazed())
+                j = through_panes(geo, i, s.rays[k], s.hits[k], j, rng, through, [&](int q) {
+                    if (s.count[q]++ == 0) s.touched.push_back(q);
+                });
             if (j == SceneGeometry::kMiss) {
                 ++miss;
                 continue;

@@ -87,6 +87,165 @@ void attribute_back_faces(std::vector<std::vector<SensorReading>>& readings,
                 r.inside = false;
 }
 
+namespace {
+
+// What a sensor point's gather reads (compute_sensors): the solution's
+// reflected radiosity where its rays land, the near field of the patches they
+// land close to, clear glass on the way and the sky beyond.
+struct PointGather {
+    const SceneGeometry& geo;
+    const PatchMesh& m;
+    const SensorOptions& opt;
+    const std::vector<Rgb>& reflected;  // B - M of each patch
+    const LightSampler& light_sampler;
+    const PointLights* lum;  // null: none
+    const Sky* sky;          // null: none
+    // Per thread: the gather's rays, hits, samples and back-face counts.
+    struct Scratch {
+        std::vector<Ray> rv;
+        std::vector<Hit> hv;
+        std::vector<StratifiedGather::Sample> samples;
+        std::vector<std::pair<int, uint32_t>> back_materials;
+    };
+
+    // A hit at distance t on patch j is in j's near field.
+    bool near(int j, double t) const {
+        return opt.near_field > 0 && !m.reflectance[size_t(j)].is_zero() &&
+               t * t < opt.near_field * opt.near_field * m.area[size_t(j)];
+    }
+    // A ray that met patch j (hit h) and, where j is clear glass, goes on
+    // through it: the panes' own reflected radiosity is added to v, and what
+    // the ray meets beyond is returned (h updated) with the panes' transmittance in w.
+    int past_glass(const Ray& ray, Hit& h, int j, Rgb& v, Rgb& w) const {
+        w = Rgb(1.0);
+        if (j < 0 || !m.clear(size_t(j))) return j;
+        return geo.trace_glazed(
+            ray, &h, w, [&](int g, const Hit&, const Rgb& wg) { v += wg * reflected[size_t(g)]; });
+    }
+    Rgb reflected_at(const Vec3& x, int j, int level, Rng& rng, size_t& count) const;
+    // The reflected irradiance at a point whose rays leave from p (facing
+    // n), with its standard error and the first round's back faces in out_k.
+    Rgb gather(const Vec3& p, const Vec3& n, uint64_t seed, SensorReading& out_k, Scratch& sc,
+               size_t& local) const;
+};
+
+// Near field: the reflected radiosity at point x of patch j itself,
+// rho_j (H_direct(x) + H_indirect(x)): the direct part from one light
+// sample, the indirect one from secondary cosine rays into the solution
+// (their B - M: the emission they reach is the light sample's part). A
+// secondary ray that lands within the near field of its own patch (in a
+// corner, the floor at the foot of a wall) goes one level further, up to
+// near_field_depth levels: each level's error is the next one's times rho.
+Rgb PointGather::reflected_at(const Vec3& x, int j, int level, Rng& rng, size_t& count) const {
+    const Rgb& rho = m.reflectance[size_t(j)];
+    Rgb h = light_sampler.empty()
+                ? Rgb(0.0)
+                : sample_direct(geo, light_sampler, j, x, rng, false, count) * kPi;  // rho H_direct
+    if (lum) {  // and the luminaires': one, chosen by flux
+        const Vec3& nj = m.normal[size_t(j)];
+        h += rho * lum->sample_irradiance(x, nj, geo.offset(x, j), rng.uniform(), &count);
+    }
+    if (sky)  // and the sun's
+        h += rho * beam_at(geo, *sky, m.normal[size_t(j)], geo.offset(x, j), &count);
+    Rgb hi(0.0);
+    for (int s = 0; s < opt.near_field_rays; ++s) {
+        Ray r2{
+            geo.offset(x, j),
+            to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()), m.normal[size_t(j)]),
+            0.0, HUGE_VAL};
+        Hit hit;
+        Rgb w;
+        const int k = past_glass(r2, hit, geo.trace(r2, &hit), hi, w);
+        ++count;
+        if (k == SceneGeometry::kMiss && sky) hi += w * kPi * sky->radiance(r2.dir);  // as a B
+        if (k < 0) continue;
+        if (level < opt.near_field_depth && near(k, hit.t))
+            hi += w * reflected_at(r2.org + r2.dir * hit.t, k, level + 1, rng, count);
+        else
+            hi += w * reflected[size_t(k)];
+    }
+    return h + rho * hi / double(std::max(opt.near_field_rays, 1));
+}
+
+// Cosine-weighted gather, E = pi * mean(L) = mean(B) over pdf cos/pi, by
+// adaptive stratified sampling (stratified_gather.h): a first round of
+// gather_rays, then rounds of as many while the estimate's standard error
+// exceeds gather_rel_error of the point's irradiance, up to max_gather_rays:
+// a point lit only through a door or a slit (a small bright patch in a dark
+// hemisphere) gets the rays it needs, where they are needed.
+Rgb PointGather::gather(const Vec3& p, const Vec3& n, uint64_t seed, SensorReading& out_k,
+                        Scratch& sc, size_t& local) const {
+    Rng rng = stream_rng(derive_key(seed, 1));
+    StratifiedGather gather(opt.gather_rays);
+    const double direct_y = luminance_y(out_k.direct);
+    auto& rv = sc.rv;
+    auto& hv = sc.hv;
+    auto& samples = sc.samples;
+    auto& back_materials = sc.back_materials;
+    samples.clear();
+    // Of the first round's rays, those that met a surface and those
+    // that met a back face.
+    size_t hits = 0, backs = 0;
+    back_materials.clear();  // (material, back hits) of the first round
+    // Traces the round's samples into the gather and closes it.
+    auto trace_round = [&](bool first_round) {
+        const size_t first = samples.size();
+        cosine_rays(samples, p, n, geo.point_epsilon(), rv);
+        hv.resize(samples.size());
+        geo.tracer().intersect_batch(rv.data(), rv.size(), hv.data(), true);
+        for (size_t g = 0; g < samples.size(); ++g) {
+            const int j = geo.classify(rv[g], hv[g]);
+            if (first_round) {
+                backs += j == SceneGeometry::kBack;
+                hits += j != SceneGeometry::kMiss;
+                if (j == SceneGeometry::kBack)
+                    count_material(back_materials, m.material[m.geom_patch[size_t(hv[g].prim)]]);
+            }
+            Rgb v(0.0), w;
+            const int jb = past_glass(rv[g], hv[g], j, v, w);
+            if (jb == SceneGeometry::kMiss && sky)
+                v += w * kPi * sky->radiance(rv[g].dir);  // as a B
+            else if (jb >= 0)
+                v += w * (near(jb, hv[g].t)
+                              ? reflected_at(rv[g].org + rv[g].dir * hv[g].t, jb, 1, rng, local)
+                              : reflected[size_t(jb)]);
+            gather.add(samples[g].stratum, v, luminance_y(v));
+        }
+        gather.end_round();
+        if (first_round) record_first_round(out_k, first, hits, backs, back_materials);
+        samples.clear();
+    };
+    gather.first_round(rng, samples);
+    trace_round(true);
+    const int round = opt.gather_rays;
+    // (With no error target the rounds run to the limit
+    // whatever they find: nothing to correct.)
+    const bool adaptive = opt.max_gather_rays > opt.gather_rays && opt.gather_rel_error > 0;
+    while (adaptive && gather.rays() + round <= opt.max_gather_rays &&
+           gather.std_error_y() > opt.gather_rel_error * (direct_y + gather.estimate_y())) {
+        gather.next_round(round, rng, samples);
+        trace_round(false);
+    }
+    if (adaptive) {
+        // The rounds so far decided how many rays the point needs
+        // and where: they are the pilot. The estimate is a fresh
+        // round of as many rays with their allocation (stopping
+        // when the rounds look good enough biased the mix high:
+        // +0.3% to +1.2% where a point sees the sky through an
+        // opening, tests/test_daylight.cpp).
+        const int pilot = gather.rays();
+        local += size_t(pilot);
+        gather.restart_estimate();
+        gather.final_round(rng, samples);
+        trace_round(false);
+    }
+    out_k.std_error = gather.std_error_y();
+    local += size_t(gather.rays());
+    return gather.estimate();
+}
+
+}  // namespace
+
 std::vector<std::vector<SensorReading>> compute_sensors(
     const SceneGeometry& geo, const std::vector<SensorSet>& sets, const std::vector<Rgb>& B,
     const SensorOptions& opt, size_t* rays_out, const PointLights* luminaires, const Sky* sky) {
@@ -100,58 +259,7 @@ std::vector<std::vector<SensorReading>> compute_sensors(
     lights.confirm_hidden(true);
     const LightSampler light_sampler(m, true);
     const PointLights* lum = luminaires && !luminaires->empty() ? luminaires : nullptr;
-    // A hit at distance t on patch j is in j's near field.
-    auto near = [&](int j, double t) {
-        return opt.near_field > 0 && !m.reflectance[size_t(j)].is_zero() &&
-               t * t < opt.near_field * opt.near_field * m.area[size_t(j)];
-    };
-    // A ray that met patch j (hit h) and, where j is clear glass, goes on
-    // through it: the panes' own reflected radiosity is added to v, and what
-    // the ray meets beyond is returned (h updated) with the panes' transmittance in w.
-    auto past_glass = [&](const Ray& ray, Hit& h, int j, Rgb& v, Rgb& w) {
-        w = Rgb(1.0);
-        if (j < 0 || !m.clear(size_t(j))) return j;
-        return geo.trace_glazed(
-            ray, &h, w, [&](int g, const Hit&, const Rgb& wg) { v += wg * reflected[size_t(g)]; });
-    };
-    // Near field: the reflected radiosity at point x of patch j itself,
-    // rho_j (H_direct(x) + H_indirect(x)): the direct part from one light
-    // sample, the indirect one from secondary cosine rays into the solution
-    // (their B - M: the emission they reach is the light sample's part). A
-    // secondary ray that lands within the near field of its own patch (in a
-    // corner, the floor at the foot of a wall) goes one level further, up to
-    // near_field_depth levels: each level's error is the next one's times rho.
-    std::function<Rgb(const Vec3&, int, int, Rng&, size_t&)> reflected_at =
-        [&](const Vec3& x, int j, int level, Rng& rng, size_t& count) -> Rgb {
-        const Rgb& rho = m.reflectance[size_t(j)];
-        Rgb h = light_sampler.empty() ? Rgb(0.0)
-                                      : sample_direct(geo, light_sampler, j, x, rng, false, count) *
-                                            kPi;  // rho H_direct
-        if (lum) {                                // and the luminaires': one, chosen by flux
-            const Vec3& nj = m.normal[size_t(j)];
-            h += rho * lum->sample_irradiance(x, nj, geo.offset(x, j), rng.uniform(), &count);
-        }
-        if (sky)  // and the sun's
-            h += rho * beam_at(geo, *sky, m.normal[size_t(j)], geo.offset(x, j), &count);
-        Rgb hi(0.0);
-        for (int s = 0; s < opt.near_field_rays; ++s) {
-            Ray r2{geo.offset(x, j),
-                   to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()),
-                            m.normal[size_t(j)]),
-                   0.0, HUGE_VAL};
-            Hit hit;
-            Rgb w;
-            const int k = past_glass(r2, hit, geo.trace(r2, &hit), hi, w);
-            ++count;
-            if (k == SceneGeometry::kMiss && sky) hi += w * kPi * sky->radiance(r2.dir);  // as a B
-            if (k < 0) continue;
-            if (level < opt.near_field_depth && near(k, hit.t))
-                hi += w * reflected_at(r2.org + r2.dir * hit.t, k, level + 1, rng, count);
-            else
-                hi += w * reflected[size_t(k)];
-        }
-        return h + rho * hi / double(std::max(opt.near_field_rays, 1));
-    };
+    const PointGather pg{geo, m, opt, reflected, light_sampler, lum, sky};
     std::atomic<size_t> rays{0};
     size_t total = 0;
     for (auto& set : sets) total += set.points.size();
@@ -161,10 +269,7 @@ std::vector<std::vector<SensorReading>> compute_sensors(
         out[s].resize(pts.size());
         tbb::parallel_for(
             tbb::blocked_range<size_t>(0, pts.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
-                std::vector<Ray> rv;
-                std::vector<Hit> hv;
-                std::vector<StratifiedGather::Sample> samples;
-                std::vector<std::pair<int, uint32_t>> back_materials;
+                PointGather::Scratch sc;
                 size_t local = 0;
                 for (size_t k = r.begin(); k != r.end(); ++k) {
                     if (stop_signal()) return;
@@ -181,82 +286,7 @@ std::vector<std::vector<SensorReading>> compute_sensors(
                     if (!sky && geo.sees_all_unoccluded(p)) {
                         ind = exact_reflected(m, reflected, x, n);
                     } else {
-                        // Cosine-weighted gather, E = pi * mean(L) = mean(B) over pdf cos/pi,
-                        // by adaptive stratified sampling (stratified_gather.h): a first round of
-                        // gather_rays, then rounds of as many while the estimate's standard error
-                        // exceeds gather_rel_error of the point's irradiance, up to
-                        // max_gather_rays: a point lit only through a door or a slit (a small
-                        // bright patch in a dark hemisphere) gets the rays it needs, where they
-                        // are needed.
-                        Rng rng = stream_rng(derive_key(seed, 1));
-                        StratifiedGather gather(opt.gather_rays);
-                        const double direct_y = luminance_y(out_k.direct);
-                        samples.clear();
-                        // Of the first round's rays, those that met a surface and those
-                        // that met a back face.
-                        size_t hits = 0, backs = 0;
-                        back_materials.clear();  // (material, back hits) of the first round
-                        // Traces the round's samples into the gather and closes it.
-                        auto trace_round = [&](bool first_round) {
-                            const size_t first = samples.size();
-                            cosine_rays(samples, p, n, geo.point_epsilon(), rv);
-                            hv.resize(samples.size());
-                            geo.tracer().intersect_batch(rv.data(), rv.size(), hv.data(), true);
-                            for (size_t g = 0; g < samples.size(); ++g) {
-                                const int j = geo.classify(rv[g], hv[g]);
-                                if (first_round) {
-                                    backs += j == SceneGeometry::kBack;
-                                    hits += j != SceneGeometry::kMiss;
-                                    if (j == SceneGeometry::kBack)
-                                        count_material(
-                                            back_materials,
-                                            m.material[m.geom_patch[size_t(hv[g].prim)]]);
-                                }
-                                Rgb v(0.0), w;
-                                const int jb = past_glass(rv[g], hv[g], j, v, w);
-                                if (jb == SceneGeometry::kMiss && sky)
-                                    v += w * kPi * sky->radiance(rv[g].dir);  // as a B
-                                else if (jb >= 0)
-                                    v += w * (near(jb, hv[g].t)
-                                                  ? reflected_at(rv[g].org + rv[g].dir * hv[g].t,
-                                                                 jb, 1, rng, local)
-                                                  : reflected[size_t(jb)]);
-                                gather.add(samples[g].stratum, v, luminance_y(v));
-                            }
-                            gather.end_round();
-                            if (first_round)
-                                record_first_round(out_k, first, hits, backs, back_materials);
-                            samples.clear();
-                        };
-                        gather.first_round(rng, samples);
-                        trace_round(true);
-                        const int round = opt.gather_rays;
-                        // (With no error target the rounds run to the limit
-                        // whatever they find: nothing to correct.)
-                        const bool adaptive =
-                            opt.max_gather_rays > opt.gather_rays && opt.gather_rel_error > 0;
-                        while (adaptive && gather.rays() + round <= opt.max_gather_rays &&
-                               gather.std_error_y() >
-                                   opt.gather_rel_error * (direct_y + gather.estimate_y())) {
-                            gather.next_round(round, rng, samples);
-                            trace_round(false);
-                        }
-                        if (adaptive) {
-                            // The rounds so far decided how many rays the point needs
-                            // and where: they are the pilot. The estimate is a fresh
-                            // round of as many rays with their allocation (stopping
-                            // when the rounds look good enough biased the mix high:
-                            // +0.3% to +1.2% where a point sees the sky through an
-                            // opening, tests/test_daylight.cpp).
-                            const int pilot = gather.rays();
-                            local += size_t(pilot);
-                            gather.restart_estimate();
-                            gather.final_round(rng, samples);
-                            trace_round(false);
-                        }
-                        ind = gather.estimate();
-                        out_k.std_error = gather.std_error_y();
-                        local += size_t(gather.rays());
+                        ind = pg.gather(p, n, seed, out_k, sc, local);
                     }
                     out_k.indirect = ind;
                     progress_add();
