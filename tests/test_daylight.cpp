@@ -11,6 +11,7 @@
 #include "core/photometry.h"
 #include "core/scene_reader.h"
 #include "core/sky.h"
+#include "path_reference.h"
 #include "pipeline/pipeline.h"
 #include "solvers/views/path_tracer.h"
 #include "test_util.h"
@@ -194,20 +195,8 @@ TEST(Daylight, ARoomLitThroughAWindowAgreesWithPathTracing) {
         solve(s, r);
         EXPECT_LT(r.energy.rel_error, 1e-6);
         EXPECT_GT(r.energy.escaped, 0.0);  // light reflected back out of the opening
-        RenderOptions ro;
-        ro.sky = r.sky.get();
-        for (size_t k = 0; k < s.sensor_sets[0].points.size(); ++k) {
-            const SensorPoint& p = s.sensor_sets[0].points[k];
-            double var = 0;
-            const int n = 1000000;  // 200,000 stray by 1.1% at the back of the room
-            const double y = luminance_y(path_traced_irradiance(*r.geometry, p.position, p.normal,
-                                                                n, 11 + k, ro, nullptr, &var));
-            const double se = std::sqrt(var / n), got = luminance_y(r.sensors[0][k].total());
-            std::printf("point %zu: solve %.5g lx, path %.5g +- %.2g (%.2f%%)\n", k,
-                        got * kLuminousEfficacy, y * kLuminousEfficacy, se * kLuminousEfficacy,
-                        100 * (got - y) / y);
-            EXPECT_NEAR(got, y, 3 * se + 0.0075 * y) << "point " << k;
-        }
+        // A million paths: 200,000 stray by 1.1% at the back of the room.
+        test::expect_path_traced(s, r, 1000000, 11, 0.0075);
     }
 }
 
@@ -421,20 +410,7 @@ TEST(Daylight, SunThroughAGlazedWindowAgreesWithPathTracing) {
     EXPECT_GT(r.sky_shot.sun, 0.0);
     EXPECT_GT(to_photometric(r.sensors[0][0].direct), 40000.0);  // in the beam
     EXPECT_EQ(to_photometric(r.sensors[0][1].direct), 0.0);      // beside it
-    RenderOptions ro;
-    ro.sky = r.sky.get();
-    for (size_t k = 0; k < s.sensor_sets[0].points.size(); ++k) {
-        const SensorPoint& p = s.sensor_sets[0].points[k];
-        double var = 0;
-        // A million paths: the sunspot is found only by paths that land on
-        // it, and 200,000 of them still stray by 3 of their standard errors.
-        const int n = 1000000;
-        const double y = luminance_y(path_traced_irradiance(*r.geometry, p.position, p.normal, n,
-                                                            31 + k, ro, nullptr, &var));
-        const double se = std::sqrt(var / n), got = luminance_y(r.sensors[0][k].total());
-        std::printf("point %zu: solve %.5g lx, path %.5g +- %.2g (%+.2f%%)\n", k,
-                    got * kLuminousEfficacy, y * kLuminousEfficacy, se * kLuminousEfficacy,
-                    100 * (got - y) / y);
-        EXPECT_NEAR(got, y, 3 * se + 0.0075 * y) << "point " << k;
-    }
+    // A million paths: the sunspot is found only by paths that land on it,
+    // and 200,000 of them still stray by 3 of their standard errors.
+    test::expect_path_traced(s, r, 1000000, 31, 0.0075);
 }

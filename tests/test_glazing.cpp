@@ -13,6 +13,7 @@
 #include "core/photometry.h"
 #include "core/scene_reader.h"
 #include "core/sky.h"
+#include "path_reference.h"
 #include "pipeline/pipeline.h"
 #include "solvers/views/path_tracer.h"
 #include "test_util.h"
@@ -34,25 +35,6 @@ void solve(const Scene& s, RunResult& r) {
 double cie171_clear_glass(double c) {
     return -0.028378 +
            c * (3.156075 + c * (-3.058376 + c * (-1.428919 + c * (4.014235 + c * -1.775827))));
-}
-
-// Each sensor point's reading against the path tracer's estimate (200,000
-// paths): within 3 standard errors and `rel` of it.
-void expect_path_traced(const Scene& s, const RunResult& r, double rel) {
-    RenderOptions ro;
-    ro.sky = r.sky.get();
-    for (size_t k = 0; k < s.sensor_sets[0].points.size(); ++k) {
-        const SensorPoint& p = s.sensor_sets[0].points[k];
-        double var = 0;
-        const int n = 200000;
-        const double y = luminance_y(path_traced_irradiance(*r.geometry, p.position, p.normal, n,
-                                                            11 + k, ro, nullptr, &var));
-        const double se = std::sqrt(var / n), got = luminance_y(r.sensors[0][k].total());
-        std::printf("point %zu: solve %.5g lx, path %.5g +- %.2g (%+.2f%%)\n", k,
-                    got * kLuminousEfficacy, y * kLuminousEfficacy, se * kLuminousEfficacy,
-                    100 * (got - y) / y);
-        EXPECT_NEAR(got, y, 3 * se + rel * y) << "point " << k;
-    }
 }
 
 }  // namespace
@@ -173,7 +155,7 @@ TEST(Glazing, AGlassPartitionPassesTheLightItShouldAndTheBalanceCloses) {
                 r.energy.absorbed, r.energy.transmitted);
     // 0.6%: the mesh's own error here is 0.4% (0.02-0.40%); a direct pass
     // that let the lamp through the glass untouched read +0.8% and +1.45%.
-    expect_path_traced(s, r, 0.006);
+    test::expect_path_traced(s, r, 200000, 11, 0.006);
 }
 
 // The grey room of test_daylight's window test with its 2 x 1.2 m opening
@@ -203,7 +185,7 @@ TEST(Glazing, AGlazedWindowAgreesWithPathTracing) {
     EXPECT_LT(r.energy.rel_error, 1e-6);
     EXPECT_GT(r.energy.escaped, 0.0);  // reflected back out through the glass
     EXPECT_GT(r.energy.transmitted, 0.0);
-    expect_path_traced(s, r, 0.015);  // as test_daylight's unglazed window
+    test::expect_path_traced(s, r, 200000, 11, 0.015);  // as test_daylight's unglazed window
 }
 
 // The keys: a pane that would create light, a transmittance without a
