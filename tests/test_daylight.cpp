@@ -11,6 +11,7 @@
 #include "core/photometry.h"
 #include "core/scene_reader.h"
 #include "core/sky.h"
+#include "daylight_rooms.h"
 #include "path_reference.h"
 #include "pipeline/pipeline.h"
 #include "solvers/views/path_tracer.h"
@@ -176,16 +177,8 @@ TEST(Daylight, ARoomLitThroughAWindowAgreesWithPathTracing) {
     for (const char* sky : skies) {
         const Scene s = read_scene_text(std::string(R"({"radsim": 1, "name": "window-room",
       "materials": {"grey": {"reflectance": 0.5}, "floor": {"reflectance": 0.3}},
-      "surfaces": [
-        {"polygon": [[0,0,0],[4,0,0],[4,4,0],[0,4,0]], "material": "floor"},
-        {"polygon": [[0,0,3],[0,4,3],[4,4,3],[4,0,3]], "material": "grey"},
-        {"polygon": [[0,4,0],[4,4,0],[4,4,3],[0,4,3]], "material": "grey"},
-        {"polygon": [[0,0,0],[0,4,0],[0,4,3],[0,0,3]], "material": "grey"},
-        {"polygon": [[4,0,0],[4,0,3],[4,4,3],[4,4,0]], "material": "grey"},
-        {"polygon": [[0,0,0],[0,0,0.9],[4,0,0.9],[4,0,0]], "material": "grey"},
-        {"polygon": [[0,0,2.1],[0,0,3],[4,0,3],[4,0,2.1]], "material": "grey"},
-        {"polygon": [[0,0,0.9],[0,0,2.1],[1,0,2.1],[1,0,0.9]], "material": "grey"},
-        {"polygon": [[3,0,0.9],[3,0,2.1],[4,0,2.1],[4,0,0.9]], "material": "grey"}],
+      "surfaces": [)" + std::string(test::kWindowRoom) +
+                                                    R"(],
       )") + sky + R"(,
       "sensors": [{"name": "p", "points": [[2, 1, 0.8, 0, 0, 1], [2, 3.5, 0.8, 0, 0, 1],
                                            [0.01, 2, 1.5, 1, 0, 0]]}],
@@ -280,16 +273,8 @@ TEST(Daylight, SkyKeysAreCheckedAndWhatIsNotBuiltIsRefused) {
 TEST(Daylight, TheSkyComponentUnderARoofOpeningIsTheSkysIntegral) {
     const Scene s = read_scene_text(R"({"radsim": 1, "name": "roof-opening",
       "materials": {"black": {"reflectance": 0}},
-      "surfaces": [
-        {"polygon": [[0,0,0],[4,0,0],[4,4,0],[0,4,0]], "material": "black"},
-        {"polygon": [[0,4,0],[4,4,0],[4,4,3],[0,4,3]], "material": "black"},
-        {"polygon": [[0,0,0],[0,4,0],[0,4,3],[0,0,3]], "material": "black"},
-        {"polygon": [[4,0,0],[4,0,3],[4,4,3],[4,4,0]], "material": "black"},
-        {"polygon": [[0,0,0],[0,0,3],[4,0,3],[4,0,0]], "material": "black"},
-        {"polygon": [[0,0,3],[0,1.5,3],[4,1.5,3],[4,0,3]], "material": "black"},
-        {"polygon": [[0,2.5,3],[0,4,3],[4,4,3],[4,2.5,3]], "material": "black"},
-        {"polygon": [[0,1.5,3],[0,2.5,3],[1.5,2.5,3],[1.5,1.5,3]], "material": "black"},
-        {"polygon": [[2.5,1.5,3],[2.5,2.5,3],[4,2.5,3],[4,1.5,3]], "material": "black"}],
+      "surfaces": [)" + std::string(test::kRoofOpeningRoom) +
+                                        R"(],
       "sky": {"type": "cie-overcast", "diffuse_horizontal_lux": 10000},
       "sensors": [{"name": "p", "points": [[2, 2, 0, 0, 0, 1], [2.5, 2, 0.8, 0, 0, 1],
                                            [0.3, 0.3, 0, 0, 0, 1]]}]})",
@@ -386,16 +371,8 @@ TEST(Daylight, SunThroughAGlazedWindowAgreesWithPathTracing) {
     const Scene s = read_scene_text(R"({"radsim": 1, "name": "sun-window",
       "materials": {"grey": {"reflectance": 0.5}, "floor": {"reflectance": 0.3},
                     "glass": {"reflectance": 0.08, "transmittance": 0.88}},
-      "surfaces": [
-        {"polygon": [[0,0,0],[4,0,0],[4,4,0],[0,4,0]], "material": "floor"},
-        {"polygon": [[0,0,3],[0,4,3],[4,4,3],[4,0,3]], "material": "grey"},
-        {"polygon": [[0,4,0],[4,4,0],[4,4,3],[0,4,3]], "material": "grey"},
-        {"polygon": [[0,0,0],[0,4,0],[0,4,3],[0,0,3]], "material": "grey"},
-        {"polygon": [[4,0,0],[4,0,3],[4,4,3],[4,4,0]], "material": "grey"},
-        {"polygon": [[0,0,0],[0,0,0.9],[4,0,0.9],[4,0,0]], "material": "grey"},
-        {"polygon": [[0,0,2.1],[0,0,3],[4,0,3],[4,0,2.1]], "material": "grey"},
-        {"polygon": [[0,0,0.9],[0,0,2.1],[1,0,2.1],[1,0,0.9]], "material": "grey"},
-        {"polygon": [[3,0,0.9],[3,0,2.1],[4,0,2.1],[4,0,0.9]], "material": "grey"},
+      "surfaces": [)" + std::string(test::kWindowRoom) +
+                                        R"(,
         {"polygon": [[1,0,0.9],[1,0,2.1],[3,0,2.1],[3,0,0.9]], "material": "glass"}],
       "site": {"latitude": 49, "longitude": 8.4, "timezone": 1},
       "sky": {"type": "cie-clear", "date": "2026-06-21", "time": "12:28",

@@ -13,6 +13,7 @@
 #include "core/photometry.h"
 #include "core/scene_reader.h"
 #include "core/sky.h"
+#include "daylight_rooms.h"
 #include "path_reference.h"
 #include "pipeline/pipeline.h"
 #include "solvers/views/path_tracer.h"
@@ -83,16 +84,8 @@ TEST(Glazing, TheSkyComponentUnderAGlazedRoofOpeningIsTheSkysIntegralThroughTheP
     const Scene s = read_scene_text(R"({"radsim": 1, "name": "glazed-roof",
       "materials": {"black": {"reflectance": 0},
                     "glass": {"reflectance": 0.08, "transmittance": 0.88, "glazing": "clear"}},
-      "surfaces": [
-        {"polygon": [[0,0,0],[4,0,0],[4,4,0],[0,4,0]], "material": "black"},
-        {"polygon": [[0,4,0],[4,4,0],[4,4,3],[0,4,3]], "material": "black"},
-        {"polygon": [[0,0,0],[0,4,0],[0,4,3],[0,0,3]], "material": "black"},
-        {"polygon": [[4,0,0],[4,0,3],[4,4,3],[4,4,0]], "material": "black"},
-        {"polygon": [[0,0,0],[0,0,3],[4,0,3],[4,0,0]], "material": "black"},
-        {"polygon": [[0,0,3],[0,1.5,3],[4,1.5,3],[4,0,3]], "material": "black"},
-        {"polygon": [[0,2.5,3],[0,4,3],[4,4,3],[4,2.5,3]], "material": "black"},
-        {"polygon": [[0,1.5,3],[0,2.5,3],[1.5,2.5,3],[1.5,1.5,3]], "material": "black"},
-        {"polygon": [[2.5,1.5,3],[2.5,2.5,3],[4,2.5,3],[4,1.5,3]], "material": "black"},
+      "surfaces": [)" + std::string(test::kRoofOpeningRoom) +
+                                        R"(,
         {"polygon": [[1.5,1.5,3],[1.5,2.5,3],[2.5,2.5,3],[2.5,1.5,3]], "material": "glass"}],
       "sky": {"type": "cie-overcast", "diffuse_horizontal_lux": 10000},
       "sensors": [{"name": "p", "points": [[2, 2, 0, 0, 0, 1], [2.5, 2, 0.8, 0, 0, 1],
@@ -164,16 +157,8 @@ TEST(Glazing, AGlazedWindowAgreesWithPathTracing) {
     const Scene s = read_scene_text(R"({"radsim": 1, "name": "glazed-window",
       "materials": {"grey": {"reflectance": 0.5}, "floor": {"reflectance": 0.3},
                     "glass": {"reflectance": 0.08, "transmittance": 0.88, "glazing": "clear"}},
-      "surfaces": [
-        {"polygon": [[0,0,0],[4,0,0],[4,4,0],[0,4,0]], "material": "floor"},
-        {"polygon": [[0,0,3],[0,4,3],[4,4,3],[4,0,3]], "material": "grey"},
-        {"polygon": [[0,4,0],[4,4,0],[4,4,3],[0,4,3]], "material": "grey"},
-        {"polygon": [[0,0,0],[0,4,0],[0,4,3],[0,0,3]], "material": "grey"},
-        {"polygon": [[4,0,0],[4,0,3],[4,4,3],[4,4,0]], "material": "grey"},
-        {"polygon": [[0,0,0],[0,0,0.9],[4,0,0.9],[4,0,0]], "material": "grey"},
-        {"polygon": [[0,0,2.1],[0,0,3],[4,0,3],[4,0,2.1]], "material": "grey"},
-        {"polygon": [[0,0,0.9],[0,0,2.1],[1,0,2.1],[1,0,0.9]], "material": "grey"},
-        {"polygon": [[3,0,0.9],[3,0,2.1],[4,0,2.1],[4,0,0.9]], "material": "grey"},
+      "surfaces": [)" + std::string(test::kWindowRoom) +
+                                        R"(,
         {"polygon": [[1,0,0.9],[1,0,2.1],[3,0,2.1],[3,0,0.9]], "material": "glass"}],
       "sky": {"type": "cie-overcast", "diffuse_horizontal_lux": 10000, "ground_reflectance": 0.2},
       "sensors": [{"name": "p", "points": [[2, 1, 0.8, 0, 0, 1], [2, 3.5, 0.8, 0, 0, 1],
