@@ -4,7 +4,6 @@
 
 #include <atomic>
 #include <cmath>
-#include <functional>
 
 #include "core/error.h"
 #include "core/photometry.h"
