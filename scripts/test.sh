@@ -28,5 +28,6 @@ run_suite() {
 run_suite release
 [ "$mode" = quick ] && exit 0
 # LeakSanitizer is off: CGAL's exact kernel and TBB keep process-lifetime pools.
-ASAN_OPTIONS=detect_leaks=0 bash scripts/fuzz.sh "${RADSIM_FUZZ_SECONDS:-30}"
+# A fixed seed: the same inputs each run (explore afresh with scripts/fuzz.sh alone).
+ASAN_OPTIONS=detect_leaks=0 SEED="${RADSIM_FUZZ_SEED:-1}" bash scripts/fuzz.sh "${RADSIM_FUZZ_SECONDS:-30}"
 ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 run_suite asan
