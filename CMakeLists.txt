@@ -15,6 +15,13 @@ option(RADSIM_WITH_VIEWER "Build the VTK writers and viewer" ON)
 option(RADSIM_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(RADSIM_NATIVE_ISA "Compile hot code for x86-64-v2 (SSE4.2)" ON)
 option(RADSIM_FUZZ "Build the libFuzzer harnesses only (needs clang)" OFF)
+# The Python module (python/): not in sanitizer builds, whose shared object
+# Python could not load without preloading the sanitizers' runtime.
+option(RADSIM_WITH_PYTHON "Build the Python module (pybind11)" ON)
+if(RADSIM_WITH_PYTHON AND NOT RADSIM_SANITIZE AND NOT RADSIM_FUZZ)
+  # The libraries are linked into the module's shared object as well.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -85,4 +92,7 @@ if(RADSIM_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+if(RADSIM_WITH_PYTHON AND NOT RADSIM_SANITIZE)
+  add_subdirectory(python)
 endif()

@@ -31,6 +31,9 @@ struct RenderCommandOptions {
 };
 
 Scene load_scene(const CommonOptions& o);  // reads the scene and applies the command-line settings
+// The command line's settings on a scene read (its warnings printed); throws
+// InputError for a bad --solver or --mesh, or a patch count no machine holds.
+void apply_options(const CommonOptions& o, Scene& scene);
 int run_solve(const CommonOptions& o);
 int run_render(const CommonOptions& o, const RenderCommandOptions& r);
 

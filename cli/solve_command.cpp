@@ -14,6 +14,7 @@
 #include "cli/commands.h"
 #include "cli/html_report.h"
 #include "cli/progress_display.h"
+#include "cli/solve_outputs.h"
 #include "core/error.h"
 #include "core/output_file.h"
 #include "core/photometry.h"
@@ -27,7 +28,14 @@
 
 namespace radsim {
 
-namespace {}  // namespace
+// The daylight factor is of the sky alone (CIE 171:2006, 5.9): it is
+// written where nothing else emits light, the sun's beam included.
+bool daylight_only(const Scene& scene) {
+    if (!scene.sky || !scene.luminaires.empty() || scene.sky->direct_normal_lux > 0) return false;
+    for (const InputPolygon& p : scene.polygons)
+        if (!scene.materials[size_t(p.material)].exitance.is_zero()) return false;
+    return true;
+}
 
 void make_output_dir(const std::string& dir) {
     std::string cur;
@@ -55,15 +63,6 @@ void make_output_dir(const std::string& dir) {
 }
 
 namespace {
-
-// The daylight factor is of the sky alone (CIE 171:2006, 5.9): it is
-// written where nothing else emits light, the sun's beam included.
-bool daylight_only(const Scene& scene) {
-    if (!scene.sky || !scene.luminaires.empty() || scene.sky->direct_normal_lux > 0) return false;
-    for (const InputPolygon& p : scene.polygons)
-        if (!scene.materials[size_t(p.material)].exitance.is_zero()) return false;
-    return true;
-}
 
 // Figures EN 12464-1 asks of a work plane: Emin, Eavg, Emax and U0 = Emin/Eavg;
 // and the gather's own standard error, largest relative to a point's
@@ -266,8 +265,12 @@ std::string utc_now() {
 }
 
 Scene load_scene(const CommonOptions& o) {
-    std::string path = o.scene.empty() ? bundled_scene_path() : o.scene;
-    Scene s = read_scene_file(path);
+    Scene s = read_scene_file(o.scene.empty() ? bundled_scene_path() : o.scene);
+    apply_options(o, s);
+    return s;
+}
+
+void apply_options(const CommonOptions& o, Scene& s) {
     Settings& st = s.settings;
     if (!o.solver.empty() && !parse_solver(o.solver, st.solver))
         throw InputError("radsim: --solver: '" + o.solver + "' is not a solver (" + solver_names() +
@@ -298,10 +301,9 @@ Scene load_scene(const CommonOptions& o) {
     // Guard against a patch count no machine can hold.
     double patches = s.total_area() / st.max_patch_area;
     if (patches > 5e7 && !st.hierarchical)
-        throw InputError((o.scene.empty() ? path : o.scene) + ": max_patch_area " +
-                         csv_number(st.max_patch_area) + " m² would make about " +
-                         csv_number(patches) + " patches (limit 5e7); raise it");
-    return s;
+        throw InputError(s.source + ": max_patch_area " + csv_number(st.max_patch_area) +
+                         " m² would make about " + csv_number(patches) +
+                         " patches (limit 5e7); raise it");
 }
 
 namespace {
@@ -626,6 +628,9 @@ nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_loa
     rep["materials"] = mats;
     rep["orientation"] = orientation_report(scene, r);
     rep["run"] = {{"fingerprint", fingerprint}, {"finished", utc_now()}};
+    // What the run took from an earlier one (interface.md, "Additions",
+    // Reuse): nothing yet; every run computes all it reports.
+    rep["reused"] = nlohmann::json::array();
 
     return rep;
 }
@@ -712,6 +717,42 @@ void print_summary(const Scene& scene, const RunResult& r, const nlohmann::json&
 
 }  // namespace
 
+SolveOutputs solve_outputs(const Scene& scene, const RunResult& r, double t_load, double total) {
+    SolveOutputs o;
+    o.sensors_csv = sensors_csv(scene, r);
+    o.fingerprint = run_fingerprint(r.mesh, scene.settings, r.ff.rays_per_patch, r.matrix_free,
+                                    scene.luminaires, scene.sky ? &*scene.sky : nullptr);
+    o.report = solve_report(scene, r, t_load, total, o.fingerprint);
+    check_finite(r);
+    return o;
+}
+
+void write_solve_outputs(const Scene& scene, const RunResult& r, const SolveOutputs& o,
+                         const std::string& out) {
+    make_output_dir(out);
+    // Write the set in a staging directory, then rename it into place whole,
+    // with what earlier runs left that is not of this run removed.
+    check_stop();
+    OutputSet files(out);
+    files.write("sensors.csv", o.sensors_csv);
+    check_stop();
+    files.write("patches.vtp",
+                patches_vtp_data(r.mesh, r.solution.radiosity, r.solution.irradiance));
+    for (size_t s = 0; s < scene.sensor_sets.size(); ++s) {
+        check_stop();
+        const SensorSet& set = scene.sensor_sets[s];
+        std::vector<Rgb> e;
+        for (auto& x : r.sensors[s]) e.push_back(x.total());
+        files.write("sensors_" + set.name + sensor_file_extension(set), sensors_vtk_data(set, e));
+    }
+    check_stop();
+    files.write("report.json", o.report.dump(2) + "\n");
+    files.write("report.html", html_report_page(o.report, out));
+    check_stop();
+    files.commit(stale_outputs(out, o.fingerprint));
+    check_stop();  // a stop during the commit still ends with 130/143 (the set is whole)
+}
+
 int run_solve(const CommonOptions& o) {
     auto t0 = std::chrono::steady_clock::now();
     ProgressDisplay progress(!o.quiet);
@@ -731,34 +772,9 @@ int run_solve(const CommonOptions& o) {
     check_stop();
     double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-    const std::string csv = sensors_csv(scene, r);
-    const std::string fingerprint =
-        run_fingerprint(r.mesh, scene.settings, r.ff.rays_per_patch, r.matrix_free,
-                        scene.luminaires, scene.sky ? &*scene.sky : nullptr);
-    const nlohmann::json rep = solve_report(scene, r, t_load, total, fingerprint);
-    check_finite(r);
-
-    // Write the set in a staging directory, then rename it into place whole,
-    // with what earlier runs left that is not of this run removed.
-    check_stop();
-    OutputSet files(out);
-    files.write("sensors.csv", csv);
-    check_stop();
-    files.write("patches.vtp",
-                patches_vtp_data(r.mesh, r.solution.radiosity, r.solution.irradiance));
-    for (size_t s = 0; s < scene.sensor_sets.size(); ++s) {
-        check_stop();
-        const SensorSet& set = scene.sensor_sets[s];
-        std::vector<Rgb> e;
-        for (auto& x : r.sensors[s]) e.push_back(x.total());
-        files.write("sensors_" + set.name + sensor_file_extension(set), sensors_vtk_data(set, e));
-    }
-    check_stop();
-    files.write("report.json", rep.dump(2) + "\n");
-    files.write("report.html", html_report_page(rep, out));
-    check_stop();
-    files.commit(stale_outputs(out, fingerprint));
-    check_stop();  // a stop during the commit still ends with 130/143 (the set is whole)
+    const SolveOutputs files = solve_outputs(scene, r, t_load, total);
+    write_solve_outputs(scene, r, files, out);
+    const nlohmann::json& rep = files.report;
 
     if (r.repaired) print_repair(scene, r.repair);
     warn_orientation(scene, r.orientation, r.repaired);

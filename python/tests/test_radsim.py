@@ -1,0 +1,134 @@
+"""The Python module against exact answers and against the command line.
+
+Run by CTest (python/CMakeLists.txt) with the package built in
+build/<preset>/python first on PYTHONPATH.
+"""
+
+import csv
+import json
+import math
+import os
+import subprocess
+
+import numpy as np
+import pytest
+
+import radsim
+
+DATA = os.environ.get("RADSIM_DATA", os.path.join(os.path.dirname(__file__), "..", "..", "data"))
+RADSIM = os.path.join(os.path.dirname(radsim.__file__), "..", "..", "cli", "radsim")
+
+
+def closed_box(reflectance, exitance):
+    """A 2 m cube, every face inward, emitting `exitance` W/m² and reflecting
+    `reflectance`: B = E / (1 - rho) on every patch and H = B at every point
+    inside (each point sees walls of radiosity B all round)."""
+    return {
+        "radsim": 1,
+        "name": "furnace",
+        "materials": {"w": {"reflectance": reflectance, "emission": {"exitance": exitance}}},
+        "surfaces": [{"box": {"min": [0, 0, 0], "max": [2, 2, 2]}, "material": "w",
+                      "faces": "inward"}],
+        "sensors": [{"name": "probes", "points": [[1, 1, 1, 0, 0, 1], [0.5, 1.5, 0.2, 1, 0, 0]]}],
+        "settings": {"max_patch_area": 0.25, "tolerance": 1e-6},
+    }
+
+
+def test_a_closed_box_is_e_over_one_minus_rho_and_follows_a_changed_reflectance():
+    scene = radsim.Scene(closed_box(0.5, 10.0))
+    sol = scene.solve(seed=1)
+    b = sol.patches["radiosity"]
+    assert b.shape == (len(sol.patches["area"]), 3)
+    np.testing.assert_allclose(b, 10.0 / (1 - 0.5), rtol=1e-5)
+    np.testing.assert_allclose(sol.sensors["probes"]["E"], 20.0, rtol=1e-5)
+    assert list(sol.sensors["probes"]["status"]) == ["ok", "ok"]
+    assert sol.report["energy"]["balance_rel_error"] < 1e-6
+
+    scene.materials["w"].reflectance = 0.75
+    sol2 = scene.solve(seed=1)
+    np.testing.assert_allclose(sol2.patches["radiosity"], 10.0 / (1 - 0.75), rtol=1e-5)
+    # The first solution is its own: unchanged by the second.
+    np.testing.assert_allclose(sol.patches["radiosity"], 20.0, rtol=1e-5)
+
+
+def test_a_point_luminaire_gives_i_over_d_squared_and_dims():
+    # A black room: only the direct light, I cos(theta) / d^2 exactly.
+    doc = {
+        "radsim": 1,
+        "materials": {"black": {"reflectance": 0}},
+        "surfaces": [{"box": {"min": [0, 0, 0], "max": [4, 4, 3]}, "material": "black",
+                      "faces": "inward"}],
+        "luminaires": [{"point": {"lumens": 1000}, "position": [2, 2, 2.5], "name": "L1"}],
+        "sensors": [{"name": "floor", "points": [[2, 2, 0.5, 0, 0, 1], [3, 2, 0.5, 0, 0, 1]]}],
+    }
+    scene = radsim.Scene(doc)
+    i = 1000 / (4 * math.pi)
+    expected = np.array([i / 4.0, i * 2 / 5 ** 1.5])  # d = 2; d = sqrt(5), cos = 2/sqrt(5)
+    lux = scene.solve(seed=1).sensors["floor"]
+    np.testing.assert_allclose(lux["lux_direct"], expected, rtol=1e-9)
+    np.testing.assert_allclose(lux["lux"], expected, rtol=1e-9)
+    scene.luminaires["L1"].dimming = 0.5
+    np.testing.assert_allclose(scene.solve(seed=1).sensors["floor"]["lux"], expected / 2,
+                               rtol=1e-9)
+
+
+def test_bad_input_raises_input_error_with_the_command_lines_message(tmp_path):
+    scene = radsim.Scene(closed_box(0.5, 10.0))
+    scene.materials["w"].reflectance = 1.2
+    with pytest.raises(radsim.InputError) as e:
+        scene.solve()
+    assert str(e.value) == ("<scene>: materials.w.reflectance: 1.2 is not below 1 "
+                            "(reflectance must be in [0, 1))")
+    with pytest.raises(radsim.InputError, match="cannot open the scene file"):
+        radsim.Scene.load(tmp_path / "missing.json")
+    twice = tmp_path / "twice.json"
+    twice.write_text('{"radsim": 1, "radsim": 1, "surfaces": []}')
+    with pytest.raises(radsim.InputError, match="appears twice"):
+        radsim.Scene.load(twice)
+    with pytest.raises(KeyError, match="no material 'glass'"):
+        scene.materials["glass"]
+    with pytest.raises(radsim.InputError, match="tolerance"):
+        radsim.Scene(closed_box(0.5, 10.0)).solve(tolerance=2)
+    # InputError is a ValueError, LimitError a RuntimeError: callers may catch either.
+    assert issubclass(radsim.InputError, ValueError)
+    assert issubclass(radsim.LimitError, RuntimeError)
+
+
+def test_a_solve_short_of_its_tolerance_raises_limit_error():
+    doc = closed_box(0.9, 10.0)
+    doc["settings"].update({"tolerance": 1e-12, "max_iterations": 2, "solver": "jacobi"})
+    with pytest.raises(radsim.LimitError, match="reached max_iterations"):
+        radsim.Scene(doc).solve(seed=1)
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def test_the_office_from_python_writes_what_the_command_line_writes(tmp_path):
+    path = os.path.join(DATA, "office", "scene.json")
+    scene = radsim.Scene.load(path)
+    sol = scene.solve(seed=3, threads=2)
+    sol.write(tmp_path / "py")
+    subprocess.run([RADSIM, "solve", path, "--seed", "3", "--threads", "2", "--quiet",
+                    "--out", str(tmp_path / "cli")], check=True)
+    py_csv = (tmp_path / "py" / "sensors.csv").read_text()
+    assert py_csv == (tmp_path / "cli" / "sensors.csv").read_text()
+    assert py_csv == sol.sensors_csv
+    # The arrays are the file's rows (the file's 9 digits).
+    rows = read_csv(tmp_path / "py" / "sensors.csv")
+    for name, arrays in sol.sensors.items():
+        mine = [r for r in rows if r["set"] == name]
+        assert len(mine) == len(arrays["lux"])
+        for col in ("lux", "lux_direct", "lux_reflected"):
+            np.testing.assert_allclose(arrays[col], [float(r[col]) for r in mine], rtol=1e-8)
+        assert list(arrays["status"]) == [r["status"] for r in mine]
+    with open(tmp_path / "py" / "report.json") as f:
+        report = json.load(f)
+    assert report["run"]["fingerprint"] == sol.report["run"]["fingerprint"]
+    assert report["energy"] == sol.report["energy"]
+    assert report["sensors"] == sol.report["sensors"]
+    assert sol.report["reused"] == []
+    assert (tmp_path / "py" / "patches.vtp").read_bytes() == (
+        tmp_path / "cli" / "patches.vtp").read_bytes()
