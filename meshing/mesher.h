@@ -30,7 +30,8 @@ struct MeshingStats {
     size_t contact_edges = 0;     // where another surface stands on, passes through or hangs close
                                   // before a region: patch edges
     double input_area = 0;        // sum of the input polygons
-    double region_area = 0;       // area of the unions (overlaps counted once), less covered_area
+    double region_area = 0;       // area of the unions (overlaps counted once), less covered_area,
+                                  // as triangulated (after the boundary's simplification)
     double covered_area = 0;      // given up where two surfaces coincide (the later one is kept)
     double dropped_area = 0;      // of input polygons left out: slivers thinner than the
                                   // simplification, and where CGAL failed

@@ -604,7 +604,10 @@ CDT::Vertex_handle insert_on_boundary(CDT& cdt, const Vec2& p, double weld) {
 // the outer ring that ring's simplification drops pokes out through the
 // chord). Rings thinner than `tol` (4 area / perimeter: zero-width seams
 // between coplanar faces) go: holes are filled, outer slivers are left out
-// and counted in dropped_area. Adjusts union_area.
+// and counted in dropped_area. Adjusts union_area to the rings kept, as
+// triangulated: the simplification moves a boundary by up to `tol`, which
+// changes the area by up to its perimeter x tol (a 2e-5 m notch in a 1 m edge
+// is 1e-5 m²), and the mesh's area must agree with the region's.
 std::vector<Ring2> clean_rings(const std::vector<Ring2>& raw, double tol, RegionTriangles& out) {
     std::vector<std::pair<size_t, Vec2>> all;
     for (size_t k = 0; k < raw.size(); ++k)
@@ -621,7 +624,13 @@ std::vector<Ring2> clean_rings(const std::vector<Ring2>& raw, double tol, Region
             continue;
         }
         Ring2 s = simplify(r, tol, k, all);
-        if (s.size() >= 3) kept.push_back(std::move(s));
+        if (s.size() < 3) {
+            out.union_area -= a;
+            if (a > 0) out.dropped_area += a;
+            continue;
+        }
+        out.union_area += ring_area(s) - a;  // both signed alike
+        kept.push_back(std::move(s));
     }
     return kept;
 }

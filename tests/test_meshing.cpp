@@ -700,3 +700,21 @@ TEST(MeshingFailures, AFailedAllocationIsNeverSwallowed) {
     }
     EXPECT_EQ(thrown, trials);
 }
+
+// A notch of 2e-5 m in a 1 m edge (a CI fuzz finding, fuzz_export): thinner
+// than the boundary's simplification at this patch size, so the boundary is
+// meshed straight. The region's area is that of what was meshed, not of the
+// notched ring: they differed by 1e-5 m² (1e-5 of the area) before.
+TEST(Meshing, TheRegionsAreaIsWhatItsSimplifiedBoundaryEncloses) {
+    Scene s = read_scene_text(R"({"radsim": 1, "materials": {"w": {"reflectance": 0.5}},
+        "surfaces": [{"polygon": [[0, 0, 0], [0.5, 0.00002, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]],
+                      "material": "w"}]})",
+                              "notch.json");
+    MeshingOptions mo;
+    mo.max_patch_area = 0.05;
+    MeshingStats st;
+    const PatchMesh m = mesh_scene(s, mo, &st);
+    expect_good_mesh(m, st, mo.max_patch_area, 1.0);  // the notch meshed straight
+    EXPECT_NEAR(st.mesh_area, st.region_area, 1e-9);
+    EXPECT_NEAR(st.input_area, 1.0 - 0.5 * 0.00002, 1e-12);
+}
