@@ -132,3 +132,22 @@ def test_the_office_from_python_writes_what_the_command_line_writes(tmp_path):
     assert sol.report["reused"] == []
     assert (tmp_path / "py" / "patches.vtp").read_bytes() == (
         tmp_path / "cli" / "patches.vtp").read_bytes()
+
+
+def test_the_reflectance_sweep_example_writes_its_table_and_plot(tmp_path):
+    import importlib.util
+    spec = importlib.util.spec_from_file_location(
+        "reflectance_sweep",
+        os.path.join(os.path.dirname(__file__), "..", "examples", "reflectance_sweep.py"))
+    sweep = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(sweep)
+    assert sweep.main([os.path.join(DATA, "office", "scene.json"), "--values", "0.3,0.8",
+                       "--out", str(tmp_path)]) == 0
+    rows = read_csv(tmp_path / "sweep.csv")
+    assert [float(r["reflectance"]) for r in rows] == [0.3, 0.8]
+    # Lighter walls: more light on the desk and a more even spread.
+    assert float(rows[1]["Eavg"]) > float(rows[0]["Eavg"])
+    assert float(rows[1]["U0"]) > float(rows[0]["U0"])
+    assert (tmp_path / "sweep.png").stat().st_size > 1000
+    assert sweep.main([os.path.join(DATA, "office", "scene.json"), "--material", "nope",
+                       "--out", str(tmp_path / "bad")]) == 2
