@@ -629,8 +629,8 @@ nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_loa
     rep["orientation"] = orientation_report(scene, r);
     rep["run"] = {{"fingerprint", fingerprint}, {"finished", utc_now()}};
     // What the run took from an earlier one (interface.md, "Additions",
-    // Reuse): nothing yet; every run computes all it reports.
-    rep["reused"] = nlohmann::json::array();
+    // Reuse; pipeline/reuse.h): "mesh", "form_factors".
+    rep["reused"] = r.reused;
 
     return rep;
 }

@@ -6,6 +6,7 @@
 #include "core/error.h"
 #include "pipeline/checkpoint.h"
 #include "pipeline/effort.h"
+#include "pipeline/reuse.h"
 #include "solvers/hierarchical/mean_free_path.h"
 #include "solvers/lights/sky_light.h"
 
@@ -248,17 +249,35 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
         return;
     }
     auto t = std::chrono::steady_clock::now();
-    MeshingOptions mo;
-    r.patch_size = uniform_patch_area(scene, opt.settings);
-    mo.max_patch_area = r.patch_size.area;
-    // Estimate the patch count before meshing so a hopeless request fails fast.
-    double expected = scene.total_area() / mo.max_patch_area;
-    if (opt.memory_limit > 0 && expected * 400 > opt.memory_limit)
-        throw LimitError("about " + std::to_string(size_t(expected)) +
-                         " patches would not fit in the memory limit (" +
-                         std::to_string(size_t(opt.memory_limit / 1e6)) +
-                         " MB): raise --max-patch-area or --memory-limit");
-    r.mesh = mesh_scene(scene, mo, &r.mesh_stats);
+    ReuseCache* cache =
+        opt.settings.refine_passes == 0 && opt.checkpoint.empty() ? opt.reuse : nullptr;
+    const uint64_t mkey = cache ? mesh_key(scene, opt.settings) : 0;
+    if (cache && cache->mesh_key == mkey) {
+        r.patch_size = cache->patch_size;
+        r.mesh = cache->mesh;
+        r.mesh_stats = cache->mesh_stats;
+        refresh_materials(scene, r.mesh);
+        r.reused.push_back("mesh");
+    } else {
+        MeshingOptions mo;
+        r.patch_size = uniform_patch_area(scene, opt.settings);
+        mo.max_patch_area = r.patch_size.area;
+        // Estimate the patch count before meshing so a hopeless request fails fast.
+        double expected = scene.total_area() / mo.max_patch_area;
+        if (opt.memory_limit > 0 && expected * 400 > opt.memory_limit)
+            throw LimitError("about " + std::to_string(size_t(expected)) +
+                             " patches would not fit in the memory limit (" +
+                             std::to_string(size_t(opt.memory_limit / 1e6)) +
+                             " MB): raise --max-patch-area or --memory-limit");
+        r.mesh = mesh_scene(scene, mo, &r.mesh_stats);
+        if (cache) {
+            *cache = ReuseCache{};
+            cache->mesh_key = mkey;
+            cache->mesh = r.mesh;
+            cache->mesh_stats = r.mesh_stats;
+            cache->patch_size = r.patch_size;
+        }
+    }
     r.timings.push_back({"mesh", since(t)});
     check_stop();
 
@@ -334,8 +353,18 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
         check_stop();
         t = std::chrono::steady_clock::now();
     }
-    r.ff = compute_form_factors(*r.geometry, fo);
-    r.rays += r.ff.rays;
+    const uint64_t fkey = cache ? form_factor_key(mkey, r.mesh, fo) : 0;
+    if (cache && cache->ff_key == fkey) {
+        r.ff = cache->ff.copy();
+        r.reused.push_back("form_factors");
+    } else {
+        r.ff = compute_form_factors(*r.geometry, fo);
+        r.rays += r.ff.rays;
+        if (cache) {
+            cache->ff = r.ff.copy();
+            cache->ff_key = fkey;
+        }
+    }
     r.timings.push_back({"form_factors", since(t)});
     check_stop();
     std::vector<Rgb> own_exitance;

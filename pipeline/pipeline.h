@@ -20,12 +20,18 @@
 
 namespace radsim {
 
+struct ReuseCache;  // pipeline/reuse.h
+
 struct RunOptions {
     Settings settings;        // scene settings overridden by the command line
     double memory_limit = 0;  // bytes
     double balance_tolerance = 1e-6;
     bool compute_sensors = true;
     std::string checkpoint;  // --checkpoint FILE: resume from it when it exists, keep it up to date
+    // What an earlier run left that this one may take (the mesh, the form
+    // factors), updated with this run's; null: none kept. Used on the uniform
+    // mesh without refinement or a checkpoint.
+    ReuseCache* reuse = nullptr;
 };
 
 // The uniform mesh's patch area. Given (the scene's or the command line's
@@ -74,6 +80,7 @@ struct RunResult {
     SensorOptions sensor_options;  // what the sensors were computed with
     size_t rays = 0;
     std::vector<std::pair<std::string, double>> timings;  // stage -> seconds, in order
+    std::vector<std::string> reused;  // taken from RunOptions::reuse: "mesh", "form_factors"
 };
 
 PatchSize uniform_patch_area(const Scene& scene, const Settings& settings);

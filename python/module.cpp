@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <mutex>
 #include <string>
 
 #include "cli/commands.h"
@@ -22,6 +23,7 @@
 #include "core/scene_reader.h"
 #include "pipeline/exit_status.h"
 #include "pipeline/pipeline.h"
+#include "pipeline/reuse.h"
 
 namespace py = pybind11;
 
@@ -34,6 +36,12 @@ struct PySolution {
     Scene scene;
     std::unique_ptr<RunResult> result = std::make_unique<RunResult>();
     SolveOutputs outputs;
+};
+
+// A Scene's reuse cache (pipeline/reuse.h): one solve at a time uses it.
+struct PyCache {
+    std::mutex lock;
+    ReuseCache cache;
 };
 
 // An (n, 3) float64 array of f(i) for i < n.
@@ -94,7 +102,7 @@ CommonOptions common_options(const py::dict& kw) {
 }
 
 std::unique_ptr<PySolution> solve(const std::string& text, const std::string& path,
-                                  const py::dict& kw) {
+                                  const py::dict& kw, PyCache* cache) {
     const CommonOptions o = common_options(kw);
     auto sol = std::make_unique<PySolution>();
     {
@@ -111,6 +119,11 @@ std::unique_ptr<PySolution> solve(const std::string& text, const std::string& pa
         RunOptions ro;
         ro.settings = sol->scene.settings;
         ro.memory_limit = available_memory();
+        std::unique_lock<std::mutex> held;
+        if (cache) {
+            held = std::unique_lock<std::mutex>(cache->lock);
+            ro.reuse = &cache->cache;
+        }
         run_pipeline(sol->scene, ro, *sol->result);
         const double total =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -222,5 +235,17 @@ PYBIND11_MODULE(_radsim, m) {
             read_scene_text(text, path);
         },
         py::arg("text"), py::arg("path"));
-    m.def("solve", &solve, py::arg("text"), py::arg("path"), py::arg("options"));
+    py::class_<PyCache>(m, "Cache")
+        .def(py::init<>())
+        .def_property_readonly("mesh_patches",
+                               [](PyCache& c) {
+                                   std::lock_guard<std::mutex> g(c.lock);
+                                   return c.cache.mesh_key ? c.cache.mesh.size() : size_t(0);
+                               })
+        .def("clear", [](PyCache& c) {
+            std::lock_guard<std::mutex> g(c.lock);
+            c.cache = ReuseCache{};
+        });
+    m.def("solve", &solve, py::arg("text"), py::arg("path"), py::arg("options"),
+          py::arg("cache") = nullptr);
 }

@@ -135,6 +135,9 @@ class Scene:
             raise InputError(f"{path or '<scene>'}: a scene is a dict like the scene file's JSON")
         self.doc = copy.deepcopy(doc)
         self.path = path if path is not None else "<scene>"
+        # The mesh and form factors of the last solve (pipeline/reuse.h),
+        # taken by the next one wherever they still hold.
+        self._cache = _radsim.Cache()
 
     @classmethod
     def load(cls, path):
@@ -176,13 +179,21 @@ class Scene:
               fix_orientation=None):
         """Solves the scene as `radsim solve` does, with its options (None: the scene's own).
 
-        Returns a Solution. The GIL is released while it runs.
+        Returns a Solution. What the last solve of this Scene computed and
+        still holds is reused (the mesh while the geometry is unchanged; the
+        form factors while moreover the rays, the seed and which patches emit
+        and reflect are): the answer is the one a fresh solve gives, and
+        ``report["reused"]`` lists what was taken. The GIL is released while it runs.
         """
         options = dict(tolerance=tolerance, seed=seed, threads=threads,
                        max_patch_area=max_patch_area, solver=solver, mesh=mesh,
                        rays_per_patch=rays_per_patch, sensor_rays=sensor_rays, refine=refine,
                        matrix_free=matrix_free, fix_orientation=fix_orientation)
-        return Solution(_radsim.solve(self.text(), self.path, options))
+        return Solution(_radsim.solve(self.text(), self.path, options, self._cache))
+
+    def forget(self):
+        """Drops what later solves would reuse (the cache's memory: a copy of the mesh and matrix)."""
+        self._cache.clear()
 
     def __repr__(self):
         return f"<radsim.Scene '{self.name}' from {self.path}>"

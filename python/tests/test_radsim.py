@@ -151,3 +151,60 @@ def test_the_reflectance_sweep_example_writes_its_table_and_plot(tmp_path):
     assert (tmp_path / "sweep.png").stat().st_size > 1000
     assert sweep.main([os.path.join(DATA, "office", "scene.json"), "--material", "nope",
                        "--out", str(tmp_path / "bad")]) == 2
+
+
+def office_with_a_downlight():
+    with open(os.path.join(DATA, "office", "scene.json")) as f:
+        doc = json.load(f)
+    doc["luminaires"] = [{"spot": {"intensity_cd": 400, "cone_deg": 40, "falloff_deg": 10},
+                          "position": [3, 3.5, 2.7], "aim": [0, 0, -1], "name": "L1"}]
+    return radsim.Scene(doc, os.path.join(DATA, "office", "scene.json"))
+
+
+@pytest.mark.parametrize("change, reused", [
+    ("wall reflectance", ["mesh", "form_factors"]),
+    ("emitter flux", ["mesh", "form_factors"]),
+    ("dimming", ["mesh", "form_factors"]),
+    ("new sensor grid", ["mesh", "form_factors"]),
+    ("rug reflects nothing", ["mesh"]),
+    ("seed", ["mesh"]),
+    ("desk moved", []),
+    ("patch area", []),
+])
+def test_a_changed_scene_reuses_what_still_holds_and_answers_as_a_fresh_run(change, reused):
+    scene = office_with_a_downlight()
+    first = scene.solve(seed=5)
+    assert first.report["reused"] == []
+    seed = 5
+    if change == "wall reflectance":
+        scene.materials["wall"].reflectance = 0.8
+    elif change == "emitter flux":
+        scene.materials["luminaire"].emission = {"flux": 40}
+    elif change == "dimming":
+        scene.luminaires["L1"].dimming = 0.3
+    elif change == "new sensor grid":
+        scene.doc["sensors"].append({"name": "wall", "grid": {
+            "origin": [3.99, 0.5, 0.5], "u": [0, 4, 0], "v": [0, 0, 2], "nu": 8, "nv": 4,
+            "normal": [-1, 0, 0]}})
+    elif change == "rug reflects nothing":
+        scene.materials["rug"].reflectance = 0
+    elif change == "seed":
+        seed = 6
+    elif change == "desk moved":
+        desk = next(s for s in scene.doc["surfaces"] if s.get("material") == "desk")
+        desk["box"]["min"][0] += 0.1
+        desk["box"]["max"][0] += 0.1
+    elif change == "patch area":
+        scene.settings["max_patch_area"] = 0.08
+    sol = scene.solve(seed=seed)
+    assert sol.report["reused"] == reused
+    fresh = radsim.Scene(scene.doc, scene.path).solve(seed=seed)
+    assert fresh.report["reused"] == []
+    assert sol.sensors_csv == fresh.sensors_csv
+    for k in ("radiosity", "irradiance", "centroid", "area"):
+        np.testing.assert_array_equal(sol.patches[k], fresh.patches[k])
+    assert sol.report["energy"] == fresh.report["energy"]
+    # Something did change (else the comparison above proves nothing).
+    if change != "new sensor grid":
+        assert not np.array_equal(sol.patches["radiosity"], first.patches["radiosity"]) or \
+            len(sol.patches["area"]) != len(first.patches["area"])

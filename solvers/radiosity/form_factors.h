@@ -103,6 +103,13 @@ struct FormFactors : FormFactorStats {
         G.swap(o.G);
         return *this;
     }
+    // A copy, never implicit (the reuse cache's, pipeline/reuse.h).
+    FormFactors copy() const {
+        FormFactors f;
+        static_cast<FormFactorStats&>(f) = *this;
+        f.G = G;
+        return f;
+    }
 };
 
 int default_rays_per_patch(size_t patches);
