@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <string>
@@ -52,14 +53,42 @@ void add_common(CLI::App* c, radsim::CommonOptions& o, std::string& memory) {
     c->add_flag("--quiet,-q", o.quiet, "no progress or summary");
 }
 
+// The directory of this program.
+std::string self_dir(const char* argv0) {
+    std::string self(4096, '\0');
+    ssize_t len = ::readlink("/proc/self/exe", self.data(), self.size() - 1);
+    std::string dir = len > 0 ? self.substr(0, size_t(len)) : std::string(argv0);
+    return dir.find('/') == std::string::npos ? "." : dir.substr(0, dir.rfind('/'));
+}
+
+// `radsim study ARGS`: the Python module's studies (python/radsim/study.py)
+// with the package built beside this program first on the path.
+int exec_study(int argc, char** argv) {
+    const std::string python_dir = self_dir(argv[0]) + "/../python";
+    if (::access((python_dir + "/radsim/study.py").c_str(), R_OK) != 0) {
+        std::fprintf(stderr,
+                     "radsim: study: the Python module is not built (%s/radsim): build with "
+                     "RADSIM_WITH_PYTHON=ON\n",
+                     python_dir.c_str());
+        return 1;
+    }
+    const char* old = std::getenv("PYTHONPATH");
+    const std::string path = python_dir + (old && *old ? ":" + std::string(old) : "");
+    ::setenv("PYTHONPATH", path.c_str(), 1);
+    std::string python = "/usr/bin/python3", flag = "-m", module = "radsim", command = "study";
+    std::vector<char*> args{python.data(), flag.data(), module.data(), command.data()};
+    for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
+    args.push_back(nullptr);
+    ::execv(python.c_str(), args.data());
+    std::fprintf(stderr, "radsim: study: cannot run %s: %s\n", python.c_str(),
+                 std::strerror(errno));
+    return 1;
+}
+
 // `radsim bench ARGS`: exec radsim-bench from this program's directory, so
 // that the studies' signals and exit statuses are its own.
 int exec_bench(int argc, char** argv) {
-    std::string self(4096, '\0');
-    ssize_t len = ::readlink("/proc/self/exe", self.data(), self.size() - 1);
-    std::string dir = len > 0 ? self.substr(0, size_t(len)) : std::string(argv[0]);
-    dir = dir.find('/') == std::string::npos ? "." : dir.substr(0, dir.rfind('/'));
-    std::string bench = dir + "/radsim-bench";
+    std::string bench = self_dir(argv[0]) + "/radsim-bench";
     std::vector<char*> args{bench.data()};
     for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
     args.push_back(nullptr);
@@ -74,6 +103,7 @@ int exec_bench(int argc, char** argv) {
 
 int main(int argc, char** argv) {
     if (argc > 1 && std::string(argv[1]) == "bench") return exec_bench(argc, argv);
+    if (argc > 1 && std::string(argv[1]) == "study") return exec_study(argc, argv);
     radsim::install_stop_handlers();
     CLI::App app{"radsim " RADSIM_VERSION " — radiosity lighting simulation for architecture"};
     app.set_version_flag("--version,-V", "radsim " RADSIM_VERSION);
@@ -112,7 +142,11 @@ int main(int argc, char** argv) {
     render->add_flag("--false-colour", ropt.false_colour,
                      "also write <camera>_luminance.png, false colour in cd/m²");
 
-    // Listed for --help only: main() hands `bench` to radsim-bench before parsing.
+    // Listed for --help only: main() hands `study` to the Python module and
+    // `bench` to radsim-bench before parsing.
+    app.add_subcommand("study",
+                       "solve the variants of a study file (STUDY.json [--out DIR] [--scheduler "
+                       "ADDRESS] [--workers N]); writes DIR/study.csv");
     app.add_subcommand(
         "bench",
         "benchmarks: run time against error (solvers, views, switches, effort, scaling, "

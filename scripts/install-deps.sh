@@ -7,7 +7,8 @@ pkgs=(build-essential cmake ninja-build ccache pkg-config
       libcgal-dev libgmp-dev libmpfr-dev libembree-dev libopenmesh-dev libeigen3-dev
       libvtk9-dev libgtest-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
       libtinyobjloader-dev libtbb-dev libnova-dev xvfb xauth clang-format
-      pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest python3-matplotlib)
+      pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest python3-matplotlib
+      python3-distributed python3-dask)
 
 missing=()
 for p in "${pkgs[@]}"; do

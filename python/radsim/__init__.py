@@ -23,7 +23,7 @@ import os
 from ._radsim import InputError, LimitError
 from . import _radsim
 
-__all__ = ["Scene", "Solution", "InputError", "LimitError"]
+__all__ = ["Scene", "Solution", "InputError", "LimitError", "study"]
 
 
 class Entry:
@@ -241,3 +241,6 @@ class Solution:
     def write(self, out_dir):
         """Writes what `radsim solve --out OUT_DIR` writes, as a whole set."""
         self._native.write(os.fspath(out_dir))
+
+
+from . import study  # noqa: E402 (radsim.study.run: studies of many variants)
