@@ -20,6 +20,7 @@
 #include "core/progress.h"
 #include "pipeline/effort.h"
 #include "pipeline/pipeline.h"
+#include "pipeline/stored_solution.h"
 #include "solvers/views/final_gather.h"
 #include "solvers/views/path_tracer.h"
 #include "solvers/views/view_probe.h"
@@ -167,6 +168,7 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
     Image img;
     RenderStats stats;
     RunResult run;
+    std::vector<std::string> reused;  // "solution": rendered from a stored solve
     ViewProbe probe;
     {
         ProgressDisplay display(!o.quiet);
@@ -177,6 +179,11 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
             mo.max_patch_area = run.patch_size.area;
             run.mesh = mesh_scene(used, mo, &run.mesh_stats);
             run.geometry = std::make_unique<SceneGeometry>(run.mesh);
+        } else if (!scene.settings.fix_orientation &&
+                   read_stored_solution(out + "/" + kStoredSolutionFile,
+                                        solution_key(scene, scene.settings), run)) {
+            // A solve of this scene and these settings into `out` left its answer.
+            reused.push_back("solution");
         } else {
             RunOptions po;
             po.settings = scene.settings;
@@ -222,6 +229,7 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
                           {"mean_luminance_cd_m2", kLuminousEfficacy * mean},
                           {"invalid_samples", stats.invalid_samples}};
     rep["view"] = view_report(scene, probe);
+    rep["reused"] = reused;
     if (run.repaired) rep["orientation"] = {{"repaired", repair_report(scene, run.repair)}};
     // The run rendered: the path tracer resolves rays_per_patch as the pipeline would.
     const int rays = r.method == "path"

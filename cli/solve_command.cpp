@@ -24,6 +24,7 @@
 #include "pipeline/bundled_data.h"
 #include "pipeline/checkpoint.h"
 #include "pipeline/pipeline.h"
+#include "pipeline/stored_solution.h"
 #include "viewer/vtk_output.h"
 
 namespace radsim {
@@ -745,6 +746,9 @@ void write_solve_outputs(const Scene& scene, const RunResult& r, const SolveOutp
         for (auto& x : r.sensors[s]) e.push_back(x.total());
         files.write("sensors_" + set.name + sensor_file_extension(set), sensors_vtk_data(set, e));
     }
+    check_stop();
+    // For a later `radsim render` of the same scene and settings (pipeline/stored_solution.h).
+    files.write(kStoredSolutionFile, stored_solution_data(solution_key(scene, scene.settings), r));
     check_stop();
     files.write("report.json", o.report.dump(2) + "\n");
     files.write("report.html", html_report_page(o.report, out));

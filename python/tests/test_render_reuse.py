@@ -1,0 +1,67 @@
+"""`radsim render` from the solution a `radsim solve` left in the same
+directory (pipeline/stored_solution.h): the same image as a render that
+solves, and never a stale one."""
+
+import json
+import os
+import subprocess
+
+import radsim
+
+DATA = os.environ.get("RADSIM_DATA", os.path.join(os.path.dirname(__file__), "..", "..", "data"))
+RADSIM = os.path.join(os.path.dirname(radsim.__file__), "..", "..", "cli", "radsim")
+OFFICE = os.path.abspath(os.path.join(DATA, "office", "scene.json"))
+
+
+def cli(*args):
+    subprocess.run([RADSIM, *map(str, args), "--quiet"], check=True)
+
+
+def render(scene, out, seed=3):
+    cli("render", scene, "--camera", "main", "--spp", "2", "--seed", seed, "--out", out)
+    with open(os.path.join(out, "main_render.json")) as f:
+        rep = json.load(f)
+    with open(os.path.join(out, "main.pfm"), "rb") as f:
+        return rep, f.read()
+
+
+def test_a_render_after_a_solve_takes_its_solution_and_makes_the_same_image(tmp_path):
+    solved = tmp_path / "solved"
+    cli("solve", OFFICE, "--seed", 3, "--out", solved)
+    assert (solved / "solution.radsim").exists()
+    rep, image = render(OFFICE, solved)
+    assert rep["reused"] == ["solution"]
+    fresh_rep, fresh_image = render(OFFICE, tmp_path / "fresh")
+    assert fresh_rep["reused"] == []
+    assert image == fresh_image
+    assert rep["run"]["fingerprint"] == fresh_rep["run"]["fingerprint"]
+    with open(solved / "report.json") as f:
+        assert json.load(f)["run"]["fingerprint"] == rep["run"]["fingerprint"]
+    # The solution from Python is the command line's, byte for byte.
+    sol = radsim.Scene.load(OFFICE).solve(seed=3)
+    sol.write(tmp_path / "py")
+    assert (tmp_path / "py" / "solution.radsim").read_bytes() == \
+        (solved / "solution.radsim").read_bytes()
+
+
+def test_a_changed_scene_or_setting_or_a_damaged_file_is_solved_again(tmp_path):
+    solved = tmp_path / "solved"
+    cli("solve", OFFICE, "--seed", 3, "--out", solved)
+    with open(OFFICE) as f:
+        doc = json.load(f)
+    doc["materials"]["wall"]["reflectance"] = 0.8
+    changed = tmp_path / "changed.json"
+    changed.write_text(json.dumps(doc))
+    rep, image = render(changed, solved)
+    assert rep["reused"] == []
+    _, fresh = render(changed, tmp_path / "fresh-changed")
+    assert image == fresh
+    rep, _ = render(OFFICE, solved, seed=4)  # another seed: another solution
+    assert rep["reused"] == []
+    # A truncated file is not read.
+    data = (solved / "solution.radsim").read_bytes()
+    (solved / "solution.radsim").write_bytes(data[:len(data) // 2])
+    rep, image = render(OFFICE, solved)
+    assert rep["reused"] == []
+    _, fresh = render(OFFICE, tmp_path / "fresh")
+    assert image == fresh
