@@ -24,6 +24,8 @@
 #include "pipeline/exit_status.h"
 #include "pipeline/pipeline.h"
 #include "pipeline/reuse.h"
+#include "solvers/views/final_gather.h"
+#include "solvers/views/path_tracer.h"
 
 namespace py = pybind11;
 
@@ -197,6 +199,58 @@ py::dict patches(const PySolution& sol) {
     return d;
 }
 
+// A camera of the scene rendered as `radsim render` renders it (the same
+// defaults and seed): an (height, width, 3) float64 array of radiance,
+// W/(m²·sr), row 0 the top. "gather" and "radiosity" from this solution,
+// "path" by path tracing its geometry.
+py::array_t<double> render(const PySolution& sol, const std::string& camera,
+                           const std::string& method, int spp, bool russian_roulette,
+                           const std::string& light_selection) {
+    const Scene& scene = sol.scene;
+    const Camera* cam = nullptr;
+    std::string names;
+    for (const Camera& c : scene.cameras) {
+        if (c.name == camera) cam = &c;
+        names += (names.empty() ? "" : ", ") + c.name;
+    }
+    if (!cam)
+        throw InputError(scene.source + ": cameras." + camera +
+                         ": no such camera (the scene has: " +
+                         (names.empty() ? std::string("none") : names) + ")");
+    if (method != "gather" && method != "radiosity" && method != "path")
+        throw InputError("radsim: render: method '" + method +
+                         "' is not a method (gather, radiosity, path)");
+    if (light_selection != "power" && light_selection != "uniform")
+        throw InputError("radsim: render: light_selection '" + light_selection +
+                         "' is not one (power, uniform)");
+    if (spp < 0 || spp > (1 << 20)) throw InputError("radsim: render: spp must be in [1, 1048576]");
+    const RunResult& r = *sol.result;
+    RenderOptions ro;
+    ro.seed = scene.settings.seed;
+    ro.russian_roulette = russian_roulette;
+    ro.power_light_selection = light_selection == "power";
+    ro.spp = spp > 0 ? spp : (method == "path" ? 64 : 16);  // render_command.cpp's defaults
+    ro.luminaires = r.point_lights.get();
+    ro.sky = r.sky.get();
+    Image img;
+    {
+        py::gil_scoped_release unlocked;
+        img = method == "path"
+                  ? render_path(*r.geometry, *cam, ro)
+                  : render_gather(*r.geometry, *cam, r.solution.radiosity, ro, method == "gather");
+    }
+    py::array_t<double> a({py::ssize_t(img.height), py::ssize_t(img.width), py::ssize_t(3)});
+    auto m = a.mutable_unchecked<3>();
+    for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x) {
+            const Rgb& c = img.at(x, y);
+            m(y, x, 0) = c.r;
+            m(y, x, 1) = c.g;
+            m(y, x, 2) = c.b;
+        }
+    return a;
+}
+
 }  // namespace
 }  // namespace radsim
 
@@ -220,6 +274,8 @@ PYBIND11_MODULE(_radsim, m) {
         .def_property_readonly("sensors_csv",
                                [](const PySolution& s) { return s.outputs.sensors_csv; })
         .def("sensors", &sensors)
+        .def("render", &render, py::arg("camera"), py::arg("method") = "gather", py::arg("spp") = 0,
+             py::arg("russian_roulette") = true, py::arg("light_selection") = "power")
         .def("patches", &patches)
         .def(
             "write",

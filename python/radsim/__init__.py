@@ -238,6 +238,14 @@ class Solution:
         """sensors.csv's text."""
         return self._native.sensors_csv
 
+    def render(self, camera, method="gather", spp=None, russian_roulette=True,
+               light_selection="power"):
+        """A camera of the scene as `radsim render` renders it, with its defaults
+        and the scene's seed: an (height, width, 3) NumPy array of radiance,
+        W/(m²·sr), row 0 the top. ``method``: "gather" (the final gather of
+        this solution), "radiosity" (its patches, flat) or "path" (path tracing)."""
+        return self._native.render(camera, method, spp or 0, russian_roulette, light_selection)
+
     def write(self, out_dir):
         """Writes what `radsim solve --out OUT_DIR` writes, as a whole set."""
         self._native.write(os.fspath(out_dir))

@@ -65,3 +65,28 @@ def test_a_changed_scene_or_setting_or_a_damaged_file_is_solved_again(tmp_path):
     assert rep["reused"] == []
     _, fresh = render(OFFICE, tmp_path / "fresh")
     assert image == fresh
+
+
+def read_pfm(path):
+    import numpy as np
+    data = path.read_bytes()
+    header = data.split(b"\n", 3)
+    w, h = map(int, header[1].split())
+    pixels = np.frombuffer(header[3], dtype="<f4").reshape(h, w, 3)
+    return pixels[::-1]  # the file's rows run bottom to top
+
+
+def test_a_render_from_python_is_the_command_lines(tmp_path):
+    import numpy as np
+    sol = radsim.Scene.load(OFFICE).solve(seed=3)
+    for method in ("gather", "path"):
+        img = sol.render("main", method=method, spp=2)
+        cli("render", OFFICE, "--camera", "main", "--spp", 2, "--seed", 3, "--method", method,
+            "--out", tmp_path / method)
+        want = read_pfm(tmp_path / method / "main.pfm")
+        assert img.shape == want.shape
+        np.testing.assert_array_equal(img.astype(np.float32), want)
+        assert img.mean() > 0
+    import pytest
+    with pytest.raises(radsim.InputError, match="no such camera"):
+        sol.render("nope")
