@@ -122,11 +122,14 @@ def test_a_dask_study_finishes_and_loses_nothing_when_a_worker_dies(tmp_path):
     try:
         start(["dask-scheduler", "--port", "0", "--no-dashboard",
                "--scheduler-file", str(sched_file)])
-        for _ in range(300):
-            if sched_file.exists() and sched_file.stat().st_size > 0:
+        address = None
+        for _ in range(600):  # the scheduler writes its file once it listens
+            try:
+                address = json.loads(sched_file.read_text())["address"]
                 break
-            time.sleep(0.1)
-        address = json.loads(sched_file.read_text())["address"]
+            except (OSError, ValueError, KeyError):
+                time.sleep(0.1)
+        assert address, "the scheduler did not start"
         workers = [start(["dask-worker", "--no-nanny", "--nthreads", "1", "--no-dashboard",
                           "--scheduler-file", str(sched_file)]) for _ in range(2)]
         with distributed.Client(address, timeout="30s") as c:
@@ -144,19 +147,21 @@ def test_a_dask_study_finishes_and_loses_nothing_when_a_worker_dies(tmp_path):
             assert run.poll() is None and time.time() < deadline
             time.sleep(0.05)
         os.killpg(workers[0].pid, signal.SIGKILL)
+        workers[0].wait()  # reaped: a zombie's pid would still look alive to the staging clean-up
         finished = sum((out / v["name"] / "variant.json").exists() for v in variants)
         assert finished < len(variants)  # the kill came mid-study
         stdout, stderr = run.communicate(timeout=600)
         assert run.returncode == 0, stderr
         rows = table(out)
+        assert all(r["status"] == "ok" for r in rows), (rows, stderr)
         assert sorted({r["variant"] for r in rows}) == sorted(v["name"] for v in variants)
-        assert all(r["status"] == "ok" for r in rows)
         eavg = [float(next(r for r in rows if r["variant"] == v["name"])["Eavg"])
                 for v in variants]
-        assert eavg == sorted(eavg)  # lighter walls, more light
+        assert eavg == sorted(eavg), eavg  # lighter walls, more light
         for v in variants:
             assert (out / v["name"] / "report.json").exists()
-            assert not any(n.startswith(".radsim-staging") for n in os.listdir(out / v["name"]))
+            left = os.listdir(out / v["name"])
+            assert not any(n.startswith(".radsim-staging") for n in left), (v["name"], left, stderr)
     finally:
         for p in procs:
             try:
