@@ -90,3 +90,18 @@ def test_a_render_from_python_is_the_command_lines(tmp_path):
     import pytest
     with pytest.raises(radsim.InputError, match="no such camera"):
         sol.render("nope")
+
+
+def test_a_stored_solution_lit_by_a_luminaire_and_the_sky_renders_as_a_fresh_one(tmp_path):
+    with open(OFFICE) as f:
+        doc = json.load(f)
+    doc["luminaires"] = [{"spot": {"intensity_cd": 400, "cone_deg": 40, "falloff_deg": 10},
+                          "position": [3, 3.5, 2.7], "aim": [0, 0, -1], "name": "L1"}]
+    doc["sky"] = {"type": "cie-overcast", "diffuse_horizontal_lux": 10000}
+    scene = tmp_path / "lit.json"
+    scene.write_text(json.dumps(doc))
+    cli("solve", scene, "--seed", 3, "--out", tmp_path / "solved")
+    rep, image = render(scene, tmp_path / "solved")
+    assert rep["reused"] == ["solution"]
+    _, fresh = render(scene, tmp_path / "fresh")
+    assert image == fresh
