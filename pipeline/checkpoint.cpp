@@ -8,20 +8,17 @@
 #include "core/error.h"
 #include "core/output_file.h"
 #include "core/sampling.h"
+#include "pipeline/bytes.h"
 
 namespace radsim {
 
 namespace {
 const char kMagic[8] = {'R', 'S', 'C', 'K', 'P', 'T', '1', '\n'};
 
-uint64_t bits(double v) {
-    uint64_t b;
-    std::memcpy(&b, &v, 8);
-    return b;
-}
+uint64_t bits(double v) { return double_bits(v); }
 template <class T>
 void put(std::string& out, const T& v) {
-    out.append(reinterpret_cast<const char*>(&v), sizeof v);
+    put_bytes(out, v);
 }
 template <class T>
 bool get(std::istream& in, T& v) {

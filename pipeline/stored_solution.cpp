@@ -4,10 +4,10 @@
 #include <fstream>
 #include <functional>
 #include <sstream>
-#include <type_traits>
 
 #include "core/sampling.h"
 #include "core/sky.h"
+#include "pipeline/bytes.h"
 #include "pipeline/reuse.h"
 
 namespace radsim {
@@ -16,16 +16,11 @@ namespace {
 
 const char kMagic[8] = {'R', 'S', 'S', 'O', 'L', '1', '\n', '\0'};
 
-uint64_t bits(double v) {
-    uint64_t b;
-    std::memcpy(&b, &v, 8);
-    return b;
-}
+uint64_t bits(double v) { return double_bits(v); }
 
 template <class T>
 void put(std::string& out, const T& v) {
-    static_assert(std::is_trivially_copyable<T>::value, "plain data only");
-    out.append(reinterpret_cast<const char*>(&v), sizeof v);
+    put_bytes(out, v);
 }
 template <class T>
 void put_vector(std::string& out, const std::vector<T>& v) {
