@@ -466,6 +466,7 @@ nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_loa
                             {"links_estimated", h.links_estimated},
                             {"passes", h.passes},
                             {"refinement_done", h.refinement_done},
+                            {"resolution_area_m2", h.resolution_area},
                             {"link_memory_mb", h.link_bytes / 1e6},
                             {"row_sum_min", h.row_sum_min},
                             {"row_sum_mean", h.row_sum_mean},

@@ -46,7 +46,8 @@ void refuse_without_matrix(const RunOptions& opt, const std::string& why_not) {
                "use --solver shooting");
 }
 
-void run_sensors(const Scene& scene, const RunOptions& opt, RunResult& r) {
+void run_sensors(const Scene& scene, const RunOptions& opt, RunResult& r,
+                 const SceneGeometry* emitters = nullptr) {
     auto t = std::chrono::steady_clock::now();
     if (opt.compute_sensors) {
         SensorOptions sopt;
@@ -56,7 +57,7 @@ void run_sensors(const Scene& scene, const RunOptions& opt, RunResult& r) {
         sopt.seed = opt.settings.seed;
         r.sensor_options = sopt;
         r.sensors = compute_sensors(*r.geometry, scene.sensor_sets, r.solution.radiosity, sopt,
-                                    &r.rays, r.point_lights.get(), r.sky.get());
+                                    &r.rays, r.point_lights.get(), r.sky.get(), emitters);
         // Points that see mostly the back of a suspect (wound the wrong way)
         // material are in the room, not inside a solid.
         std::vector<char> suspect(scene.materials.size(), 0);
@@ -186,8 +187,10 @@ void run_hierarchical(const Scene& scene, const RunOptions& opt, RunResult& r) {
     MeshingOptions mo = trial_meshing(scene);
     if (st.max_patch_area_given) mo.max_patch_area = std::min(mo.max_patch_area, st.max_patch_area);
     PatchMesh coarse = mesh_scene(scene, mo, &r.mesh_stats);
+    double free_path = 0;
     {
-        const double edge = mean_free_path(SceneGeometry(coarse), 4096, st.seed) / 4;
+        free_path = mean_free_path(SceneGeometry(coarse), 4096, st.seed);
+        const double edge = free_path / 4;
         if (edge > 0 && edge * edge < mo.max_patch_area) {
             mo.max_patch_area = edge * edge;
             check_stop();
@@ -198,8 +201,10 @@ void run_hierarchical(const Scene& scene, const RunOptions& opt, RunResult& r) {
     check_stop();
     t = std::chrono::steady_clock::now();
     HierarchicalResult h;
+    // The input elements' geometry also gives the sensors their direct light
+    // (compute_sensors: the lamps in a few patches rather than their leaves).
+    const SceneGeometry coarse_geometry(coarse);
     {
-        SceneGeometry coarse_geometry(coarse);
         HierarchicalOptions ho;
         // The tolerance is the answer's target relative error: unless given,
         // 1%, and not below 0.1% (the links' Monte Carlo visibility and the
@@ -207,6 +212,11 @@ void run_hierarchical(const Scene& scene, const RunOptions& opt, RunResult& r) {
         ho.tolerance = st.tolerance_given ? std::max(st.tolerance, 1e-3) : 1e-2;
         ho.memory_limit = opt.memory_limit;
         ho.seed = st.seed;
+        // Leaves no smaller than a uniform mesh's patches at its default
+        // (uniform_patch_area): finer ones did not read closer to the
+        // references (docs/performance.md, "Hierarchical mesh").
+        if (free_path > 0 && !st.max_patch_area_given)
+            ho.resolution_area = std::pow(free_path / kEdgesPerFreePath, 2);
         h = solve_hierarchical(coarse_geometry, ho);
     }
     r.timings.push_back({"form_factors", h.stats.link_seconds});
@@ -221,7 +231,7 @@ void run_hierarchical(const Scene& scene, const RunOptions& opt, RunResult& r) {
     r.geometry = std::make_unique<SceneGeometry>(r.mesh);
     r.timings.push_back({"accelerator", since(t)});
     check_stop();
-    run_sensors(scene, opt, r);
+    run_sensors(scene, opt, r, &coarse_geometry);
 }
 
 Scene repaired_scene(const Scene& scene, const Settings& settings, RunResult& r) {

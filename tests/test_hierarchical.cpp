@@ -266,6 +266,57 @@ TEST(Hierarchical, RefinementFollowsTheTolerance) {
     EXPECT_GT(lit_floor(0.5, 1e-2), 2 * lit_floor(20.0, 1e-2));
 }
 
+// At the resolution area a receiver is split no further, whatever its
+// links' error (the pipeline sets it to the uniform mesh's default patch
+// area): a floor lit from close by keeps leaves of at least a quarter of it,
+// and gathers, as the unbounded refinement does, the lamp's power times its
+// factor to the floor (Howell B-3 at the lamp's points, by corners). With
+// row normalisation's old variance the floor gathered 45% too little: the
+// leaves whose 64 rays all missed the small lamp had their rows scaled to 0.
+TEST(Hierarchical, TheResolutionAreaEndsTheReceiversSplits) {
+    auto lit_floor = [](double resolution) {
+        Scene s;
+        const int w = grey(s, "w", 0.5);
+        const int lamp = grey(s, "lamp", 0.0, 100.0);
+        s.add_polygon(rect_z(0, 0, 4, 4, 0, true, w));
+        s.add_polygon(rect_z(1.9, 1.9, 2.1, 2.1, 0.5, false, lamp));
+        HierarchicalOptions opt;
+        opt.resolution_area = resolution;
+        return solve(s, opt, 4.0);
+    };
+    const auto free = lit_floor(0), bounded = lit_floor(0.02);
+    auto floor_stats = [](const Solved& x, double& smallest, double& gathered) {
+        const PatchMesh& m = x.r.leaves;
+        smallest = HUGE_VAL;
+        gathered = 0;
+        for (size_t p = 0; p < m.size(); ++p) {
+            if (m.material[p] != 0) continue;
+            smallest = std::min(smallest, m.area[p]);
+            gathered += m.area[p] * x.r.solution.irradiance[p].sum() / 3;
+        }
+    };
+    double small_free, small_bounded, power_free, power_bounded;
+    floor_stats(*free, small_free, power_free);
+    floor_stats(*bounded, small_bounded, power_bounded);
+    EXPECT_LT(small_free, 0.02 / 4);  // the lamp's near field refines below it unbounded
+    EXPECT_GE(small_bounded, 0.02 / 4 * (1 - 1e-9));
+    EXPECT_LT(bounded->r.stats.leaves, free->r.stats.leaves / 2);
+    // F(lamp -> floor) by the midpoint rule over the lamp (200 x 200 points).
+    constexpr int kN = 200;
+    double f = 0;
+    for (int i = 0; i < kN; ++i)
+        for (int j = 0; j < kN; ++j) {
+            const double x = 1.9 + 0.2 * (i + 0.5) / kN, y = 1.9 + 0.2 * (j + 0.5) / kN;
+            for (const double a : {x, 4 - x})
+                for (const double b : {y, 4 - y})
+                    f += test::howell_point_corner_rectangle(a, b, 0.5);
+        }
+    const double exact = 100 * 0.04 * f / (kN * kN);  // 3.805 W (F = 0.9513)
+    EXPECT_NEAR(power_free, exact, 1e-2 * exact);
+    EXPECT_NEAR(power_bounded, exact, 1e-2 * exact);
+    EXPECT_EQ(bounded->r.stats.resolution_area, 0.02);
+}
+
 TEST(Hierarchical, SaysWhenThePassLimitEndedTheRefinement) {
     // A lamp over a floor refines over several passes: one pass is not
     // enough, and the stats (report.json's hierarchy.refinement_done) say so.

@@ -128,14 +128,20 @@ uint8_t HierarchicalSolver::decide(uint32_t p, const Link& l) const {
     // shared edge, where the kernel stays steep at every scale, ends.
     const double small = h_.nodes[size_t(r.root)].area * small_area_;
     const double tol = eps_ * share * std::max(1.0, small / r.area);
-    if (error_mean <= tol && error_across <= across_factor_ * tol) return kKeep;
-    const bool split_receiver = r.level < opt_.max_level && r.area * 0.25 >= min_area_;
+    // At the resolution area a receiver is split no further (for the kernel's
+    // variation across it, a shadow's edge, or anything else): the source is
+    // split instead, or the link kept. Its one value is then what a uniform
+    // mesh's patch of that size would hold, and the sensors' gather (with its
+    // near field) reads the leaves as it reads such patches.
+    const bool resolved = r.area <= opt_.resolution_area;
+    if (error_mean <= tol && (resolved || error_across <= across_factor_ * tol)) return kKeep;
+    const bool split_receiver = !resolved && r.level < opt_.max_level && r.area * 0.25 >= min_area_;
     const bool split_source = q.cluster || (q.level < opt_.max_level && q.area * 0.25 >= min_area_);
     // Split the side whose variation dominates the error: the kernel's across
     // the receiver (the receiver), else the source's own (the source; for a
     // partly visible pair, the larger of the two).
     const double size_r = std::sqrt(r.area), size_q = q.cluster ? 2 * q.radius : std::sqrt(q.area);
-    bool receiver_first = error_across / across_factor_ > error_mean;
+    bool receiver_first = !resolved && error_across / across_factor_ > error_mean;
     if (l.partial && across <= rest) receiver_first = size_r > size_q;
     if (receiver_first && split_receiver) return kSplitReceiver;
     if (split_source) return kSplitSource;
@@ -462,7 +468,16 @@ void HierarchicalSolver::measure_coverage() {
                 back += hit == SceneGeometry::kBack;
             }
             traced.local() += uint64_t(rays);
-            const double T = double(seen) / rays, var_T = T * (1 - T) / rays;
+            // The binomial variance, T (1 - T) / rays, except where no ray met
+            // a surface: there it is taken at the links' S (at least one
+            // ray's share), not 0. At 0 a leaf whose rays all missed a small
+            // lamp would have its row scaled to 0: a floor 0.5 m under a
+            // 0.2 m lamp gathered 45% too little (tests/test_hierarchical.cpp).
+            // Where every ray met a surface, T = 1 decides: in a closed room
+            // it is exact.
+            const double T = double(seen) / rays;
+            const double p = seen > 0 ? T : std::clamp(S[k], 1.0 / rays, 0.5);
+            const double var_T = p * (1 - p) / rays;
             const double var_S = 0.25 * E[k] * E[k];
             const double sum = var_T + var_S > 0 ? (T * var_S + S[k] * var_T) / (var_T + var_S) : T;
             row_error_[k] = S[k] > 0 ? float(sum / S[k]) : 1.0f;
@@ -594,6 +609,7 @@ HierarchicalResult HierarchicalSolver::run() {
     HierarchicalResult out;
     stats_.input_elements = roots();
     stats_.clusters = h_.clusters();
+    stats_.resolution_area = opt_.resolution_area;
     grow();
     for (size_t r = 0; r < roots(); ++r) {
         B_[r] = h_.exitance(uint32_t(r));

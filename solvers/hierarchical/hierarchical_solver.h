@@ -28,7 +28,11 @@ struct HierarchicalOptions {
     uint64_t seed = 1;
     int max_level = 6;    // an input element is split at most this many times (4^6 leaves)
     double min_area = 0;  // m²; 0: 1e-12 of the scene's diagonal squared (an edge of 1e-6 of it)
-    int max_passes = 12;  // refine-and-solve passes
+    // m²; 0: none. A receiver this small is not split for the kernel's
+    // variation across it: the resolution at which a uniform mesh's patches
+    // already give the sensors their answer (pipeline.h, kEdgesPerFreePath).
+    double resolution_area = 0;
+    int max_passes = 12;         // refine-and-solve passes
     double solve_tolerance = 0;  // Jacobi's relative change; 0: tolerance / 20
     int max_sweeps = 500;
     // Off: every input element first links to every other one, O(n²) (the
@@ -56,6 +60,7 @@ struct HierarchicalStats {
     uint64_t rays = 0;
     int passes = 0, sweeps = 0;
     bool refinement_done = true;  // false: max_passes ended it while links were still splitting
+    double resolution_area = 0;   // HierarchicalOptions::resolution_area
     double link_bytes = 0;        // memory of the links at the end
     double link_seconds = 0, solve_seconds = 0;  // refinement (links), Jacobi sweeps
     // Each leaf's factors to everything (its own links and its ancestors'):

@@ -247,14 +247,15 @@ Rgb PointGather::gather(const Vec3& p, const Vec3& n, uint64_t seed, SensorReadi
 
 std::vector<std::vector<SensorReading>> compute_sensors(
     const SceneGeometry& geo, const std::vector<SensorSet>& sets, const std::vector<Rgb>& B,
-    const SensorOptions& opt, size_t* rays_out, const PointLights* luminaires, const Sky* sky) {
+    const SensorOptions& opt, size_t* rays_out, const PointLights* luminaires, const Sky* sky,
+    const SceneGeometry* emitters) {
     const PatchMesh& m = geo.mesh();
     // The reflected part of each patch's radiosity; emission is counted as direct light.
     std::vector<Rgb> reflected(m.size());
     for (size_t j = 0; j < m.size(); ++j)
         reflected[j] = B.empty() ? Rgb(0.0) : B[j] - m.exitance[j];
     std::vector<std::vector<SensorReading>> out(sets.size());
-    DirectLight lights(geo, true, opt.shaft_culling);
+    DirectLight lights(emitters ? *emitters : geo, true, opt.shaft_culling);
     lights.confirm_hidden(true);
     const LightSampler light_sampler(m, true);
     const PointLights* lum = luminaires && !luminaires->empty() ? luminaires : nullptr;

@@ -88,10 +88,13 @@ struct SensorReading {
 void attribute_back_faces(std::vector<std::vector<SensorReading>>& readings,
                           const std::vector<char>& suspect);
 
-// One vector per sensor set, in scene order.
+// One vector per sensor set, in scene order. `emitters`, if given, is the
+// same surfaces as geo in fewer patches (a hierarchy's input elements): the
+// direct light is taken from its emitting patches, which light a point as
+// the many leaves of geo's would, at a fraction of the shadow rays.
 std::vector<std::vector<SensorReading>> compute_sensors(
     const SceneGeometry& geo, const std::vector<SensorSet>& sets, const std::vector<Rgb>& radiosity,
     const SensorOptions& opt, size_t* rays = nullptr, const PointLights* luminaires = nullptr,
-    const Sky* sky = nullptr);
+    const Sky* sky = nullptr, const SceneGeometry* emitters = nullptr);
 
 }  // namespace radsim
