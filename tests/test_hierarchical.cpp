@@ -232,6 +232,42 @@ TEST(Hierarchical, ClusteringGivesTheAnswerWithoutClustering) {
     EXPECT_GT(with->r.stats.cluster_links, 0u);
 }
 
+// Closed lit rooms side by side (0.3 m apart): light stays in each room, so
+// three rooms need three times one room's links, and read what it reads.
+// The clusters of the rooms next door are culled by the walls between
+// (link_estimate.h), not split down to surfaces that rays then find hidden.
+TEST(Hierarchical, ClosedRoomsSideBySideCostAndReadWhatOneRoomDoes) {
+    auto rooms = [](int n) {
+        Scene s;
+        const int w = grey(s, "w", 0.6), lamp = grey(s, "lamp", 0.0, 100.0);
+        for (int k = 0; k < n; ++k) {
+            const double x = 2.3 * k;
+            s.add_box({x, 0, 0}, {x + 2, 2, 2}, w, true, "room");
+            s.add_polygon(rect_z(x + 0.8, 0.8, x + 1.2, 1.2, 1.99, false, lamp));
+        }
+        HierarchicalOptions opt;
+        opt.tolerance = 5e-2;
+        return solve(s, opt, 1.0);
+    };
+    const auto one = rooms(1), three = rooms(3);
+    auto floor_mean = [](const Solved& s, double x0) {
+        double ab = 0, area = 0;
+        const PatchMesh& m = s.r.leaves;
+        for (size_t p = 0; p < m.size(); ++p)
+            if (m.normal[p].z > 0.9 && m.centroid[p].z < 0.01 && m.centroid[p].x > x0 &&
+                m.centroid[p].x < x0 + 2) {
+                ab += m.area[p] * s.r.solution.radiosity[p].sum() / 3;
+                area += m.area[p];
+            }
+        return ab / area;
+    };
+    const double want = floor_mean(*one, 0);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(floor_mean(*three, 2.3 * k), want, 1e-2 * want) << k;
+    EXPECT_GT(three->r.stats.culled_links, 0u);
+    EXPECT_LT(double(three->r.stats.links), 3.15 * double(one->r.stats.links));
+    EXPECT_LT(double(three->r.stats.leaves), 3.15 * double(one->r.stats.leaves));
+}
+
 // The same links, factors and radiosities with one thread as with all.
 TEST(Hierarchical, SameAnswerForAnyThreadCount) {
     HierarchicalOptions opt;

@@ -236,6 +236,7 @@ size_t HierarchicalSolver::refine() {
         stats_.rays += c.rays;
         stats_.links_estimated += c.links;
         stats_.shadow_refinements += c.shadow_splits;
+        stats_.culled_links += c.culled;
     }
     return changed;
 }

@@ -9,6 +9,10 @@
 //     pi r², times the receiver's cosine (the cluster as a point source of
 //     its elements' summed intensity; Sillion 1995), and a spread that grows
 //     with the cluster's size over its distance.
+//   - A cluster behind one planar surface (a room's wall, seen from the room
+//     next door) is culled exactly: the surface blocks every segment between
+//     the receiver's box and the cluster's (occluder.h), so the link is 0 and
+//     dropped, rather than split down to surfaces that rays then find hidden.
 //   - Visibility: four rays between the quadrature points and points drawn
 //     on the other side, on Embree (none in a convex scene). Where they
 //     disagree a shadow boundary crosses the pair (discontinuity-aware
@@ -25,6 +29,7 @@ namespace radsim {
 struct LinkCounters {
     uint64_t rays = 0, links = 0;
     uint64_t shadow_splits = 0;  // kept by the solver: links split while partly visible
+    uint64_t culled = 0;         // cluster links that one planar surface certainly blocks
 };
 
 // The link by which surface node `recv` gathers from node `src`.
