@@ -36,6 +36,11 @@ Scene load_scene(const CommonOptions& o);  // reads the scene and applies the co
 void apply_options(const CommonOptions& o, Scene& scene);
 int run_solve(const CommonOptions& o);
 int run_render(const CommonOptions& o, const RenderCommandOptions& r);
+// The scene's camera of that name; an InputError naming the file and the
+// cameras it has otherwise (`radsim render` and the Python module's render).
+const Camera& find_camera(const Scene& scene, const std::string& name);
+// Samples per pixel when none are asked for: 64 for path tracing, 16 for the gather.
+inline int default_spp(const std::string& method) { return method == "path" ? 64 : 16; }
 
 // The run a solve or a render belongs to (report.json and <camera>_render.json,
 // "run"): checkpoint_fingerprint (pipeline/checkpoint.h) of the mesh, the seed

@@ -139,19 +139,20 @@ int legend_width(const Image& img) {
 
 }  // namespace
 
+const Camera& find_camera(const Scene& scene, const std::string& name) {
+    std::string names;
+    for (const Camera& c : scene.cameras) {
+        if (c.name == name) return c;
+        names += (names.empty() ? "" : ", ") + c.name;
+    }
+    throw InputError(scene.source + ": cameras." + name + ": no such camera (the scene has: " +
+                     (names.empty() ? std::string("none") : names) + ")");
+}
+
 int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
     auto t0 = std::chrono::steady_clock::now();
     Scene scene = load_scene(o);
-    const Camera* cam = nullptr;
-    for (auto& c : scene.cameras)
-        if (c.name == r.camera) cam = &c;
-    if (!cam) {
-        std::string names;
-        for (auto& c : scene.cameras) names += (names.empty() ? "" : ", ") + c.name;
-        throw InputError(scene.source + ": cameras." + r.camera +
-                         ": no such camera (the scene has: " +
-                         (names.empty() ? std::string("none") : names) + ")");
-    }
+    const Camera* cam = &find_camera(scene, r.camera);
     std::string out = o.out.empty() ? "radsim-out/" + scene.name : o.out;
     make_output_dir(out);
 
@@ -159,7 +160,7 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
     ro.seed = scene.settings.seed;
     ro.russian_roulette = !r.no_russian_roulette;
     ro.power_light_selection = r.light_selection == "power";
-    ro.spp = r.spp > 0 ? r.spp : (r.method == "path" ? 64 : 16);
+    ro.spp = r.spp > 0 ? r.spp : default_spp(r.method);
     ro.progress = [](size_t done, size_t total) {
         ProgressState& p = progress();
         p.total.store(total);

@@ -15,11 +15,6 @@ namespace radsim {
 namespace {
 const char kMagic[8] = {'R', 'S', 'C', 'K', 'P', 'T', '1', '\n'};
 
-uint64_t bits(double v) { return double_bits(v); }
-template <class T>
-void put(std::string& out, const T& v) {
-    put_bytes(out, v);
-}
 template <class T>
 bool get(std::istream& in, T& v) {
     return bool(in.read(reinterpret_cast<char*>(&v), sizeof v));
@@ -29,18 +24,18 @@ bool get(std::istream& in, T& v) {
 uint64_t checkpoint_fingerprint(const PatchMesh& m, const Settings& s) {
     uint64_t h = mix64(m.size() + 0x51ed27);
     for (size_t i = 0; i < m.size(); ++i) {
-        h = mix64(h ^ bits(m.area[i]));
-        h = mix64(h ^ bits(m.centroid[i].x) ^ (bits(m.centroid[i].y) << 1) ^
-                  (bits(m.centroid[i].z) << 2));
+        h = mix64(h ^ double_bits(m.area[i]));
+        h = mix64(h ^ double_bits(m.centroid[i].x) ^ (double_bits(m.centroid[i].y) << 1) ^
+                  (double_bits(m.centroid[i].z) << 2));
         // The facing: a polygon wound the other way keeps area and centroid.
-        h = mix64(h ^ bits(m.normal[i].x) ^ (bits(m.normal[i].y) << 1) ^
-                  (bits(m.normal[i].z) << 2));
+        h = mix64(h ^ double_bits(m.normal[i].x) ^ (double_bits(m.normal[i].y) << 1) ^
+                  (double_bits(m.normal[i].z) << 2));
         // Each channel: a colour's channels swapped keep its sum.
         for (const Rgb& c : {m.reflectance[i], m.exitance[i]})
-            h = mix64(h ^ bits(c.r) ^ (bits(c.g) << 1) ^ (bits(c.b) << 2));
+            h = mix64(h ^ double_bits(c.r) ^ (double_bits(c.g) << 1) ^ (double_bits(c.b) << 2));
         if (m.glazed()) {  // (nothing glazed: as before)
             const Rgb& t = m.transmittance[i];
-            h = mix64(h ^ bits(t.r) ^ (bits(t.g) << 1) ^ (bits(t.b) << 2));
+            h = mix64(h ^ double_bits(t.r) ^ (double_bits(t.g) << 1) ^ (double_bits(t.b) << 2));
         }
     }
     h = mix64(h ^ s.seed);
@@ -50,17 +45,17 @@ uint64_t checkpoint_fingerprint(const PatchMesh& m, const Settings& s) {
 
 void write_checkpoint(const std::string& path, uint64_t fp, const SolverState& st) {
     std::string out(kMagic, 8);
-    put(out, fp);
+    put_bytes(out, fp);
     const std::string method =
         solver_name(st.method);  // by name: the file outlives the enum's order
     uint32_t ml = uint32_t(method.size());
-    put(out, ml);
+    put_bytes(out, ml);
     out += method;
-    put(out, int64_t(st.iterations));
-    put(out, uint64_t(st.radiosity.size()));
-    for (const Rgb& c : st.radiosity) put(out, c);
-    put(out, uint64_t(st.unshot.size()));
-    for (const Rgb& c : st.unshot) put(out, c);
+    put_bytes(out, int64_t(st.iterations));
+    put_bytes(out, uint64_t(st.radiosity.size()));
+    for (const Rgb& c : st.radiosity) put_bytes(out, c);
+    put_bytes(out, uint64_t(st.unshot.size()));
+    for (const Rgb& c : st.unshot) put_bytes(out, c);
     write_file_atomic(path, out);
 }
 

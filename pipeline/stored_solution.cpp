@@ -16,15 +16,9 @@ namespace {
 
 const char kMagic[8] = {'R', 'S', 'S', 'O', 'L', '1', '\n', '\0'};
 
-uint64_t bits(double v) { return double_bits(v); }
-
-template <class T>
-void put(std::string& out, const T& v) {
-    put_bytes(out, v);
-}
 template <class T>
 void put_vector(std::string& out, const std::vector<T>& v) {
-    put(out, uint64_t(v.size()));
+    put_bytes(out, uint64_t(v.size()));
     if (!v.empty()) out.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
 }
 
@@ -62,9 +56,9 @@ uint64_t solution_key(const Scene& scene, const Settings& s) {
     uint64_t h = mix64(mesh_key(scene, s) ^ 0x736f6c7574696f6eull);  // "solution"
     auto mix = [&h](uint64_t v) { h = mix64(h ^ mix64(v + 0x9e3779b97f4a7c15ull)); };
     auto mix_rgb = [&mix](const Rgb& c) {
-        mix(bits(c.r));
-        mix(bits(c.g));
-        mix(bits(c.b));
+        mix(double_bits(c.r));
+        mix(double_bits(c.g));
+        mix(double_bits(c.b));
     };
     for (const Material& m : scene.materials) {
         mix_rgb(m.reflectance);
@@ -75,30 +69,30 @@ uint64_t solution_key(const Scene& scene, const Settings& s) {
         const SkySettings& k = *scene.sky;
         mix(std::hash<std::string>{}(k.type));
         mix(uint64_t(k.general_type));
-        mix(bits(k.diffuse_horizontal_lux));
-        mix(bits(k.ground_reflectance));
-        mix(bits(k.direct_normal_lux));
+        mix(double_bits(k.diffuse_horizontal_lux));
+        mix(double_bits(k.ground_reflectance));
+        mix(double_bits(k.direct_normal_lux));
         mix(k.has_sun);
-        mix(bits(k.sun.altitude_deg));
-        mix(bits(k.sun.azimuth_deg));
-        mix(bits(k.site.north_deg));
+        mix(double_bits(k.sun.altitude_deg));
+        mix(double_bits(k.sun.azimuth_deg));
+        mix(double_bits(k.site.north_deg));
     }
     mix(uint64_t(s.solver));
-    mix(bits(s.tolerance));
+    mix(double_bits(s.tolerance));
     mix(uint64_t(int64_t(s.max_iterations)));
     mix(s.seed);
     mix(uint64_t(int64_t(s.rays_per_patch)));
     mix(uint64_t(int64_t(s.refine_passes)));
-    mix(bits(s.refine_threshold));
+    mix(double_bits(s.refine_threshold));
     mix(uint64_t(s.hierarchical) | uint64_t(s.matrix_free) << 1 | uint64_t(s.fix_orientation) << 2);
     return h;
 }
 
 std::string stored_solution_data(uint64_t key, const RunResult& r) {
     std::string out(kMagic, 8);
-    put(out, key);
-    put(out, int64_t(r.ff.rays_per_patch));
-    put(out, uint8_t(uint8_t(r.matrix_free) | uint8_t(r.hierarchical) << 1));
+    put_bytes(out, key);
+    put_bytes(out, int64_t(r.ff.rays_per_patch));
+    put_bytes(out, uint8_t(uint8_t(r.matrix_free) | uint8_t(r.hierarchical) << 1));
     const PatchMesh& m = r.mesh;
     put_vector(out, m.positions);
     put_vector(out, m.vertex_patch_offsets);
@@ -115,14 +109,14 @@ std::string stored_solution_data(uint64_t key, const RunResult& r) {
     put_vector(out, m.twin);
     put_vector(out, m.is_twin);
     put_vector(out, m.geom_patch);
-    put(out, uint64_t(m.region_rings.size()));
+    put_bytes(out, uint64_t(m.region_rings.size()));
     for (const auto& rings : m.region_rings) {
-        put(out, uint64_t(rings.size()));
+        put_bytes(out, uint64_t(rings.size()));
         for (const auto& ring : rings) put_vector(out, ring);
     }
     put_vector(out, r.solution.radiosity);
     put_vector(out, r.solution.irradiance);
-    put(out, uint64_t(out.size()));  // the file's length so far: a truncated file is refused
+    put_bytes(out, uint64_t(out.size()));  // the file's length so far: a truncated file is refused
     return out;
 }
 

@@ -207,16 +207,7 @@ py::array_t<double> render(const PySolution& sol, const std::string& camera,
                            const std::string& method, int spp, bool russian_roulette,
                            const std::string& light_selection) {
     const Scene& scene = sol.scene;
-    const Camera* cam = nullptr;
-    std::string names;
-    for (const Camera& c : scene.cameras) {
-        if (c.name == camera) cam = &c;
-        names += (names.empty() ? "" : ", ") + c.name;
-    }
-    if (!cam)
-        throw InputError(scene.source + ": cameras." + camera +
-                         ": no such camera (the scene has: " +
-                         (names.empty() ? std::string("none") : names) + ")");
+    const Camera* cam = &find_camera(scene, camera);
     if (method != "gather" && method != "radiosity" && method != "path")
         throw InputError("radsim: render: method '" + method +
                          "' is not a method (gather, radiosity, path)");
@@ -229,7 +220,7 @@ py::array_t<double> render(const PySolution& sol, const std::string& camera,
     ro.seed = scene.settings.seed;
     ro.russian_roulette = russian_roulette;
     ro.power_light_selection = light_selection == "power";
-    ro.spp = spp > 0 ? spp : (method == "path" ? 64 : 16);  // render_command.cpp's defaults
+    ro.spp = spp > 0 ? spp : default_spp(method);
     ro.luminaires = r.point_lights.get();
     ro.sky = r.sky.get();
     Image img;
