@@ -268,6 +268,47 @@ TEST(Hierarchical, ClosedRoomsSideBySideCostAndReadWhatOneRoomDoes) {
     EXPECT_LT(double(three->r.stats.leaves), 3.15 * double(one->r.stats.leaves));
 }
 
+// A lamp over a floor with a black square between: the floor's umbra, the
+// points from which the square hides the whole lamp ([0.54, 1.46]² here), gets
+// no light at all. Before a lamp's link needed a clear shaft to stay above
+// the resolution area, input elements across the umbra's edge kept links
+// whose four deciding rays all met the square while an estimating ray saw
+// the lamp, and push-pull spread that light into the umbra (the Cornell
+// box's floor in the short block's shadow read 33-61% too bright).
+TEST(Hierarchical, AnUmbraGetsNoLight) {
+    Scene s;
+    const int floor = grey(s, "floor", 0.5), black = grey(s, "black", 0.0, 0.0, true);
+    const int lamp = grey(s, "lamp", 0.0, 100.0);
+    s.add_polygon(rect_z(0, 0, 2, 2, 0, true, floor));
+    s.add_polygon(rect_z(0.72, 0.72, 1.28, 1.28, 0.5, true, black));
+    s.add_polygon(rect_z(0.9, 0.9, 1.1, 1.1, 1.0, false, lamp));
+    HierarchicalOptions opt;
+    opt.resolution_area = 0.004;
+    const auto out = solve(s, opt, 1.0);
+    const PatchMesh& m = out->r.leaves;
+    size_t umbra = 0, lit = 0;
+    double leaked = 0, umbra_area = 0;
+    for (size_t p = 0; p < m.size(); ++p) {
+        if (m.material[p] != floor) continue;
+        bool inside = true;
+        for (int k = 0; k < 3; ++k) {
+            const Vec3& v = m.positions[m.tri[3 * p + size_t(k)]];
+            inside = inside && v.x >= 0.54 && v.x <= 1.46 && v.y >= 0.54 && v.y <= 1.46;
+        }
+        const double H = out->r.solution.irradiance[p].sum() / 3;
+        if (inside) {
+            ++umbra;
+            umbra_area += m.area[p];
+            leaked = std::max(leaked, H);
+        } else if (H > 0) {
+            ++lit;
+        }
+    }
+    EXPECT_GT(umbra_area, 0.1);  // of the umbra's 0.85 m² (leaves across its edge are not counted)
+    EXPECT_GT(lit, 10u);
+    EXPECT_EQ(leaked, 0.0);
+}
+
 // The same links, factors and radiosities with one thread as with all.
 TEST(Hierarchical, SameAnswerForAnyThreadCount) {
     HierarchicalOptions opt;

@@ -134,15 +134,19 @@ uint8_t HierarchicalSolver::decide(uint32_t p, const Link& l) const {
     // mesh's patch of that size would hold, and the sensors' gather (with its
     // near field) reads the leaves as it reads such patches.
     const bool resolved = r.area <= opt_.resolution_area;
-    if (error_mean <= tol && (resolved || error_across <= across_factor_ * tol)) return kKeep;
     const bool split_receiver = !resolved && r.level < opt_.max_level && r.area * 0.25 >= min_area_;
+    // A lamp's link that no shaft proves unoccluded (link_estimate.cpp) goes
+    // down to the resolution area whatever its error: kept above it, push-pull
+    // would spread a sliver of the lamp seen past a blocker over a shadow.
+    if (l.partial == 2 && split_receiver) return kSplitReceiver;
+    if (error_mean <= tol && (resolved || error_across <= across_factor_ * tol)) return kKeep;
     const bool split_source = q.cluster || (q.level < opt_.max_level && q.area * 0.25 >= min_area_);
     // Split the side whose variation dominates the error: the kernel's across
     // the receiver (the receiver), else the source's own (the source; for a
     // partly visible pair, the larger of the two).
     const double size_r = std::sqrt(r.area), size_q = q.cluster ? 2 * q.radius : std::sqrt(q.area);
     bool receiver_first = !resolved && error_across / across_factor_ > error_mean;
-    if (l.partial && across <= rest) receiver_first = size_r > size_q;
+    if (l.partial == 1 && across <= rest) receiver_first = size_r > size_q;
     if (receiver_first && split_receiver) return kSplitReceiver;
     if (split_source) return kSplitSource;
     if (split_receiver) return kSplitReceiver;
@@ -205,7 +209,7 @@ size_t HierarchicalSolver::refine() {
                         continue;
                     }
                     if (l.checked == kDrop) continue;
-                    count.shadow_splits += l.partial;
+                    count.shadow_splits += l.partial != 0;
                     if (l.checked == kSplitReceiver) {
                         const HNode& r = h_.nodes[p];
                         for (uint32_t c = r.child; c < r.child + r.children; ++c)
@@ -665,7 +669,7 @@ HierarchicalResult HierarchicalSolver::run() {
         stats_.link_bytes += double(k.links.capacity() * sizeof(Link));
         for (const Link& l : k.links) {
             stats_.cluster_links += h_.nodes[l.src].cluster;
-            stats_.partial_links += l.partial;
+            stats_.partial_links += l.partial != 0;
         }
     }
     row_sums();

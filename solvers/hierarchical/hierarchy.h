@@ -37,7 +37,9 @@ struct Link {
     float F_decide = 0;
     float err = 0;
     float err_receiver = 0;
-    uint8_t partial = 0;  // the visibility rays disagreed: a shadow boundary crosses the pair
+    // 1: the visibility rays disagreed (a shadow boundary crosses the pair);
+    // 2: a lamp's rays agreed but no shaft proves the pair unoccluded.
+    uint8_t partial = 0;
     uint8_t checked = 0;  // the refinement oracle accepted it with the current radiosities
 };
 

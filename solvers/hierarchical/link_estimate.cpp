@@ -160,6 +160,7 @@ Link estimate_link(const Hierarchy& h, const SceneGeometry& geo, uint32_t recv, 
 
     // Visibility: vis for the factor, vis_decide for the oracle.
     double vis = 1, vis_decide = 1, uncertainty = 0;
+    const bool emits = !q.cluster && h.exitance(src).sum() > 0;
     if (!geo.convex()) {
         Rng rng = stream_rng(stream_key(seed, Stream::HierarchyLink, recv, src));
         const double eps = geo.epsilon();
@@ -217,6 +218,13 @@ Link estimate_link(const Hierarchy& h, const SceneGeometry& geo, uint32_t recv, 
             link.partial = 1;
             uncertainty = std::min(vis_decide, 1 - vis_decide);
         }
+        // A lamp's light whose rays all agree but whose shaft holds a
+        // surface may still cross a shadow's edge that the rays missed (a
+        // sliver of the lamp seen past a block): the receiver is split down
+        // to the resolution area, so that what the link carries is not
+        // spread over a shadow by push-pull (the source is not split for it).
+        if (emits && !link.partial && !geo.shaft_clear(p.box, q.box, h.region(recv), h.region(src)))
+            link.partial = 2;
         // Rays that all agree leave a random error (a small blocker between
         // them) that averages out over a receiver's many links; it is not a
         // reason to refine.

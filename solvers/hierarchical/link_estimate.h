@@ -17,7 +17,11 @@
 //     on the other side, on Embree (none in a convex scene). Where they
 //     disagree a shadow boundary crosses the pair (discontinuity-aware
 //     refinement, seed slide 91), and its uncertainty makes the oracle split
-//     the link.
+//     the link. A lamp's link whose rays agree is marked too unless shaft
+//     culling (shaft.h) proves the pair unoccluded: four rays miss a sliver
+//     of the lamp seen past a blocker, and the receiver is then split down
+//     to the resolution area rather than have the sliver spread over a
+//     shadow (the same test in the receiver's leaves finds the edge).
 #pragma once
 #include <cstdint>
 
