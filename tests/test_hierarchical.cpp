@@ -45,6 +45,30 @@ double mean_radiosity(const Solved& s, int material) {
     return ab / a;
 }
 
+// A 4 x 4 floor of reflectance 0.5 (material 0) under a 0.2 x 0.2 lamp of
+// exitance 100 facing down at `height`, centred.
+Scene lamp_over_floor(double height) {
+    Scene s;
+    const int w = grey(s, "w", 0.5);
+    const int lamp = grey(s, "lamp", 0.0, 100.0);
+    s.add_polygon(rect_z(0, 0, 4, 4, 0, true, w));
+    s.add_polygon(rect_z(1.9, 1.9, 2.1, 2.1, height, false, lamp));
+    return s;
+}
+
+// The mean radiosity of the leaves on the floor (z = 0, facing up) between x0 and x1.
+double floor_mean(const Solved& s, double x0, double x1) {
+    double ab = 0, area = 0;
+    const PatchMesh& m = s.r.leaves;
+    for (size_t p = 0; p < m.size(); ++p)
+        if (m.normal[p].z > 0.9 && m.centroid[p].z < 0.01 && m.centroid[p].x > x0 &&
+            m.centroid[p].x < x1) {
+            ab += m.area[p] * s.r.solution.radiosity[p].sum() / 3;
+            area += m.area[p];
+        }
+    return ab / area;
+}
+
 // A closed box of 2 x 3 x 1.5 whose every face emits E and reflects rho:
 // B = E / (1 - rho) everywhere.
 TEST(Hierarchical, ClosedUniformBoxGivesEOverOneMinusRho) {
@@ -213,17 +237,6 @@ TEST(Hierarchical, ClusteringGivesTheAnswerWithoutClustering) {
     opt.clustering = false;
     auto without = solve(b, opt, 1.0);
     // Compare the mean radiosity of the floor in each room.
-    auto floor_mean = [](const Solved& s, double x0, double x1) {
-        double ab = 0, area = 0;
-        const PatchMesh& m = s.r.leaves;
-        for (size_t p = 0; p < m.size(); ++p)
-            if (m.normal[p].z > 0.9 && m.centroid[p].z < 0.01 && m.centroid[p].x > x0 &&
-                m.centroid[p].x < x1) {
-                ab += m.area[p] * s.r.solution.radiosity[p].sum() / 3;
-                area += m.area[p];
-            }
-        return ab / area;
-    };
     for (auto [x0, x1] : {std::pair{0.0, 4.0}, std::pair{4.0, 8.0}}) {
         const double c = floor_mean(*with, x0, x1), n = floor_mean(*without, x0, x1);
         EXPECT_GT(n, 0);
@@ -250,19 +263,9 @@ TEST(Hierarchical, ClosedRoomsSideBySideCostAndReadWhatOneRoomDoes) {
         return solve(s, opt, 1.0);
     };
     const auto one = rooms(1), three = rooms(3);
-    auto floor_mean = [](const Solved& s, double x0) {
-        double ab = 0, area = 0;
-        const PatchMesh& m = s.r.leaves;
-        for (size_t p = 0; p < m.size(); ++p)
-            if (m.normal[p].z > 0.9 && m.centroid[p].z < 0.01 && m.centroid[p].x > x0 &&
-                m.centroid[p].x < x0 + 2) {
-                ab += m.area[p] * s.r.solution.radiosity[p].sum() / 3;
-                area += m.area[p];
-            }
-        return ab / area;
-    };
-    const double want = floor_mean(*one, 0);
-    for (int k = 0; k < 3; ++k) EXPECT_NEAR(floor_mean(*three, 2.3 * k), want, 1e-2 * want) << k;
+    const double want = floor_mean(*one, 0, 2);
+    for (int k = 0; k < 3; ++k)
+        EXPECT_NEAR(floor_mean(*three, 2.3 * k, 2.3 * k + 2), want, 1e-2 * want) << k;
     EXPECT_GT(three->r.stats.culled_links, 0u);
     EXPECT_LT(double(three->r.stats.links), 3.15 * double(one->r.stats.links));
     EXPECT_LT(double(three->r.stats.leaves), 3.15 * double(one->r.stats.leaves));
@@ -330,11 +333,7 @@ TEST(Hierarchical, SameAnswerForAnyThreadCount) {
 // light) stays coarser than one lit from close by.
 TEST(Hierarchical, RefinementFollowsTheTolerance) {
     auto lit_floor = [](double height, double tol) {
-        Scene s;
-        const int w = grey(s, "w", 0.5);
-        const int lamp = grey(s, "lamp", 0.0, 100.0);
-        s.add_polygon(rect_z(0, 0, 4, 4, 0, true, w));
-        s.add_polygon(rect_z(1.9, 1.9, 2.1, 2.1, height, false, lamp));
+        Scene s = lamp_over_floor(height);
         HierarchicalOptions opt;
         opt.tolerance = tol;
         return solve(s, opt, 4.0)->r.stats.leaves;
@@ -352,11 +351,7 @@ TEST(Hierarchical, RefinementFollowsTheTolerance) {
 // leaves whose 64 rays all missed the small lamp had their rows scaled to 0.
 TEST(Hierarchical, TheResolutionAreaEndsTheReceiversSplits) {
     auto lit_floor = [](double resolution) {
-        Scene s;
-        const int w = grey(s, "w", 0.5);
-        const int lamp = grey(s, "lamp", 0.0, 100.0);
-        s.add_polygon(rect_z(0, 0, 4, 4, 0, true, w));
-        s.add_polygon(rect_z(1.9, 1.9, 2.1, 2.1, 0.5, false, lamp));
+        Scene s = lamp_over_floor(0.5);
         HierarchicalOptions opt;
         opt.resolution_area = resolution;
         return solve(s, opt, 4.0);
@@ -398,11 +393,7 @@ TEST(Hierarchical, SaysWhenThePassLimitEndedTheRefinement) {
     // A lamp over a floor refines over several passes: one pass is not
     // enough, and the stats (report.json's hierarchy.refinement_done) say so.
     auto lit_floor = [](int passes) {
-        Scene s;
-        const int w = grey(s, "w", 0.5);
-        const int lamp = grey(s, "lamp", 0.0, 100.0);
-        s.add_polygon(rect_z(0, 0, 4, 4, 0, true, w));
-        s.add_polygon(rect_z(1.9, 1.9, 2.1, 2.1, 1.0, false, lamp));
+        Scene s = lamp_over_floor(1.0);
         HierarchicalOptions opt;
         opt.max_passes = passes;
         return solve(s, opt, 4.0)->r.stats;

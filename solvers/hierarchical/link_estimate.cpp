@@ -72,6 +72,90 @@ bool certainly_hidden(const SceneGeometry& geo, const HNode& p, const Vec3& np, 
     }
     return false;
 }
+// What the rays between a link's two sides found (estimate_link): the
+// visible fraction for the factor, and the oracle's own.
+struct LinkVisibility {
+    double vis = 1, vis_decide = 1, uncertainty = 0;
+    uint8_t partial = 0;  // Link::partial
+};
+
+// `x`: the points of the side the quadrature ran over (the receiver, or the
+// source where `flip`), `ns` its normal.
+LinkVisibility link_visibility(const Hierarchy& h, const SceneGeometry& geo, uint32_t recv,
+                               uint32_t src, bool flip, const Vec3* x, const Vec3& ns, double f0,
+                               uint64_t seed, LinkCounters& counters) {
+    const HNode& p = h.nodes[recv];
+    const HNode& q = h.nodes[src];
+    const Vec3& np = h.normal(recv);
+    const bool emits = !q.cluster && h.exitance(src).sum() > 0;
+    LinkVisibility v;
+    Rng rng = stream_rng(stream_key(seed, Stream::HierarchyLink, recv, src));
+    const double eps = geo.epsilon();
+    const int region_p = h.region(recv);
+    const uint32_t far_side = flip ? recv : src;
+    // Two independent sets of four rays: the first estimates the visible
+    // fraction (F), the second gives everything the oracle decides by
+    // (F_decide, err, partial). Deciding from the estimate's own rays
+    // would bias the links kept: one whose rays all happened to be
+    // blocked would be kept at zero, and one whose rays saw through
+    // re-estimated by its children, so that light through doors and gaps
+    // would be lost on average (and cluster links, whose F the oracle
+    // read, were kept 12% low in the two-rooms test).
+    int open[2] = {0, 0};
+    double cluster_mc = 0;
+    for (int k = 0; k < 2 * kPoints; ++k) {
+        const Vec3& from = x[k % kPoints];
+        // A cluster's points are drawn from its elements that face the
+        // point (by rejection, 8 tries): the light comes from those, and
+        // rays to the others' backs would be blocked by the cluster itself.
+        int element = -1;
+        Vec3 y;
+        const bool estimate = k < kPoints;
+        for (int attempt = 0; attempt < (estimate ? 1 : 8); ++attempt) {
+            const double u0 = rng.uniform(), u1 = rng.uniform(), u2 = rng.uniform();
+            y = h.sample(far_side, u0, u1, u2, &element);
+            if (!h.nodes[far_side].cluster || dot(h.coarse().normal[size_t(element)], from - y) > 0)
+                break;
+        }
+        const Vec3 ny = h.coarse().normal[size_t(element)];
+        const Vec3 a = from + ns * eps, b = y + ny * eps;
+        Ray ray{a, b - a, 0.0, 1.0};
+        const int near_region = flip ? h.region(src) : region_p;
+        const bool clear = !blocked(geo, ray, near_region, h.coarse().region[size_t(element)]);
+        open[k / kPoints] += clear;
+        if (estimate && clear && q.cluster) {
+            // The cluster's factor itself, by Monte Carlo over its area
+            // (unbiased where only a part of it is seen, as through a door).
+            const Vec3 d = y - from;
+            const double r2 = length2(d);
+            const double ce = std::max(0.0, -dot(ny, d)), cp = std::max(0.0, dot(np, d));
+            if (r2 > 0) cluster_mc += q.area * ce * cp / (kPi * r2 * r2);
+        }
+    }
+    counters.rays += 2 * kPoints;
+    v.vis = double(open[0]) / kPoints;
+    // For a cluster, the visible fraction that makes the Monte Carlo
+    // factor: F = f0 vis.
+    if (q.cluster) v.vis = f0 > 0 ? cluster_mc / kPoints / f0 : 0.0;
+    v.vis_decide = double(open[1]) / kPoints;
+    if (open[1] > 0 && open[1] < kPoints) {
+        // A shadow boundary crosses the pair: the oracle splits it until
+        // the parts are seen or hidden whole, or are too small to matter.
+        v.partial = 1;
+        v.uncertainty = std::min(v.vis_decide, 1 - v.vis_decide);
+    }
+    // A lamp's light whose rays all agree but whose shaft holds a
+    // surface may still cross a shadow's edge that the rays missed (a
+    // sliver of the lamp seen past a block): the receiver is split down
+    // to the resolution area, so that what the link carries is not
+    // spread over a shadow by push-pull (the source is not split for it).
+    if (emits && !v.partial && !geo.shaft_clear(p.box, q.box, h.region(recv), h.region(src)))
+        v.partial = 2;
+    // Rays that all agree leave a random error (a small blocker between
+    // them) that averages out over a receiver's many links; it is not a
+    // reason to refine.
+    return v;
+}
 }  // namespace
 
 Link estimate_link(const Hierarchy& h, const SceneGeometry& geo, uint32_t recv, uint32_t src,
@@ -159,85 +243,19 @@ Link estimate_link(const Hierarchy& h, const SceneGeometry& geo, uint32_t recv, 
     }
 
     // Visibility: vis for the factor, vis_decide for the oracle.
-    double vis = 1, vis_decide = 1, uncertainty = 0;
-    const bool emits = !q.cluster && h.exitance(src).sum() > 0;
-    if (!geo.convex()) {
-        Rng rng = stream_rng(stream_key(seed, Stream::HierarchyLink, recv, src));
-        const double eps = geo.epsilon();
-        const int region_p = h.region(recv);
-        const uint32_t far_side = flip ? recv : src;
-        // Two independent sets of four rays: the first estimates the visible
-        // fraction (F), the second gives everything the oracle decides by
-        // (F_decide, err, partial). Deciding from the estimate's own rays
-        // would bias the links kept: one whose rays all happened to be
-        // blocked would be kept at zero, and one whose rays saw through
-        // re-estimated by its children, so that light through doors and gaps
-        // would be lost on average (and cluster links, whose F the oracle
-        // read, were kept 12% low in the two-rooms test).
-        int open[2] = {0, 0};
-        double cluster_mc = 0;
-        for (int k = 0; k < 2 * kPoints; ++k) {
-            const Vec3& from = x[k % kPoints];
-            // A cluster's points are drawn from its elements that face the
-            // point (by rejection, 8 tries): the light comes from those, and
-            // rays to the others' backs would be blocked by the cluster itself.
-            int element = -1;
-            Vec3 y;
-            const bool estimate = k < kPoints;
-            for (int attempt = 0; attempt < (estimate ? 1 : 8); ++attempt) {
-                const double u0 = rng.uniform(), u1 = rng.uniform(), u2 = rng.uniform();
-                y = h.sample(far_side, u0, u1, u2, &element);
-                if (!h.nodes[far_side].cluster ||
-                    dot(h.coarse().normal[size_t(element)], from - y) > 0)
-                    break;
-            }
-            const Vec3 ny = h.coarse().normal[size_t(element)];
-            const Vec3 a = from + ns * eps, b = y + ny * eps;
-            Ray ray{a, b - a, 0.0, 1.0};
-            const int near_region = flip ? h.region(src) : region_p;
-            const bool clear = !blocked(geo, ray, near_region, h.coarse().region[size_t(element)]);
-            open[k / kPoints] += clear;
-            if (estimate && clear && q.cluster) {
-                // The cluster's factor itself, by Monte Carlo over its area
-                // (unbiased where only a part of it is seen, as through a door).
-                const Vec3 d = y - from;
-                const double r2 = length2(d);
-                const double ce = std::max(0.0, -dot(ny, d)), cp = std::max(0.0, dot(np, d));
-                if (r2 > 0) cluster_mc += q.area * ce * cp / (kPi * r2 * r2);
-            }
-        }
-        counters.rays += 2 * kPoints;
-        vis = double(open[0]) / kPoints;
-        // For a cluster, the visible fraction that makes the Monte Carlo
-        // factor: F = f0 vis.
-        if (q.cluster) vis = f0 > 0 ? cluster_mc / kPoints / f0 : 0.0;
-        vis_decide = double(open[1]) / kPoints;
-        if (open[1] > 0 && open[1] < kPoints) {
-            // A shadow boundary crosses the pair: the oracle splits it until
-            // the parts are seen or hidden whole, or are too small to matter.
-            link.partial = 1;
-            uncertainty = std::min(vis_decide, 1 - vis_decide);
-        }
-        // A lamp's light whose rays all agree but whose shaft holds a
-        // surface may still cross a shadow's edge that the rays missed (a
-        // sliver of the lamp seen past a block): the receiver is split down
-        // to the resolution area, so that what the link carries is not
-        // spread over a shadow by push-pull (the source is not split for it).
-        if (emits && !link.partial && !geo.shaft_clear(p.box, q.box, h.region(recv), h.region(src)))
-            link.partial = 2;
-        // Rays that all agree leave a random error (a small blocker between
-        // them) that averages out over a receiver's many links; it is not a
-        // reason to refine.
-    }
-    link.F = float(f0 * vis);
-    link.F_decide = float(f0 * vis_decide);
-    link.err = float(spread * vis_decide + f0 * uncertainty);
+    const LinkVisibility v =
+        geo.convex() ? LinkVisibility{}
+                     : link_visibility(h, geo, recv, src, flip, x, ns, f0, seed, counters);
+    link.partial = v.partial;
+    link.F = float(f0 * v.vis);
+    link.F_decide = float(f0 * v.vis_decide);
+    link.err = float(spread * v.vis_decide + f0 * v.uncertainty);
     // A cluster's factor is a four-sample Monte Carlo estimate: its error is
     // about half the unoccluded factor whatever the samples saw, so a cluster
     // link is kept only where that much is too small to matter.
     if (q.cluster) link.err = float(spread + 0.5 * f0);
     // The receiver's part of the error.
-    link.err_receiver = std::min(link.err, float(across * vis_decide));
+    link.err_receiver = std::min(link.err, float(across * v.vis_decide));
     return link;
 }
 
