@@ -28,9 +28,10 @@ struct HierarchicalOptions {
     uint64_t seed = 1;
     int max_level = 6;    // an input element is split at most this many times (4^6 leaves)
     double min_area = 0;  // m²; 0: 1e-12 of the scene's diagonal squared (an edge of 1e-6 of it)
-    // m²; 0: none. A receiver this small is not split for the kernel's
-    // variation across it: the resolution at which a uniform mesh's patches
-    // already give the sensors their answer (pipeline.h, kEdgesPerFreePath).
+    // m²; 0: none. A receiver this small is split no further, for any
+    // reason (its links' source is split instead, or the link kept): the
+    // resolution at which a uniform mesh's patches already give the sensors
+    // their answer (pipeline.h, kEdgesPerFreePath).
     double resolution_area = 0;
     int max_passes = 12;         // refine-and-solve passes
     double solve_tolerance = 0;  // Jacobi's relative change; 0: tolerance / 20
