@@ -26,10 +26,11 @@ add_custom_target(radsim_python_package ALL DEPENDS ${RADSIM_PY_OUTPUTS})
 add_dependencies(_radsim radsim_python_package)
 
 if(RADSIM_BUILD_TESTS)
-  # pytest with the package built here first on the path (python/tests).
+  # pytest with the package built here first on the path (python/tests), and
+  # IfcOpenShell where scripts/install-ifcopenshell.sh put it.
   add_test(NAME Python.pytest
            COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   set_tests_properties(Python.pytest PROPERTIES
-                       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;RADSIM_DATA=${PROJECT_SOURCE_DIR}/data"
+                       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python:${PROJECT_SOURCE_DIR}/.pydeps-ifc;RADSIM_DATA=${PROJECT_SOURCE_DIR}/data"
                        WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 endif()

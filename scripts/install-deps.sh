@@ -8,7 +8,9 @@ pkgs=(build-essential cmake ninja-build ccache pkg-config
       libvtk9-dev libgtest-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
       libtinyobjloader-dev libtbb-dev libnova-dev xvfb xauth clang-format
       pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest python3-matplotlib
-      python3-distributed python3-dask)
+      python3-distributed python3-dask
+      python3-pip python3-shapely python3-lark python3-isodate python3-dateutil python3-pyparsing
+      python3-typing-extensions)
 
 missing=()
 for p in "${pkgs[@]}"; do

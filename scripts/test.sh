@@ -19,6 +19,12 @@ if bash scripts/install-radiance.sh >/dev/null; then
 else
     echo "test.sh: Radiance not installed; its cross-check skips" >&2
 fi
+# IfcOpenShell (PyPI) for radsim.ifc's tests, the same way.
+if bash scripts/install-ifcopenshell.sh >/dev/null; then
+    export RADSIM_REQUIRE_IFC=1
+else
+    echo "test.sh: IfcOpenShell not installed; radsim.ifc's tests skip" >&2
+fi
 # The suites run under Xvfb: the rendering tests must not skip for want of a display.
 export RADSIM_REQUIRE_DISPLAY=1
 run_suite() {
