@@ -132,7 +132,11 @@ PatchSize uniform_patch_area(const Scene& scene, const Settings& st) {
     mo.warn = false;  // the real mesh warns
     const PatchMesh coarse = mesh_scene(scene, mo);
     if (coarse.size() == 0) return ps;
-    ps.mean_free_path = mean_free_path(SceneGeometry(coarse), 16384, st.seed);
+    // Along the light where there is light (light_free_path: no rays inside
+    // solids), else by area over the surfaces.
+    const SceneGeometry geo(coarse);
+    ps.mean_free_path = light_free_path(geo, scene.luminaires, 16384, st.seed);
+    if (!(ps.mean_free_path > 0)) ps.mean_free_path = mean_free_path(geo, 16384, st.seed);
     const double edge = ps.mean_free_path > 0 ? ps.mean_free_path / kEdgesPerFreePath : diag / 30;
     ps.area = std::max(edge * edge, 1e-12);
     // The patches that an area a makes, predicted from the trial mesh: each

@@ -37,8 +37,10 @@ struct RunOptions {
 // The uniform mesh's patch area. Given (the scene's or the command line's
 // max_patch_area), that; else the scene's own length scale decides it, so
 // that a Cornell box in millimetres and a campus in kilometres are meshed
-// alike: an edge of a twelfth of the mean free path (mean_free_path.h, 4V/S
-// in a closed room: 0.37 m in the Cornell box, 2.4 m in a 4 x 4 x 3 m room),
+// alike: an edge of a twelfth of the mean free path along the light
+// (light_free_path in mean_free_path.h: 4V/S in a closed room, 2.4 m in a
+// 4 x 4 x 3 m room, however its walls are modelled; by area over the
+// surfaces where nothing emits, as under a sky),
 // or a thirtieth of the scene's diagonal where no ray meets a surface, and
 // no finer than makes about kPatchBudget patches more than the shapes need at
 // any size (predicted from the trial mesh the free path is measured on).

@@ -9,8 +9,11 @@
 #include "core/error.h"
 #include "core/photometry.h"
 #include "core/scene_reader.h"
+#include "meshing/mesher.h"
 #include "pipeline/checkpoint.h"
 #include "pipeline/pipeline.h"
+#include "solvers/geometry/scene_geometry.h"
+#include "solvers/hierarchical/mean_free_path.h"
 #include "solvers/radiosity/form_factors.h"
 #include "test_util.h"
 
@@ -153,7 +156,8 @@ TEST(Pipeline, TheDefaultMeshFollowsTheScenesScale) {
                     kLuminousEfficacy * lux_s2[k]);
         EXPECT_TRUE(r.patch_size.from_scene);
         EXPECT_FALSE(r.patch_size.budget);
-        // 4V/S of the room less the table: about 2.3 m, times the scale.
+        // Along the light of the ceiling lamp (light_free_path): 2.32 m, as
+        // 4V/S of the room less the table (about 2.3 m), times the scale.
         EXPECT_NEAR(r.patch_size.mean_free_path / scales[k], 2.3, 0.2) << "scale " << scales[k];
     }
     for (int k : {0, 2}) {
@@ -166,6 +170,57 @@ TEST(Pipeline, TheDefaultMeshFollowsTheScenesScale) {
     }
     // An edge of a twelfth of the free path: about 0.2 m in the 4 m room.
     EXPECT_NEAR(std::sqrt(area[1]), 2.3 / kEdgesPerFreePath, 0.02);
+}
+
+// The same 4 x 4 x 3 m room with a ceiling lamp, once as one inward box and
+// once as an IFC export makes it (radsim.ifc): walls and slabs as 0.2 m
+// solids, two-sided, their faces pressed against each other at the joints.
+std::string room_of(bool solids) {
+    const std::string lamp =
+        R"({"polygon": [[1.5, 1.5, 2.99], [1.5, 2.5, 2.99], [2.5, 2.5, 2.99], [2.5, 1.5, 2.99]],
+            "material": "lamp"})";
+    std::string surfaces;
+    if (!solids) {
+        surfaces = R"({"box": {"min": [0, 0, 0], "max": [4, 4, 3]}, "material": "w",
+                       "faces": "inward"})";
+    } else {
+        const char* boxes[6][2] = {
+            {"[-0.2, -0.2, -0.2]", "[4.2, 4.2, 0]"}, {"[-0.2, -0.2, 3]", "[4.2, 4.2, 3.2]"},
+            {"[-0.2, -0.2, 0]", "[4.2, 0, 3]"},      {"[-0.2, 4, 0]", "[4.2, 4.2, 3]"},
+            {"[-0.2, 0, 0]", "[0, 4, 3]"},           {"[4, 0, 0]", "[4.2, 4, 3]"}};
+        for (auto& b : boxes)
+            surfaces += std::string(R"({"box": {"min": )") + b[0] + R"(, "max": )" + b[1] +
+                        R"(}, "material": "w"}, )";
+    }
+    return R"({"radsim": 1, "materials": {"w": {"reflectance": 0.5, "two_sided": true},
+               "lamp": {"emission": {"exitance": 100}}},
+               "surfaces": [)" +
+           surfaces + (solids ? "" : ", ") + lamp + "]}";
+}
+
+// The default patch size is the light's length scale, not the solids': the
+// room of solids gets the patch area of the plain room. Measured by area
+// over the surfaces (mean_free_path), its rays inside the walls and out of
+// the joints read under 0.6 of the room's length (0.92 m with a point lamp
+// made 54,686 patches where about 17,000 do); along the light both read the same.
+TEST(Pipeline, ARoomOfTwoSidedSolidsIsMeshedForItsLightAsThePlainRoom) {
+    Scene plain = read_scene_text(room_of(false), "plain.json");
+    Scene solids = read_scene_text(room_of(true), "solids.json");
+    const PatchSize a = uniform_patch_area(plain, plain.settings);
+    const PatchSize b = uniform_patch_area(solids, solids.settings);
+    std::printf("free path: plain %.4g m, solids %.4g m; patch area %.4g, %.4g m²\n",
+                a.mean_free_path, b.mean_free_path, a.area, b.area);
+    // The room's mean chord, 4V/S = 2.4 m (Cauchy), from the points the light reaches.
+    EXPECT_NEAR(a.mean_free_path, 2.4, 0.15);
+    EXPECT_NEAR(b.mean_free_path, a.mean_free_path, 0.03 * a.mean_free_path);
+    EXPECT_NEAR(b.area, a.area, 0.06 * a.area);
+    EXPECT_FALSE(b.budget);
+    // What the area estimate reads on the room of solids.
+    MeshingOptions mo;
+    mo.max_patch_area = 0.04;
+    mo.warn = false;
+    const double by_area = mean_free_path(SceneGeometry(mesh_scene(solids, mo)), 16384, 1);
+    EXPECT_LT(by_area, 0.6 * a.mean_free_path);
 }
 
 }  // namespace radsim
