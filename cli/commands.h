@@ -14,6 +14,8 @@ struct CommonOptions {
     bool quiet = false, matrix_free = false, fix_orientation = false;
     double memory_limit = 0;
     std::string checkpoint;
+    std::string cache;  // --cache DIR: where solution.radsim is kept and found (empty: the output
+                        // directory)
     // Command-line values that override the scene's settings (set flags only).
     std::string solver, mesh;
     double tolerance = 0, max_patch_area = 0;

@@ -48,6 +48,9 @@ void add_common(CLI::App* c, radsim::CommonOptions& o, std::string& memory) {
     c->add_option(
         "--memory-limit", memory,
         "stop with exit 3 beyond this many bytes (K, M, G suffixes; default: available memory)");
+    c->add_option("--cache", o.cache,
+                  "keep the solution for later renders in DIR, and take it from there "
+                  "(default: the output directory)");
     c->add_flag("--fix-orientation", o.fix_orientation,
                 "reverse the surfaces that face away from the light before meshing");
     c->add_flag("--quiet,-q", o.quiet, "no progress or summary");

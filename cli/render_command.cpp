@@ -181,9 +181,11 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
             run.mesh = mesh_scene(used, mo, &run.mesh_stats);
             run.geometry = std::make_unique<SceneGeometry>(run.mesh);
         } else if (!scene.settings.fix_orientation &&
-                   read_stored_solution(out + "/" + kStoredSolutionFile,
-                                        solution_key(scene, scene.settings), run)) {
-            // A solve of this scene and these settings into `out` left its answer.
+                   read_stored_solution(
+                       (o.cache.empty() ? out : o.cache) + "/" + kStoredSolutionFile,
+                       solution_key(scene, scene.settings), run)) {
+            // A solve of this scene and these settings into `out` (or the
+            // --cache directory) left its answer.
             reused.push_back("solution");
         } else {
             RunOptions po;
@@ -191,6 +193,12 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
             po.memory_limit = o.memory_limit;
             po.compute_sensors = false;
             run_pipeline(scene, po, run);
+            // Kept for the next render (another camera) from the same cache.
+            if (!o.cache.empty() && !scene.settings.fix_orientation) {
+                make_output_dir(o.cache);
+                write_file_atomic(o.cache + "/" + kStoredSolutionFile,
+                                  stored_solution_data(solution_key(scene, scene.settings), run));
+            }
         }
         check_stop();
         // The luminaires light the views as they light the patches (the

@@ -731,7 +731,7 @@ SolveOutputs solve_outputs(const Scene& scene, const RunResult& r, double t_load
 }
 
 void write_solve_outputs(const Scene& scene, const RunResult& r, const SolveOutputs& o,
-                         const std::string& out) {
+                         const std::string& out, const std::string& cache) {
     make_output_dir(out);
     // Write the set in a staging directory, then rename it into place whole,
     // with what earlier runs left that is not of this run removed.
@@ -749,14 +749,20 @@ void write_solve_outputs(const Scene& scene, const RunResult& r, const SolveOutp
         files.write("sensors_" + set.name + sensor_file_extension(set), sensors_vtk_data(set, e));
     }
     check_stop();
-    // For a later `radsim render` of the same scene and settings (pipeline/stored_solution.h).
-    files.write(kStoredSolutionFile, stored_solution_data(solution_key(scene, scene.settings), r));
+    // For a later `radsim render` of the same scene and settings
+    // (pipeline/stored_solution.h), in the output set or in the --cache directory.
+    std::string stored = stored_solution_data(solution_key(scene, scene.settings), r);
+    if (cache.empty()) files.write(kStoredSolutionFile, stored), stored.clear();
     check_stop();
     files.write("report.json", o.report.dump(2) + "\n");
     files.write("report.html", html_report_page(o.report, out));
     check_stop();
     files.commit(stale_outputs(out, o.fingerprint));
     check_stop();  // a stop during the commit still ends with 130/143 (the set is whole)
+    if (!cache.empty()) {
+        make_output_dir(cache);
+        write_file_atomic(cache + "/" + kStoredSolutionFile, stored);
+    }
 }
 
 int run_solve(const CommonOptions& o) {
@@ -779,7 +785,7 @@ int run_solve(const CommonOptions& o) {
     double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     const SolveOutputs files = solve_outputs(scene, r, t_load, total);
-    write_solve_outputs(scene, r, files, out);
+    write_solve_outputs(scene, r, files, out, o.cache);
     const nlohmann::json& rep = files.report;
 
     if (r.repaired) print_repair(scene, r.repair);

@@ -44,6 +44,35 @@ def test_a_render_after_a_solve_takes_its_solution_and_makes_the_same_image(tmp_
         (solved / "solution.radsim").read_bytes()
 
 
+def render_with_cache(scene, out, cache, seed=3):
+    cli("render", scene, "--camera", "main", "--spp", "2", "--seed", seed, "--out", out,
+        "--cache", cache)
+    with open(os.path.join(out, "main_render.json")) as f:
+        rep = json.load(f)
+    with open(os.path.join(out, "main.pfm"), "rb") as f:
+        return rep, f.read()
+
+
+def test_a_named_cache_keeps_the_solution_for_renders_into_any_directory(tmp_path):
+    cache = tmp_path / "cache"
+    cli("solve", OFFICE, "--seed", 3, "--out", tmp_path / "solved", "--cache", cache)
+    assert (cache / "solution.radsim").exists()
+    assert not (tmp_path / "solved" / "solution.radsim").exists()
+    rep, image = render_with_cache(OFFICE, tmp_path / "a", cache)
+    assert rep["reused"] == ["solution"]
+    _, fresh = render(OFFICE, tmp_path / "fresh")
+    assert image == fresh
+    # A render that has to solve (another seed) keeps its solution there for the next one.
+    rep, first = render_with_cache(OFFICE, tmp_path / "b", cache, seed=4)
+    assert rep["reused"] == []
+    rep, second = render_with_cache(OFFICE, tmp_path / "c", cache, seed=4)
+    assert rep["reused"] == ["solution"]
+    assert first == second
+    # ... and the seed-3 one is gone: a render with seed 3 solves again, to the same image.
+    rep, again = render_with_cache(OFFICE, tmp_path / "d", cache)
+    assert rep["reused"] == [] and again == fresh
+
+
 def test_a_changed_scene_or_setting_or_a_damaged_file_is_solved_again(tmp_path):
     solved = tmp_path / "solved"
     cli("solve", OFFICE, "--seed", 3, "--out", solved)
