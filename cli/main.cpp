@@ -164,6 +164,11 @@ int main(int argc, char** argv) {
     view->add_option("--width", vopt.width, "screenshot width")->check(CLI::Range(16, 16384));
     view->add_option("--height", vopt.height, "screenshot height")->check(CLI::Range(16, 16384));
     view->add_flag("--log", vopt.log_scale, "logarithmic colour scale");
+    view->add_option("--range", vopt.range,
+                     "colour scale MIN,MAX in the array's unit, so that variants compare "
+                     "(default: 1% to 99.5% of the area)")
+        ->delimiter(',')
+        ->expected(2);
     view->add_flag("--edges", vopt.edges, "draw patch edges");
     view->add_flag("--backfaces", vopt.backfaces,
                    "draw back faces in magenta (default: culled, a cut-away of rooms)");

@@ -15,6 +15,7 @@
 #include <vtkXMLStructuredGridReader.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -30,6 +31,7 @@
 #include "core/scene.h"
 #include "test_util.h"
 #include "viewer/chart.h"
+#include "viewer/colour_range.h"
 #include "viewer/viewer.h"
 #include "viewer/vtk_output.h"
 
@@ -383,6 +385,80 @@ TEST_F(ViewerTest, ViewWithoutDisplayIsInputError) {
     EXPECT_EQ(status, 2);
     EXPECT_EQ(err.rfind("radsim view: no X display; run it under xvfb-run -a radsim view ", 0), 0u)
         << err;
+    EXPECT_FALSE(fs::exists(opt.screenshot));
+}
+
+// The automatic colour range shows the room: an office-like field, 99.8% of
+// the area between 100 and 300 lx, a 0.014 lx patch under the desk and a
+// 1e5 lx lamp, each 0.1% of the area. The extremes set the old range
+// (0.014 to 1e5, one colour for the whole room on a log scale).
+TEST(ColourRange, TheAutomaticRangeSpansTheAreaNotItsExtremes) {
+    std::vector<double> lux, area;
+    for (int i = 0; i < 998; ++i) lux.push_back(100 + 200 * i / 997.0), area.push_back(1);
+    lux.push_back(0.014), area.push_back(1);
+    lux.push_back(1e5), area.push_back(1);
+    for (bool log : {false, true}) {
+        const ColourRange r = automatic_colour_range(lux, area, log);
+        EXPECT_EQ(r.log_scale, log);
+        EXPECT_FALSE(r.fixed);
+        // lo at 1% of the area, hi at 99.5%: exactly those entries of the ramp.
+        // (sorted: the dark patch, then ramp entry k at k + 2 of 1000)
+        EXPECT_NEAR(r.lo, 100 + 200 * 8 / 997.0, 1e-9) << log;
+        EXPECT_NEAR(r.hi, 100 + 200 * 993 / 997.0, 1e-9) << log;
+    }
+    // By area, not by count: the 0.014 lx patch made half the floor is the low end.
+    area[998] = 998;
+    EXPECT_EQ(automatic_colour_range(lux, area, false).lo, 0.014);
+    // Without weights every value counts once.
+    EXPECT_NEAR(automatic_colour_range(lux, {}, false).hi, 100 + 200 * 993 / 997.0, 1e-9);
+}
+
+TEST(ColourRange, DegenerateFieldsGetAUsableRange) {
+    const double nan = std::nan("");
+    ColourRange r = automatic_colour_range({nan, INFINITY}, {}, false);
+    EXPECT_EQ(r.lo, 0);
+    EXPECT_EQ(r.hi, 1);
+    r = automatic_colour_range({0, 0, 0}, {}, false);
+    EXPECT_EQ(r.lo, 0);
+    EXPECT_EQ(r.hi, 1);
+    r = automatic_colour_range({200, 200}, {1, 1}, false);
+    EXPECT_DOUBLE_EQ(r.lo, 190);
+    EXPECT_DOUBLE_EQ(r.hi, 210);
+    // A log scale over zeros is linear; zeros beside positive values are left out.
+    r = automatic_colour_range({0, 0}, {}, true);
+    EXPECT_FALSE(r.log_scale);
+    r = automatic_colour_range({0, 0, 0, 5, 50}, {}, true);
+    EXPECT_TRUE(r.log_scale);
+    EXPECT_EQ(r.lo, 5);
+    EXPECT_EQ(r.hi, 50);
+    // Six decades at most.
+    r = automatic_colour_range({1e-9, 1e3}, {1, 1}, true);
+    EXPECT_DOUBLE_EQ(r.lo, 1e-3);
+    // Zero weights (degenerate patches) do not count.
+    r = automatic_colour_range({1, 7, 9}, {0, 1, 1}, false);
+    EXPECT_EQ(r.lo, 7);
+}
+
+TEST(ColourRange, ARangeAskedForMustBeFiniteAndOrdered) {
+    EXPECT_EQ(colour_range_problem(0, 500, false), "");
+    EXPECT_EQ(colour_range_problem(10, 500, true), "");
+    EXPECT_EQ(colour_range_problem(500, 10, false), "500,10: MIN must be below MAX");
+    EXPECT_EQ(colour_range_problem(0, 10, true), "0,10: a log scale (--log) needs MIN above 0");
+    EXPECT_EQ(colour_range_problem(std::nan(""), 10, false), "must be two finite numbers MIN,MAX");
+}
+
+TEST_F(ViewerTest, ABadRangeIsAnInputError) {
+    ViewOptions opt;
+    opt.file = write_test_vtp();
+    opt.screenshot = path("shot.png");
+    for (const std::vector<double>& range : {std::vector<double>{5, 1}, std::vector<double>{1}}) {
+        opt.range = range;
+        testing::internal::CaptureStderr();
+        EXPECT_EQ(run_view(opt), 2);
+        const std::string err = testing::internal::GetCapturedStderr();
+        EXPECT_EQ(err.rfind("radsim view: --range ", 0), 0u) << err;
+        EXPECT_EQ(err.find('\n'), err.size() - 1) << "one line: " << err;
+    }
     EXPECT_FALSE(fs::exists(opt.screenshot));
 }
 

@@ -53,6 +53,7 @@
 
 #include "core/photometry.h"
 #include "core/vec.h"
+#include "viewer/colour_range.h"
 #include "viewer/display.h"
 #include "viewer/vtk_output.h"
 
@@ -239,32 +240,38 @@ void turbo(double x, double rgb[3]) {
     rgb[2] = std::clamp(b, 0.0, 1.0);
 }
 
-// A lookup table over the array's range; log10 when asked and the data allow.
-vtkSmartPointer<vtkLookupTable> make_lookup_table(vtkDataArray* a, bool log_scale) {
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo, lo_pos = lo;
-    for (vtkIdType i = 0; i < a->GetNumberOfTuples(); ++i) {
-        const double v = colour_value(a, i);
-        if (!std::isfinite(v)) continue;
-        lo = std::min(lo, v);
-        hi = std::max(hi, v);
-        if (v > 0) lo_pos = std::min(lo_pos, v);
+// A lookup table over the range asked for, or the automatic one
+// (colour_range.h: area-weighted percentiles of the cells, weighted by the
+// cell array "area" where the file has one); log10 when asked and the data allow.
+vtkSmartPointer<vtkLookupTable> make_lookup_table(vtkDataArray* a, vtkDataArray* area,
+                                                  const ViewOptions& opt) {
+    ColourRange range;
+    if (opt.range.size() == 2) {
+        range.lo = opt.range[0];
+        range.hi = opt.range[1];
+        range.log_scale = opt.log_scale;
+        range.fixed = true;
+    } else {
+        std::vector<double> values(size_t(a->GetNumberOfTuples())), weights;
+        for (vtkIdType i = 0; i < a->GetNumberOfTuples(); ++i)
+            values[size_t(i)] = colour_value(a, i);
+        if (area && area->GetNumberOfTuples() == a->GetNumberOfTuples() &&
+            area->GetNumberOfComponents() == 1)
+            for (vtkIdType i = 0; i < area->GetNumberOfTuples(); ++i)
+                weights.push_back(area->GetComponent(i, 0));
+        range = automatic_colour_range(values, weights, opt.log_scale);
+        if (opt.log_scale && !range.log_scale)
+            std::fprintf(stderr, "radsim view: '%s' has no positive values; using a linear scale\n",
+                         a->GetName());
     }
-    if (!(lo <= hi)) lo = hi = 0;  // no finite value at all
-    if (log_scale && !(hi > 0)) {
-        std::fprintf(stderr, "radsim view: '%s' has no positive values; using a linear scale\n",
-                     a->GetName());
-        log_scale = false;
-    }
-    if (log_scale) {
-        lo = std::max(lo_pos, hi * 1e-6);  // six decades at most; darker values clamp
-        if (lo >= hi) lo = hi / 10;
-    } else if (lo >= hi) {  // a constant field: centre it in a small range ([0, 1] for zeros)
-        const double d = 0.05 * std::fabs(lo);
-        if (lo == 0)
-            hi = 1;
-        else
-            lo -= d, hi += d;
-    }
+    const std::string unit = unit_of(opt.array);
+    std::printf(
+        "radsim view: colour range %.4g to %.4g%s%s (%s)\n", range.lo, range.hi,
+        unit.empty() || unit == opt.array ? "" : " ",
+        unit.empty() || unit == opt.array ? "" : unit.c_str(),
+        range.fixed ? "--range" : "automatic: 1% to 99.5% of the area; --range MIN,MAX fixes it");
+    const bool log_scale = range.log_scale;
+    const double lo = range.lo, hi = range.hi;
 
     auto lut = vtkSmartPointer<vtkLookupTable>::New();
     const int n = 256;
@@ -427,7 +434,7 @@ void set_background(vtkRenderer* ren) {
 // returns the actor of the back faces (visible under opt.backfaces).
 vtkSmartPointer<vtkActor> build_scene(vtkRenderer* ren, vtkRenderer* bar_ren, vtkPolyData* poly,
                                       vtkDataArray* array, const ViewOptions& opt) {
-    auto lut = make_lookup_table(array, opt.log_scale);
+    auto lut = make_lookup_table(array, poly->GetCellData()->GetArray("area"), opt);
     vtkNew<vtkPolyDataMapper> mapper;
     mapper->SetInputData(poly);
     mapper->SetScalarModeToUseCellFieldData();
@@ -558,6 +565,16 @@ int run_view_unchecked(const ViewOptions& opt) {
     if (!array) {
         std::fprintf(stderr, "%s: no cell array '%s' (available: %s)\n", opt.file.c_str(),
                      opt.array.c_str(), array_names(poly->GetCellData()).c_str());
+        return 2;
+    }
+    if (opt.range.size() == 2) {
+        const std::string why = colour_range_problem(opt.range[0], opt.range[1], opt.log_scale);
+        if (!why.empty()) {
+            std::fprintf(stderr, "radsim view: --range %s\n", why.c_str());
+            return 2;
+        }
+    } else if (!opt.range.empty()) {
+        std::fprintf(stderr, "radsim view: --range takes two numbers MIN,MAX\n");
         return 2;
     }
     if (opt.width <= 0 || opt.height <= 0) {

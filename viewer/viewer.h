@@ -3,6 +3,7 @@
 // VTK stays inside viewer.cpp; this header needs nothing but the standard library.
 #pragma once
 #include <string>
+#include <vector>
 
 namespace radsim {
 
@@ -12,7 +13,10 @@ struct ViewOptions {
     std::string screenshot;     // if set: render offscreen to this PNG and return
     int width = 1200, height = 900;
     bool log_scale = false;  // logarithmic colour scale
-    bool edges = false;      // draw the patch edges
+    // --range MIN,MAX: the colour scale's ends; empty: automatic
+    // (automatic_colour_range in colour_range.h, over the patches' area).
+    std::vector<double> range;
+    bool edges = false;  // draw the patch edges
     // Draw back faces in kBackFaceColour instead of culling them (the default
     // cut-away): a surface wound the wrong way then shows in it.
     bool backfaces = false;
