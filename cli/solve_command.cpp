@@ -24,6 +24,7 @@
 #include "pipeline/bundled_data.h"
 #include "pipeline/checkpoint.h"
 #include "pipeline/pipeline.h"
+#include "pipeline/reuse_file.h"
 #include "pipeline/stored_solution.h"
 #include "viewer/vtk_output.h"
 
@@ -752,7 +753,12 @@ void write_solve_outputs(const Scene& scene, const RunResult& r, const SolveOutp
     // For a later `radsim render` of the same scene and settings
     // (pipeline/stored_solution.h), in the output set or in the --cache directory.
     std::string stored = stored_solution_data(solution_key(scene, scene.settings), r);
-    if (cache.empty()) files.write(kStoredSolutionFile, stored), stored.clear();
+    // For a later `radsim solve` of a changed scene (pipeline/reuse_file.h), likewise.
+    std::string reuse = reuse_file_data(r);
+    if (cache.empty()) {
+        files.write(kStoredSolutionFile, stored);
+        if (!reuse.empty()) files.write(kReuseFile, reuse);
+    }
     check_stop();
     files.write("report.json", o.report.dump(2) + "\n");
     files.write("report.html", html_report_page(o.report, out));
@@ -762,6 +768,7 @@ void write_solve_outputs(const Scene& scene, const RunResult& r, const SolveOutp
     if (!cache.empty()) {
         make_output_dir(cache);
         write_file_atomic(cache + "/" + kStoredSolutionFile, stored);
+        if (!reuse.empty()) write_file_atomic(cache + "/" + kReuseFile, reuse);
     }
 }
 
@@ -778,6 +785,16 @@ int run_solve(const CommonOptions& o) {
     ro.settings = scene.settings;
     ro.memory_limit = o.memory_limit;
     ro.checkpoint = o.checkpoint;
+    // What an earlier solve into the same directory (or --cache) left that
+    // still holds (pipeline/reuse_file.h). Not with --fix-orientation: the
+    // repaired scene is another scene.
+    ReuseCache reuse;
+    reuse.keep = false;
+    if (!scene.settings.fix_orientation) {
+        read_reuse_file((o.cache.empty() ? out : o.cache) + "/" + kReuseFile,
+                        mesh_key(scene, scene.settings), reuse);
+        ro.reuse = &reuse;
+    }
     RunResult r;
     run_pipeline(scene, ro, r);
     progress.stop();

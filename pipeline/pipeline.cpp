@@ -268,7 +268,7 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
     const uint64_t mkey = cache ? mesh_key(scene, opt.settings) : 0;
     if (cache && cache->mesh_key == mkey) {
         r.patch_size = cache->patch_size;
-        r.mesh = cache->mesh;
+        r.mesh = cache->keep ? cache->mesh : std::move(cache->mesh);
         r.mesh_stats = cache->mesh_stats;
         refresh_materials(scene, r.mesh);
         r.reused.push_back("mesh");
@@ -284,7 +284,7 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
                              std::to_string(size_t(opt.memory_limit / 1e6)) +
                              " MB): raise --max-patch-area or --memory-limit");
         r.mesh = mesh_scene(scene, mo, &r.mesh_stats);
-        if (cache) {
+        if (cache && cache->keep) {
             *cache = ReuseCache{};
             cache->mesh_key = mkey;
             cache->mesh = r.mesh;
@@ -368,13 +368,15 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
         t = std::chrono::steady_clock::now();
     }
     const uint64_t fkey = cache ? form_factor_key(mkey, r.mesh, fo) : 0;
+    r.mesh_key = mkey;
+    r.ff_key = fkey;
     if (cache && cache->ff_key == fkey) {
-        r.ff = cache->ff.copy();
+        r.ff = cache->keep ? cache->ff.copy() : std::move(cache->ff);
         r.reused.push_back("form_factors");
     } else {
         r.ff = compute_form_factors(*r.geometry, fo);
         r.rays += r.ff.rays;
-        if (cache) {
+        if (cache && cache->keep) {
             cache->ff = r.ff.copy();
             cache->ff_key = fkey;
         }

@@ -83,6 +83,9 @@ struct RunResult {
     size_t rays = 0;
     std::vector<std::pair<std::string, double>> timings;  // stage -> seconds, in order
     std::vector<std::string> reused;  // taken from RunOptions::reuse: "mesh", "form_factors"
+    // The keys of this run's mesh and form factors (reuse.h) where a later run
+    // could take them (RunOptions::reuse was given and applied); 0 otherwise.
+    uint64_t mesh_key = 0, ff_key = 0;
 };
 
 PatchSize uniform_patch_area(const Scene& scene, const Settings& settings);

@@ -21,6 +21,10 @@ struct ReuseCache {
     PatchSize patch_size;
     uint64_t ff_key = 0;  // 0: empty
     FormFactors ff;
+    // False: the pipeline only takes from the cache and stores nothing back
+    // (the command line writes reuse.radsim from the run's result instead,
+    // reuse_file.h, without a second copy of the matrix in memory).
+    bool keep = true;
 };
 
 // Everything the uniform mesh depends on: the polygons (their vertices bit

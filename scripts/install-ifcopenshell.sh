@@ -11,7 +11,7 @@ target=.pydeps-ifc
 if ! PYTHONPATH=$target /usr/bin/python3 -c \
     "import ifcopenshell, sys; sys.exit(ifcopenshell.version != '$version')" 2>/dev/null; then
   rm -rf "$target"
-  /usr/bin/python3 -m pip install -q --disable-pip-version-check --no-deps --target "$target" \
+  /usr/bin/python3 -m pip install -q --disable-pip-version-check --root-user-action=ignore --no-deps --target "$target" \
     "ifcopenshell==$version"
 fi
 PYTHONPATH=$target /usr/bin/python3 -c "import ifcopenshell.geom" \

@@ -44,6 +44,8 @@ struct FormFactorOptions {
 };
 
 // Everything about the form factors but the matrix itself.
+// Every field is kept in reuse.radsim (pipeline/reuse_file.cpp, which names
+// them one by one): a field added here must be added there.
 struct FormFactorStats {
     std::vector<double> escape;  // fraction of patch i's light that leaves the scene
     std::vector<double>
