@@ -29,7 +29,9 @@ struct RenderCommandOptions {
     bool no_russian_roulette = false;
     std::string light_selection = "power";
     double exposure = 0;
+    double exposure_key = 0;  // cd/m² shown as middle grey in every image; 0: the image's own
     bool false_colour = false;
+    std::vector<double> luminance_range;  // the false-colour map's ends, cd/m²; empty: automatic
 };
 
 Scene load_scene(const CommonOptions& o);  // reads the scene and applies the command-line settings

@@ -142,6 +142,14 @@ int main(int argc, char** argv) {
     render->add_flag("--no-russian-roulette", ropt.no_russian_roulette,
                      "trace every path to the depth limit");
     render->add_option("--exposure", ropt.exposure, "display exposure in stops");
+    render->add_option("--exposure-key", ropt.exposure_key,
+                       "fixed display mapping: this luminance (cd/m²) is middle grey in every "
+                       "image, so that variants compare (default: each image's own log-average)");
+    render
+        ->add_option("--luminance-range", ropt.luminance_range,
+                     "false-colour map from MIN to MAX cd/m² (log scale; implies --false-colour)")
+        ->delimiter(',')
+        ->expected(2);
     render->add_flag("--false-colour", ropt.false_colour,
                      "also write <camera>_luminance.png, false colour in cd/m²");
 

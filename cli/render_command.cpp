@@ -80,16 +80,23 @@ void warn_view(const Scene& scene, const Camera& cam, const ViewProbe& p) {
                         : "are they wound the wrong way?");
 }
 
-// False-colour luminance (cd/m²), log scale from the 1st to the 99th
-// percentile, with a colour bar, its tick values and the unit along the right edge.
-std::vector<uint8_t> luminance_map(const Image& img, double& lo, double& hi) {
+// False-colour luminance (cd/m²), log scale over `range` when given (so that
+// variants compare), else from the 1st to the 99th percentile, with a colour
+// bar, its tick values and the unit along the right edge.
+std::vector<uint8_t> luminance_map(const Image& img, const std::vector<double>& range, double& lo,
+                                   double& hi) {
     std::vector<double> lum(img.pixels.size());
     for (size_t i = 0; i < lum.size(); ++i) lum[i] = to_photometric(img.pixels[i]);
-    std::vector<double> sorted = lum;
-    std::sort(sorted.begin(), sorted.end());
-    hi = std::max(1e-6, sorted[size_t(0.99 * (sorted.size() - 1))]);
-    lo = std::max(hi * 1e-3, sorted[size_t(0.01 * (sorted.size() - 1))]);
-    if (hi <= lo) hi = lo * 10;
+    if (range.size() == 2) {
+        lo = range[0];
+        hi = range[1];
+    } else {
+        std::vector<double> sorted = lum;
+        std::sort(sorted.begin(), sorted.end());
+        hi = std::max(1e-6, sorted[size_t(0.99 * (sorted.size() - 1))]);
+        lo = std::max(hi * 1e-3, sorted[size_t(0.01 * (sorted.size() - 1))]);
+        if (hi <= lo) hi = lo * 10;
+    }
     const int scale = std::max(1, img.height / 240);
     const int label_w = text_width("0.000e+00", scale) + 4 * scale;
     const int bar = std::max(8, img.width / 32);
@@ -151,6 +158,18 @@ const Camera& find_camera(const Scene& scene, const std::string& name) {
 
 int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
     auto t0 = std::chrono::steady_clock::now();
+    if (!r.luminance_range.empty()) {
+        const double lo = r.luminance_range[0], hi = r.luminance_range.back();
+        if (r.luminance_range.size() != 2 || !std::isfinite(lo) || !std::isfinite(hi) ||
+            !(lo > 0) || !(lo < hi)) {
+            char given[64];
+            std::snprintf(given, sizeof given, "%g,%g", lo, hi);
+            throw InputError(std::string("radsim: --luminance-range ") + given +
+                             ": give MIN,MAX in cd/m² with 0 < MIN < MAX (the map is logarithmic)");
+        }
+    }
+    if (!(std::isfinite(r.exposure_key) && r.exposure_key >= 0))
+        throw InputError("radsim: --exposure-key must be a luminance in cd/m² above 0");
     Scene scene = load_scene(o);
     const Camera* cam = &find_camera(scene, r.camera);
     std::string out = o.out.empty() ? "radsim-out/" + scene.name : o.out;
@@ -255,13 +274,16 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
     // The images are one set, whole or absent, like a solve's outputs.
     OutputSet files(out);
     files.write(cam->name + ".pfm", pfm_data(img));
-    files.write(cam->name + ".png", png_data(img.width, img.height, tone_map(img, r.exposure)));
-    if (r.false_colour) {
+    files.write(cam->name + ".png",
+                png_data(img.width, img.height, tone_map(img, r.exposure, r.exposure_key)));
+    if (r.exposure_key > 0) rep["exposure_key_cd_m2"] = r.exposure_key;
+    if (r.false_colour || !r.luminance_range.empty()) {
         double lo, hi;
-        std::vector<uint8_t> map = luminance_map(img, lo, hi);
+        std::vector<uint8_t> map = luminance_map(img, r.luminance_range, lo, hi);
         files.write(cam->name + "_luminance.png",
                     png_data(img.width + legend_width(img), img.height, map));
-        rep["false_colour_cd_m2"] = {{"min", lo}, {"max", hi}, {"scale", "log"}};
+        rep["false_colour_cd_m2"] = {
+            {"min", lo}, {"max", hi}, {"scale", "log"}, {"fixed", !r.luminance_range.empty()}};
     }
     files.write(cam->name + "_render.json", rep.dump(2) + "\n");
     check_stop();

@@ -55,7 +55,7 @@ double srgb_encode(double c) {
     return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055;
 }
 
-std::vector<uint8_t> tone_map(const Image& img, double exposure_ev) {
+std::vector<uint8_t> tone_map(const Image& img, double exposure_ev, double key_cd_m2) {
     // Log-average luminance (Reinhard Eq. 1), key 0.18.
     double sum = 0, lmax = 0;
     size_t n = img.pixels.size();
@@ -64,9 +64,10 @@ std::vector<uint8_t> tone_map(const Image& img, double exposure_ev) {
         sum += std::log(1e-6 + l);
         lmax = std::max(lmax, l);
     }
-    double lavg = n ? std::exp(sum / double(n)) : 1.0;
+    const bool fixed = key_cd_m2 > 0;
+    double lavg = fixed ? key_cd_m2 / kLuminousEfficacy : n ? std::exp(sum / double(n)) : 1.0;
     double scale = 0.18 / std::max(lavg, 1e-9) * std::pow(2.0, exposure_ev);
-    double lwhite = std::max(1e-9, lmax * scale);
+    double lwhite = fixed ? HUGE_VAL : std::max(1e-9, lmax * scale);
     std::vector<uint8_t> out(n * 3);
     for (size_t i = 0; i < n; ++i) {
         const Rgb& p = img.pixels[i];

@@ -25,8 +25,11 @@ Image read_pfm(const std::string& path);
 // Display mapping: exposure so that the log-average luminance maps to middle
 // grey (Reinhard et al. 2002, "Photographic Tone Reproduction", Eq. 1-3), the
 // global operator L/(1+L) with white point, then the sRGB transfer curve.
-// exposure_ev shifts the key by powers of two.
-std::vector<uint8_t> tone_map(const Image& img, double exposure_ev = 0.0);
+// exposure_ev shifts the key by powers of two. With key_cd_m2 > 0 the mapping
+// is fixed instead of the image's own: that luminance (cd/m²) is middle grey
+// and no white point is taken from the image (Reinhard Eq. 3, L/(1+L)), so
+// that two images (design variants) show the same luminance alike.
+std::vector<uint8_t> tone_map(const Image& img, double exposure_ev = 0.0, double key_cd_m2 = 0.0);
 double srgb_encode(double linear);
 
 // False colour for a scalar map (e.g. luminance in cd/m²): a perceptual

@@ -169,6 +169,32 @@ TEST(Cli, SolveHierarchicalFurnace) {
     }
 }
 
+// Images that compare across variants: a fixed false-colour range and a
+// fixed display key, recorded in the render's JSON; a bad range is refused
+// before anything is rendered.
+TEST(Cli, RenderWithFixedRangesRecordsThem) {
+    const std::string out = ::testing::TempDir() + "render_fixed";
+    const std::string scene = test::source_path("data/furnace/scene.json");
+    Proc r = run("render " + scene + " --camera main --spp 1 --quiet --method radiosity" +
+                 " --luminance-range 10,1000 --exposure-key 100 --out " + out);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_TRUE(exists(out + "/main_luminance.png")) << "the range implies the map";
+    std::ifstream rj(out + "/main_render.json");
+    const nlohmann::json j = nlohmann::json::parse(rj);
+    EXPECT_EQ(j["false_colour_cd_m2"]["min"].get<double>(), 10);
+    EXPECT_EQ(j["false_colour_cd_m2"]["max"].get<double>(), 1000);
+    EXPECT_TRUE(j["false_colour_cd_m2"]["fixed"].get<bool>());
+    EXPECT_EQ(j["exposure_key_cd_m2"].get<double>(), 100);
+    for (const char* bad : {"--luminance-range 0,100", "--luminance-range 500,100",
+                            "--luminance-range 5", "--exposure-key -1"}) {
+        const std::string dir = out + "_bad";
+        Proc b = run("render " + scene + " --camera main --spp 1 --quiet " + bad + " --out " + dir);
+        EXPECT_EQ(b.status, 2) << bad << ": " << b.err;
+        EXPECT_EQ(std::count(b.err.begin(), b.err.end(), '\n'), 1) << b.err;
+        EXPECT_FALSE(exists(dir + "/main.png")) << bad;
+    }
+}
+
 TEST(Cli, RenderBothMethodsWriteLinearAndDisplayImages) {
     // Furnace: every pixel sees radiance B/pi = 2/pi W/(m²·sr) exactly.
     for (const char* method : {"gather", "path", "radiosity"}) {

@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "core/image.h"
 #include "core/photometry.h"
 #include "core/scene_reader.h"
 #include "solvers/radiosity/radiosity_solver.h"
@@ -153,3 +154,28 @@ TEST(SensorAccuracy, TwoRoomsWithinTwoPercentOfPathTracing) { compare_sensors("t
 TEST(SensorAccuracy, CornellBoxWithinTwoPercentOfPathTracing) {
     compare_sensors("cornell-box", 16);
 }
+
+namespace radsim {
+namespace {
+
+// A fixed display mapping (--exposure-key) shows a brighter variant brighter;
+// the automatic one normalises each image to its own log-average, so two
+// variants a factor of two apart look the same.
+TEST(ToneMap, AFixedKeyShowsLuminanceAlikeInEveryImage) {
+    Image a(4, 4), b(4, 4);
+    for (Rgb& p : a.pixels) p = Rgb(0.5);
+    for (Rgb& p : b.pixels) p = Rgb(1.0);
+    EXPECT_EQ(tone_map(a), tone_map(b));
+    const double key = kLuminousEfficacy * 0.5;  // a's luminance, cd/m²
+    const std::vector<uint8_t> fa = tone_map(a, 0, key), fb = tone_map(b, 0, key);
+    // The key is middle grey: 0.18 / (1 + 0.18) (Reinhard Eq. 3), sRGB-encoded.
+    const int grey = int(std::lround(255 * srgb_encode(0.18 / 1.18)));
+    for (uint8_t v : fa) EXPECT_EQ(int(v), grey);
+    for (uint8_t v : fb) EXPECT_EQ(int(v), int(std::lround(255 * srgb_encode(0.36 / 1.36))));
+    EXPECT_GT(fb[0], fa[0]);
+    // One stop of --exposure on top doubles the key's scale.
+    EXPECT_EQ(tone_map(a, 1, key), fb);
+}
+
+}  // namespace
+}  // namespace radsim
