@@ -86,6 +86,29 @@ bool SceneGeometry::blocks_shaft(int region, const Box3& a, const Box3& b) const
     return occluders_[size_t(region)].blocks(a, b, eps_);
 }
 
+bool SceneGeometry::certainly_blocked(const Vec3& from, const Vec3& to, const Box3& a,
+                                      const Box3& b, int target_region, int skip_region,
+                                      uint64_t* rays) const {
+    if (mesh_.region_rings.empty()) return false;
+    const Vec3 d = to - from;
+    const double len = length(d);
+    if (!(len > 2 * eps_)) return false;
+    Ray ray{from, d, 0, 1 - eps_ / len};
+    // The first surfaces along the way (a wall's near face may have a door
+    // where its far face, or the next wall, has none).
+    for (int surface = 0; surface < kBlockerTries; ++surface) {
+        const Hit h = tracer_->intersect(ray);
+        if (rays) ++*rays;
+        if (!h.hit()) return false;
+        const int r = mesh_.region[mesh_.geom_patch[size_t(h.prim)]];
+        if (r == target_region) return false;
+        if (r != skip_region && blocks_shaft(r, a, b)) return true;
+        ray.tnear = h.t + eps_ / len;
+        if (!(ray.tnear < ray.tfar)) return false;
+    }
+    return false;
+}
+
 int SceneGeometry::classify(const Ray& r, const Hit& h) const {
     if (!h.hit()) return kMiss;
     uint32_t p = mesh_.geom_patch[h.prim];

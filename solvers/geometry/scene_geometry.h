@@ -49,6 +49,17 @@ class SceneGeometry {
     // side of its plane and box b on the other, and every segment between them
     // crosses it more than epsilon() inside its boundary: nothing from a reaches b.
     bool blocks_shaft(int region, const Box3& a, const Box3& b) const;
+    // The occluder test along a segment: true when one of the first
+    // kBlockerTries surfaces that the segment from `from` to `to` meets is a
+    // region, other than `skip_region`, that blocks the whole shaft between
+    // boxes a and b (blocks_shaft). False where the segment gets through,
+    // meets `target_region` (the target's own surface) first, or none of those
+    // surfaces blocks. A light behind a wall then costs a ray or three instead
+    // of a shadow test's many (DirectLight's lamps, the hierarchy's cluster
+    // links). `rays`, when given, counts the rays cast.
+    static constexpr int kBlockerTries = 3;
+    bool certainly_blocked(const Vec3& from, const Vec3& to, const Box3& a, const Box3& b,
+                           int target_region, int skip_region, uint64_t* rays) const;
     // The tracer's triangles (patch geom_patch[k] for primitive k) in a box tree.
     const BoxTree& triangles() const { return triangles_; }
 

@@ -48,30 +48,7 @@ bool blocked(const SceneGeometry& geo, const Ray& ray, int region_a, int region_
     const int r = geo.mesh().region[geo.mesh().geom_patch[size_t(hit.prim)]];
     return r != region_a && r != region_b;
 }
-// Whether one planar surface certainly blocks every segment between the
-// receiver's box and the source's: the first few surfaces on the way from
-// one centre to the other are asked (occluder.h), as DirectLight does for
-// lamps behind walls.
-bool certainly_hidden(const SceneGeometry& geo, const HNode& p, const Vec3& np, int region_p,
-                      const HNode& q, uint64_t& rays) {
-    if (geo.mesh().region_rings.empty()) return false;
-    constexpr int kTries = 3;
-    const Vec3 from = p.centre + np * geo.epsilon();
-    const Vec3 d = q.centre - from;
-    const double len = length(d);
-    if (!(len > 2 * geo.epsilon())) return false;
-    Ray ray{from, d, 0, 1 - geo.epsilon() / len};
-    for (int k = 0; k < kTries; ++k) {
-        const Hit hit = geo.tracer().intersect(ray);
-        ++rays;
-        if (!hit.hit()) return false;
-        const int r = geo.mesh().region[geo.mesh().geom_patch[size_t(hit.prim)]];
-        if (r != region_p && geo.blocks_shaft(r, p.box, q.box)) return true;
-        ray.tnear = hit.t + geo.epsilon() / len;
-        if (!(ray.tnear < ray.tfar)) return false;
-    }
-    return false;
-}
+
 // What the rays between a link's two sides found (estimate_link): the
 // visible fraction for the factor, and the oracle's own.
 struct LinkVisibility {
@@ -236,8 +213,12 @@ Link estimate_link(const Hierarchy& h, const SceneGeometry& geo, uint32_t recv, 
         if (dist <= q.radius + p.radius) spread = std::max(spread, f0 + 1.0);
     }
     if (!(f0 > 0) && !(spread > 0)) return link;
+    // A cluster behind one planar surface (occluder.h): the first few
+    // surfaces on the way from the receiver's centre to the cluster's are
+    // asked, as DirectLight does for lamps behind walls.
     if (q.cluster && !geo.convex() &&
-        certainly_hidden(geo, p, np, h.region(recv), q, counters.rays)) {
+        geo.certainly_blocked(p.centre + np * geo.epsilon(), q.centre, p.box, q.box, -1,
+                              h.region(recv), &counters.rays)) {
         ++counters.culled;
         return link;
     }

@@ -71,8 +71,6 @@ bool DirectLight::shaft_clear(const Box3& points, const Group& g, int skip_regio
     return clear;
 }
 
-constexpr int kBlockerTries = 3;
-
 bool DirectLight::certainly_blocked(const Box3& points, const Vec3& from, const Group& g,
                                     int skip_region, size_t* rays) const {
     return certainly_blocked(points, from, g.centre, g.box, g.region, skip_region, rays);
@@ -81,27 +79,13 @@ bool DirectLight::certainly_blocked(const Box3& points, const Vec3& from, const 
 bool DirectLight::certainly_blocked(const Box3& points, const Vec3& from, const Vec3& centre,
                                     const Box3& target, int region, int skip_region,
                                     size_t* rays) const {
-    if (!use_shafts_ || geo_.mesh().region_rings.empty()) return false;
-    const Vec3 d = centre - from;
-    const double len = length(d);
-    if (!(len > 2 * geo_.epsilon())) return false;
-    Ray ray{from, d, 0, 1 - geo_.epsilon() / len};
-    // The first surfaces along the way (a wall's near face may have a door
-    // where its far face, or the next wall, has none).
-    for (int surface = 0; surface < kBlockerTries; ++surface) {
-        const Hit h = geo_.tracer().intersect(ray);
-        if (rays) ++*rays;
-        if (!h.hit()) return false;
-        const int r = geo_.mesh().region[geo_.mesh().geom_patch[size_t(h.prim)]];
-        if (r == region) return false;
-        if (r != skip_region && geo_.blocks_shaft(r, points, target)) {
-            shafts_blocked_.fetch_add(1, std::memory_order_relaxed);
-            return true;
-        }
-        ray.tnear = h.t + geo_.epsilon() / len;
-        if (!(ray.tnear < ray.tfar)) return false;
-    }
-    return false;
+    if (!use_shafts_) return false;
+    uint64_t cast = 0;
+    const bool blocked =
+        geo_.certainly_blocked(from, centre, points, target, region, skip_region, &cast);
+    if (rays) *rays += cast;
+    if (blocked) shafts_blocked_.fetch_add(1, std::memory_order_relaxed);
+    return blocked;
 }
 
 double DirectLight::group_visibility(const Group& g, const Vec3& p, const Vec3& n, uint64_t seed,
