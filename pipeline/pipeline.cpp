@@ -216,9 +216,14 @@ void run_hierarchical(const Scene& scene, const RunOptions& opt, RunResult& r) {
         ho.tolerance = st.tolerance_given ? std::max(st.tolerance, 1e-3) : 1e-2;
         ho.memory_limit = opt.memory_limit;
         ho.seed = st.seed;
-        // Leaves no smaller than a uniform mesh's patches at its default
-        // (uniform_patch_area): finer ones did not read closer to the
-        // references (docs/performance.md, "Hierarchical mesh").
+        // Leaves no smaller than about a uniform mesh's patches at its
+        // default: finer ones did not read closer to the references
+        // (docs/performance.md, "Hierarchical mesh"). The free path here is
+        // still measured by area over the surfaces (mean_free_path), where
+        // uniform_patch_area measures it along the light (light_free_path):
+        // with the latter's coarser leaves (0.292 m against 0.266 m on the
+        // Cornell box) the hierarchy read 0.96% RMS, worst 3.4%, against
+        // 0.70% and 1.9%; it needs its own tuning before it follows.
         if (free_path > 0 && !st.max_patch_area_given)
             ho.resolution_area = std::pow(free_path / kEdgesPerFreePath, 2);
         h = solve_hierarchical(coarse_geometry, ho);
