@@ -786,15 +786,15 @@ int run_solve(const CommonOptions& o) {
     ro.memory_limit = o.memory_limit;
     ro.checkpoint = o.checkpoint;
     // What an earlier solve into the same directory (or --cache) left that
-    // still holds (pipeline/reuse_file.h). Not with --fix-orientation: the
-    // repaired scene is another scene.
+    // still holds (pipeline/reuse_file.h), read once the mesh's key is known
+    // (with --fix-orientation, that of the repaired scene).
     ReuseCache reuse;
     reuse.keep = false;
-    if (!scene.settings.fix_orientation) {
-        read_reuse_file((o.cache.empty() ? out : o.cache) + "/" + kReuseFile,
-                        mesh_key(scene, scene.settings), reuse);
-        ro.reuse = &reuse;
-    }
+    ro.reuse = &reuse;
+    const std::string reuse_path = (o.cache.empty() ? out : o.cache) + "/" + kReuseFile;
+    ro.load_reuse = [&reuse_path](uint64_t key, ReuseCache& c) {
+        read_reuse_file(reuse_path, key, c);
+    };
     RunResult r;
     run_pipeline(scene, ro, r);
     progress.stop();

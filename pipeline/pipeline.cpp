@@ -271,6 +271,7 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
     ReuseCache* cache =
         opt.settings.refine_passes == 0 && opt.checkpoint.empty() ? opt.reuse : nullptr;
     const uint64_t mkey = cache ? mesh_key(scene, opt.settings) : 0;
+    if (cache && cache->mesh_key != mkey && opt.load_reuse) opt.load_reuse(mkey, *cache);
     if (cache && cache->mesh_key == mkey) {
         r.patch_size = cache->patch_size;
         r.mesh = cache->keep ? cache->mesh : std::move(cache->mesh);

@@ -1,6 +1,7 @@
 // The solve pipeline shared by `radsim solve`, `radsim render` and the
 // benchmarks: load -> mesh -> form factors -> solve -> sensors.
 #pragma once
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -32,6 +33,10 @@ struct RunOptions {
     // factors), updated with this run's; null: none kept. Used on the uniform
     // mesh without refinement or a checkpoint.
     ReuseCache* reuse = nullptr;
+    // Called with the mesh's key once it is known (after --fix-orientation's
+    // repair, which changes it) when `reuse` does not hold that mesh: the
+    // command line fills `reuse` from reuse.radsim there (reuse_file.h).
+    std::function<void(uint64_t mesh_key, ReuseCache& reuse)> load_reuse;
 };
 
 // The uniform mesh's patch area. Given (the scene's or the command line's

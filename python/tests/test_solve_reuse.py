@@ -102,3 +102,25 @@ def test_a_named_cache_serves_solves_into_other_directories(tmp_path):
     assert solve(changed, tmp_path / "b", "--cache", cache)["reused"] == ["mesh", "form_factors"]
     solve(changed, tmp_path / "fresh")
     same_answer(tmp_path / "b", tmp_path / "fresh")
+
+
+def test_reuse_holds_with_fix_orientation_which_repairs_the_scene_first(tmp_path):
+    # The key is the repaired scene's mesh: the same scene and seed repair alike.
+    def one_sided_inside_out(doc):
+        # The office's floor turned to face down: --fix-orientation reverses it.
+        for s in doc["surfaces"]:
+            if s.get("material") == "floor" and "polygon" in s:
+                s["polygon"] = s["polygon"][::-1]
+    base = office(tmp_path, "flipped", one_sided_inside_out)
+    kept = tmp_path / "kept"
+    first = solve(base, kept, "--fix-orientation")
+    assert first["reused"] == []
+
+    def flipped_and_lighter(doc):
+        one_sided_inside_out(doc)
+        lighter_walls(doc)
+    changed = office(tmp_path, "flipped-light", flipped_and_lighter)
+    rep = solve(changed, kept, "--fix-orientation")
+    assert rep["reused"] == ["mesh", "form_factors"]
+    solve(changed, tmp_path / "fresh", "--fix-orientation")
+    same_answer(kept, tmp_path / "fresh")
