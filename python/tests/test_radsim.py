@@ -208,3 +208,16 @@ def test_a_changed_scene_reuses_what_still_holds_and_answers_as_a_fresh_run(chan
     if change != "new sensor grid":
         assert not np.array_equal(sol.patches["radiosity"], first.patches["radiosity"]) or \
             len(sol.patches["area"]) != len(first.patches["area"])
+
+
+def test_the_install_step_makes_radsim_importable_without_pythonpath(tmp_path):
+    root = os.path.abspath(os.path.join(DATA, ".."))
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    env["PYTHONUSERBASE"] = str(tmp_path)
+    out = subprocess.run(["bash", os.path.join(root, "scripts", "install-python.sh")], env=env,
+                         capture_output=True, text=True, check=True).stdout.strip()
+    assert out.startswith(str(tmp_path)) and out.endswith("radsim.pth")
+    found = subprocess.run(["/usr/bin/python3", "-c", "import radsim; print(radsim.__file__)"],
+                           env=env, cwd=tmp_path, capture_output=True, text=True, check=True)
+    assert found.stdout.strip() == os.path.join(root, "build", "release", "python", "radsim",
+                                                "__init__.py")
