@@ -166,7 +166,10 @@ int main(int argc, char** argv) {
     radsim::ViewOptions vopt;
     CLI::App* view =
         app.add_subcommand("view", "show a patches.vtp (interactive, or --screenshot)");
-    view->add_option("file", vopt.file, "a patches.vtp written by radsim solve")->required();
+    view->add_option("file", vopt.file,
+                     "a patches.vtp, or a sensor set's sensors_<set>.vts or .vtp, written by "
+                     "radsim solve")
+        ->required();
     view->add_option("--array", vopt.array, "cell array to colour by (default lux)");
     view->add_option("--screenshot", vopt.screenshot, "render offscreen to this PNG and exit");
     view->add_option("--width", vopt.width, "screenshot width")->check(CLI::Range(16, 16384));

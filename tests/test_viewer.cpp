@@ -2,6 +2,7 @@
 // `radsim view` failing cleanly (exit 2, one line) or rendering a screenshot.
 #include <gtest/gtest.h>
 #include <unistd.h>
+#include <vtkCell.h>
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkDataArray.h>
@@ -32,6 +33,7 @@
 #include "test_util.h"
 #include "viewer/chart.h"
 #include "viewer/colour_range.h"
+#include "viewer/sensor_cells.h"
 #include "viewer/viewer.h"
 #include "viewer/vtk_output.h"
 
@@ -342,12 +344,10 @@ TEST_F(ViewerTest, ViewMissingFileIsInputError) {
 
 TEST_F(ViewerTest, ViewNonVtpIsInputError) {
     std::ofstream(path("junk.vtp")) << "this is not XML\n";
-    SensorSet grid;
-    grid.nu = grid.nv = 1;
-    grid.points = {{{0, 0, 0}, {0, 0, 1}}};
-    write_sensors_vtk(path("grid.vts"), grid, {});
+    std::ofstream(path("junk.vts")) << "this is not XML either\n";
+    std::ofstream(path("patches.vts")) << read_text(write_test_vtp());  // a .vtp named .vts
     std::ofstream(path("bad.vtp")) << read_text(write_test_vtp()).substr(0, 900);  // truncated
-    for (const char* name : {"junk.vtp", "grid.vts", "bad.vtp"}) {
+    for (const char* name : {"junk.vtp", "junk.vts", "patches.vts", "bad.vtp", "absent.vts"}) {
         ViewOptions opt;
         opt.file = path(name);
         testing::internal::CaptureStderr();
@@ -355,6 +355,93 @@ TEST_F(ViewerTest, ViewNonVtpIsInputError) {
         const std::string err = testing::internal::GetCapturedStderr();
         EXPECT_EQ(err.rfind(opt.file + ": cannot read", 0), 0u) << err;
         EXPECT_EQ(err.find('\n'), err.size() - 1) << "one line: " << err;
+    }
+}
+
+// The sensor files `solve` writes, as the viewer shows them: a rectangle per
+// sensor point carrying its values, cell k for sensor k. A grid's tile it
+// (cells of the spacing, centred on the points); a point's face its normal.
+TEST_F(ViewerTest, SensorGridsAndPointSetsBecomeACellPerPoint) {
+    SensorSet grid;
+    grid.name = "g";
+    grid.nu = 3;
+    grid.nv = 2;
+    std::vector<Rgb> e;
+    for (int j = 0; j < 2; ++j)
+        for (int i = 0; i < 3; ++i) {
+            grid.points.push_back({{0.5 * i, 0.25 * j, 0.8}, {0, 0, 1}});
+            e.push_back(Rgb(1.0 + i + 3 * j));
+        }
+    write_sensors_vtk(path("sensors_g.vts"), grid, e);
+    vtkNew<vtkXMLStructuredGridReader> gr;
+    gr->SetFileName(path("sensors_g.vts").c_str());
+    gr->Update();
+    std::string why;
+    vtkSmartPointer<vtkPolyData> cells = grid_sensor_cells(gr->GetOutput(), why);
+    ASSERT_TRUE(cells) << why;
+    ASSERT_EQ(cells->GetNumberOfPolys(), 6);
+    vtkDataArray* lux = cells->GetCellData()->GetArray("lux");
+    ASSERT_TRUE(lux);
+    for (vtkIdType k = 0; k < 6; ++k) {
+        EXPECT_NEAR(lux->GetTuple1(k), kLuminousEfficacy * (1.0 + double(k)), 1e-9) << k;
+        double b[6];
+        cells->GetCell(k)->GetBounds(b);
+        const SensorPoint& s = grid.points[size_t(k)];
+        EXPECT_NEAR(0.5 * (b[0] + b[1]), s.position.x, 1e-12) << k;
+        EXPECT_NEAR(0.5 * (b[2] + b[3]), s.position.y, 1e-12) << k;
+        EXPECT_NEAR(b[1] - b[0], 0.5, 1e-12) << "the spacing along u";
+        EXPECT_NEAR(b[3] - b[2], 0.25, 1e-12) << "the spacing along v";
+        EXPECT_NEAR(b[4], 0.8, 1e-12);
+        EXPECT_NEAR(b[5], 0.8, 1e-12);
+    }
+
+    SensorSet probes;
+    probes.name = "p";
+    probes.points = {{{0, 0, 1}, {0, 0, 1}}, {{2, 0, 1}, {1, 0, 0}}};
+    write_sensors_vtk(path("sensors_p.vtp"), probes, {Rgb(2.0), Rgb(3.0)});
+    vtkNew<vtkXMLPolyDataReader> pr;
+    pr->SetFileName(path("sensors_p.vtp").c_str());
+    pr->Update();
+    cells = point_sensor_cells(pr->GetOutput(), why);
+    ASSERT_TRUE(cells) << why;
+    ASSERT_EQ(cells->GetNumberOfPolys(), 2);
+    EXPECT_NEAR(cells->GetCellData()->GetArray("lux")->GetTuple1(1), kLuminousEfficacy * 3, 1e-9);
+    // Each square faces its sensor's normal (counter-clockwise about it).
+    const Vec3 normals[2] = {{0, 0, 1}, {1, 0, 0}};
+    for (vtkIdType k = 0; k < 2; ++k) {
+        vtkCell* c = cells->GetCell(k);
+        double p0[3], p1[3], p2[3];
+        c->GetPoints()->GetPoint(0, p0);
+        c->GetPoints()->GetPoint(1, p1);
+        c->GetPoints()->GetPoint(2, p2);
+        const Vec3 n = cross(Vec3{p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]},
+                             Vec3{p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]});
+        EXPECT_GT(dot(normalize(n), normals[k]), 0.999) << k;
+    }
+
+    // And on screen, under a display: both open and show more than one colour.
+    const char* display = std::getenv("DISPLAY");
+    if (!display || !*display)
+        RADSIM_SKIP_UNLESS_REQUIRED("RADSIM_REQUIRE_DISPLAY",
+                                    "no DISPLAY: run under xvfb-run -a to test rendering");
+    for (const char* name : {"sensors_g.vts", "sensors_p.vtp"}) {
+        ViewOptions opt;
+        opt.file = path(name);
+        opt.screenshot = path(std::string(name) + ".png");
+        opt.width = 320;
+        opt.height = 240;
+        ASSERT_EQ(run_view(opt), 0) << name;
+        vtkNew<vtkPNGReader> r;
+        r->SetFileName(opt.screenshot.c_str());
+        r->Update();
+        vtkImageData* img = r->GetOutput();
+        std::set<int> colours;
+        for (int y = 0; y < 240; y += 4)
+            for (int x = 0; x < 320 * 85 / 100; x += 4) {
+                auto* q = static_cast<uint8_t*>(img->GetScalarPointer(x, y, 0));
+                colours.insert((int(q[0]) << 16) | (int(q[1]) << 8) | int(q[2]));
+            }
+        EXPECT_GT(colours.size(), 2u) << name << ": the background and more than one sensor colour";
     }
 }
 

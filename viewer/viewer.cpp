@@ -32,10 +32,12 @@
 #include <vtkSmartPointer.h>
 #include <vtkStaticCellLocator.h>
 #include <vtkStringOutputWindow.h>
+#include <vtkStructuredGrid.h>
 #include <vtkTextProperty.h>
 #include <vtkUnsignedCharArray.h>
 #include <vtkWindowToImageFilter.h>
 #include <vtkXMLPolyDataReader.h>
+#include <vtkXMLStructuredGridReader.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -55,6 +57,7 @@
 #include "core/vec.h"
 #include "viewer/colour_range.h"
 #include "viewer/display.h"
+#include "viewer/sensor_cells.h"
 #include "viewer/vtk_output.h"
 
 // Last: Xlib defines macros (None, Bool, Status, ...) that clash with VTK headers.
@@ -168,6 +171,44 @@ vtkSmartPointer<vtkPolyData> read_vtp(const std::string& path, std::string& why)
     }
     why = check_consistent(poly);
     return why.empty() ? poly : nullptr;
+}
+
+// Reads a sensor grid (.vts), or returns null with the reason in `why`.
+vtkSmartPointer<vtkStructuredGrid> read_vts(const std::string& path, std::string& why) {
+    CaptureVtkOutput quiet;
+    vtkNew<vtkXMLStructuredGridReader> reader;
+    if (!reader->CanReadFile(path.c_str())) {
+        why = "not a VTK XML StructuredGrid (.vts) file";
+        return nullptr;
+    }
+    reader->SetFileName(path.c_str());
+    reader->Update();
+    const std::string message = quiet.first_error();
+    if (reader->GetErrorCode() != 0 || !message.empty()) {
+        why = message.empty() ? "the file is damaged" : message;
+        return nullptr;
+    }
+    return reader->GetOutput();
+}
+
+// What `radsim view` shows of a file: a patches.vtp as it is; the sensor
+// files `solve` writes (sensors_<set>.vts grids, .vtp point sets) as a
+// rectangle per sensor point (sensor_cells.h).
+vtkSmartPointer<vtkPolyData> read_view_file(const std::string& path, std::string& why) {
+    const bool grid = path.size() > 4 && path.compare(path.size() - 4, 4, ".vts") == 0;
+    if (grid) {
+        std::error_code ec;
+        if (!std::filesystem::is_regular_file(path, ec)) {
+            why = std::filesystem::exists(path, ec) ? "not a regular file" : "no such file";
+            return nullptr;
+        }
+        vtkSmartPointer<vtkStructuredGrid> g = read_vts(path, why);
+        return g ? grid_sensor_cells(g, why) : nullptr;
+    }
+    vtkSmartPointer<vtkPolyData> poly = read_vtp(path, why);
+    if (poly && poly->GetNumberOfPolys() == 0 && poly->GetNumberOfVerts() > 0)
+        return point_sensor_cells(poly, why);
+    return poly;
 }
 
 std::string array_names(vtkCellData* cd) {
@@ -556,7 +597,7 @@ int screenshot(vtkRenderWindow* win, const ViewOptions& opt) {
 
 int run_view_unchecked(const ViewOptions& opt) {
     std::string why;
-    vtkSmartPointer<vtkPolyData> poly = read_vtp(opt.file, why);
+    vtkSmartPointer<vtkPolyData> poly = read_view_file(opt.file, why);
     if (!poly) {
         std::fprintf(stderr, "%s: cannot read the file: %s\n", opt.file.c_str(), why.c_str());
         return 2;
