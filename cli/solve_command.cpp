@@ -732,7 +732,7 @@ SolveOutputs solve_outputs(const Scene& scene, const RunResult& r, double t_load
 }
 
 void write_solve_outputs(const Scene& scene, const RunResult& r, const SolveOutputs& o,
-                         const std::string& out, const std::string& cache) {
+                         const std::string& out, const std::string& cache, bool reuse_file) {
     make_output_dir(out);
     // Write the set in a staging directory, then rename it into place whole,
     // with what earlier runs left that is not of this run removed.
@@ -754,7 +754,7 @@ void write_solve_outputs(const Scene& scene, const RunResult& r, const SolveOutp
     // (pipeline/stored_solution.h), in the output set or in the --cache directory.
     std::string stored = stored_solution_data(solution_key(scene, scene.settings), r);
     // For a later `radsim solve` of a changed scene (pipeline/reuse_file.h), likewise.
-    std::string reuse = reuse_file_data(r);
+    std::string reuse = reuse_file ? reuse_file_data(r) : std::string();
     if (cache.empty()) {
         files.write(kStoredSolutionFile, stored);
         if (!reuse.empty()) files.write(kReuseFile, reuse);

@@ -27,9 +27,11 @@ SolveOutputs solve_outputs(const Scene& scene, const RunResult& r, double t_load
 // Creates `dir` if need be and writes sensors.csv, patches.vtp, the sensor
 // sets' VTK files, report.json and report.html there, staged and renamed into
 // place whole, with the stale files of earlier runs removed; solution.radsim
-// (pipeline/stored_solution.h) among them, or, when `cache` is given, into
-// that directory (created), after the set.
+// (pipeline/stored_solution.h) and, with `reuse_file`, reuse.radsim
+// (pipeline/reuse_file.h) among them, or, when `cache` is given, into that
+// directory (created), after the set.
 void write_solve_outputs(const Scene& scene, const RunResult& r, const SolveOutputs& outputs,
-                         const std::string& dir, const std::string& cache = "");
+                         const std::string& dir, const std::string& cache = "",
+                         bool reuse_file = true);
 
 }  // namespace radsim

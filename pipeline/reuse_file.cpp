@@ -115,8 +115,14 @@ std::string reuse_file_data(const RunResult& r) {
     std::string out(kMagic, 8);
     put_bytes(out, r.mesh_key);
     put_bytes(out, uint64_t(0));  // the checksum, filled in below
+    // Field by field where a struct has padding (its bytes are not the same
+    // from run to run); MeshingStats has none.
+    static_assert(sizeof(MeshingStats) == 9 * sizeof(size_t) + 8 * sizeof(double),
+                  "MeshingStats changed: check it has no padding, or write it field by field");
     put_bytes(out, r.mesh_stats);
-    put_bytes(out, r.patch_size);
+    put_bytes(out, r.patch_size.area);
+    put_bytes(out, r.patch_size.mean_free_path);
+    put_bytes(out, uint8_t(uint8_t(r.patch_size.from_scene) | uint8_t(r.patch_size.budget) << 1));
     put_mesh(out, r.mesh);
     put_bytes(out, with_ff ? r.ff_key : uint64_t(0));
     if (with_ff) put_form_factors(out, r.ff);
@@ -151,7 +157,12 @@ bool read_reuse_file(const std::string& path, uint64_t mesh_key, ReuseCache& cac
     ReuseCache c;
     c.keep = cache.keep;
     rd.get(c.mesh_stats);
-    rd.get(c.patch_size);
+    rd.get(c.patch_size.area);
+    rd.get(c.patch_size.mean_free_path);
+    uint8_t flags = 0;
+    rd.get(flags);
+    c.patch_size.from_scene = flags & 1;
+    c.patch_size.budget = flags & 2;
     if (!get_mesh(rd, c.mesh)) return false;
     uint64_t ff_key = 0;
     rd.get(ff_key);

@@ -270,11 +270,11 @@ PYBIND11_MODULE(_radsim, m) {
         .def("patches", &patches)
         .def(
             "write",
-            [](const PySolution& s, const std::string& dir) {
+            [](const PySolution& s, const std::string& dir, bool reuse_file) {
                 py::gil_scoped_release unlocked;
-                write_solve_outputs(s.scene, *s.result, s.outputs, dir);
+                write_solve_outputs(s.scene, *s.result, s.outputs, dir, "", reuse_file);
             },
-            py::arg("dir"));
+            py::arg("dir"), py::arg("reuse_file") = false);
     m.def(
         "check",
         [](const std::string& text, const std::string& path) {

@@ -218,10 +218,10 @@ std::string names(const std::map<std::string, std::string>& m) {
 // names the file, and the directory keeps the earlier run's complete set, with
 // nothing of the new run beside it (interface.md, "Failure").
 TEST(DiskFull, ExitOneNamesTheFileAndKeepsTheEarlierSet) {
-    if (::geteuid() != 0) GTEST_SKIP() << "mounting a 300 KiB tmpfs needs root";
+    if (::geteuid() != 0) GTEST_SKIP() << "mounting a 2 MiB tmpfs needs root";
     const std::string disk = ::testing::TempDir() + "radsim_full_disk";
     ::mkdir(disk.c_str(), 0777);
-    if (std::system(("mount -t tmpfs -o size=300k tmpfs " + disk + " 2>/dev/null").c_str()) != 0)
+    if (std::system(("mount -t tmpfs -o size=2m tmpfs " + disk + " 2>/dev/null").c_str()) != 0)
         GTEST_SKIP() << "cannot mount a tmpfs on " << disk
                      << " (a container without CAP_SYS_ADMIN?)";
     struct Unmount {
@@ -229,7 +229,8 @@ TEST(DiskFull, ExitOneNamesTheFileAndKeepsTheEarlierSet) {
         ~Unmount() { (void)std::system(("umount " + at).c_str()); }
     } unmount{disk};
     const std::string out = disk + "/o";
-    // The furnace's outputs (~40 kB) fit; the office's patches.vtp (~330 kB) does not.
+    // The furnace's outputs (1.4 MB, 1.3 MB of it reuse.radsim) fit; the
+    // office's (31 MB, its reuse.radsim 30 MB) do not, beside them.
     ASSERT_EQ(run_quiet("solve " + test::source_path("data/furnace/scene.json") +
                         " --quiet --out " + out),
               0);
@@ -244,7 +245,14 @@ TEST(DiskFull, ExitOneNamesTheFileAndKeepsTheEarlierSet) {
     const std::string msg = slurp(err);
     EXPECT_EQ(std::count(msg.begin(), msg.end(), '\n'), 1) << msg;
     EXPECT_NE(msg.find("no space left on device"), std::string::npos) << msg;
-    EXPECT_NE(msg.find(out + "/patches.vtp"), std::string::npos) << msg;
+    // It names the file of the set that did not fit.
+    const size_t at = msg.find(out + "/");
+    ASSERT_NE(at, std::string::npos) << msg;
+    const std::string file =
+        msg.substr(at + out.size() + 1, msg.find(':', at) - at - out.size() - 1);
+    EXPECT_TRUE(file == "sensors.csv" || file == "patches.vtp" || file == "solution.radsim" ||
+                file == "reuse.radsim" || file.rfind("sensors_", 0) == 0)
+        << file << " in: " << msg;
     const auto after = entries(out);
     EXPECT_TRUE(after == before) << "before:" << names(before) << "\nafter: " << names(after);
 }

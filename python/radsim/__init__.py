@@ -246,9 +246,12 @@ class Solution:
         this solution), "radiosity" (its patches, flat) or "path" (path tracing)."""
         return self._native.render(camera, method, spp or 0, russian_roulette, light_selection)
 
-    def write(self, out_dir):
-        """Writes what `radsim solve --out OUT_DIR` writes, as a whole set."""
-        self._native.write(os.fspath(out_dir))
+    def write(self, out_dir, reuse_file=False):
+        """Writes what `radsim solve --out OUT_DIR` writes, as a whole set;
+        reuse.radsim (the mesh and form factors for a later command-line
+        solve, tens to hundreds of MB) only with ``reuse_file=True``: a Scene
+        keeps its own in memory, and a study's variants need none."""
+        self._native.write(os.fspath(out_dir), reuse_file)
 
 
 from . import study  # noqa: E402 (radsim.study.run: studies of many variants)

@@ -132,6 +132,11 @@ def test_the_office_from_python_writes_what_the_command_line_writes(tmp_path):
     assert sol.report["reused"] == []
     assert (tmp_path / "py" / "patches.vtp").read_bytes() == (
         tmp_path / "cli" / "patches.vtp").read_bytes()
+    # reuse.radsim only when asked for, then the command line's.
+    assert not (tmp_path / "py" / "reuse.radsim").exists()
+    sol.write(tmp_path / "py2", reuse_file=True)
+    assert (tmp_path / "py2" / "reuse.radsim").read_bytes() == (
+        tmp_path / "cli" / "reuse.radsim").read_bytes()
 
 
 def test_the_reflectance_sweep_example_writes_its_table_and_plot(tmp_path):
