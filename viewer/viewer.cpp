@@ -136,6 +136,26 @@ std::string check_consistent(vtkPolyData* poly) {
     return "";
 }
 
+// Reads a VTK XML file of the `kind` Reader reads, its errors captured: the
+// data, or null with the reason in `why`.
+template <class Reader, class Data>
+vtkSmartPointer<Data> read_xml(const std::string& path, const char* kind, std::string& why) {
+    CaptureVtkOutput quiet;
+    vtkNew<Reader> reader;
+    if (!reader->CanReadFile(path.c_str())) {
+        why = std::string("not a VTK XML ") + kind + " file";
+        return nullptr;
+    }
+    reader->SetFileName(path.c_str());
+    reader->Update();
+    const std::string message = quiet.first_error();
+    if (reader->GetErrorCode() != 0 || !message.empty()) {
+        why = message.empty() ? "the file is damaged" : message;
+        return nullptr;
+    }
+    return reader->GetOutput();
+}
+
 // Reads a .vtp, or returns null with the reason in `why`.
 vtkSmartPointer<vtkPolyData> read_vtp(const std::string& path, std::string& why) {
     std::error_code ec;
@@ -151,44 +171,15 @@ vtkSmartPointer<vtkPolyData> read_vtp(const std::string& path, std::string& why)
         why = std::strerror(errno);
         return nullptr;
     }
-    CaptureVtkOutput quiet;
-    vtkNew<vtkXMLPolyDataReader> reader;
-    if (!reader->CanReadFile(path.c_str())) {
-        why = "not a VTK XML PolyData (.vtp) file";
-        return nullptr;
-    }
-    reader->SetFileName(path.c_str());
-    reader->Update();
-    const std::string message = quiet.first_error();
-    if (reader->GetErrorCode() != 0 || !message.empty()) {
-        why = message.empty() ? "the file is damaged" : message;
-        return nullptr;
-    }
-    vtkSmartPointer<vtkPolyData> poly = reader->GetOutput();
+    vtkSmartPointer<vtkPolyData> poly =
+        read_xml<vtkXMLPolyDataReader, vtkPolyData>(path, "PolyData (.vtp)", why);
+    if (!poly) return nullptr;
     if (poly->GetNumberOfCells() == 0) {
         why = "it has no cells to show";
         return nullptr;
     }
     why = check_consistent(poly);
     return why.empty() ? poly : nullptr;
-}
-
-// Reads a sensor grid (.vts), or returns null with the reason in `why`.
-vtkSmartPointer<vtkStructuredGrid> read_vts(const std::string& path, std::string& why) {
-    CaptureVtkOutput quiet;
-    vtkNew<vtkXMLStructuredGridReader> reader;
-    if (!reader->CanReadFile(path.c_str())) {
-        why = "not a VTK XML StructuredGrid (.vts) file";
-        return nullptr;
-    }
-    reader->SetFileName(path.c_str());
-    reader->Update();
-    const std::string message = quiet.first_error();
-    if (reader->GetErrorCode() != 0 || !message.empty()) {
-        why = message.empty() ? "the file is damaged" : message;
-        return nullptr;
-    }
-    return reader->GetOutput();
 }
 
 // What `radsim view` shows of a file: a patches.vtp as it is; the sensor
@@ -202,7 +193,9 @@ vtkSmartPointer<vtkPolyData> read_view_file(const std::string& path, std::string
             why = std::filesystem::exists(path, ec) ? "not a regular file" : "no such file";
             return nullptr;
         }
-        vtkSmartPointer<vtkStructuredGrid> g = read_vts(path, why);
+        vtkSmartPointer<vtkStructuredGrid> g =
+            read_xml<vtkXMLStructuredGridReader, vtkStructuredGrid>(path, "StructuredGrid (.vts)",
+                                                                    why);
         return g ? grid_sensor_cells(g, why) : nullptr;
     }
     vtkSmartPointer<vtkPolyData> poly = read_vtp(path, why);

@@ -17,8 +17,8 @@ def cli(*args):
     subprocess.run([RADSIM, *map(str, args), "--quiet"], check=True)
 
 
-def render(scene, out, seed=3):
-    cli("render", scene, "--camera", "main", "--spp", "2", "--seed", seed, "--out", out)
+def render(scene, out, seed=3, *extra):
+    cli("render", scene, "--camera", "main", "--spp", "2", "--seed", seed, "--out", out, *extra)
     with open(os.path.join(out, "main_render.json")) as f:
         rep = json.load(f)
     with open(os.path.join(out, "main.pfm"), "rb") as f:
@@ -45,12 +45,7 @@ def test_a_render_after_a_solve_takes_its_solution_and_makes_the_same_image(tmp_
 
 
 def render_with_cache(scene, out, cache, seed=3):
-    cli("render", scene, "--camera", "main", "--spp", "2", "--seed", seed, "--out", out,
-        "--cache", cache)
-    with open(os.path.join(out, "main_render.json")) as f:
-        rep = json.load(f)
-    with open(os.path.join(out, "main.pfm"), "rb") as f:
-        return rep, f.read()
+    return render(scene, out, seed, "--cache", cache)
 
 
 def test_a_named_cache_keeps_the_solution_for_renders_into_any_directory(tmp_path):
