@@ -376,21 +376,23 @@ void split_oversize(RegionTriangles& rt, double max_area, const Lift& lift) {
     }
 }
 
-// One line on stderr: the region that lost area or on which CGAL failed,
+// One line for stderr: the region that lost area or on which CGAL failed,
 // what was done instead, what was lost.
-void warn_region(const Scene& scene, const Region& r, const RegionTriangles& rt) {
+std::string region_warning(const Scene& scene, const Region& r, const RegionTriangles& rt) {
     std::string what =
         rt.failure.empty() ? "slivers thinner than the simplification tolerance" : rt.failure;
     std::replace(what.begin(), what.end(), '\n', ' ');
     char lost[64] = "no area lost";
     if (rt.dropped_area > 0)
         std::snprintf(lost, sizeof lost, "%.3g m\xc2\xb2 left out", rt.dropped_area);
-    std::fprintf(
-        stderr,
-        "radsim: warning: meshing the region of material '%s' at %s (%zu polygons): %s; %s\n",
-        scene.materials[size_t(r.material)].name.c_str(),
-        scene.polygons[size_t(r.polygons[0])].origin.c_str(), r.polygons.size(), what.c_str(),
-        lost);
+    const std::string& material = scene.materials[size_t(r.material)].name;
+    const std::string& origin = scene.polygons[size_t(r.polygons[0])].origin;
+    std::vector<char> line(material.size() + origin.size() + what.size() + 160);
+    std::snprintf(line.data(), line.size(),
+                  "radsim: warning: meshing the region of material '%s' at %s (%zu polygons): "
+                  "%s; %s\n",
+                  material.c_str(), origin.c_str(), r.polygons.size(), what.c_str(), lost);
+    return line.data();
 }
 
 }  // namespace
@@ -468,7 +470,11 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
                         std::max(10 * snap, 1e-4 * max_edge), contacts[ri], covers[ri]);
         st.dropped_area += rt.dropped_area;
         st.recovered_regions += !rt.failure.empty();
-        if (opt.warn && (!rt.failure.empty() || rt.dropped_area > 0)) warn_region(scene, r, rt);
+        if (opt.warn && (!rt.failure.empty() || rt.dropped_area > 0)) {
+            const std::string line = region_warning(scene, r, rt);
+            std::fputs(line.c_str(), stderr);
+            if (opt.warnings) opt.warnings->push_back(line);
+        }
         if (!rt.angle_bounded) st.size_only_regions++;
         st.covered_area += rt.covered_area;
         if (rt.tri.empty()) {

@@ -8,6 +8,7 @@
 // pass through it or hang close in front of it.
 #pragma once
 #include <string>
+#include <vector>
 
 #include "core/patches.h"
 #include "core/scene.h"
@@ -18,6 +19,9 @@ struct MeshingOptions {
     double max_patch_area = 0.05;    // m²
     double min_angle_bound = 0.125;  // CGAL's B = sin²(min angle): 0.125 -> 20.7°
     bool warn = true;  // a line on stderr per region CGAL failed on (off for trial meshes)
+    // Where the warning lines (as printed) are also kept, or null: a run that
+    // reuses the mesh says them again (pipeline/reuse.h).
+    std::vector<std::string>* warnings = nullptr;
 };
 
 struct MeshingStats {

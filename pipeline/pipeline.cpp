@@ -1,6 +1,7 @@
 #include "pipeline/pipeline.h"
 
 #include <chrono>
+#include <cstdio>
 #include <optional>
 
 #include "core/error.h"
@@ -276,6 +277,9 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
         r.patch_size = cache->patch_size;
         r.mesh = cache->keep ? cache->mesh : std::move(cache->mesh);
         r.mesh_stats = cache->mesh_stats;
+        // The mesher's warnings are about the scene: said again, as a fresh run says them.
+        r.mesh_warnings = cache->mesh_warnings;
+        for (const std::string& w : r.mesh_warnings) std::fputs(w.c_str(), stderr);
         refresh_materials(scene, r.mesh);
         r.reused.push_back("mesh");
     } else {
@@ -289,12 +293,14 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
                              " patches would not fit in the memory limit (" +
                              std::to_string(size_t(opt.memory_limit / 1e6)) +
                              " MB): raise --max-patch-area or --memory-limit");
+        mo.warnings = &r.mesh_warnings;
         r.mesh = mesh_scene(scene, mo, &r.mesh_stats);
         if (cache && cache->keep) {
             *cache = ReuseCache{};
             cache->mesh_key = mkey;
             cache->mesh = r.mesh;
             cache->mesh_stats = r.mesh_stats;
+            cache->mesh_warnings = r.mesh_warnings;
             cache->patch_size = r.patch_size;
         }
     }

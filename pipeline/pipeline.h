@@ -91,6 +91,8 @@ struct RunResult {
     // The keys of this run's mesh and form factors (reuse.h) where a later run
     // could take them (RunOptions::reuse was given and applied); 0 otherwise.
     uint64_t mesh_key = 0, ff_key = 0;
+    std::vector<std::string>
+        mesh_warnings;  // the mesher's warning lines (MeshingOptions::warnings)
 };
 
 PatchSize uniform_patch_area(const Scene& scene, const Settings& settings);

@@ -18,6 +18,7 @@ struct ReuseCache {
     uint64_t mesh_key = 0;  // 0: empty
     PatchMesh mesh;
     MeshingStats mesh_stats;
+    std::vector<std::string> mesh_warnings;  // the mesher's lines, said again on reuse
     PatchSize patch_size;
     uint64_t ff_key = 0;  // 0: empty
     FormFactors ff;

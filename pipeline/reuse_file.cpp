@@ -2,7 +2,6 @@
 
 #include <fstream>
 #include <functional>
-#include <sstream>
 #include <string_view>
 
 #include "pipeline/bytes.h"
@@ -12,7 +11,7 @@ namespace radsim {
 
 namespace {
 
-const char kMagic[8] = {'R', 'S', 'R', 'E', 'U', '1', '\n', '\0'};
+const char kMagic[8] = {'R', 'S', 'R', 'E', 'U', '2', '\n', '\0'};
 
 // Every field of FormFactorStats (form_factors.h) and the matrix.
 void put_form_factors(std::string& out, const FormFactors& ff) {
@@ -123,6 +122,11 @@ std::string reuse_file_data(const RunResult& r) {
     put_bytes(out, r.patch_size.area);
     put_bytes(out, r.patch_size.mean_free_path);
     put_bytes(out, uint8_t(uint8_t(r.patch_size.from_scene) | uint8_t(r.patch_size.budget) << 1));
+    put_bytes(out, uint64_t(r.mesh_warnings.size()));
+    for (const std::string& w : r.mesh_warnings) {
+        put_bytes(out, uint64_t(w.size()));
+        out += w;
+    }
     put_mesh(out, r.mesh);
     put_bytes(out, with_ff ? r.ff_key : uint64_t(0));
     if (with_ff) put_form_factors(out, r.ff);
@@ -145,11 +149,13 @@ bool read_reuse_file(const std::string& path, uint64_t mesh_key, ReuseCache& cac
     uint64_t stored_key = 0;
     std::memcpy(&stored_key, head + 8, 8);
     if (stored_key != mesh_key) return false;
+    // Read whole into one buffer (a stream's copy would double the peak).
+    in.seekg(0, std::ios::end);
+    const std::streamoff size = in.tellg();
+    if (!(size >= 24)) return false;
+    std::string bytes(size_t(size), '\0');
     in.seekg(0);
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    const std::string bytes = ss.str();
-    if (bytes.size() < 24) return false;
+    if (!in.read(bytes.data(), size)) return false;
     uint64_t sum = 0;
     std::memcpy(&sum, bytes.data() + 16, 8);
     if (sum != checksum(std::string_view(bytes).substr(24))) return false;
@@ -163,6 +169,16 @@ bool read_reuse_file(const std::string& path, uint64_t mesh_key, ReuseCache& cac
     rd.get(flags);
     c.patch_size.from_scene = flags & 1;
     c.patch_size.budget = flags & 2;
+    uint64_t warnings = 0;
+    rd.get(warnings);
+    if (!rd.ok || warnings > bytes.size()) return false;
+    for (uint64_t k = 0; k < warnings; ++k) {
+        uint64_t len = 0;
+        rd.get(len);
+        if (!rd.ok || len > bytes.size() - rd.at) return false;
+        c.mesh_warnings.emplace_back(bytes.data() + rd.at, size_t(len));
+        rd.at += size_t(len);
+    }
     if (!get_mesh(rd, c.mesh)) return false;
     uint64_t ff_key = 0;
     rd.get(ff_key);

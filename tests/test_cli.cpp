@@ -258,6 +258,8 @@ TEST(Cli, ProgressOnATerminalOnly) {
         << "no `script` to provide a terminal";
     std::string out = ::testing::TempDir() + "progress_out",
                 log = ::testing::TempDir() + "progress.log";
+    // Fresh: with an earlier run's reuse.radsim there would be no form factors to show.
+    std::filesystem::remove_all(out);
     std::string cmd = "script -qfec \"" + std::string(RADSIM_BINARY) + " solve --out " + out +
                       "\" " + log + " >/dev/null 2>&1";
     ASSERT_EQ(std::system(cmd.c_str()), 0);
@@ -298,6 +300,8 @@ TEST(Cli, CoarseToleranceIsCheaperAndWithinIt) {
     std::string dir = ::testing::TempDir() + "radsim_effort";
     std::string scene = test::source_path("data/office/scene.json");
     auto lux_and_rays = [&](const std::string& tol, std::vector<double>& lux) {
+        // A fresh directory: an earlier run's reuse.radsim would spare the rays counted here.
+        std::filesystem::remove_all(dir + tol);
         Proc p = run("solve " + scene + " --quiet --tolerance " + tol + " --out " + dir + tol);
         EXPECT_EQ(p.status, 0) << p.err;
         std::ifstream f(dir + tol + "/sensors.csv");

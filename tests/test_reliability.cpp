@@ -453,15 +453,21 @@ TEST(Meshing, DroppedAreaIsInTheReportAndWarnedOnce) {
     }
     const std::string cmd = std::string(RADSIM_BINARY) + " solve " + dir +
                             "/scene.json --quiet --out " + dir + "/out 2>" + dir + "/err";
-    const int st = std::system(cmd.c_str());
-    ASSERT_TRUE(WIFEXITED(st));
-    ASSERT_EQ(WEXITSTATUS(st), 0);
-    const std::string err = slurp(dir + "/err");
-    EXPECT_NE(err.find("warning: meshing the region of material 'floor'"), std::string::npos)
-        << err;
-    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
-    const auto report = nlohmann::json::parse(slurp(dir + "/out/report.json"));
-    EXPECT_NEAR(report["meshing"]["dropped_area_m2"].get<double>(),
-                0.5 * 0.125 * std::ldexp(1.0, -20), 1e-15);
-    EXPECT_EQ(report["meshing"]["recovered_regions"].get<int>(), 0);
+    std::filesystem::remove_all(dir + "/out");
+    // Twice into one directory: the second run takes the first's mesh
+    // (reuse.radsim) and still says the warning, once.
+    for (const char* reused : {"[]", "[\"mesh\",\"form_factors\"]"}) {
+        const int st = std::system(cmd.c_str());
+        ASSERT_TRUE(WIFEXITED(st));
+        ASSERT_EQ(WEXITSTATUS(st), 0);
+        const std::string err = slurp(dir + "/err");
+        EXPECT_NE(err.find("warning: meshing the region of material 'floor'"), std::string::npos)
+            << err;
+        EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+        const auto report = nlohmann::json::parse(slurp(dir + "/out/report.json"));
+        EXPECT_EQ(report["reused"].dump(), reused);
+        EXPECT_NEAR(report["meshing"]["dropped_area_m2"].get<double>(),
+                    0.5 * 0.125 * std::ldexp(1.0, -20), 1e-15);
+        EXPECT_EQ(report["meshing"]["recovered_regions"].get<int>(), 0);
+    }
 }
