@@ -178,8 +178,8 @@ def test_the_converted_room_is_lit_as_the_same_room_written_for_radsim(tmp_path)
         "luminaires": [{"point": {"lumens": 1000}, "position": lamp}]})
     ref = plain.solve(seed=2).sensors["R1"]
     np.testing.assert_allclose(ref["lux_direct"], s["lux_direct"], rtol=1e-9)
-    # About 45 lx reflected, each mean within about 0.5% (the sensors' error estimate).
-    assert s["lux_reflected"].mean() == pytest.approx(ref["lux_reflected"].mean(), rel=0.02)
+    # About 18.8 lx reflected; the two rooms' means agreed within 0.2% over three seeds.
+    assert s["lux_reflected"].mean() == pytest.approx(ref["lux_reflected"].mean(), rel=0.01)
 
 
 def test_the_duplex_converts_to_the_triangles_of_ifc2obj_with_its_spaces_as_grids(tmp_path):
