@@ -1,6 +1,7 @@
 // `radsim render`: the final-gather view of the radiosity solution, or the
-// path tracer's independent render of the same camera, as linear PFM and a
-// tone-mapped PNG (plus an optional false-colour luminance map).
+// path tracer's or the light tracer's independent render of the same camera,
+// as linear PFM and a tone-mapped PNG (plus an optional false-colour
+// luminance map).
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -22,6 +23,7 @@
 #include "pipeline/pipeline.h"
 #include "pipeline/stored_solution.h"
 #include "solvers/views/final_gather.h"
+#include "solvers/views/light_tracer.h"
 #include "solvers/views/path_tracer.h"
 #include "solvers/views/view_probe.h"
 #include "viewer/vtk_output.h"
@@ -172,6 +174,10 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
         throw InputError("radsim: --exposure-key must be a luminance in cd/m² above 0");
     Scene scene = load_scene(o);
     const Camera* cam = &find_camera(scene, r.camera);
+    if (r.method == "light" && scene.sky)
+        throw InputError(scene.source +
+                         ": sky: light tracing starts its paths at the emitters and luminaires, "
+                         "not at the sky; render daylight with --method path or gather");
     std::string out = o.out.empty() ? "radsim-out/" + scene.name : o.out;
     make_output_dir(out);
 
@@ -192,7 +198,7 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
     ViewProbe probe;
     {
         ProgressDisplay display(!o.quiet);
-        if (r.method == "path") {
+        if (r.method == "path" || r.method == "light") {
             MeshingOptions mo;
             const Scene used = repaired_scene(scene, scene.settings, run);
             run.patch_size = uniform_patch_area(used, scene.settings);  // as the pipeline's
@@ -228,9 +234,11 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
         if (scene.sky && !run.sky) run.sky = std::make_unique<Sky>(*scene.sky);
         ro.sky = run.sky.get();
         probe = probe_view(*run.geometry, *cam);
-        progress_begin("render", 1, "tiles");
+        progress_begin("render", 1, r.method == "light" ? "path blocks" : "tiles");
         if (r.method == "path")
             img = render_path(*run.geometry, *cam, ro, &stats);
+        else if (r.method == "light")
+            img = render_light(*run.geometry, *cam, ro, &stats);
         else
             img = render_gather(*run.geometry, *cam, run.solution.radiosity, ro,
                                 r.method == "gather", &stats);
@@ -260,16 +268,16 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
     rep["reused"] = reused;
     if (run.repaired) rep["orientation"] = {{"repaired", repair_report(scene, run.repair)}};
     // The run rendered: the path tracer resolves rays_per_patch as the pipeline would.
-    const int rays = r.method == "path"
+    const bool own_mesh = r.method == "path" || r.method == "light";
+    const int rays = own_mesh
                          ? (scene.settings.rays_per_patch > 0
                                 ? scene.settings.rays_per_patch
                                 : effort_rays_per_patch(scene.settings.tolerance, run.mesh.size()))
                          : run.ff.rays_per_patch;
     rep["run"] = {
-        {"fingerprint",
-         run_fingerprint(run.mesh, scene.settings, rays,
-                         r.method == "path" ? scene.settings.matrix_free : run.matrix_free,
-                         scene.luminaires, scene.sky ? &*scene.sky : nullptr)},
+        {"fingerprint", run_fingerprint(run.mesh, scene.settings, rays,
+                                        own_mesh ? scene.settings.matrix_free : run.matrix_free,
+                                        scene.luminaires, scene.sky ? &*scene.sky : nullptr)},
         {"finished", utc_now()}};
     // The images are one set, whole or absent, like a solve's outputs.
     OutputSet files(out);

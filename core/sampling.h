@@ -131,6 +131,7 @@ enum class Stream : uint64_t {
     LuminaireFate,  // luminaires: rays over the sphere that find where the flux goes (luminaire)
     SkyShot,        // daylight: points and rays of a patch that look for the sky (patch, side)
     SunBeam,        // daylight: points of a patch and their shadow rays to the sun (patch, side)
+    LightPath,      // views: one light-tracing path (path)
 };
 
 // A key derived from `key` for the index-th thing it decides for.

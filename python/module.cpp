@@ -25,6 +25,7 @@
 #include "pipeline/pipeline.h"
 #include "pipeline/reuse.h"
 #include "solvers/views/final_gather.h"
+#include "solvers/views/light_tracer.h"
 #include "solvers/views/path_tracer.h"
 
 namespace py = pybind11;
@@ -202,15 +203,19 @@ py::dict patches(const PySolution& sol) {
 // A camera of the scene rendered as `radsim render` renders it (the same
 // defaults and seed): an (height, width, 3) float64 array of radiance,
 // W/(m²·sr), row 0 the top. "gather" and "radiosity" from this solution,
-// "path" by path tracing its geometry.
+// "path" and "light" by path or light tracing its geometry.
 py::array_t<double> render(const PySolution& sol, const std::string& camera,
                            const std::string& method, int spp, bool russian_roulette,
                            const std::string& light_selection) {
     const Scene& scene = sol.scene;
     const Camera* cam = &find_camera(scene, camera);
-    if (method != "gather" && method != "radiosity" && method != "path")
+    if (method != "gather" && method != "radiosity" && method != "path" && method != "light")
         throw InputError("radsim: render: method '" + method +
-                         "' is not a method (gather, radiosity, path)");
+                         "' is not a method (gather, radiosity, path, light)");
+    if (method == "light" && scene.sky)
+        throw InputError(scene.source +
+                         ": sky: light tracing starts its paths at the emitters and luminaires, "
+                         "not at the sky; render daylight with method path or gather");
     if (light_selection != "power" && light_selection != "uniform")
         throw InputError("radsim: render: light_selection '" + light_selection +
                          "' is not one (power, uniform)");
@@ -226,8 +231,9 @@ py::array_t<double> render(const PySolution& sol, const std::string& camera,
     Image img;
     {
         py::gil_scoped_release unlocked;
-        img = method == "path"
-                  ? render_path(*r.geometry, *cam, ro)
+        img = method == "path" ? render_path(*r.geometry, *cam, ro)
+              : method == "light"
+                  ? render_light(*r.geometry, *cam, ro)
                   : render_gather(*r.geometry, *cam, r.solution.radiosity, ro, method == "gather");
     }
     py::array_t<double> a({py::ssize_t(img.height), py::ssize_t(img.width), py::ssize_t(3)});

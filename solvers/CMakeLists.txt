@@ -8,7 +8,8 @@ add_library(radsim_geometry geometry/scene_geometry.cpp geometry/visibility.cpp 
 target_link_libraries(radsim_geometry PUBLIC radsim_meshing radsim_core TBB::tbb PRIVATE radsim_warnings)
 
 add_library(radsim_lights lights/direct_light.cpp lights/light_sampler.cpp lights/next_event.cpp
-            lights/point_lights.cpp lights/sky_light.cpp)
+            lights/point_lights.cpp lights/sky_light.cpp lights/intensity_sampler.cpp
+            lights/emission_sampler.cpp)
 target_link_libraries(radsim_lights PUBLIC radsim_geometry PRIVATE radsim_warnings)
 
 add_library(radsim_radiosity radiosity/form_factors.cpp radiosity/direct_pass.cpp
@@ -25,7 +26,8 @@ add_library(radsim_hierarchical hierarchical/hierarchy.cpp hierarchical/link_est
             hierarchical/hierarchical_solver.cpp hierarchical/mean_free_path.cpp)
 target_link_libraries(radsim_hierarchical PUBLIC radsim_radiosity PRIVATE radsim_warnings)
 
-add_library(radsim_views views/path_tracer.cpp views/final_gather.cpp views/view_probe.cpp)
+add_library(radsim_views views/path_tracer.cpp views/final_gather.cpp views/view_probe.cpp
+            views/light_tracer.cpp)
 target_link_libraries(radsim_views PUBLIC radsim_lights PRIVATE radsim_warnings)
 
 # All of them, for the pipeline and the tests.

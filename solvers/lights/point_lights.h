@@ -40,6 +40,7 @@ class PointLights {
     bool empty() const { return lum_.empty(); }
     size_t size() const { return lum_.size(); }
     double lumens() const { return lumens_; }
+    const std::vector<Luminaire>& luminaires() const { return lum_; }
 
     // Irradiance at x (unit normal n) from every luminaire; the shadow rays
     // leave from `from` (x when null). `rays` counts them.

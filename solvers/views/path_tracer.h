@@ -54,6 +54,10 @@ struct RenderStats {
     size_t rays = 0;             // every ray: camera, continuation and shadow
     size_t invalid_samples = 0;  // non-finite estimates, dropped (a bug if ever non-zero)
     double seconds = 0;
+    // Variance of the image's mean (over all pixels) per channel: the light
+    // tracer's (a path lands in many pixels, so the pixels' variances do not
+    // add up to it); negative where not estimated.
+    Rgb mean_variance{-1.0};
 };
 
 // Path-traced radiance image, W/(m²·sr) per channel. With `variance`, also the

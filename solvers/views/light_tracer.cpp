@@ -1,0 +1,255 @@
+#include "solvers/views/light_tracer.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+
+#include "core/camera.h"
+#include "core/error.h"
+#include "core/photometry.h"
+#include "solvers/lights/emission_sampler.h"
+
+namespace radsim {
+
+namespace {
+
+constexpr size_t kBlock = 2048;  // paths per block
+constexpr size_t kWave = 64;     // blocks traced in parallel, then added in order
+
+struct Splat {
+    size_t pixel;
+    Rgb value;
+};
+
+// Where a direction from the eye lands on the image, and the pixel weights
+// of the filter there.
+struct Sensor {
+    CameraFrame f;
+    int w = 0, h = 0;
+    double inv_pixel_area = 0;  // 1 / (ds_x ds_y)
+    PixelFilter filter = PixelFilter::Box;
+
+    // Raster point of unit direction d from the eye and cos(theta); false
+    // behind the camera or beyond every pixel's filter (the tent of an edge
+    // pixel reaches half a pixel past the image, as render_path's offsets do).
+    bool raster(const Vec3& d, double& px, double& py, double& cos_theta) const {
+        cos_theta = dot(d, f.forward);
+        if (!(cos_theta > 0)) return false;
+        const double sx = dot(d, f.right) / cos_theta / f.tan_half_h;
+        const double sy = dot(d, f.up) / cos_theta / f.tan_half_v;
+        px = (sx + 1) * 0.5 * w;
+        py = (1 - sy) * 0.5 * h;
+        const double margin = filter == PixelFilter::Tent ? 0.5 : 0.0;
+        return px >= -margin && px < w + margin && py >= -margin && py < h + margin;
+    }
+
+    // Adds v to the pixels whose filter covers (px, py): the pixel itself
+    // (box), or the tent's up to four neighbours weighted (1-|dx|)(1-|dy|),
+    // which is the density render_path draws its offsets from.
+    template <class Add>
+    void splat(double px, double py, const Rgb& v, Add&& add) const {
+        if (filter == PixelFilter::Box) {
+            add(size_t(std::min(int(py), h - 1)) * size_t(w) + size_t(std::min(int(px), w - 1)), v);
+            return;
+        }
+        const int x0 = int(std::floor(px - 0.5)), y0 = int(std::floor(py - 0.5));
+        for (int y = y0; y <= y0 + 1; ++y)
+            for (int x = x0; x <= x0 + 1; ++x) {
+                if (x < 0 || y < 0 || x >= w || y >= h) continue;
+                const double wt = (1 - std::fabs(px - (x + 0.5))) * (1 - std::fabs(py - (y + 0.5)));
+                if (wt > 0) add(size_t(y) * size_t(w) + size_t(x), v * wt);
+            }
+    }
+};
+
+}  // namespace
+
+Image render_light(const SceneGeometry& geo, const Camera& cam, const RenderOptions& opt,
+                   RenderStats* stats, Image* variance) {
+    auto t0 = std::chrono::steady_clock::now();
+    const int w = std::max(cam.width, 0), h = std::max(cam.height, 0);
+    const int spp = std::max(opt.spp, 1);
+    Image img(w, h);
+    if (variance) *variance = Image(w, h);
+    const size_t pixels = size_t(w) * size_t(h);
+    const size_t paths = pixels * size_t(spp);
+    const PatchMesh& m = geo.mesh();
+    const EmissionSampler emitters(geo, opt.luminaires, opt.power_light_selection);
+    Sensor sensor;
+    sensor.f = make_camera_frame(cam);
+    sensor.w = w;
+    sensor.h = h;
+    sensor.filter = opt.filter;
+    if (w > 0 && h > 0)
+        sensor.inv_pixel_area =
+            double(w) * double(h) / (4 * sensor.f.tan_half_h * sensor.f.tan_half_v);
+    const Vec3 eye = sensor.f.eye;
+
+    std::vector<Rgb> sum(pixels, Rgb(0.0)), sum2(pixels, Rgb(0.0));
+    Rgb total(0.0), total2(0.0);  // of each path's sum over the image, for the mean's variance
+    const size_t blocks = paths == 0 || emitters.empty() ? 0 : (paths + kBlock - 1) / kBlock;
+    std::atomic<size_t> rays{0}, invalid{0};
+    std::vector<std::vector<Splat>> wave(kWave);
+    std::vector<std::vector<Rgb>> path_totals(kWave);  // per block: each path's image sum
+
+    for (size_t first = 0; first < blocks; first += kWave) {
+        const size_t count = std::min(kWave, blocks - first);
+        tbb::parallel_for(
+            tbb::blocked_range<size_t>(0, count, 1), [&](const tbb::blocked_range<size_t>& range) {
+                size_t local_rays = 0, local_invalid = 0;
+                std::vector<Splat> path_splats;
+                for (size_t b = range.begin(); b != range.end(); ++b) {
+                    std::vector<Splat>& out = wave[b];
+                    out.clear();
+                    path_totals[b].clear();
+                    if (stop_signal()) continue;
+                    const size_t k0 = (first + b) * kBlock, k1 = std::min(paths, k0 + kBlock);
+                    for (size_t k = k0; k < k1; ++k) {
+                        Rng rng = stream_rng(stream_key(opt.seed, Stream::LightPath, k));
+                        const EmittedRay e = emitters.sample(rng);
+                        if (!e.valid) continue;
+                        path_splats.clear();
+                        // Joins the vertex p on patch `patch` to the eye; `weight`
+                        // is what it sends towards it per unit G W_j (alpha f, or
+                        // L_e / p_A at the emitter's point).
+                        auto connect = [&](const Vec3& p, int patch, const Rgb& weight) {
+                            const Vec3 o = geo.offset(p, patch);
+                            const Vec3 d = eye - o;
+                            const double d2 = length2(d);
+                            if (!(d2 > 0)) return;
+                            const double dist = std::sqrt(d2);
+                            const Vec3 to_eye = d / dist;
+                            const double cos_x = dot(m.normal[size_t(patch)], to_eye);
+                            if (!(cos_x > 0)) return;
+                            double px, py, cos_theta;
+                            if (!sensor.raster(-to_eye, px, py, cos_theta)) return;
+                            ++local_rays;
+                            const Rgb pass = geo.segment_transmittance(Ray{o, to_eye, 0.0, dist});
+                            if (pass.is_zero()) return;
+                            const Rgb v = weight * pass *
+                                          (cos_x / (d2 * cos_theta * cos_theta * cos_theta) *
+                                           sensor.inv_pixel_area);
+                            sensor.splat(px, py, v, [&](size_t pix, const Rgb& x) {
+                                path_splats.push_back({pix, x});
+                            });
+                        };
+                        if (e.patch >= 0) connect(e.p, e.patch, e.point_weight);
+                        Rgb alpha = e.power,
+                            beta(1.0);  // beta: alpha relative to alpha_0, for roulette
+                        Ray ray = e.ray;
+                        for (int depth = 1; depth <= opt.max_depth; ++depth) {
+                            Hit hit;
+                            int id = geo.trace(ray, &hit);
+                            ++local_rays;
+                            Vec3 p;
+                            // Each surface met is a vertex: its diffuse reflection
+                            // joined to the eye. Clear glass then passes the path
+                            // on with probability tau / (tau + rho) (as render_path
+                            // does), or reflects it diffusely.
+                            for (int pane = 0;; ++pane) {
+                                if (id < 0) break;
+                                p = ray.org + ray.dir * hit.t;
+                                const Rgb& rho = m.reflectance[size_t(id)];
+                                if (!rho.is_zero()) connect(p, id, alpha * rho * kInvPi);
+                                if (!m.clear(size_t(id)) || pane >= SceneGeometry::kMaxPanes) break;
+                                const Rgb tau = geo.transmission(id, ray.dir);
+                                const double ts = tau.sum(), rs = rho.sum();
+                                const double pt = ts + rs > 0 ? ts / (ts + rs) : 0.0;
+                                if (!(rng.uniform() < pt)) {
+                                    alpha = alpha / (1 - pt);
+                                    beta = beta / (1 - pt);
+                                    break;
+                                }
+                                alpha = alpha * tau / pt;
+                                beta = beta * tau / pt;
+                                ray = geo.beyond(ray, hit);
+                                id = geo.trace(ray, &hit);
+                                ++local_rays;
+                            }
+                            if (id < 0 || depth >= opt.max_depth) break;
+                            const Rgb& rho = m.reflectance[size_t(id)];
+                            if (rho.is_zero()) break;
+                            const Vec3 local =
+                                sample_cosine_hemisphere(rng.uniform(), rng.uniform());
+                            if (local.z <= 0) break;
+                            alpha = alpha * rho;
+                            beta = beta * rho;
+                            if (opt.russian_roulette && depth >= 3) {
+                                const double q = std::min(1.0, beta.max());
+                                if (!(rng.uniform() < q)) break;
+                                alpha = alpha / q;
+                                beta = beta / q;
+                            }
+                            ray = Ray{geo.offset(p, id), to_world(local, m.normal[size_t(id)]), 0.0,
+                                      HUGE_VAL};
+                        }
+                        // The path's total in each pixel (a path may land in one
+                        // pixel twice), for the per-pixel variance.
+                        std::sort(path_splats.begin(), path_splats.end(),
+                                  [](const Splat& a, const Splat& b) { return a.pixel < b.pixel; });
+                        const size_t path_start = out.size();
+                        Rgb path_total(0.0);
+                        for (const Splat& s : path_splats) {
+                            const Rgb& v = s.value;
+                            if (!std::isfinite(v.r) || !std::isfinite(v.g) || !std::isfinite(v.b)) {
+                                ++local_invalid;
+                                continue;
+                            }
+                            path_total += v;
+                            if (out.size() > path_start && out.back().pixel == s.pixel)
+                                out.back().value += v;
+                            else
+                                out.push_back(s);
+                        }
+                        if (!path_total.is_zero()) path_totals[b].push_back(path_total);
+                    }
+                }
+                rays += local_rays;
+                invalid += local_invalid;
+            });
+        check_stop();
+        for (size_t b = 0; b < count; ++b) {
+            for (const Splat& s : wave[b]) {
+                sum[s.pixel] += s.value;
+                sum2[s.pixel] += s.value * s.value;
+            }
+            for (const Rgb& t : path_totals[b]) {
+                total += t;
+                total2 += t * t;
+            }
+        }
+        if (opt.progress) opt.progress(first + count, blocks);
+    }
+    const double n = double(paths);
+    for (size_t i = 0; i < pixels && paths > 0; ++i) {
+        img.pixels[i] = sum[i] / n;
+        if (variance && paths > 1) {
+            // The variance of one path's contribution, over the number of
+            // paths, is the pixel's; times spp, so that dividing by spp gives it.
+            const Rgb v = (sum2[i] - sum[i] * sum[i] / n) / (n - 1);
+            variance->pixels[i] =
+                Rgb(std::max(v.r, 0.0), std::max(v.g, 0.0), std::max(v.b, 0.0)) * (double(spp) / n);
+        }
+    }
+    if (stats) {
+        // The image mean is (1/N) sum over paths of T_k / pixels, T_k a path's
+        // sum over the image: its variance is Var(T) / (N pixels²).
+        if (paths > 1 && pixels > 0) {
+            const Rgb v = (total2 - total * total / n) / (n - 1);
+            stats->mean_variance = Rgb(std::max(v.r, 0.0), std::max(v.g, 0.0), std::max(v.b, 0.0)) /
+                                   (n * double(pixels) * double(pixels));
+        }
+        stats->samples = paths;
+        stats->rays = rays;
+        stats->invalid_samples = invalid;
+        stats->seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+    return img;
+}
+
+}  // namespace radsim
