@@ -43,8 +43,8 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r);
 // The scene's camera of that name; an InputError naming the file and the
 // cameras it has otherwise (`radsim render` and the Python module's render).
 const Camera& find_camera(const Scene& scene, const std::string& name);
-// Samples per pixel when none are asked for: 64 for path tracing, 16 for the
-// gather; light tracing traces 16 paths per pixel.
+// Samples per pixel when none are asked for: 64 for path tracing, 16 for
+// the gather, light tracing (paths per pixel) and bidirectional paths.
 inline int default_spp(const std::string& method) { return method == "path" ? 64 : 16; }
 
 // The run a solve or a render belongs to (report.json and <camera>_render.json,

@@ -133,9 +133,10 @@ int main(int argc, char** argv) {
     render->add_option("--camera", ropt.camera, "camera name from the scene")->required();
     render
         ->add_option("--method", ropt.method,
-                     "gather (radiosity + final gather), path (path tracer) or light (light "
-                     "tracer: paths from the luminaires, joined to the camera)")
-        ->check(CLI::IsMember({"gather", "path", "light", "radiosity"}));
+                     "gather (radiosity + final gather), path (path tracer), light (light "
+                     "tracer: paths from the luminaires, joined to the camera) or bdpt "
+                     "(bidirectional path tracer)")
+        ->check(CLI::IsMember({"gather", "path", "light", "bdpt", "radiosity"}));
     render->add_option("--spp", ropt.spp, "samples per pixel")->check(CLI::Range(1, 1 << 20));
     render->add_option("--solver", common.solver, "radiosity solver for --method gather");
     render->add_option("--light-selection", ropt.light_selection, "power | uniform")

@@ -1,5 +1,6 @@
 // `radsim render`: the final-gather view of the radiosity solution, or the
-// path tracer's or the light tracer's independent render of the same camera,
+// independent render of the same camera by path, light or bidirectional
+// path tracing,
 // as linear PFM and a tone-mapped PNG (plus an optional false-colour
 // luminance map).
 #include <sys/stat.h>
@@ -22,6 +23,7 @@
 #include "pipeline/effort.h"
 #include "pipeline/pipeline.h"
 #include "pipeline/stored_solution.h"
+#include "solvers/views/bidirectional.h"
 #include "solvers/views/final_gather.h"
 #include "solvers/views/light_tracer.h"
 #include "solvers/views/path_tracer.h"
@@ -174,10 +176,10 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
         throw InputError("radsim: --exposure-key must be a luminance in cd/m² above 0");
     Scene scene = load_scene(o);
     const Camera* cam = &find_camera(scene, r.camera);
-    if (r.method == "light" && scene.sky)
-        throw InputError(scene.source +
-                         ": sky: light tracing starts its paths at the emitters and luminaires, "
-                         "not at the sky; render daylight with --method path or gather");
+    if ((r.method == "light" || r.method == "bdpt") && scene.sky)
+        throw InputError(scene.source + ": sky: --method " + r.method +
+                         " starts its light paths at the emitters and luminaires, not at the "
+                         "sky; render daylight with --method path or gather");
     std::string out = o.out.empty() ? "radsim-out/" + scene.name : o.out;
     make_output_dir(out);
 
@@ -198,7 +200,7 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
     ViewProbe probe;
     {
         ProgressDisplay display(!o.quiet);
-        if (r.method == "path" || r.method == "light") {
+        if (r.method == "path" || r.method == "light" || r.method == "bdpt") {
             MeshingOptions mo;
             const Scene used = repaired_scene(scene, scene.settings, run);
             run.patch_size = uniform_patch_area(used, scene.settings);  // as the pipeline's
@@ -234,11 +236,16 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
         if (scene.sky && !run.sky) run.sky = std::make_unique<Sky>(*scene.sky);
         ro.sky = run.sky.get();
         probe = probe_view(*run.geometry, *cam);
-        progress_begin("render", 1, r.method == "light" ? "path blocks" : "tiles");
+        progress_begin("render", 1,
+                       r.method == "light"  ? "path blocks"
+                       : r.method == "bdpt" ? "pixel blocks"
+                                            : "tiles");
         if (r.method == "path")
             img = render_path(*run.geometry, *cam, ro, &stats);
         else if (r.method == "light")
             img = render_light(*run.geometry, *cam, ro, &stats);
+        else if (r.method == "bdpt")
+            img = render_bidirectional(*run.geometry, *cam, ro, &stats);
         else
             img = render_gather(*run.geometry, *cam, run.solution.radiosity, ro,
                                 r.method == "gather", &stats);
@@ -268,7 +275,7 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
     rep["reused"] = reused;
     if (run.repaired) rep["orientation"] = {{"repaired", repair_report(scene, run.repair)}};
     // The run rendered: the path tracer resolves rays_per_patch as the pipeline would.
-    const bool own_mesh = r.method == "path" || r.method == "light";
+    const bool own_mesh = r.method == "path" || r.method == "light" || r.method == "bdpt";
     const int rays = own_mesh
                          ? (scene.settings.rays_per_patch > 0
                                 ? scene.settings.rays_per_patch

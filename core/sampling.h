@@ -132,6 +132,7 @@ enum class Stream : uint64_t {
     SkyShot,        // daylight: points and rays of a patch that look for the sky (patch, side)
     SunBeam,        // daylight: points of a patch and their shadow rays to the sun (patch, side)
     LightPath,      // views: one light-tracing path (path)
+    BidirPath,      // views: the light subpath of one bidirectional sample (pixel, sample)
 };
 
 // A key derived from `key` for the index-th thing it decides for.

@@ -197,7 +197,7 @@ TEST(Cli, RenderWithFixedRangesRecordsThem) {
 
 TEST(Cli, RenderEveryMethodWritesLinearAndDisplayImages) {
     // Furnace: every pixel sees radiance B/pi = 2/pi W/(m²·sr) exactly.
-    for (const char* method : {"gather", "path", "light", "radiosity"}) {
+    for (const char* method : {"gather", "path", "light", "bdpt", "radiosity"}) {
         std::string out = ::testing::TempDir() + "render_" + method;
         Proc r = run("render " + test::source_path("data/furnace/scene.json") +
                      " --camera main --spp 4 --quiet --method " + method +
@@ -226,9 +226,9 @@ TEST(Cli, RenderEveryMethodWritesLinearAndDisplayImages) {
     }
 }
 
-// Light tracing starts no paths at the sky: a daylit scene is refused with
+// Light and bidirectional paths start at no sky: a daylit scene is refused with
 // one line naming the file and the key, and nothing is written.
-TEST(Cli, LightTracingRefusesTheSky) {
+TEST(Cli, LightPathsRefuseTheSky) {
     const std::string dir = ::testing::TempDir() + "light_sky";
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
@@ -240,12 +240,14 @@ TEST(Cli, LightTracingRefusesTheSky) {
           "sky": {"type": "cie-overcast", "diffuse_horizontal_lux": 10000},
           "cameras": {"main": {"eye": [2, -3, 2], "target": [2, 2, 0], "width": 32, "height": 24}}})";
     }
-    Proc r = run("render " + dir + "/scene.json --camera main --method light --quiet --out " + dir +
-                 "/out");
-    EXPECT_EQ(r.status, 2) << r.err;
-    EXPECT_NE(r.err.find("scene.json: sky:"), std::string::npos) << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-    EXPECT_FALSE(exists(dir + "/out/main.png"));
+    for (const std::string method : {"light", "bdpt"}) {
+        Proc r = run("render " + dir + "/scene.json --camera main --method " + method +
+                     " --quiet --out " + dir + "/out");
+        EXPECT_EQ(r.status, 2) << r.err;
+        EXPECT_NE(r.err.find("scene.json: sky:"), std::string::npos) << r.err;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+        EXPECT_FALSE(exists(dir + "/out/main.png"));
+    }
     Proc p = run("render " + dir +
                  "/scene.json --camera main --method path --spp 1 --quiet --out " + dir + "/out");
     EXPECT_EQ(p.status, 0) << "the same scene renders by path tracing: " << p.err;

@@ -243,9 +243,10 @@ class Solution:
         """A camera of the scene as `radsim render` renders it, with its defaults
         and the scene's seed: an (height, width, 3) NumPy array of radiance,
         W/(m²·sr), row 0 the top. ``method``: "gather" (the final gather of
-        this solution), "radiosity" (its patches, flat), "path" (path tracing)
-        or "light" (light tracing: paths from the emitters and luminaires,
-        joined to the camera; not for scenes with a sky)."""
+        this solution), "radiosity" (its patches, flat), "path" (path tracing),
+        "light" (light tracing: paths from the emitters and luminaires,
+        joined to the camera) or "bdpt" (bidirectional path tracing); the
+        last two not for scenes with a sky."""
         return self._native.render(camera, method, spp or 0, russian_roulette, light_selection)
 
     def write(self, out_dir, reuse_file=False):

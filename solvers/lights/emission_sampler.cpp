@@ -80,10 +80,22 @@ EmittedRay EmissionSampler::sample(Rng& rng) const {
     const double cd = lum.candela(w);
     if (!(pdf > 0) || !(cd > 0)) return out;
     out.power = Rgb(cd / kLuminousEfficacy / (pdf * pmf));
+    out.point_weight = Rgb(1 / pmf);  // per unit radiant intensity
+    out.luminaire = int(l);
     out.p = q;
     out.ray = Ray{q, w, geo_.point_epsilon(), HUGE_VAL};
     out.valid = true;
     return out;
+}
+
+double EmissionSampler::luminaire_direction_pdf(int l, const Vec3& w) const {
+    const Luminaire& lum = (*lum_)[size_t(l)];
+    return directions_[size_t(l)]->pdf(
+        normalize(Vec3(dot(w, lum.x), dot(w, lum.y), dot(w, lum.z))));
+}
+
+double EmissionSampler::luminaire_intensity(int l, const Vec3& w) const {
+    return (*lum_)[size_t(l)].candela(w) / kLuminousEfficacy;
 }
 
 }  // namespace radsim

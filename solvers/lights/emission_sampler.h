@@ -29,12 +29,15 @@ namespace radsim {
 
 struct EmittedRay {
     bool valid = false;
-    Ray ray;         // leaving the source (unit direction)
-    Rgb power;       // alpha_0, W: what the path carries on leaving
-    int patch = -1;  // the emitting patch, -1 for a luminaire
-    Vec3 p;          // the point on the source (before any offset)
-    // A patch's point alone, for connecting it to a sensor or the camera:
-    // L_e / p_A(x), W/(sr·m²)·m² (times the connection's G and importance).
+    Ray ray;             // leaving the source (unit direction)
+    Rgb power;           // alpha_0, W: what the path carries on leaving
+    int patch = -1;      // the emitting patch, -1 for a luminaire
+    int luminaire = -1;  // the luminaire, -1 for a patch
+    Vec3 p;              // the point on the source (before any offset)
+    // The source's point alone, for joining it to a vertex or the camera:
+    // a patch's L_e / p_A(x) (radiance over the point's density), a
+    // luminaire's 1 / p (its choice), to be multiplied by its radiant
+    // intensity towards the vertex.
     Rgb point_weight;
 };
 
@@ -50,6 +53,17 @@ class EmissionSampler {
     double power() const { return patch_power_ + lum_power_; }
 
     EmittedRay sample(Rng& rng) const;
+
+    // The densities sample() draws with, for weighing strategies against
+    // each other (bidirectional paths): of a point on emitting patch
+    // `patch` per m² (0 for a patch that does not emit), and of the unit
+    // direction w (scene frame) per steradian from luminaire l.
+    double patch_pdf(int patch) const {
+        return patch_share_ * patches_.pmf(patch) / geo_.mesh().area[size_t(patch)];
+    }
+    double luminaire_direction_pdf(int l, const Vec3& w) const;
+    // The luminaire's intensity towards w as radiant intensity, W/sr per channel.
+    double luminaire_intensity(int l, const Vec3& w) const;
 
   private:
     const SceneGeometry& geo_;

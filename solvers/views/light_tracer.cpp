@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/photometry.h"
 #include "solvers/lights/emission_sampler.h"
+#include "solvers/views/camera_importance.h"
 
 namespace radsim {
 
@@ -23,47 +24,6 @@ constexpr size_t kWave = 64;     // blocks traced in parallel, then added in ord
 struct Splat {
     size_t pixel;
     Rgb value;
-};
-
-// Where a direction from the eye lands on the image, and the pixel weights
-// of the filter there.
-struct Sensor {
-    CameraFrame f;
-    int w = 0, h = 0;
-    double inv_pixel_area = 0;  // 1 / (ds_x ds_y)
-    PixelFilter filter = PixelFilter::Box;
-
-    // Raster point of unit direction d from the eye and cos(theta); false
-    // behind the camera or beyond every pixel's filter (the tent of an edge
-    // pixel reaches half a pixel past the image, as render_path's offsets do).
-    bool raster(const Vec3& d, double& px, double& py, double& cos_theta) const {
-        cos_theta = dot(d, f.forward);
-        if (!(cos_theta > 0)) return false;
-        const double sx = dot(d, f.right) / cos_theta / f.tan_half_h;
-        const double sy = dot(d, f.up) / cos_theta / f.tan_half_v;
-        px = (sx + 1) * 0.5 * w;
-        py = (1 - sy) * 0.5 * h;
-        const double margin = filter == PixelFilter::Tent ? 0.5 : 0.0;
-        return px >= -margin && px < w + margin && py >= -margin && py < h + margin;
-    }
-
-    // Adds v to the pixels whose filter covers (px, py): the pixel itself
-    // (box), or the tent's up to four neighbours weighted (1-|dx|)(1-|dy|),
-    // which is the density render_path draws its offsets from.
-    template <class Add>
-    void splat(double px, double py, const Rgb& v, Add&& add) const {
-        if (filter == PixelFilter::Box) {
-            add(size_t(std::min(int(py), h - 1)) * size_t(w) + size_t(std::min(int(px), w - 1)), v);
-            return;
-        }
-        const int x0 = int(std::floor(px - 0.5)), y0 = int(std::floor(py - 0.5));
-        for (int y = y0; y <= y0 + 1; ++y)
-            for (int x = x0; x <= x0 + 1; ++x) {
-                if (x < 0 || y < 0 || x >= w || y >= h) continue;
-                const double wt = (1 - std::fabs(px - (x + 0.5))) * (1 - std::fabs(py - (y + 0.5)));
-                if (wt > 0) add(size_t(y) * size_t(w) + size_t(x), v * wt);
-            }
-    }
 };
 
 }  // namespace
@@ -79,14 +39,7 @@ Image render_light(const SceneGeometry& geo, const Camera& cam, const RenderOpti
     const size_t paths = pixels * size_t(spp);
     const PatchMesh& m = geo.mesh();
     const EmissionSampler emitters(geo, opt.luminaires, opt.power_light_selection);
-    Sensor sensor;
-    sensor.f = make_camera_frame(cam);
-    sensor.w = w;
-    sensor.h = h;
-    sensor.filter = opt.filter;
-    if (w > 0 && h > 0)
-        sensor.inv_pixel_area =
-            double(w) * double(h) / (4 * sensor.f.tan_half_h * sensor.f.tan_half_v);
+    const CameraImportance sensor(cam, opt.filter);
     const Vec3 eye = sensor.f.eye;
 
     std::vector<Rgb> sum(pixels, Rgb(0.0)), sum2(pixels, Rgb(0.0));

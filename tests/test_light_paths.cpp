@@ -1,17 +1,20 @@
-// Light tracing (solvers/views/light_tracer.h) and the sampling it starts
-// with (solvers/lights/intensity_sampler.h, emission_sampler.h), against
-// exact answers and against the path tracer, which estimates the same pixel
-// measurement from the other end of the paths: the white furnace, the
-// Cornell box, a room lit by a spot, an IES downlight and a point, and a
-// lamp seen through a glass partition. Per-pixel z-tests over both
-// estimators' own variances, Šidák-corrected over the pixels (family-wise
-// 1%), and a z-test of the image means.
+// The estimators whose paths start at the light: light tracing
+// (solvers/views/light_tracer.h) and bidirectional path tracing
+// (bidirectional.h), and the sampling they start with
+// (solvers/lights/intensity_sampler.h, emission_sampler.h), against exact
+// answers and against the path tracer, which estimates the same pixel
+// measurement: the white furnace, the Cornell box, a room lit by a spot,
+// an IES downlight and a point, and a lamp seen through a glass partition. Per-pixel z-tests over
+// both estimators' own variances, Šidák-corrected over the pixels (family-wise 1%), and a z-test of
+// the image means.
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <ostream>
+#include <string>
 
 #include "core/camera.h"
 #include "core/photometry.h"
@@ -20,6 +23,7 @@
 #include "solvers/lights/emission_sampler.h"
 #include "solvers/lights/intensity_sampler.h"
 #include "solvers/lights/point_lights.h"
+#include "solvers/views/bidirectional.h"
 #include "solvers/views/light_tracer.h"
 #include "solvers/views/path_tracer.h"
 #include "test_util.h"
@@ -58,18 +62,22 @@ struct Meshed {
     }
 };
 
-// The light tracer's image against the path tracer's, green channel.
-// `min_pixel_var`: a floor on a pixel's variance as a share of the image
-// average, for pixels whose few contributions all missed the heavy tail.
-void expect_same_image(const Meshed& s, const Camera& cam, int light_spp, int path_spp,
-                       double min_pixel_var = 0.25) {
+using Renderer = Image (*)(const SceneGeometry&, const Camera&, const RenderOptions&, RenderStats*,
+                           Image*);
+
+// The image of `render` (light tracing or bidirectional) against the path
+// tracer's, green channel. `min_pixel_var`: a floor on a pixel's variance
+// as a share of the image average, for pixels whose few contributions all
+// missed the heavy tail.
+void expect_same_image(Renderer render, const Meshed& s, const Camera& cam, int light_spp,
+                       int path_spp, double min_pixel_var = 0.25) {
     RenderOptions lo;
     lo.spp = light_spp;
     lo.seed = 21;
     lo.luminaires = s.lights.get();
     RenderStats ls;
     Image lvar;
-    const Image light = render_light(*s.geo, cam, lo, &ls, &lvar);
+    const Image light = render(*s.geo, cam, lo, &ls, &lvar);
     ASSERT_EQ(ls.invalid_samples, 0u);
     const size_t n = light.pixels.size();
     // The path tracer in kBatches renders of its own seeds. Its variances
@@ -145,9 +153,24 @@ void expect_same_image(const Meshed& s, const Camera& cam, int light_spp, int pa
 
 }  // namespace
 
+struct Method {
+    const char* name;
+    Renderer render;
+    int spp;  // for the comparisons with the path tracer
+};
+void PrintTo(const Method& m, std::ostream* os) { *os << m.name; }
+
+class FromTheLight : public ::testing::TestWithParam<Method> {};
+INSTANTIATE_TEST_SUITE_P(Estimators, FromTheLight,
+                         ::testing::Values(Method{"light", render_light, 256},
+                                           Method{"bidirectional", render_bidirectional, 64}),
+                         [](const ::testing::TestParamInfo<Method>& i) {
+                             return std::string(i.param.name);
+                         });
+
 // A closed box that emits L_e and reflects rho everywhere: every pixel sees
 // L_e / (1 - rho). Box and tent filters, power and uniform emitter choice.
-TEST(LightTracer, InTheWhiteFurnaceEveryPixelIsLeOverOneMinusRho) {
+TEST_P(FromTheLight, InTheWhiteFurnaceEveryPixelIsLeOverOneMinusRho) {
     constexpr double rho = 0.8, le = 1.0, exact = le / (1 - rho);
     Scene scene;
     scene.name = "furnace";
@@ -164,7 +187,7 @@ TEST(LightTracer, InTheWhiteFurnaceEveryPixelIsLeOverOneMinusRho) {
             opt.power_light_selection = power;
             RenderStats st;
             Image var;
-            const Image img = render_light(*s.geo, cam, opt, &st, &var);
+            const Image img = GetParam().render(*s.geo, cam, opt, &st, &var);
             ASSERT_EQ(st.invalid_samples, 0u);
             const double n = double(img.pixels.size());
             double mean = 0, mean_var = 0;  // mean_var: a pixel's, on average (a floor)
@@ -253,18 +276,18 @@ TEST(IntensitySampler, SamplesFollowItsDensityAndWeighTheFlux) {
     }
 }
 
-TEST(LightTracer, AgreesWithThePathTracerOnTheCornellBox) {
+TEST_P(FromTheLight, AgreesWithThePathTracerOnTheCornellBox) {
     Scene scene = read_scene_file(test::source_path("data/cornell-box/scene.json"));
     Camera cam = scene.cameras[0];
     cam.width = 48;
     cam.height = 48 * scene.cameras[0].height / scene.cameras[0].width;
     const Meshed s(std::move(scene), 0.002);
-    expect_same_image(s, cam, 256, 256);
+    expect_same_image(GetParam().render, s, cam, GetParam().spp, 256);
 }
 
 // A grey room lit by a spot on a wall, an IES downlight and an isotropic
 // point: the luminaires' light leaves by their webs' intensities.
-TEST(LightTracer, AgreesWithThePathTracerUnderLuminaires) {
+TEST_P(FromTheLight, AgreesWithThePathTracerUnderLuminaires) {
     const std::string dir = test::source_path("tests/data/photometry/");
     Scene scene = read_scene_text(R"({"radsim": 1, "name": "lit-room",
       "materials": {"grey": {"reflectance": 0.5}, "red": {"reflectance": [0.6, 0.1, 0.1]}},
@@ -277,13 +300,13 @@ TEST(LightTracer, AgreesWithThePathTracerUnderLuminaires) {
                                   dir + "room.json");
     const Camera cam = make_camera({0.3, 0.3, 1.6}, {3, 3, 0.8}, 75, 40, 30);
     const Meshed s(std::move(scene), 0.25);
-    expect_same_image(s, cam, 256, 256);
+    expect_same_image(GetParam().render, s, cam, GetParam().spp, 256);
 }
 
 // A lamp behind a clear glass partition, seen through it: the light's
 // paths cross the pane (tau / (tau + rho)) and the camera's shadow rays
 // take its transmittance.
-TEST(LightTracer, AgreesWithThePathTracerThroughGlass) {
+TEST_P(FromTheLight, AgreesWithThePathTracerThroughGlass) {
     Scene scene = read_scene_text(R"({"radsim": 1, "name": "partition",
       "materials": {"grey": {"reflectance": 0.5},
                     "glass": {"reflectance": 0.08, "transmittance": 0.85},
@@ -294,10 +317,10 @@ TEST(LightTracer, AgreesWithThePathTracerThroughGlass) {
                                   "partition.json");
     const Camera cam = make_camera({3.8, 2.2, 1.4}, {0.5, 1.8, 1.8}, 70, 40, 30);
     const Meshed s(std::move(scene), 0.25);
-    expect_same_image(s, cam, 256, 256);
+    expect_same_image(GetParam().render, s, cam, GetParam().spp, 256);
 }
 
-TEST(LightTracer, SameSeedSameImageForAnyThreadCount) {
+TEST_P(FromTheLight, SameSeedSameImageForAnyThreadCount) {
     Scene scene = read_scene_file(test::source_path("data/cornell-box/scene.json"));
     Camera cam = scene.cameras[0];
     cam.width = 24;
@@ -309,17 +332,17 @@ TEST(LightTracer, SameSeedSameImageForAnyThreadCount) {
     Image a, va;
     {
         tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
-        a = render_light(*s.geo, cam, opt, nullptr, &va);
+        a = GetParam().render(*s.geo, cam, opt, nullptr, &va);
     }
     Image vb;
-    const Image b = render_light(*s.geo, cam, opt, nullptr, &vb);
+    const Image b = GetParam().render(*s.geo, cam, opt, nullptr, &vb);
     ASSERT_EQ(a.pixels.size(), b.pixels.size());
     for (size_t i = 0; i < a.pixels.size(); ++i) {
         ASSERT_EQ(a.pixels[i].r, b.pixels[i].r) << i;
         ASSERT_EQ(va.pixels[i].g, vb.pixels[i].g) << i;
     }
     opt.seed = 4;
-    const Image c = render_light(*s.geo, cam, opt);
+    const Image c = GetParam().render(*s.geo, cam, opt, nullptr, nullptr);
     size_t same = 0;
     for (size_t i = 0; i < a.pixels.size(); ++i) same += a.pixels[i].r == c.pixels[i].r;
     EXPECT_LT(same, a.pixels.size() / 10);
