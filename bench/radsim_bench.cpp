@@ -1,7 +1,7 @@
 // radsim-bench: the studies of `radsim bench` (radsim runs this program,
 // built beside it), one file per study:
 //   solvers   bench_solvers.cpp     every solver against the system solved to 1e-10
-//   views     bench_views.cpp       image error against time, gather and path tracer
+//   views     bench_views.cpp       image error against time, every view method
 //   switches  bench_switches.cpp    each "skip what the scene doesn't need" switch on and off
 //   effort    bench_effort.cpp      rays against sensor error, beside Radiance's rtrace
 //   scaling   bench_scaling.cpp     time and memory against patch count

@@ -32,6 +32,8 @@ struct RenderCommandOptions {
     double exposure_key = 0;  // cd/m² shown as middle grey in every image; 0: the image's own
     bool false_colour = false;
     std::vector<double> luminance_range;  // the false-colour map's ends, cd/m²; empty: automatic
+    double noise = 0;    // --noise: render passes until the image's noise is below it; 0: one pass
+    int max_spp = 4096;  // --max-spp: the samples per pixel --noise may spend
 };
 
 Scene load_scene(const CommonOptions& o);  // reads the scene and applies the command-line settings

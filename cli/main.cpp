@@ -137,7 +137,13 @@ int main(int argc, char** argv) {
                      "tracer: paths from the luminaires, joined to the camera) or bdpt "
                      "(bidirectional path tracer)")
         ->check(CLI::IsMember({"gather", "path", "light", "bdpt", "radiosity"}));
-    render->add_option("--spp", ropt.spp, "samples per pixel")->check(CLI::Range(1, 1 << 20));
+    render->add_option("--spp", ropt.spp, "samples per pixel (with --noise: of the first pass)")
+        ->check(CLI::Range(1, 1 << 20));
+    render->add_option("--noise", ropt.noise,
+                       "render until the estimated relative error of 95% of the pixels is below "
+                       "this (0.02: 2%), doubling the samples per pixel");
+    render->add_option("--max-spp", ropt.max_spp, "the samples per pixel --noise may spend")
+        ->check(CLI::Range(1, 1 << 20));
     render->add_option("--solver", common.solver, "radiosity solver for --method gather");
     render->add_option("--light-selection", ropt.light_selection, "power | uniform")
         ->check(CLI::IsMember({"power", "uniform"}));

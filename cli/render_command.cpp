@@ -27,6 +27,7 @@
 #include "solvers/views/final_gather.h"
 #include "solvers/views/light_tracer.h"
 #include "solvers/views/path_tracer.h"
+#include "solvers/views/progressive.h"
 #include "solvers/views/view_probe.h"
 #include "viewer/vtk_output.h"
 
@@ -172,6 +173,8 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
                              ": give MIN,MAX in cd/m² with 0 < MIN < MAX (the map is logarithmic)");
         }
     }
+    if (!(r.noise == 0 || (r.noise > 0 && r.noise < 1)))
+        throw InputError("radsim: --noise must be a relative error between 0 and 1 (0.02: 2%)");
     if (!(std::isfinite(r.exposure_key) && r.exposure_key >= 0))
         throw InputError("radsim: --exposure-key must be a luminance in cd/m² above 0");
     Scene scene = load_scene(o);
@@ -198,6 +201,7 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
     RunResult run;
     std::vector<std::string> reused;  // "solution": rendered from a stored solve
     ViewProbe probe;
+    ProgressiveResult noise;
     {
         ProgressDisplay display(!o.quiet);
         if (r.method == "path" || r.method == "light" || r.method == "bdpt") {
@@ -240,15 +244,18 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
                        r.method == "light"  ? "path blocks"
                        : r.method == "bdpt" ? "pixel blocks"
                                             : "tiles");
-        if (r.method == "path")
-            img = render_path(*run.geometry, *cam, ro, &stats);
-        else if (r.method == "light")
-            img = render_light(*run.geometry, *cam, ro, &stats);
-        else if (r.method == "bdpt")
-            img = render_bidirectional(*run.geometry, *cam, ro, &stats);
-        else
-            img = render_gather(*run.geometry, *cam, run.solution.radiosity, ro,
-                                r.method == "gather", &stats);
+        const RenderPass pass = [&](const RenderOptions& po, RenderStats* st, Image* var) {
+            if (r.method == "path") return render_path(*run.geometry, *cam, po, st, var);
+            if (r.method == "light") return render_light(*run.geometry, *cam, po, st, var);
+            if (r.method == "bdpt") return render_bidirectional(*run.geometry, *cam, po, st, var);
+            return render_gather(*run.geometry, *cam, run.solution.radiosity, po,
+                                 r.method == "gather", st, var);
+        };
+        // Without --noise one pass of --spp; with it, passes until the noise is met.
+        img = render_progressive(pass, ro, r.noise > 0 ? r.noise : HUGE_VAL,
+                                 r.noise > 0 ? std::max(r.max_spp, ro.spp) : ro.spp, &stats,
+                                 nullptr, &noise);
+        ro.spp = noise.spp;
     }
     check_stop();
     double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -271,6 +278,15 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
                           {"samples_per_s", stats.seconds > 0 ? stats.samples / stats.seconds : 0},
                           {"mean_luminance_cd_m2", kLuminousEfficacy * mean},
                           {"invalid_samples", stats.invalid_samples}};
+    // The noise estimate (solvers/views/progressive.h), and the target.
+    rep["noise"] = {{"estimate", noise.noise >= 0 ? nlohmann::json(noise.noise) : nullptr},
+                    {"statistic", "95th percentile of the pixels' relative standard error"},
+                    {"passes", noise.passes}};
+    if (r.noise > 0) {
+        rep["noise"]["target"] = r.noise;
+        rep["noise"]["met"] = noise.met;
+        rep["noise"]["max_spp"] = std::max(r.max_spp, ro.spp);
+    }
     rep["view"] = view_report(scene, probe);
     rep["reused"] = reused;
     if (run.repaired) rep["orientation"] = {{"repaired", repair_report(scene, run.repair)}};
@@ -306,14 +322,22 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
     write_html_report(out);  // refreshes the page of an earlier solve in the same directory
     if (run.repaired) print_repair(scene, run.repair);
     warn_view(scene, *cam, probe);
+    if (r.noise > 0 && !noise.met)
+        std::fprintf(stderr,
+                     "radsim: warning: camera '%s': noise %.2g%% after %d spp, above --noise "
+                     "%.2g%%: raise --max-spp (now %d) for a cleaner image\n",
+                     cam->name.c_str(), 100 * noise.noise, noise.spp, 100 * r.noise, noise.spp);
+    char noise_buf[32];
+    std::snprintf(noise_buf, sizeof noise_buf, "%.2g%%", 100 * noise.noise);
+    const std::string noise_text = noise.noise >= 0 ? noise_buf : "not estimated (1 spp)";
     if (!o.quiet)
         std::printf(
             "radsim render: %s camera %s, %s, %dx%d at %d spp: %.2f s render (%.3g samples/s), "
-            "mean %.4g cd/m²\n"
+            "mean %.4g cd/m², noise %s\n"
             "  wrote %s/%s.{pfm,png}\n",
             scene.name.c_str(), cam->name.c_str(), r.method.c_str(), img.width, img.height, ro.spp,
             stats.seconds, stats.seconds > 0 ? stats.samples / stats.seconds : 0.0,
-            kLuminousEfficacy * mean, out.c_str(), cam->name.c_str());
+            kLuminousEfficacy * mean, noise_text.c_str(), out.c_str(), cam->name.c_str());
     return 0;
 }
 

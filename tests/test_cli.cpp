@@ -226,6 +226,36 @@ TEST(Cli, RenderEveryMethodWritesLinearAndDisplayImages) {
     }
 }
 
+// Every render reports its noise estimate; --noise renders passes until it
+// is met and records the target; a target outside (0, 1) is refused.
+TEST(Cli, RenderReportsItsNoiseAndMeetsATarget) {
+    const std::string out = ::testing::TempDir() + "render_noise";
+    const std::string scene = test::source_path("data/furnace/scene.json");
+    Proc once =
+        run("render " + scene + " --camera main --method path --spp 8 --quiet --out " + out);
+    ASSERT_EQ(once.status, 0) << once.err;
+    std::ifstream j1(out + "/main_render.json");
+    const nlohmann::json a = nlohmann::json::parse(j1);
+    EXPECT_EQ(a["spp"].get<int>(), 8);
+    const double at8 = a["noise"]["estimate"].get<double>();
+    EXPECT_GT(at8, 0.0);
+    EXPECT_FALSE(a["noise"].contains("target"));
+    Proc to = run("render " + scene + " --camera main --method path --spp 8 --noise " +
+                  std::to_string(at8 / 2) + " --quiet --out " + out);
+    ASSERT_EQ(to.status, 0) << to.err;
+    std::ifstream j2(out + "/main_render.json");
+    const nlohmann::json b = nlohmann::json::parse(j2);
+    EXPECT_TRUE(b["noise"]["met"].get<bool>());
+    EXPECT_LE(b["noise"]["estimate"].get<double>(), at8 / 2);
+    EXPECT_GE(b["spp"].get<int>(), 32) << "half the noise takes about four times the samples";
+    for (const char* bad : {"--noise 1.5", "--noise -0.1"}) {
+        Proc r =
+            run("render " + scene + " --camera main --quiet " + bad + " --out " + out + "_bad");
+        EXPECT_EQ(r.status, 2) << bad << ": " << r.err;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    }
+}
+
 // Light and bidirectional paths start at no sky: a daylit scene is refused with
 // one line naming the file and the key, and nothing is written.
 TEST(Cli, LightPathsRefuseTheSky) {

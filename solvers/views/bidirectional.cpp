@@ -218,7 +218,8 @@ Image render_bidirectional(const SceneGeometry& geo, const Camera& cam, const Re
                         const uint64_t pix_hash =
                             render_detail::sample_seed(opt.seed, pixel, ~0ULL);
                         const uint32_t s1 = uint32_t(pix_hash), s2 = uint32_t(pix_hash >> 32);
-                        for (int sample = 0; sample < spp; ++sample) {
+                        for (int k = 0; k < spp; ++k) {
+                            const uint32_t sample = opt.first_sample + uint32_t(k);
                             Rng rng(render_detail::sample_seed(opt.seed, pixel, uint64_t(sample)));
                             Rng lrng = stream_rng(
                                 stream_key(opt.seed, Stream::BidirPath, pixel, uint64_t(sample)));

@@ -62,7 +62,8 @@ Image render_light(const SceneGeometry& geo, const Camera& cam, const RenderOpti
                     if (stop_signal()) continue;
                     const size_t k0 = (first + b) * kBlock, k1 = std::min(paths, k0 + kBlock);
                     for (size_t k = k0; k < k1; ++k) {
-                        Rng rng = stream_rng(stream_key(opt.seed, Stream::LightPath, k));
+                        Rng rng = stream_rng(stream_key(opt.seed, Stream::LightPath,
+                                                        uint64_t(opt.first_sample) * pixels + k));
                         const EmittedRay e = emitters.sample(rng);
                         if (!e.valid) continue;
                         path_splats.clear();

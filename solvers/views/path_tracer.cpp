@@ -53,10 +53,10 @@ Image render_image(const Camera& cam, const RenderOptions& opt, const RadianceFn
                         const uint32_t s1 = uint32_t(pix_hash), s2 = uint32_t(pix_hash >> 32);
                         Rgb sum(0.0), sum2(0.0);
                         int valid = 0;
-                        for (int s = 0; s < spp; ++s) {
+                        for (int k = 0; k < spp; ++k) {
+                            const uint32_t s = opt.first_sample + uint32_t(k);
                             Rng rng(sample_seed(opt.seed, pixel, uint64_t(s)));
-                            double jx = van_der_corput(uint32_t(s), s1),
-                                   jy = sobol2(uint32_t(s), s2);
+                            double jx = van_der_corput(s, s1), jy = sobol2(s, s2);
                             if (opt.filter == PixelFilter::Tent) {
                                 jx = 0.5 + tent(jx);
                                 jy = 0.5 + tent(jy);

@@ -34,6 +34,9 @@ enum class PixelFilter {
 
 struct RenderOptions {
     int spp = 64;  // samples per pixel
+    // Index of each pixel's first sample: a progressive pass continues the
+    // sequence of the passes before it (render_progressive).
+    uint32_t first_sample = 0;
     uint64_t seed = 1;
     bool russian_roulette = true;
     bool power_light_selection = true;  // emitter pmf ∝ emitted power, else uniform per patch
