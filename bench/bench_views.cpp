@@ -1,6 +1,6 @@
 // radsim bench views: image error against time for every view method (the
-// final gather of the radiosity solution, path tracing, light tracing and
-// bidirectional path tracing), on the Cornell box (a large ceiling light
+// final gather of the radiosity solution, path tracing, light tracing,
+// bidirectional path tracing and photon mapping), on the Cornell box (a large ceiling light
 // that next-event estimation sees from almost everywhere) and the office
 // (a small uplight whose light reaches the camera mostly after a bounce off
 // the ceiling: where paths from the light should win). The error is the
@@ -33,6 +33,7 @@
 #include "solvers/views/final_gather.h"
 #include "solvers/views/light_tracer.h"
 #include "solvers/views/path_tracer.h"
+#include "solvers/views/photon_mapper.h"
 #include "solvers/views/progressive.h"
 
 namespace radsim {
@@ -118,7 +119,13 @@ int bench_views(const std::string& out) {
         for (int threads : {1, 2}) {
             if (threads == 1 && name != "cornell-box") continue;  // rates on one scene
             tbb::global_control gc(tbb::global_control::max_allowed_parallelism, threads);
-            for (const std::string method : {"gather", "path", "light", "bdpt"}) {
+            // The photon map at the default size, traced once per thread count
+            // (its time counts in every photon row).
+            RenderOptions mo;
+            mo.luminaires = run.point_lights.get();
+            mo.seed = 7;
+            const PhotonMapper photons(*run.geometry, mo);
+            for (const std::string method : {"gather", "path", "light", "bdpt", "photon"}) {
                 for (int spp : {4, 16, 64, 256}) {
                     if (threads == 1 && spp > 64) continue;
                     RenderOptions o;
@@ -133,12 +140,14 @@ int bench_views(const std::string& out) {
                         if (method == "light") return render_light(*run.geometry, cam, po, ps, pv);
                         if (method == "bdpt")
                             return render_bidirectional(*run.geometry, cam, po, ps, pv);
+                        if (method == "photon") return photons.render(cam, po, ps, pv);
                         return render_gather(*run.geometry, cam, run.solution.radiosity, po, true,
                                              ps, pv);
                     };
                     // As `radsim render` renders: two halves, with the noise estimate.
                     ProgressiveResult pr;
-                    const Image img = render_progressive(pass, o, HUGE_VAL, spp, &st, &var, &pr);
+                    Image img = render_progressive(pass, o, HUGE_VAL, spp, &st, &var, &pr);
+                    if (method == "photon") st.seconds += photons.stats().seconds;
                     const double e = image_rel_rmse(img, ref, ref_noise2);
                     const double own = own_rel_noise(var, spp, ref);
                     const double p95 = relative_error_p95(img, ref);

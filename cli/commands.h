@@ -34,6 +34,7 @@ struct RenderCommandOptions {
     std::vector<double> luminance_range;  // the false-colour map's ends, cd/m²; empty: automatic
     double noise = 0;    // --noise: render passes until the image's noise is below it; 0: one pass
     int max_spp = 4096;  // --max-spp: the samples per pixel --noise may spend
+    double photons = 0;  // --photons: photon paths for --method photon (0: RenderOptions' default)
 };
 
 Scene load_scene(const CommonOptions& o);  // reads the scene and applies the command-line settings

@@ -134,9 +134,9 @@ int main(int argc, char** argv) {
     render
         ->add_option("--method", ropt.method,
                      "gather (radiosity + final gather), path (path tracer), light (light "
-                     "tracer: paths from the luminaires, joined to the camera) or bdpt "
-                     "(bidirectional path tracer)")
-        ->check(CLI::IsMember({"gather", "path", "light", "bdpt", "radiosity"}));
+                     "tracer: paths from the luminaires, joined to the camera), bdpt "
+                     "(bidirectional path tracer) or photon (photon map and final gather)")
+        ->check(CLI::IsMember({"gather", "path", "light", "bdpt", "photon", "radiosity"}));
     render->add_option("--spp", ropt.spp, "samples per pixel (with --noise: of the first pass)")
         ->check(CLI::Range(1, 1 << 20));
     render->add_option("--noise", ropt.noise,
@@ -144,6 +144,8 @@ int main(int argc, char** argv) {
                        "this (0.02: 2%), doubling the samples per pixel");
     render->add_option("--max-spp", ropt.max_spp, "the samples per pixel --noise may spend")
         ->check(CLI::Range(1, 1 << 20));
+    render->add_option("--photons", ropt.photons, "photon paths for --method photon")
+        ->check(CLI::Range(1.0, 1e9));
     render->add_option("--solver", common.solver, "radiosity solver for --method gather");
     render->add_option("--light-selection", ropt.light_selection, "power | uniform")
         ->check(CLI::IsMember({"power", "uniform"}));

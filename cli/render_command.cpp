@@ -27,6 +27,7 @@
 #include "solvers/views/final_gather.h"
 #include "solvers/views/light_tracer.h"
 #include "solvers/views/path_tracer.h"
+#include "solvers/views/photon_mapper.h"
 #include "solvers/views/progressive.h"
 #include "solvers/views/view_probe.h"
 #include "viewer/vtk_output.h"
@@ -179,7 +180,7 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
         throw InputError("radsim: --exposure-key must be a luminance in cd/m² above 0");
     Scene scene = load_scene(o);
     const Camera* cam = &find_camera(scene, r.camera);
-    if ((r.method == "light" || r.method == "bdpt") && scene.sky)
+    if ((r.method == "light" || r.method == "bdpt" || r.method == "photon") && scene.sky)
         throw InputError(scene.source + ": sky: --method " + r.method +
                          " starts its light paths at the emitters and luminaires, not at the "
                          "sky; render daylight with --method path or gather");
@@ -191,6 +192,7 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
     ro.russian_roulette = !r.no_russian_roulette;
     ro.power_light_selection = r.light_selection == "power";
     ro.spp = r.spp > 0 ? r.spp : default_spp(r.method);
+    if (r.photons > 0) ro.photons = size_t(r.photons);
     ro.progress = [](size_t done, size_t total) {
         ProgressState& p = progress();
         p.total.store(total);
@@ -202,9 +204,11 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
     std::vector<std::string> reused;  // "solution": rendered from a stored solve
     ViewProbe probe;
     ProgressiveResult noise;
+    nlohmann::json photon_report;  // the photon map (--method photon)
     {
         ProgressDisplay display(!o.quiet);
-        if (r.method == "path" || r.method == "light" || r.method == "bdpt") {
+        if (r.method == "path" || r.method == "light" || r.method == "bdpt" ||
+            r.method == "photon") {
             MeshingOptions mo;
             const Scene used = repaired_scene(scene, scene.settings, run);
             run.patch_size = uniform_patch_area(used, scene.settings);  // as the pipeline's
@@ -244,10 +248,19 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
                        r.method == "light"  ? "path blocks"
                        : r.method == "bdpt" ? "pixel blocks"
                                             : "tiles");
+        // Photon mapping: one map for every pass (the passes' samples change
+        // the gather rays, not the map).
+        std::unique_ptr<PhotonMapper> photons;
+        if (r.method == "photon") {
+            progress_begin("photons", 1, "maps");
+            photons = std::make_unique<PhotonMapper>(*run.geometry, ro);
+            progress_begin("render", 1, "tiles");
+        }
         const RenderPass pass = [&](const RenderOptions& po, RenderStats* st, Image* var) {
             if (r.method == "path") return render_path(*run.geometry, *cam, po, st, var);
             if (r.method == "light") return render_light(*run.geometry, *cam, po, st, var);
             if (r.method == "bdpt") return render_bidirectional(*run.geometry, *cam, po, st, var);
+            if (r.method == "photon") return photons->render(*cam, po, st, var);
             return render_gather(*run.geometry, *cam, run.solution.radiosity, po,
                                  r.method == "gather", st, var);
         };
@@ -256,6 +269,14 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
                                  r.noise > 0 ? std::max(r.max_spp, ro.spp) : ro.spp, &stats,
                                  nullptr, &noise);
         ro.spp = noise.spp;
+        if (photons) {
+            stats.rays += photons->stats().rays;
+            stats.seconds += photons->stats().seconds;
+            photon_report = {{"paths", photons->stats().paths},
+                             {"stored", photons->stats().photons},
+                             {"nearest", ro.photon_lookup},
+                             {"seconds", photons->stats().seconds}};
+        }
     }
     check_stop();
     double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -287,11 +308,13 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
         rep["noise"]["met"] = noise.met;
         rep["noise"]["max_spp"] = std::max(r.max_spp, ro.spp);
     }
+    if (!photon_report.is_null()) rep["photon_map"] = photon_report;
     rep["view"] = view_report(scene, probe);
     rep["reused"] = reused;
     if (run.repaired) rep["orientation"] = {{"repaired", repair_report(scene, run.repair)}};
     // The run rendered: the path tracer resolves rays_per_patch as the pipeline would.
-    const bool own_mesh = r.method == "path" || r.method == "light" || r.method == "bdpt";
+    const bool own_mesh =
+        r.method == "path" || r.method == "light" || r.method == "bdpt" || r.method == "photon";
     const int rays = own_mesh
                          ? (scene.settings.rays_per_patch > 0
                                 ? scene.settings.rays_per_patch

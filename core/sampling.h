@@ -133,6 +133,7 @@ enum class Stream : uint64_t {
     SunBeam,        // daylight: points of a patch and their shadow rays to the sun (patch, side)
     LightPath,      // views: one light-tracing path (path)
     BidirPath,      // views: the light subpath of one bidirectional sample (pixel, sample)
+    PhotonPath,     // views: one photon path of the photon map (path)
 };
 
 // A key derived from `key` for the index-th thing it decides for.

@@ -27,6 +27,7 @@
 #include "solvers/views/final_gather.h"
 #include "solvers/views/light_tracer.h"
 #include "solvers/views/path_tracer.h"
+#include "solvers/views/photon_mapper.h"
 
 namespace py = pybind11;
 

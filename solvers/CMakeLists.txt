@@ -27,8 +27,10 @@ add_library(radsim_hierarchical hierarchical/hierarchy.cpp hierarchical/link_est
 target_link_libraries(radsim_hierarchical PUBLIC radsim_radiosity PRIVATE radsim_warnings)
 
 add_library(radsim_views views/path_tracer.cpp views/final_gather.cpp views/view_probe.cpp
-            views/light_tracer.cpp views/bidirectional.cpp views/progressive.cpp)
-target_link_libraries(radsim_views PUBLIC radsim_lights PRIVATE radsim_warnings)
+            views/light_tracer.cpp views/bidirectional.cpp views/progressive.cpp
+            views/photon_map.cpp views/photon_mapper.cpp)
+# CGAL's kd-tree in views/photon_map.cpp only.
+target_link_libraries(radsim_views PUBLIC radsim_lights PRIVATE CGAL::CGAL radsim_warnings)
 
 # All of them, for the pipeline and the tests.
 add_library(radsim_solvers INTERFACE)

@@ -197,10 +197,10 @@ TEST(Cli, RenderWithFixedRangesRecordsThem) {
 
 TEST(Cli, RenderEveryMethodWritesLinearAndDisplayImages) {
     // Furnace: every pixel sees radiance B/pi = 2/pi W/(m²·sr) exactly.
-    for (const char* method : {"gather", "path", "light", "bdpt", "radiosity"}) {
+    for (const char* method : {"gather", "path", "light", "bdpt", "photon", "radiosity"}) {
         std::string out = ::testing::TempDir() + "render_" + method;
         Proc r = run("render " + test::source_path("data/furnace/scene.json") +
-                     " --camera main --spp 4 --quiet --method " + method +
+                     " --camera main --spp 4 --quiet --photons 20000 --method " + method +
                      " --false-colour --out " + out);
         ASSERT_EQ(r.status, 0) << method << ": " << r.err;
         EXPECT_TRUE(exists(out + "/main.png")) << method;
@@ -270,7 +270,7 @@ TEST(Cli, LightPathsRefuseTheSky) {
           "sky": {"type": "cie-overcast", "diffuse_horizontal_lux": 10000},
           "cameras": {"main": {"eye": [2, -3, 2], "target": [2, 2, 0], "width": 32, "height": 24}}})";
     }
-    for (const std::string method : {"light", "bdpt"}) {
+    for (const std::string method : {"light", "bdpt", "photon"}) {
         Proc r = run("render " + dir + "/scene.json --camera main --method " + method +
                      " --quiet --out " + dir + "/out");
         EXPECT_EQ(r.status, 2) << r.err;

@@ -245,8 +245,9 @@ class Solution:
         W/(m²·sr), row 0 the top. ``method``: "gather" (the final gather of
         this solution), "radiosity" (its patches, flat), "path" (path tracing),
         "light" (light tracing: paths from the emitters and luminaires,
-        joined to the camera) or "bdpt" (bidirectional path tracing); the
-        last two not for scenes with a sky."""
+        joined to the camera), "bdpt" (bidirectional path tracing) or
+        "photon" (a photon map and a final gather); the last three not for
+        scenes with a sky."""
         return self._native.render(camera, method, spp or 0, russian_roulette, light_selection)
 
     def write(self, out_dir, reuse_file=False):

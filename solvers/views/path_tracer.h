@@ -48,6 +48,10 @@ struct RenderOptions {
     const PointLights* luminaires = nullptr;
     // The scene's sky (core/sky.h): what rays that leave the scene see.
     const Sky* sky = nullptr;
+    // Photon mapping (photon_mapper.h): photon paths traced for the map,
+    // and the nearest photons of each radiance estimate.
+    size_t photons = 500000;
+    int photon_lookup = 50;
     // Called after each finished 16×16 tile from a worker thread (must be thread-safe).
     std::function<void(size_t tiles_done, size_t tiles_total)> progress;
 };
