@@ -191,6 +191,10 @@ int main(int argc, char** argv) {
         ->delimiter(',')
         ->expected(2);
     view->add_flag("--edges", vopt.edges, "draw patch edges");
+    view->add_flag("--isolux", vopt.isolux,
+                   "draw labelled contour lines of the array (isolux lines of lux)");
+    view->add_option("--scene", vopt.scene, "the scene file whose --camera to look through");
+    view->add_option("--camera", vopt.camera, "look through this camera of --scene");
     view->add_flag("--backfaces", vopt.backfaces,
                    "draw back faces in magenta (default: culled, a cut-away of rooms)");
 

@@ -534,6 +534,94 @@ TEST(ColourRange, ARangeAskedForMustBeFiniteAndOrdered) {
     EXPECT_EQ(colour_range_problem(std::nan(""), 10, false), "must be two finite numbers MIN,MAX");
 }
 
+// Isolux levels: round steps across a linear range, 1-2-5 on a log one.
+TEST(ColourRange, IsoluxLevelsAreRoundNumbersInsideTheRange) {
+    EXPECT_EQ(contour_levels(0, 100, false), (std::vector<double>{20, 40, 60, 80}));
+    EXPECT_EQ(contour_levels(0, 12.5, false, 5), (std::vector<double>{2.5, 5, 7.5, 10}));
+    EXPECT_EQ(contour_levels(320, 780, false),
+              (std::vector<double>{400, 500, 600, 700}));  // step 100 for 6.9 lines asked
+    EXPECT_EQ(contour_levels(1, 1000, true),
+              (std::vector<double>{2, 5, 10, 20, 50, 100, 200, 500}));
+    EXPECT_TRUE(contour_levels(5, 5, false).empty());
+    EXPECT_TRUE(contour_levels(0, 10, true).empty()) << "no log scale from zero";
+}
+
+// A sensor grid whose lux rises along x: with --isolux black, labelled lines
+// cross it (the turbo scale and the background have no black); without, none.
+// A scene's camera is looked through (--scene, --camera), and a camera that
+// is not in it is an input error.
+TEST_F(ViewerTest, IsoluxLinesAndASceneCamera) {
+    const char* display = std::getenv("DISPLAY");
+    if (!display || !*display)
+        RADSIM_SKIP_UNLESS_REQUIRED("RADSIM_REQUIRE_DISPLAY",
+                                    "no DISPLAY: run under xvfb-run -a to test rendering");
+    SensorSet grid;
+    grid.name = "g";
+    grid.nu = 20;
+    grid.nv = 12;
+    std::vector<Rgb> e;
+    for (int j = 0; j < grid.nv; ++j)
+        for (int i = 0; i < grid.nu; ++i) {
+            grid.points.push_back({{0.2 * i, 0.2 * j, 0.8}, {0, 0, 1}});
+            e.push_back(Rgb(1.0 + i));
+        }
+    write_sensors_vtk(path("sensors_g.vts"), grid, e);
+    auto black_pixels = [&](const ViewOptions& opt) {
+        vtkNew<vtkPNGReader> r;
+        r->SetFileName(opt.screenshot.c_str());
+        r->Update();
+        vtkImageData* img = r->GetOutput();
+        int n = 0;
+        for (int y = 0; y < opt.height; ++y)
+            for (int x = 0; x < opt.width * 85 / 100; ++x) {
+                auto* q = static_cast<uint8_t*>(img->GetScalarPointer(x, y, 0));
+                n += q[0] < 25 && q[1] < 25 && q[2] < 25;
+            }
+        return n;
+    };
+    ViewOptions opt;
+    opt.file = path("sensors_g.vts");
+    opt.width = 480;
+    opt.height = 360;
+    opt.screenshot = path("plain.png");
+    ASSERT_EQ(run_view(opt), 0);
+    const int plain = black_pixels(opt);
+    opt.isolux = true;
+    opt.screenshot = path("isolux.png");
+    ASSERT_EQ(run_view(opt), 0);
+    const int lines = black_pixels(opt);
+    std::printf("black pixels: %d without isolux lines, %d with\n", plain, lines);
+    EXPECT_EQ(plain, 0);
+    EXPECT_GT(lines, 200);
+
+    {
+        std::ofstream f(path("scene.json"));
+        f << R"({"radsim": 1, "name": "v", "materials": {"m": {"reflectance": 0.5}},
+          "surfaces": [{"polygon": [[0,0,0],[4,0,0],[4,4,0],[0,4,0]], "material": "m"}],
+          "cameras": {"top": {"eye": [1.9, 1.1, 6], "target": [1.9, 1.1, 0.8], "up": [0, 1, 0],
+                              "fov_deg": 60}}})";
+    }
+    opt.isolux = false;
+    opt.scene = path("scene.json");
+    opt.camera = "top";
+    opt.screenshot = path("top.png");
+    ASSERT_EQ(run_view(opt), 0);
+    {
+        // Straight down on the grid's centre: the centre pixel of the model's
+        // viewport shows a sensor, not the background.
+        vtkNew<vtkPNGReader> r;
+        r->SetFileName(opt.screenshot.c_str());
+        r->Update();
+        auto* q = static_cast<uint8_t*>(r->GetOutput()->GetScalarPointer(480 * 43 / 100, 180, 0));
+        auto* corner = static_cast<uint8_t*>(r->GetOutput()->GetScalarPointer(1, 358, 0));
+        EXPECT_FALSE(q[0] == corner[0] && q[1] == corner[1] && q[2] == corner[2]);
+    }
+    opt.camera = "side";
+    opt.screenshot = path("side.png");
+    EXPECT_EQ(run_view(opt), 2);
+    EXPECT_FALSE(std::filesystem::exists(opt.screenshot));
+}
+
 TEST_F(ViewerTest, ABadRangeIsAnInputError) {
     ViewOptions opt;
     opt.file = write_test_vtp();

@@ -72,4 +72,27 @@ std::string colour_range_problem(double lo, double hi, bool log_scale) {
     return "";
 }
 
+std::vector<double> contour_levels(double lo, double hi, bool log_scale, int count) {
+    std::vector<double> levels;
+    if (!(std::isfinite(lo) && std::isfinite(hi) && lo < hi) || count < 1) return levels;
+    if (log_scale) {
+        if (!(lo > 0)) return levels;
+        for (double decade = std::pow(10.0, std::floor(std::log10(lo))); decade <= hi; decade *= 10)
+            for (const double m : {1.0, 2.0, 5.0}) {
+                const double v = m * decade;
+                if (v > lo && v < hi) levels.push_back(v);
+            }
+        return levels;
+    }
+    const double raw = (hi - lo) / count, p = std::pow(10.0, std::floor(std::log10(raw)));
+    double step = 10 * p;
+    for (const double m : {1.0, 2.0, 2.5, 5.0})
+        if (m * p >= raw) {
+            step = m * p;
+            break;
+        }
+    for (double k = std::floor(lo / step) + 1; k * step < hi; ++k) levels.push_back(k * step);
+    return levels;
+}
+
 }  // namespace radsim

@@ -24,6 +24,12 @@ constexpr double kRangeLowShare = 0.01, kRangeHighShare = 0.005;
 ColourRange automatic_colour_range(const std::vector<double>& values,
                                    const std::vector<double>& weights, bool log_scale);
 
+// The values of isolux lines (`radsim view --isolux`) across [lo, hi]: on a
+// linear scale the multiples of a round step (1, 2, 2.5 or 5 times a power
+// of ten) that give about `count` lines; on a log scale 1, 2 and 5 times the
+// powers of ten. Ascending, inside (lo, hi); none for an empty range.
+std::vector<double> contour_levels(double lo, double hi, bool log_scale, int count = 6);
+
 // "" when [lo, hi] can be the range asked for (finite, lo < hi, lo > 0 on a
 // log scale), else what is wrong with it, for a one-line error.
 std::string colour_range_problem(double lo, double hi, bool log_scale);

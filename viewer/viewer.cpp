@@ -12,11 +12,14 @@
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
+#include <vtkCellDataToPointData.h>
 #include <vtkCommand.h>
+#include <vtkContourFilter.h>
 #include <vtkDataArray.h>
 #include <vtkIdList.h>
 #include <vtkImageData.h>
 #include <vtkInteractorStyleTrackballCamera.h>
+#include <vtkLabeledContourMapper.h>
 #include <vtkLogger.h>
 #include <vtkLookupTable.h>
 #include <vtkNew.h>
@@ -32,6 +35,7 @@
 #include <vtkSmartPointer.h>
 #include <vtkStaticCellLocator.h>
 #include <vtkStringOutputWindow.h>
+#include <vtkStripper.h>
 #include <vtkStructuredGrid.h>
 #include <vtkTextProperty.h>
 #include <vtkUnsignedCharArray.h>
@@ -53,7 +57,9 @@
 #include <string>
 #include <vector>
 
+#include "core/error.h"
 #include "core/photometry.h"
+#include "core/scene_reader.h"
 #include "core/vec.h"
 #include "viewer/colour_range.h"
 #include "viewer/display.h"
@@ -185,7 +191,10 @@ vtkSmartPointer<vtkPolyData> read_vtp(const std::string& path, std::string& why)
 // What `radsim view` shows of a file: a patches.vtp as it is; the sensor
 // files `solve` writes (sensors_<set>.vts grids, .vtp point sets) as a
 // rectangle per sensor point (sensor_cells.h).
-vtkSmartPointer<vtkPolyData> read_view_file(const std::string& path, std::string& why) {
+// *grid_out (when given) gains a grid file's grid, for its isolux lines.
+vtkSmartPointer<vtkPolyData> read_view_file(
+    const std::string& path, std::string& why,
+    vtkSmartPointer<vtkStructuredGrid>* grid_out = nullptr) {
     const bool grid = path.size() > 4 && path.compare(path.size() - 4, 4, ".vts") == 0;
     if (grid) {
         std::error_code ec;
@@ -196,6 +205,7 @@ vtkSmartPointer<vtkPolyData> read_view_file(const std::string& path, std::string
         vtkSmartPointer<vtkStructuredGrid> g =
             read_xml<vtkXMLStructuredGridReader, vtkStructuredGrid>(path, "StructuredGrid (.vts)",
                                                                     why);
+        if (grid_out) *grid_out = g;
         return g ? grid_sensor_cells(g, why) : nullptr;
     }
     vtkSmartPointer<vtkPolyData> poly = read_vtp(path, why);
@@ -467,8 +477,10 @@ void set_background(vtkRenderer* ren) {
 // Fills `ren` with the coloured mesh and `bar_ren` with its colour bar;
 // returns the actor of the back faces (visible under opt.backfaces).
 vtkSmartPointer<vtkActor> build_scene(vtkRenderer* ren, vtkRenderer* bar_ren, vtkPolyData* poly,
-                                      vtkDataArray* array, const ViewOptions& opt) {
+                                      vtkDataArray* array, const ViewOptions& opt,
+                                      double range[2]) {
     auto lut = make_lookup_table(array, poly->GetCellData()->GetArray("area"), opt);
+    lut->GetTableRange(range);
     vtkNew<vtkPolyDataMapper> mapper;
     mapper->SetInputData(poly);
     mapper->SetScalarModeToUseCellFieldData();
@@ -477,6 +489,9 @@ vtkSmartPointer<vtkActor> build_scene(vtkRenderer* ren, vtkRenderer* bar_ren, vt
     mapper->SetLookupTable(lut);
     mapper->UseLookupTableScalarRangeOn();
     mapper->ScalarVisibilityOn();
+    // Behind the isolux lines that lie on it.
+    mapper->SetResolveCoincidentTopologyToPolygonOffset();
+    mapper->SetRelativeCoincidentTopologyPolygonOffsetParameters(1, 1);
 
     vtkNew<vtkActor> actor;
     actor->SetMapper(mapper);
@@ -544,6 +559,80 @@ vtkSmartPointer<vtkActor> build_scene(vtkRenderer* ren, vtkRenderer* bar_ren, vt
     return backs;
 }
 
+// Isolux lines (issue 20): contours of the array at contour_levels across
+// the colour range, black and labelled with their values. A sensor grid's
+// come from its points' values (the grid the solve wrote); a patch mesh's
+// from its cells' values averaged to the vertices.
+void add_isolux(vtkRenderer* ren, vtkPolyData* poly, vtkStructuredGrid* grid,
+                const ViewOptions& opt, const double range[2]) {
+    const std::vector<double> levels =
+        contour_levels(range[0], range[1], opt.log_scale && range[0] > 0);
+    if (levels.empty()) return;
+    vtkSmartPointer<vtkDataSet> source;
+    if (grid && grid->GetPointData()->GetArray(opt.array.c_str())) {
+        source = grid;
+    } else {
+        vtkNew<vtkCellDataToPointData> to_points;
+        to_points->SetInputData(poly);
+        to_points->Update();
+        source = to_points->GetOutput();
+    }
+    vtkNew<vtkContourFilter> contours;
+    contours->SetInputData(source);
+    contours->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS,
+                                     opt.array.c_str());
+    contours->ComputeScalarsOn();
+    for (size_t k = 0; k < levels.size(); ++k) contours->SetValue(int(k), levels[k]);
+    vtkNew<vtkStripper> lines;  // polylines, which the labelled mapper wants
+    lines->SetInputConnection(contours->GetOutputPort());
+    lines->Update();
+    if (lines->GetOutput()->GetNumberOfLines() == 0) return;
+    vtkNew<vtkTextProperty> text;
+    text->SetColor(0, 0, 0);
+    text->SetFontSize(14);
+    text->BoldOn();
+    vtkNew<vtkLabeledContourMapper> mapper;
+    mapper->SetInputConnection(lines->GetOutputPort());
+    mapper->SetTextProperty(text);
+    mapper->SetLabelVisibility(true);
+    mapper->GetPolyDataMapper()->ScalarVisibilityOff();
+    vtkNew<vtkActor> actor;
+    actor->SetMapper(mapper);
+    actor->GetProperty()->SetColor(0, 0, 0);
+    actor->GetProperty()->SetLineWidth(2);
+    actor->GetProperty()->LightingOff();
+    ren->AddActor(actor);
+}
+
+// The scene's camera `name` for the view (--scene, --camera): its eye,
+// target, up and vertical field of view. False, with the message in `why`,
+// when the scene or the camera is not there.
+bool scene_camera(const ViewOptions& opt, vtkRenderer* ren, std::string& why) {
+    try {
+        const Scene scene = read_scene_file(opt.scene);
+        std::string names;
+        for (const Camera& c : scene.cameras) {
+            if (c.name == opt.camera) {
+                vtkCamera* cam = ren->GetActiveCamera();
+                cam->SetPosition(c.eye.x, c.eye.y, c.eye.z);
+                cam->SetFocalPoint(c.target.x, c.target.y, c.target.z);
+                cam->SetViewUp(c.up.x, c.up.y, c.up.z);
+                cam->SetViewAngle(c.fov_deg);
+                cam->OrthogonalizeViewUp();
+                ren->ResetCameraClippingRange();
+                return true;
+            }
+            names += (names.empty() ? "" : ", ") + c.name;
+        }
+        why = opt.scene + ": cameras." + opt.camera +
+              ": no such camera (the scene has: " + (names.empty() ? std::string("none") : names) +
+              ")";
+    } catch (const InputError& e) {
+        why = e.what();
+    }
+    return false;
+}
+
 // A 3/4 view from above (z up, as in the scene file's cameras): looking from
 // the front-left, 30° above the horizon, framing the whole model.
 void frame_model(vtkRenderer* ren, vtkPolyData* poly) {
@@ -590,7 +679,8 @@ int screenshot(vtkRenderWindow* win, const ViewOptions& opt) {
 
 int run_view_unchecked(const ViewOptions& opt) {
     std::string why;
-    vtkSmartPointer<vtkPolyData> poly = read_view_file(opt.file, why);
+    vtkSmartPointer<vtkStructuredGrid> grid;
+    vtkSmartPointer<vtkPolyData> poly = read_view_file(opt.file, why, &grid);
     if (!poly) {
         std::fprintf(stderr, "%s: cannot read the file: %s\n", opt.file.c_str(), why.c_str());
         return 2;
@@ -611,6 +701,10 @@ int run_view_unchecked(const ViewOptions& opt) {
         std::fprintf(stderr, "radsim view: --range takes two numbers MIN,MAX\n");
         return 2;
     }
+    if (opt.camera.empty() != opt.scene.empty()) {
+        std::fprintf(stderr, "radsim view: --camera NAME takes the scene it is in: --scene FILE\n");
+        return 2;
+    }
     if (opt.width <= 0 || opt.height <= 0) {
         std::fprintf(stderr, "radsim view: window size %d x %d is not positive\n", opt.width,
                      opt.height);
@@ -626,11 +720,18 @@ int run_view_unchecked(const ViewOptions& opt) {
     }
 
     vtkNew<vtkRenderer> ren, bar_ren;
-    const vtkSmartPointer<vtkActor> backs = build_scene(ren, bar_ren, poly, array, opt);
+    double range[2];
+    const vtkSmartPointer<vtkActor> backs = build_scene(ren, bar_ren, poly, array, opt, range);
+    if (opt.isolux) add_isolux(ren, poly, grid, opt, range);
     frame_model(ren, poly);
+    if (!opt.camera.empty() && !scene_camera(opt, ren, why)) {
+        std::fprintf(stderr, "%s\n", why.c_str());
+        return 2;
+    }
     vtkNew<vtkRenderWindow> win;
     win->SetDisplayId(x.display());
     win->SetSize(opt.width, opt.height);
+    win->StencilCapableOn();  // the isolux labels mask their lines with it
     win->AddRenderer(ren);
     win->AddRenderer(bar_ren);
     if (!opt.screenshot.empty()) return screenshot(win, opt);

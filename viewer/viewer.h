@@ -20,6 +20,11 @@ struct ViewOptions {
     // Draw back faces in kBackFaceColour instead of culling them (the default
     // cut-away): a surface wound the wrong way then shows in it.
     bool backfaces = false;
+    // Isolux lines: contours of the array (of a sensor grid's points, or the
+    // patches' values at their vertices), labelled.
+    bool isolux = false;
+    // A camera of a scene file to look through (screenshots that match renders).
+    std::string scene, camera;
 };
 
 // Back faces under ViewOptions::backfaces: magenta, a colour the turbo colour
