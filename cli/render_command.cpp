@@ -328,6 +328,7 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
     // The images are one set, whole or absent, like a solve's outputs.
     OutputSet files(out);
     files.write(cam->name + ".pfm", pfm_data(img));
+    files.write(cam->name + ".exr", exr_data(img));
     files.write(cam->name + ".png",
                 png_data(img.width, img.height, tone_map(img, r.exposure, r.exposure_key)));
     if (r.exposure_key > 0) rep["exposure_key_cd_m2"] = r.exposure_key;
@@ -357,7 +358,7 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
         std::printf(
             "radsim render: %s camera %s, %s, %dx%d at %d spp: %.2f s render (%.3g samples/s), "
             "mean %.4g cd/m², noise %s\n"
-            "  wrote %s/%s.{pfm,png}\n",
+            "  wrote %s/%s.{exr,pfm,png}\n",
             scene.name.c_str(), cam->name.c_str(), r.method.c_str(), img.width, img.height, ro.spp,
             stats.seconds, stats.seconds > 0 ? stats.samples / stats.seconds : 0.0,
             kLuminousEfficacy * mean, noise_text.c_str(), out.c_str(), cam->name.c_str());

@@ -22,6 +22,12 @@ std::string pfm_data(const Image& img);
 void write_pfm(const std::string& path, const Image& img);
 Image read_pfm(const std::string& path);
 
+// OpenEXR (core/exr_image.cpp, the only file with OpenEXR's headers): 32-bit
+// float R, G, B channels, ZIP-compressed, row 0 at the top, as the bytes of
+// the file. read_exr throws InputError naming the file when it cannot read it.
+std::string exr_data(const Image& img);
+Image read_exr(const std::string& path);
+
 // Display mapping: exposure so that the log-average luminance maps to middle
 // grey (Reinhard et al. 2002, "Photographic Tone Reproduction", Eq. 1-3), the
 // global operator L/(1+L) with white point, then the sRGB transfer curve.

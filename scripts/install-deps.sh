@@ -6,7 +6,7 @@ set -euo pipefail
 pkgs=(build-essential cmake ninja-build ccache pkg-config
       libcgal-dev libgmp-dev libmpfr-dev libembree-dev libopenmesh-dev libeigen3-dev
       libvtk9-dev libgtest-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
-      libtinyobjloader-dev libtbb-dev libnova-dev xvfb xauth clang-format
+      libtinyobjloader-dev libtbb-dev libnova-dev libopenexr-dev xvfb xauth clang-format
       pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest python3-matplotlib
       python3-distributed python3-dask
       python3-pip python3-shapely python3-lark python3-isodate python3-dateutil python3-pyparsing

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "core/image.h"
 #include "test_util.h"
 
 using namespace radsim;
@@ -223,6 +224,13 @@ TEST(Cli, RenderEveryMethodWritesLinearAndDisplayImages) {
         for (float v : px) mean += v;
         mean /= px.size();
         EXPECT_NEAR(mean, 2 / M_PI, 0.02 * 2 / M_PI) << method;
+        // The EXR holds the same image.
+        const Image exr = read_exr(out + "/main.exr");
+        ASSERT_EQ(exr.width, w) << method;
+        ASSERT_EQ(exr.height, h) << method;
+        double exr_mean = 0;
+        for (const Rgb& p : exr.pixels) exr_mean += (p.r + p.g + p.b) / (3.0 * exr.pixels.size());
+        EXPECT_NEAR(exr_mean, mean, 1e-6 * mean) << method;
     }
 }
 

@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 
+#include "core/error.h"
 #include "core/image.h"
 #include "core/photometry.h"
 #include "core/scene_reader.h"
@@ -157,6 +159,39 @@ TEST(SensorAccuracy, CornellBoxWithinTwoPercentOfPathTracing) {
 
 namespace radsim {
 namespace {
+
+// OpenEXR: the linear values come back as the floats they were written as,
+// row 0 at the top; a file that is not one is an input error naming it.
+TEST(ExrImage, RoundTripsTheLinearValues) {
+    Image img(7, 5);
+    for (int y = 0; y < 5; ++y)
+        for (int x = 0; x < 7; ++x) img.at(x, y) = Rgb(1e-6 * (x + 1), 3.5 * y, 1e5 + x * y);
+    const std::string path = ::testing::TempDir() + "roundtrip.exr";
+    {
+        std::ofstream f(path, std::ios::binary);
+        const std::string bytes = exr_data(img);
+        f.write(bytes.data(), std::streamsize(bytes.size()));
+    }
+    const Image back = read_exr(path);
+    ASSERT_EQ(back.width, 7);
+    ASSERT_EQ(back.height, 5);
+    for (int y = 0; y < 5; ++y)
+        for (int x = 0; x < 7; ++x) {
+            EXPECT_EQ(back.at(x, y).r, double(float(img.at(x, y).r)));
+            EXPECT_EQ(back.at(x, y).g, double(float(img.at(x, y).g)));
+            EXPECT_EQ(back.at(x, y).b, double(float(img.at(x, y).b)));
+        }
+    {
+        std::ofstream f(::testing::TempDir() + "not.exr");
+        f << "PF\n1 1\n-1\n";
+    }
+    try {
+        read_exr(::testing::TempDir() + "not.exr");
+        FAIL() << "no error";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("not.exr"), std::string::npos) << e.what();
+    }
+}
 
 // A fixed display mapping (--exposure-key) shows a brighter variant brighter;
 // the automatic one normalises each image to its own log-average, so two
