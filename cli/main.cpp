@@ -195,6 +195,8 @@ int main(int argc, char** argv) {
                    "draw labelled contour lines of the array (isolux lines of lux)");
     view->add_option("--scene", vopt.scene, "the scene file whose --camera to look through");
     view->add_option("--camera", vopt.camera, "look through this camera of --scene");
+    view->add_option("--up", vopt.up, "the model's up axis for the default view: z or y")
+        ->check(CLI::IsMember({"z", "y"}));
     view->add_flag("--backfaces", vopt.backfaces,
                    "draw back faces in magenta (default: culled, a cut-away of rooms)");
 

@@ -11,6 +11,7 @@
 #include <tbb/global_control.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <mutex>
@@ -24,10 +25,12 @@
 #include "pipeline/exit_status.h"
 #include "pipeline/pipeline.h"
 #include "pipeline/reuse.h"
+#include "solvers/views/bidirectional.h"
 #include "solvers/views/final_gather.h"
 #include "solvers/views/light_tracer.h"
 #include "solvers/views/path_tracer.h"
 #include "solvers/views/photon_mapper.h"
+#include "solvers/views/progressive.h"
 
 namespace py = pybind11;
 
@@ -204,23 +207,33 @@ py::dict patches(const PySolution& sol) {
 // A camera of the scene rendered as `radsim render` renders it (the same
 // defaults and seed): an (height, width, 3) float64 array of radiance,
 // W/(m²·sr), row 0 the top. "gather" and "radiosity" from this solution,
-// "path" and "light" by path or light tracing its geometry.
+// "path", "light", "bdpt" and "photon" by path, light or bidirectional path
+// tracing or photon mapping of its geometry. noise > 0: passes until the
+// noise estimate is at most it (progressive.h), within max_spp.
 py::array_t<double> render(const PySolution& sol, const std::string& camera,
                            const std::string& method, int spp, bool russian_roulette,
-                           const std::string& light_selection) {
+                           const std::string& light_selection, double noise, int max_spp,
+                           double photons) {
     const Scene& scene = sol.scene;
     const Camera* cam = &find_camera(scene, camera);
-    if (method != "gather" && method != "radiosity" && method != "path" && method != "light")
+    if (method != "gather" && method != "radiosity" && method != "path" && method != "light" &&
+        method != "bdpt" && method != "photon")
         throw InputError("radsim: render: method '" + method +
-                         "' is not a method (gather, radiosity, path, light)");
-    if (method == "light" && scene.sky)
-        throw InputError(scene.source +
-                         ": sky: light tracing starts its paths at the emitters and luminaires, "
-                         "not at the sky; render daylight with method path or gather");
+                         "' is not a method (gather, radiosity, path, light, bdpt, photon)");
+    if ((method == "light" || method == "bdpt" || method == "photon") && scene.sky)
+        throw InputError(scene.source + ": sky: method " + method +
+                         " starts its light paths at the emitters and luminaires, not at the "
+                         "sky; render daylight with method path or gather");
     if (light_selection != "power" && light_selection != "uniform")
         throw InputError("radsim: render: light_selection '" + light_selection +
                          "' is not one (power, uniform)");
     if (spp < 0 || spp > (1 << 20)) throw InputError("radsim: render: spp must be in [1, 1048576]");
+    if (!(noise == 0 || (noise > 0 && noise < 1)))
+        throw InputError("radsim: render: noise must be a relative error between 0 and 1");
+    if (max_spp < 1 || max_spp > (1 << 20))
+        throw InputError("radsim: render: max_spp must be in [1, 1048576]");
+    if (!(photons >= 0 && photons <= 1e9))
+        throw InputError("radsim: render: photons must be in [1, 1e9]");
     const RunResult& r = *sol.result;
     RenderOptions ro;
     ro.seed = scene.settings.seed;
@@ -229,13 +242,23 @@ py::array_t<double> render(const PySolution& sol, const std::string& camera,
     ro.spp = spp > 0 ? spp : default_spp(method);
     ro.luminaires = r.point_lights.get();
     ro.sky = r.sky.get();
+    if (photons > 0) ro.photons = size_t(photons);
     Image img;
     {
         py::gil_scoped_release unlocked;
-        img = method == "path" ? render_path(*r.geometry, *cam, ro)
-              : method == "light"
-                  ? render_light(*r.geometry, *cam, ro)
-                  : render_gather(*r.geometry, *cam, r.solution.radiosity, ro, method == "gather");
+        std::unique_ptr<PhotonMapper> map;
+        if (method == "photon") map = std::make_unique<PhotonMapper>(*r.geometry, ro);
+        const RenderPass pass = [&](const RenderOptions& po, RenderStats* st, Image* var) {
+            if (method == "path") return render_path(*r.geometry, *cam, po, st, var);
+            if (method == "light") return render_light(*r.geometry, *cam, po, st, var);
+            if (method == "bdpt") return render_bidirectional(*r.geometry, *cam, po, st, var);
+            if (method == "photon") return map->render(*cam, po, st, var);
+            return render_gather(*r.geometry, *cam, r.solution.radiosity, po, method == "gather",
+                                 st, var);
+        };
+        img = render_progressive(pass, ro, noise > 0 ? noise : HUGE_VAL,
+                                 noise > 0 ? std::max(max_spp, ro.spp) : ro.spp, nullptr, nullptr,
+                                 nullptr);
     }
     py::array_t<double> a({py::ssize_t(img.height), py::ssize_t(img.width), py::ssize_t(3)});
     auto m = a.mutable_unchecked<3>();
@@ -273,7 +296,8 @@ PYBIND11_MODULE(_radsim, m) {
                                [](const PySolution& s) { return s.outputs.sensors_csv; })
         .def("sensors", &sensors)
         .def("render", &render, py::arg("camera"), py::arg("method") = "gather", py::arg("spp") = 0,
-             py::arg("russian_roulette") = true, py::arg("light_selection") = "power")
+             py::arg("russian_roulette") = true, py::arg("light_selection") = "power",
+             py::arg("noise") = 0.0, py::arg("max_spp") = 4096, py::arg("photons") = 0.0)
         .def("patches", &patches)
         .def(
             "write",

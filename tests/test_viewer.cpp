@@ -724,6 +724,45 @@ TEST_F(ViewerTest, BackFacesInTheirOwnColour) {
     EXPECT_NE(two_sided, culled);
 }
 
+// A y-up model (a floor in the xz plane facing +y): the default z-up view
+// looks at it from below (+y is "back" there: culled, the background);
+// --up y looks down on it and shows its colour. --up x is refused.
+TEST_F(ViewerTest, AYUpModelIsSeenFromAboveWithUpY) {
+    const char* display = std::getenv("DISPLAY");
+    if (!display || !*display)
+        RADSIM_SKIP_UNLESS_REQUIRED("RADSIM_REQUIRE_DISPLAY",
+                                    "no DISPLAY: run under xvfb-run -a to test rendering");
+    PatchMesh m = square_facing_down(false);
+    // (x, y, z) -> (x, -z, y): the normal -z becomes +y.
+    for (Vec3& v : m.positions) v = Vec3(v.x, -v.z, v.y);
+    for (Vec3& n : m.normal) n = Vec3(n.x, -n.z, n.y);
+    for (Vec3& c : m.centroid) c = Vec3(c.x, -c.z, c.y);
+    ASSERT_NEAR(m.normal[0].y, 1.0, 1e-12);
+    ViewOptions opt;
+    opt.file = path("floor.vtp");
+    write_patches_vtp(opt.file, m, std::vector<Rgb>(m.size(), Rgb(3.0)),
+                      std::vector<Rgb>(m.size(), Rgb(6.0)));
+    opt.width = 320;
+    opt.height = 240;
+    auto centre_brightness = [&](const std::string& up) {
+        opt.up = up;
+        opt.screenshot = path("floor_" + up + ".png");
+        EXPECT_EQ(run_view(opt), 0) << up;
+        vtkNew<vtkPNGReader> r;
+        r->SetFileName(opt.screenshot.c_str());
+        r->Update();
+        auto* p =
+            static_cast<uint8_t*>(r->GetOutput()->GetScalarPointer(320 * 43 / 100 - 20, 120, 0));
+        return std::max({int(p[0]), int(p[1]), int(p[2])});
+    };
+    EXPECT_LT(centre_brightness("z"), 100) << "seen from below: culled";
+    EXPECT_GT(centre_brightness("y"), 100) << "seen from above: the floor's colour";
+    opt.up = "x";
+    opt.screenshot = path("floor_x.png");
+    EXPECT_EQ(run_view(opt), 2);
+    EXPECT_FALSE(std::filesystem::exists(opt.screenshot));
+}
+
 // The benchmarks' log-log chart: a PNG of the asked size with the series'
 // colours in it, or (without a display) a reason and no file.
 TEST_F(ViewerTest, LogLogChartPng) {

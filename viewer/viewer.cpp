@@ -633,18 +633,27 @@ bool scene_camera(const ViewOptions& opt, vtkRenderer* ren, std::string& why) {
     return false;
 }
 
-// A 3/4 view from above (z up, as in the scene file's cameras): looking from
-// the front-left, 30° above the horizon, framing the whole model.
-void frame_model(vtkRenderer* ren, vtkPolyData* poly) {
+// A 3/4 view from above (z up, as in the scene file's cameras; y up under
+// --up y, as many OBJ exports are): looking from the front-left, 30° above
+// the horizon, framing the whole model.
+void frame_model(vtkRenderer* ren, vtkPolyData* poly, bool y_up) {
     double b[6];
     poly->GetBounds(b);
     const double c[3] = {(b[0] + b[1]) / 2, (b[2] + b[3]) / 2, (b[4] + b[5]) / 2};
     const double az = -35.0 * kPi / 180, el = 30.0 * kPi / 180;
+    // The horizontal offsets (right, back) and the height, along the axes.
+    const double h1 = std::sin(az) * std::cos(el), h2 = -std::cos(az) * std::cos(el),
+                 up = std::sin(el);
     vtkCamera* cam = ren->GetActiveCamera();
     cam->SetFocalPoint(c);
-    cam->SetPosition(c[0] + std::sin(az) * std::cos(el), c[1] - std::cos(az) * std::cos(el),
-                     c[2] + std::sin(el));
-    cam->SetViewUp(0, 0, 1);
+    if (y_up) {
+        // x right, y up, z towards the viewer (right-handed): the front is +z.
+        cam->SetPosition(c[0] + h1, c[1] + up, c[2] - h2);
+        cam->SetViewUp(0, 1, 0);
+    } else {
+        cam->SetPosition(c[0] + h1, c[1] + h2, c[2] + up);
+        cam->SetViewUp(0, 0, 1);
+    }
     ren->ResetCamera();  // keeps the direction, fits the bounding sphere
     ren->ResetCameraClippingRange();
 }
@@ -701,6 +710,10 @@ int run_view_unchecked(const ViewOptions& opt) {
         std::fprintf(stderr, "radsim view: --range takes two numbers MIN,MAX\n");
         return 2;
     }
+    if (opt.up != "z" && opt.up != "y") {
+        std::fprintf(stderr, "radsim view: --up %s: give z or y\n", opt.up.c_str());
+        return 2;
+    }
     if (opt.camera.empty() != opt.scene.empty()) {
         std::fprintf(stderr, "radsim view: --camera NAME takes the scene it is in: --scene FILE\n");
         return 2;
@@ -723,7 +736,7 @@ int run_view_unchecked(const ViewOptions& opt) {
     double range[2];
     const vtkSmartPointer<vtkActor> backs = build_scene(ren, bar_ren, poly, array, opt, range);
     if (opt.isolux) add_isolux(ren, poly, grid, opt, range);
-    frame_model(ren, poly);
+    frame_model(ren, poly, opt.up == "y");
     if (!opt.camera.empty() && !scene_camera(opt, ren, why)) {
         std::fprintf(stderr, "%s\n", why.c_str());
         return 2;

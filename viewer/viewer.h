@@ -25,6 +25,8 @@ struct ViewOptions {
     bool isolux = false;
     // A camera of a scene file to look through (screenshots that match renders).
     std::string scene, camera;
+    // The model's up axis for the default view: "z" (radsim's scenes) or "y".
+    std::string up = "z";
 };
 
 // Back faces under ViewOptions::backfaces: magenta, a colour the turbo colour

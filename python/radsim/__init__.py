@@ -239,7 +239,7 @@ class Solution:
         return self._native.sensors_csv
 
     def render(self, camera, method="gather", spp=None, russian_roulette=True,
-               light_selection="power"):
+               light_selection="power", noise=None, max_spp=4096, photons=None):
         """A camera of the scene as `radsim render` renders it, with its defaults
         and the scene's seed: an (height, width, 3) NumPy array of radiance,
         W/(m²·sr), row 0 the top. ``method``: "gather" (the final gather of
@@ -247,8 +247,11 @@ class Solution:
         "light" (light tracing: paths from the emitters and luminaires,
         joined to the camera), "bdpt" (bidirectional path tracing) or
         "photon" (a photon map and a final gather); the last three not for
-        scenes with a sky."""
-        return self._native.render(camera, method, spp or 0, russian_roulette, light_selection)
+        scenes with a sky. ``noise`` (0.02: 2%): render passes until the
+        noise estimate is at most it, within ``max_spp`` samples per pixel,
+        as ``--noise`` does; ``photons``: photon paths for "photon"."""
+        return self._native.render(camera, method, spp or 0, russian_roulette, light_selection,
+                                   noise or 0.0, max_spp, photons or 0.0)
 
     def write(self, out_dir, reuse_file=False):
         """Writes what `radsim solve --out OUT_DIR` writes, as a whole set;

@@ -103,17 +103,25 @@ def read_pfm(path):
 def test_a_render_from_python_is_the_command_lines(tmp_path):
     import numpy as np
     sol = radsim.Scene.load(OFFICE).solve(seed=3)
-    for method in ("gather", "path"):
-        img = sol.render("main", method=method, spp=2)
+    for method in ("gather", "path", "light", "bdpt", "photon"):
+        img = sol.render("main", method=method, spp=2, photons=20000)
         cli("render", OFFICE, "--camera", "main", "--spp", 2, "--seed", 3, "--method", method,
-            "--out", tmp_path / method)
+            "--photons", 20000, "--out", tmp_path / method)
         want = read_pfm(tmp_path / method / "main.pfm")
         assert img.shape == want.shape
         np.testing.assert_array_equal(img.astype(np.float32), want)
         assert img.mean() > 0
+    # To a noise target, as --noise renders.
+    img = sol.render("main", method="gather", spp=4, noise=0.3)
+    cli("render", OFFICE, "--camera", "main", "--spp", 4, "--seed", 3, "--noise", 0.3,
+        "--out", tmp_path / "noise")
+    np.testing.assert_array_equal(img.astype(np.float32),
+                                  read_pfm(tmp_path / "noise" / "main.pfm"))
     import pytest
     with pytest.raises(radsim.InputError, match="no such camera"):
         sol.render("nope")
+    with pytest.raises(radsim.InputError, match="noise"):
+        sol.render("main", noise=2)
 
 
 def test_a_stored_solution_lit_by_a_luminaire_and_the_sky_renders_as_a_fresh_one(tmp_path):

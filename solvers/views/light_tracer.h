@@ -10,8 +10,8 @@
 //   W_j(w) = 1 / (ds_x ds_y cos^4 theta)
 // (ds the pixel's size on the plane at unit distance, theta the angle off
 // the view axis), so a vertex x seen through pixel j adds
-//   alpha (rho / pi) T cos_x cos theta / d^2 W_j = alpha (rho/pi) T cos_x / (d^2 ds_x ds_y cos^3
-//   theta)
+//   alpha (rho / pi) T (cos_x cos theta / d^2) W_j
+//     = alpha (rho / pi) T cos_x / (d^2 ds_x ds_y cos^3 theta)
 // (T the transmittance of clear glass on the way), and an emitter's own
 // point adds L_e / p_A(x) in place of alpha rho / pi. The image is the sum
 // over N = width x height x spp paths divided by N: the same measurement as
