@@ -27,6 +27,7 @@
 #include "solvers/views/light_tracer.h"
 #include "solvers/views/path_tracer.h"
 #include "test_util.h"
+#include "view_scenes.h"
 
 using namespace radsim;
 
@@ -46,21 +47,7 @@ Camera make_camera(Vec3 eye, Vec3 target, double fov, int w, int h) {
     return c;
 }
 
-// A scene meshed, with its geometry and luminaires.
-struct Meshed {
-    Scene scene;
-    PatchMesh mesh;
-    std::unique_ptr<SceneGeometry> geo;
-    std::unique_ptr<PointLights> lights;
-    Meshed(Scene s, double patch_area) : scene(std::move(s)) {
-        MeshingOptions mo;
-        mo.max_patch_area = patch_area;
-        mesh = mesh_scene(scene, mo);
-        geo = std::make_unique<SceneGeometry>(mesh);
-        if (!scene.luminaires.empty())
-            lights = std::make_unique<PointLights>(scene.luminaires, *geo);
-    }
-};
+using Meshed = test::MeshedScene;
 
 using Renderer = Image (*)(const SceneGeometry&, const Camera&, const RenderOptions&, RenderStats*,
                            Image*);
@@ -172,12 +159,8 @@ INSTANTIATE_TEST_SUITE_P(Estimators, FromTheLight,
 // L_e / (1 - rho). Box and tent filters, power and uniform emitter choice.
 TEST_P(FromTheLight, InTheWhiteFurnaceEveryPixelIsLeOverOneMinusRho) {
     constexpr double rho = 0.8, le = 1.0, exact = le / (1 - rho);
-    Scene scene;
-    scene.name = "furnace";
-    const int mat = test::grey(scene, "glow", rho, kPi * le);
-    scene.add_box({0, 0, 0}, {1, 1, 1}, mat, true, "furnace");
-    const Meshed s(scene, 0.1);
-    const Camera cam = make_camera({0.2, 0.15, 0.3}, {0.9, 0.8, 0.6}, 90, 32, 24);
+    const Meshed s(test::furnace_scene(rho, le), 0.1);
+    const Camera cam = test::furnace_camera(32, 24);
     for (const PixelFilter filter : {PixelFilter::Box, PixelFilter::Tent})
         for (const bool power : {true, false}) {
             RenderOptions opt;

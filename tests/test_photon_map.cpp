@@ -17,22 +17,13 @@
 #include "solvers/views/photon_map.h"
 #include "solvers/views/photon_mapper.h"
 #include "test_util.h"
+#include "view_scenes.h"
 
 using namespace radsim;
 
 namespace {
 
-struct Meshed {
-    Scene scene;
-    PatchMesh mesh;
-    std::unique_ptr<SceneGeometry> geo;
-    Meshed(Scene s, double patch_area) : scene(std::move(s)) {
-        MeshingOptions mo;
-        mo.max_patch_area = patch_area;
-        mesh = mesh_scene(scene, mo);
-        geo = std::make_unique<SceneGeometry>(mesh);
-    }
-};
+using Meshed = test::MeshedScene;
 
 double mean_g(const Image& img) {
     double m = 0;
@@ -81,19 +72,8 @@ void expect_converging(const Meshed& s, const Camera& cam, double reference, dou
 
 // The white furnace: every pixel L_e / (1 - rho), exactly.
 TEST(PhotonMap, TheFurnaceConvergesToItsExactRadiance) {
-    Scene scene;
-    scene.name = "furnace";
-    const int mat = test::grey(scene, "glow", 0.8, kPi * 1.0);
-    scene.add_box({0, 0, 0}, {1, 1, 1}, mat, true, "furnace");
-    const Meshed s(scene, 0.1);
-    Camera cam;
-    cam.eye = {0.2, 0.15, 0.3};
-    cam.target = {0.9, 0.8, 0.6};
-    cam.up = {0, 0, 1};
-    cam.fov_deg = 90;
-    cam.width = 32;
-    cam.height = 24;
-    expect_converging(s, cam, 1.0 / (1 - 0.8), 0.0);
+    const Meshed s(test::furnace_scene(0.8, 1.0), 0.1);
+    expect_converging(s, test::furnace_camera(32, 24), 1.0 / (1 - 0.8), 0.0);
 }
 
 // The Cornell box against the path tracer at 1024 spp.

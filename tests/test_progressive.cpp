@@ -18,6 +18,7 @@
 #include "solvers/views/path_tracer.h"
 #include "solvers/views/progressive.h"
 #include "test_util.h"
+#include "view_scenes.h"
 
 using namespace radsim;
 
@@ -26,25 +27,9 @@ namespace {
 constexpr double kRho = 0.8, kLe = 1.0, kExact = kLe / (1 - kRho);
 
 struct Furnace {
-    Scene scene;
-    PatchMesh mesh;
-    std::unique_ptr<SceneGeometry> geo;
-    Camera cam;
-    Furnace() {
-        const int mat = test::grey(scene, "glow", kRho, kPi * kLe);
-        scene.add_box({0, 0, 0}, {1, 1, 1}, mat, true, "furnace");
-        MeshingOptions mo;
-        mo.max_patch_area = 0.1;
-        mesh = mesh_scene(scene, mo);
-        geo = std::make_unique<SceneGeometry>(mesh);
-        cam.name = "test";
-        cam.eye = {0.2, 0.15, 0.3};
-        cam.target = {0.9, 0.8, 0.6};
-        cam.up = {0, 0, 1};
-        cam.fov_deg = 90;
-        cam.width = 40;
-        cam.height = 30;
-    }
+    test::MeshedScene meshed{test::furnace_scene(kRho, kLe), 0.1};
+    const SceneGeometry* geo = meshed.geo.get();
+    Camera cam = test::furnace_camera(40, 30);
 };
 
 const Furnace& furnace() {

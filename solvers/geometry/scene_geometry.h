@@ -77,6 +77,23 @@ class SceneGeometry {
     bool glazed() const { return mesh_.glazed(); }
     // The transmittance of pane `patch` (either side) for direction d.
     Rgb transmission(int patch, const Vec3& d) const;
+    // A path that meets pane `patch` going along d: it passes with the
+    // probability tau / (tau + rho) of the pane's shares (u in [0, 1)
+    // decides), its weight times `factor` = tau / p; else it is reflected
+    // diffusely there, its weight times 1 / (1 - p). Unbiased: the expected
+    // factor is tau for passing and 1 for the pane's own reflection (every
+    // path estimator crosses glass so).
+    struct PaneChoice {
+        bool pass = false;
+        Rgb factor{1.0};
+    };
+    PaneChoice choose_at_pane(int patch, const Vec3& d, double u) const {
+        const Rgb tau = transmission(patch, d);
+        const double ts = tau.sum(), rs = mesh_.reflectance[size_t(patch)].sum();
+        const double pt = ts + rs > 0 ? ts / (ts + rs) : 0.0;
+        if (u < pt) return {true, tau / pt};
+        return {false, Rgb(1 / (1 - pt))};
+    }
     // The same ray from just beyond its hit h: the next float above h.t, so
     // that Embree does not return that triangle again, and a surface the pane
     // meets (the floor under a partition) is still found where the ray

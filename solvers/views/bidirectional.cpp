@@ -34,14 +34,6 @@ struct Vertex {
     Rgb beta;
 };
 
-struct Splat {
-    size_t pixel;
-    Rgb value;
-};
-
-// Offset in [-1, 1) with the tent density 1 - |x| (inverse CDF), as render_path draws it.
-inline double tent(double u) { return u < 0.5 ? std::sqrt(2 * u) - 1 : 1 - std::sqrt(2 - 2 * u); }
-
 class Tracer {
   public:
     Tracer(const SceneGeometry& geo, const EmissionSampler& em, const CameraImportance& cam,
@@ -62,16 +54,10 @@ class Tracer {
             ++rays;
             for (int pane = 0; id >= 0 && m_.clear(size_t(id)) && pane < SceneGeometry::kMaxPanes;
                  ++pane) {
-                const Rgb tau = geo_.transmission(id, ray.dir);
-                const double ts = tau.sum(), rs = m_.reflectance[size_t(id)].sum();
-                const double pt = ts + rs > 0 ? ts / (ts + rs) : 0.0;
-                if (!(rng.uniform() < pt)) {
-                    beta = beta / (1 - pt);
-                    rel = rel / (1 - pt);
-                    break;
-                }
-                beta = beta * tau / pt;
-                rel = rel * tau / pt;
+                const auto choice = geo_.choose_at_pane(id, ray.dir, rng.uniform());
+                beta = beta * choice.factor;
+                rel = rel * choice.factor;
+                if (!choice.pass) break;
                 ray = geo_.beyond(ray, hit);
                 id = geo_.trace(ray, &hit);
                 ++rays;
@@ -188,9 +174,9 @@ Image render_bidirectional(const SceneGeometry& geo, const Camera& cam, const Re
     // and the source (render_path's limit), within the weights' arrays.
     const int max_path = std::min(std::max(opt.max_depth, 0) + 2, Tracer::kMaxPath);
 
-    std::vector<Rgb> own(pixels, Rgb(0.0)), own2(pixels, Rgb(0.0));      // t >= 2, per sample
-    std::vector<Rgb> splat(pixels, Rgb(0.0)), splat2(pixels, Rgb(0.0));  // t = 1, per sample
-    Rgb total(0.0), total2(0.0);  // each sample's share of the image mean
+    std::vector<Rgb> own(pixels, Rgb(0.0)), own2(pixels, Rgb(0.0));  // t >= 2, per sample
+    // t = 1, per sample; film.total: each sample's share of the image mean.
+    SplatFilm film(pixels);
     const size_t blocks = (pixels + kBlockPixels - 1) / kBlockPixels;
     std::atomic<size_t> rays{0}, invalid{0};
     std::vector<std::vector<Splat>> wave_splats(kWave);
@@ -226,8 +212,8 @@ Image render_bidirectional(const SceneGeometry& geo, const Camera& cam, const Re
                             double jx = van_der_corput(uint32_t(sample), s1),
                                    jy = sobol2(uint32_t(sample), s2);
                             if (opt.filter == PixelFilter::Tent) {
-                                jx = 0.5 + tent(jx);
-                                jy = 0.5 + tent(jy);
+                                jx = 0.5 + render_detail::tent(jx);
+                                jy = 0.5 + render_detail::tent(jy);
                             }
                             // The camera subpath.
                             cpath.clear();
@@ -362,18 +348,8 @@ Image render_bidirectional(const SceneGeometry& geo, const Camera& cam, const Re
                             own[pixel] += a;
                             own2[pixel] += a * a;
                             // The sample's splats, merged per pixel (for their variance).
-                            std::sort(
-                                sample_splats.begin(), sample_splats.end(),
-                                [](const Splat& p, const Splat& q) { return p.pixel < q.pixel; });
-                            const size_t start = out.size();
-                            Rgb splat_sum(0.0);
-                            for (const Splat& sp : sample_splats) {
-                                splat_sum += sp.value;
-                                if (out.size() > start && out.back().pixel == sp.pixel)
-                                    out.back().value += sp.value;
-                                else
-                                    out.push_back(sp);
-                            }
+                            const Rgb splat_sum =
+                                SplatFilm::append_sample(sample_splats, out, &local_invalid);
                             totals.push_back(a + splat_sum / double(std::max<size_t>(pixels, 1)));
                         }
                     }
@@ -383,14 +359,7 @@ Image render_bidirectional(const SceneGeometry& geo, const Camera& cam, const Re
             });
         check_stop();
         for (size_t b = 0; b < count; ++b) {
-            for (const Splat& s : wave_splats[b]) {
-                splat[s.pixel] += s.value;
-                splat2[s.pixel] += s.value * s.value;
-            }
-            for (const Rgb& t : wave_totals[b]) {
-                total += t;
-                total2 += t * t;
-            }
+            film.add(wave_splats[b], wave_totals[b]);
         }
         if (opt.progress) opt.progress(first + count, blocks);
     }
@@ -398,7 +367,7 @@ Image render_bidirectional(const SceneGeometry& geo, const Camera& cam, const Re
         return Rgb(std::max(v.r, 0.0), std::max(v.g, 0.0), std::max(v.b, 0.0));
     };
     for (size_t i = 0; i < pixels; ++i) {
-        img.pixels[i] = own[i] / double(spp) + splat[i] / n_samples;
+        img.pixels[i] = own[i] / double(spp) + film.sum[i] / n_samples;
         if (variance) {
             // The pixel's: its own samples' variance over spp, plus the
             // splats' per-sample variance over all samples; times spp.
@@ -407,7 +376,8 @@ Image render_bidirectional(const SceneGeometry& geo, const Camera& cam, const Re
                 v += clamp0((own2[i] - own[i] * own[i] / double(spp)) / double(spp - 1)) /
                      double(spp);
             if (samples > 1)
-                v += clamp0((splat2[i] - splat[i] * splat[i] / n_samples) / (n_samples - 1)) /
+                v += clamp0((film.sum2[i] - film.sum[i] * film.sum[i] / n_samples) /
+                            (n_samples - 1)) /
                      n_samples;
             variance->pixels[i] = v * double(spp);
         }
@@ -415,7 +385,8 @@ Image render_bidirectional(const SceneGeometry& geo, const Camera& cam, const Re
     if (stats) {
         if (samples > 1)
             stats->mean_variance =
-                clamp0((total2 - total * total / n_samples) / (n_samples - 1)) / n_samples;
+                clamp0((film.total2 - film.total * film.total / n_samples) / (n_samples - 1)) /
+                n_samples;
         stats->samples = samples;
         stats->rays = rays;
         stats->invalid_samples = invalid;

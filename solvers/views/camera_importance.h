@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <vector>
 
 #include "core/camera.h"
 #include "solvers/views/path_tracer.h"
@@ -60,6 +61,55 @@ struct CameraImportance {
                 const double wt = (1 - std::fabs(px - (x + 0.5))) * (1 - std::fabs(py - (y + 0.5)));
                 if (wt > 0) add(size_t(y) * size_t(w) + size_t(x), v * wt);
             }
+    }
+};
+
+// What light paths add to the image, kept so that the image and its
+// variance do not depend on the thread count: each sample's splats merged
+// per pixel (append_sample), blocks of samples added in block order (add).
+struct Splat {
+    size_t pixel;
+    Rgb value;
+};
+
+struct SplatFilm {
+    std::vector<Rgb> sum, sum2;   // per pixel: of the samples' contributions and their squares
+    Rgb total{0.0}, total2{0.0};  // of each sample's total over the image
+    explicit SplatFilm(size_t pixels) : sum(pixels, Rgb(0.0)), sum2(pixels, Rgb(0.0)) {}
+
+    // Appends one sample's splats to `out`, merged per pixel (a path may
+    // land in one pixel twice), and returns their sum; non-finite ones are
+    // dropped and counted in *invalid.
+    static Rgb append_sample(std::vector<Splat>& sample, std::vector<Splat>& out, size_t* invalid) {
+        std::sort(sample.begin(), sample.end(),
+                  [](const Splat& a, const Splat& b) { return a.pixel < b.pixel; });
+        const size_t start = out.size();
+        Rgb total(0.0);
+        for (const Splat& s : sample) {
+            const Rgb& v = s.value;
+            if (!std::isfinite(v.r) || !std::isfinite(v.g) || !std::isfinite(v.b)) {
+                if (invalid) ++*invalid;
+                continue;
+            }
+            total += v;
+            if (out.size() > start && out.back().pixel == s.pixel)
+                out.back().value += v;
+            else
+                out.push_back(s);
+        }
+        return total;
+    }
+
+    // A block's merged splats and its samples' totals.
+    void add(const std::vector<Splat>& splats, const std::vector<Rgb>& totals) {
+        for (const Splat& s : splats) {
+            sum[s.pixel] += s.value;
+            sum2[s.pixel] += s.value * s.value;
+        }
+        for (const Rgb& t : totals) {
+            total += t;
+            total2 += t * t;
+        }
     }
 };
 

@@ -21,11 +21,6 @@ namespace {
 constexpr size_t kBlock = 2048;  // paths per block
 constexpr size_t kWave = 64;     // blocks traced in parallel, then added in order
 
-struct Splat {
-    size_t pixel;
-    Rgb value;
-};
-
 }  // namespace
 
 Image render_light(const SceneGeometry& geo, const Camera& cam, const RenderOptions& opt,
@@ -42,8 +37,7 @@ Image render_light(const SceneGeometry& geo, const Camera& cam, const RenderOpti
     const CameraImportance sensor(cam, opt.filter);
     const Vec3 eye = sensor.f.eye;
 
-    std::vector<Rgb> sum(pixels, Rgb(0.0)), sum2(pixels, Rgb(0.0));
-    Rgb total(0.0), total2(0.0);  // of each path's sum over the image, for the mean's variance
+    SplatFilm film(pixels);  // film.total: each path's sum over the image, for the mean's variance
     const size_t blocks = paths == 0 || emitters.empty() ? 0 : (paths + kBlock - 1) / kBlock;
     std::atomic<size_t> rays{0}, invalid{0};
     std::vector<std::vector<Splat>> wave(kWave);
@@ -110,16 +104,10 @@ Image render_light(const SceneGeometry& geo, const Camera& cam, const RenderOpti
                                 const Rgb& rho = m.reflectance[size_t(id)];
                                 if (!rho.is_zero()) connect(p, id, alpha * rho * kInvPi);
                                 if (!m.clear(size_t(id)) || pane >= SceneGeometry::kMaxPanes) break;
-                                const Rgb tau = geo.transmission(id, ray.dir);
-                                const double ts = tau.sum(), rs = rho.sum();
-                                const double pt = ts + rs > 0 ? ts / (ts + rs) : 0.0;
-                                if (!(rng.uniform() < pt)) {
-                                    alpha = alpha / (1 - pt);
-                                    beta = beta / (1 - pt);
-                                    break;
-                                }
-                                alpha = alpha * tau / pt;
-                                beta = beta * tau / pt;
+                                const auto choice = geo.choose_at_pane(id, ray.dir, rng.uniform());
+                                alpha = alpha * choice.factor;
+                                beta = beta * choice.factor;
+                                if (!choice.pass) break;
                                 ray = geo.beyond(ray, hit);
                                 id = geo.trace(ray, &hit);
                                 ++local_rays;
@@ -141,24 +129,9 @@ Image render_light(const SceneGeometry& geo, const Camera& cam, const RenderOpti
                             ray = Ray{geo.offset(p, id), to_world(local, m.normal[size_t(id)]), 0.0,
                                       HUGE_VAL};
                         }
-                        // The path's total in each pixel (a path may land in one
-                        // pixel twice), for the per-pixel variance.
-                        std::sort(path_splats.begin(), path_splats.end(),
-                                  [](const Splat& a, const Splat& b) { return a.pixel < b.pixel; });
-                        const size_t path_start = out.size();
-                        Rgb path_total(0.0);
-                        for (const Splat& s : path_splats) {
-                            const Rgb& v = s.value;
-                            if (!std::isfinite(v.r) || !std::isfinite(v.g) || !std::isfinite(v.b)) {
-                                ++local_invalid;
-                                continue;
-                            }
-                            path_total += v;
-                            if (out.size() > path_start && out.back().pixel == s.pixel)
-                                out.back().value += v;
-                            else
-                                out.push_back(s);
-                        }
+                        // The path's total in each pixel, for the per-pixel variance.
+                        const Rgb path_total =
+                            SplatFilm::append_sample(path_splats, out, &local_invalid);
                         if (!path_total.is_zero()) path_totals[b].push_back(path_total);
                     }
                 }
@@ -166,25 +139,16 @@ Image render_light(const SceneGeometry& geo, const Camera& cam, const RenderOpti
                 invalid += local_invalid;
             });
         check_stop();
-        for (size_t b = 0; b < count; ++b) {
-            for (const Splat& s : wave[b]) {
-                sum[s.pixel] += s.value;
-                sum2[s.pixel] += s.value * s.value;
-            }
-            for (const Rgb& t : path_totals[b]) {
-                total += t;
-                total2 += t * t;
-            }
-        }
+        for (size_t b = 0; b < count; ++b) film.add(wave[b], path_totals[b]);
         if (opt.progress) opt.progress(first + count, blocks);
     }
     const double n = double(paths);
     for (size_t i = 0; i < pixels && paths > 0; ++i) {
-        img.pixels[i] = sum[i] / n;
+        img.pixels[i] = film.sum[i] / n;
         if (variance && paths > 1) {
             // The variance of one path's contribution, over the number of
             // paths, is the pixel's; times spp, so that dividing by spp gives it.
-            const Rgb v = (sum2[i] - sum[i] * sum[i] / n) / (n - 1);
+            const Rgb v = (film.sum2[i] - film.sum[i] * film.sum[i] / n) / (n - 1);
             variance->pixels[i] =
                 Rgb(std::max(v.r, 0.0), std::max(v.g, 0.0), std::max(v.b, 0.0)) * (double(spp) / n);
         }
@@ -193,7 +157,7 @@ Image render_light(const SceneGeometry& geo, const Camera& cam, const RenderOpti
         // The image mean is (1/N) sum over paths of T_k / pixels, T_k a path's
         // sum over the image: its variance is Var(T) / (N pixels²).
         if (paths > 1 && pixels > 0) {
-            const Rgb v = (total2 - total * total / n) / (n - 1);
+            const Rgb v = (film.total2 - film.total * film.total / n) / (n - 1);
             stats->mean_variance = Rgb(std::max(v.r, 0.0), std::max(v.g, 0.0), std::max(v.b, 0.0)) /
                                    (n * double(pixels) * double(pixels));
         }

@@ -21,9 +21,6 @@ namespace {
 
 constexpr int kTile = 16;
 
-// Offset in [-1, 1) with the tent density 1 - |x| (inverse CDF).
-inline double tent(double u) { return u < 0.5 ? std::sqrt(2 * u) - 1 : 1 - std::sqrt(2 - 2 * u); }
-
 }  // namespace
 
 Image render_image(const Camera& cam, const RenderOptions& opt, const RadianceFn& radiance,
@@ -132,15 +129,12 @@ Rgb trace_path(const SceneGeometry& geo, const LightSampler& lights, const Rende
         for (int pane = 0; id >= 0 && m.clear(size_t(id)) && pane < SceneGeometry::kMaxPanes;
              ++pane) {
             emitted(size_t(id), hit);
-            const Rgb tau = geo.transmission(id, ray.dir);
-            const double ts = tau.sum(), rs = m.reflectance[size_t(id)].sum();
-            const double pt = ts + rs > 0 ? ts / (ts + rs) : 0.0;
-            if (!(rng.uniform() < pt)) {
-                beta = beta / (1 - pt);
+            const auto choice = geo.choose_at_pane(id, ray.dir, rng.uniform());
+            beta = beta * choice.factor;
+            if (!choice.pass) {
                 on_pane = true;
                 break;
             }
-            beta = beta * tau / pt;
             ray = geo.beyond(ray, hit);
             id = geo.trace(ray, &hit);
             ++rays;

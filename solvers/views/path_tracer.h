@@ -12,6 +12,7 @@
 // Every sample draws its numbers from its own PCG32 stream seeded by
 // (seed, pixel, sample), so images are identical for any thread count.
 #pragma once
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -83,6 +84,10 @@ Rgb path_traced_irradiance(const SceneGeometry& geo, const Vec3& p, const Vec3& 
 
 // Pieces that the path tracer and the final gather share.
 namespace render_detail {
+
+// Offset in [-1, 1) with the tent density 1 - |x| (inverse CDF): the tent
+// filter's pixel offsets.
+inline double tent(double u) { return u < 0.5 ? std::sqrt(2 * u) - 1 : 1 - std::sqrt(2 - 2 * u); }
 
 // Seed of the random stream of one camera sample.
 inline uint64_t sample_seed(uint64_t seed, uint64_t pixel, uint64_t sample) {

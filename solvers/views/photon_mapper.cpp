@@ -51,16 +51,10 @@ std::vector<Photon> trace_photons(const SceneGeometry& geo, const EmissionSample
                             p = ray.org + ray.dir * hit.t;
                             out[b].push_back({p, m.normal[size_t(id)], alpha});
                             if (!m.clear(size_t(id)) || pane >= SceneGeometry::kMaxPanes) break;
-                            const Rgb tau = geo.transmission(id, ray.dir);
-                            const double ts = tau.sum(), rs = m.reflectance[size_t(id)].sum();
-                            const double pt = ts + rs > 0 ? ts / (ts + rs) : 0.0;
-                            if (!(rng.uniform() < pt)) {
-                                alpha = alpha / (1 - pt);
-                                rel = rel / (1 - pt);
-                                break;
-                            }
-                            alpha = alpha * tau / pt;
-                            rel = rel * tau / pt;
+                            const auto choice = geo.choose_at_pane(id, ray.dir, rng.uniform());
+                            alpha = alpha * choice.factor;
+                            rel = rel * choice.factor;
+                            if (!choice.pass) break;
                             ray = geo.beyond(ray, hit);
                             id = geo.trace(ray, &hit);
                             ++local;
@@ -105,14 +99,9 @@ int trace_through_panes(const SceneGeometry& geo, Ray& ray, Hit& hit, Rgb& beta,
     int id = geo.trace(ray, &hit);
     ++rays;
     for (int pane = 0; id >= 0 && m.clear(size_t(id)) && pane < SceneGeometry::kMaxPanes; ++pane) {
-        const Rgb tau = geo.transmission(id, ray.dir);
-        const double ts = tau.sum(), rs = m.reflectance[size_t(id)].sum();
-        const double pt = ts + rs > 0 ? ts / (ts + rs) : 0.0;
-        if (!(rng.uniform() < pt)) {
-            beta = beta / (1 - pt);
-            break;
-        }
-        beta = beta * tau / pt;
+        const auto choice = geo.choose_at_pane(id, ray.dir, rng.uniform());
+        beta = beta * choice.factor;
+        if (!choice.pass) break;
         ray = geo.beyond(ray, hit);
         id = geo.trace(ray, &hit);
         ++rays;
