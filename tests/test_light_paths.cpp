@@ -56,8 +56,8 @@ using Renderer = Image (*)(const SceneGeometry&, const Camera&, const RenderOpti
 // tracer's, green channel. `min_pixel_var`: a floor on a pixel's variance
 // as a share of the image average, for pixels whose few contributions all
 // missed the heavy tail.
-void expect_same_image(Renderer render, const Meshed& s, const Camera& cam, int light_spp,
-                       int path_spp, double min_pixel_var = 0.25) {
+void expect_same_image(const char* method, Renderer render, const Meshed& s, const Camera& cam,
+                       int light_spp, int path_spp, double min_pixel_var = 0.25) {
     RenderOptions lo;
     lo.spp = light_spp;
     lo.seed = 21;
@@ -101,9 +101,9 @@ void expect_same_image(Renderer render, const Meshed& s, const Camera& cam, int 
     // Student's t on about kBatches - 1 degrees of freedom: |t| >= 5 has p = 0.002.
     const double z_mean = (ml - mp) / std::sqrt(ls.mean_variance.g + vp);
     std::printf(
-        "[ light    ] %s: image mean light %.5g, path %.5g (%+.2f%%), z %+.2f; %.2f s "
+        "[ %-8s ] %s: image mean %.5g, path tracer %.5g (%+.2f%%), z %+.2f; %.2f s "
         "(%.2g paths/s) against %.2f s\n",
-        s.scene.name.c_str(), ml, mp, 100 * (ml - mp) / mp, z_mean, ls.seconds,
+        method, s.scene.name.c_str(), ml, mp, 100 * (ml - mp) / mp, z_mean, ls.seconds,
         ls.samples / ls.seconds, ps.seconds * kBatches);
     EXPECT_LT(std::fabs(z_mean), 5.0);
     // Per pixel. A light-traced pixel is a sum over the paths that land in
@@ -130,10 +130,10 @@ void expect_same_image(Renderer render, const Meshed& s, const Camera& cam, int 
         if (p_value(z) < worst_p) worst_p = p_value(z), worst = i;
     }
     std::printf(
-        "[ light    ] %s: worst pixel %zu: light %.4g, path %.4g, p = %.2g (Šidák %.2g); "
+        "[ %-8s ] %s: worst pixel %zu: %.4g, path tracer %.4g, p = %.2g (Šidák %.2g); "
         "%zu of %zu beyond 3 sigma\n",
-        s.scene.name.c_str(), worst, light.pixels[worst].g, path.pixels[worst].g, worst_p, alpha,
-        over3, n);
+        method, s.scene.name.c_str(), worst, light.pixels[worst].g, path.pixels[worst].g, worst_p,
+        alpha, over3, n);
     EXPECT_GT(worst_p, alpha);
     EXPECT_LT(over3, size_t(0.01 * double(n)) + 2);
 }
@@ -190,10 +190,11 @@ TEST_P(FromTheLight, InTheWhiteFurnaceEveryPixelIsLeOverOneMinusRho) {
             }
             const double z_mean = (mean - exact) / std::sqrt(st.mean_variance.r);
             std::printf(
-                "[ furnace  ] light, %s filter, %s choice: mean %.5f (exact %.5f, z "
+                "[ furnace  ] %s, %s filter, %s choice: mean %.5f (exact %.5f, z "
                 "%+.2f), worst pixel %.4f p = %.2g (Šidák %.2g), %.1f rays/path\n",
-                filter == PixelFilter::Box ? "box" : "tent", power ? "power" : "uniform", mean,
-                exact, z_mean, worst_v, worst_p, alpha, double(st.rays) / st.samples);
+                GetParam().name, filter == PixelFilter::Box ? "box" : "tent",
+                power ? "power" : "uniform", mean, exact, z_mean, worst_v, worst_p, alpha,
+                double(st.rays) / st.samples);
             EXPECT_LT(std::fabs(z_mean), 4.0);
             EXPECT_GT(worst_p, alpha);
         }
@@ -265,7 +266,7 @@ TEST_P(FromTheLight, AgreesWithThePathTracerOnTheCornellBox) {
     cam.width = 48;
     cam.height = 48 * scene.cameras[0].height / scene.cameras[0].width;
     const Meshed s(std::move(scene), 0.002);
-    expect_same_image(GetParam().render, s, cam, GetParam().spp, 256);
+    expect_same_image(GetParam().name, GetParam().render, s, cam, GetParam().spp, 256);
 }
 
 // A grey room lit by a spot on a wall, an IES downlight and an isotropic
@@ -283,7 +284,7 @@ TEST_P(FromTheLight, AgreesWithThePathTracerUnderLuminaires) {
                                   dir + "room.json");
     const Camera cam = make_camera({0.3, 0.3, 1.6}, {3, 3, 0.8}, 75, 40, 30);
     const Meshed s(std::move(scene), 0.25);
-    expect_same_image(GetParam().render, s, cam, GetParam().spp, 256);
+    expect_same_image(GetParam().name, GetParam().render, s, cam, GetParam().spp, 256);
 }
 
 // A lamp behind a clear glass partition, seen through it: the light's
@@ -300,7 +301,7 @@ TEST_P(FromTheLight, AgreesWithThePathTracerThroughGlass) {
                                   "partition.json");
     const Camera cam = make_camera({3.8, 2.2, 1.4}, {0.5, 1.8, 1.8}, 70, 40, 30);
     const Meshed s(std::move(scene), 0.25);
-    expect_same_image(GetParam().render, s, cam, GetParam().spp, 256);
+    expect_same_image(GetParam().name, GetParam().render, s, cam, GetParam().spp, 256);
 }
 
 TEST_P(FromTheLight, SameSeedSameImageForAnyThreadCount) {

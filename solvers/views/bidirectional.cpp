@@ -143,6 +143,97 @@ class Tracer {
         return sum > 0 ? 1 / sum : 0;
     }
 
+    // The camera subpath through raster point (x, y): the eye's vertex,
+    // then its walk.
+    void camera_subpath(double x, double y, size_t max_vertices, Rng& rng,
+                        std::vector<Vertex>& path, size_t& rays) const {
+        Vertex eye;
+        eye.kind = Kind::Camera;
+        eye.p = cam_.f.eye;
+        eye.beta = Rgb(1.0);
+        path.push_back(eye);
+        walk(camera_ray(cam_.f, x, y), Rgb(1.0), max_vertices, rng, path, rays);
+    }
+
+    // The light subpath: the source's vertex, then its walk (none when
+    // the emitters' sample fails).
+    void light_subpath(size_t max_vertices, Rng& rng, std::vector<Vertex>& path,
+                       size_t& rays) const {
+        const EmittedRay e = em_.sample(rng);
+        if (!e.valid) return;
+        Vertex src;
+        src.kind = e.patch >= 0 ? Kind::Patch : Kind::Luminaire;
+        src.p = e.p;
+        src.patch = e.patch;
+        src.luminaire = e.luminaire;
+        if (e.patch >= 0) src.n = m_.normal[size_t(e.patch)];
+        src.beta = e.point_weight;
+        path.push_back(src);
+        walk(e.ray, e.power, max_vertices, rng, path, rays);
+    }
+
+    // Strategy s = 0: the camera path's last vertex v on an emitter.
+    Rgb emitter_hit(const Vertex& v) const {
+        if (v.kind != Kind::Patch) return Rgb(0.0);
+        return v.beta * m_.exitance[size_t(v.patch)] * kInvPi;
+    }
+
+    // Strategy t = 1: the light path's vertex v (its s-th, 1 the source)
+    // seen by the camera, landing at raster point (*rx, *ry).
+    Rgb camera_join(const Vertex& v, int s, double* rx, double* ry, size_t& rays) const {
+        if (v.kind != Kind::Patch) return Rgb(0.0);
+        const Vec3 o = geo_.offset(v.p, v.patch);
+        const Vec3 d = cam_.f.eye - o;
+        const double d2 = length2(d);
+        if (!(d2 > 0)) return Rgb(0.0);
+        const double dist = std::sqrt(d2);
+        const Vec3 to_eye = d / dist;
+        const double cos_x = dot(v.n, to_eye);
+        double cos_theta;
+        if (!(cos_x > 0) || !cam_.raster(-to_eye, *rx, *ry, cos_theta)) return Rgb(0.0);
+        const Rgb f = s == 1 ? Rgb(1.0) : m_.reflectance[size_t(v.patch)] * kInvPi;
+        if (f.is_zero()) return Rgb(0.0);
+        ++rays;
+        const Rgb pass = geo_.segment_transmittance(Ray{o, to_eye, 0.0, dist});
+        return v.beta * f * pass *
+               (cos_x / (d2 * cos_theta * cos_theta * cos_theta) * cam_.inv_pixel_area);
+    }
+
+    // Strategies s, t >= 1 (t >= 2): light vertex lv (the s-th) joined to
+    // camera vertex cv by a shadow ray.
+    Rgb vertex_join(const Vertex& cv, const Vertex& lv, int s, size_t& rays) const {
+        const Rgb fc = m_.reflectance[size_t(cv.patch)] * kInvPi;
+        if (fc.is_zero()) return Rgb(0.0);
+        const Vec3 oc = geo_.offset(cv.p, cv.patch);
+        const Vec3 ol = lv.kind == Kind::Patch ? geo_.offset(lv.p, lv.patch) : lv.p;
+        const Vec3 d = ol - oc;
+        const double d2 = length2(d);
+        if (!(d2 > 0)) return Rgb(0.0);
+        const double dist = std::sqrt(d2);
+        const Vec3 wv = d / dist;  // camera vertex -> light vertex
+        const double cos_c = dot(cv.n, wv);
+        if (!(cos_c > 0)) return Rgb(0.0);
+        Rgb light(0.0);
+        double g = 0;
+        if (lv.kind == Kind::Luminaire) {
+            light = lv.beta * em_.luminaire_intensity(lv.luminaire, -wv);
+            g = cos_c / d2;
+        } else {
+            const double cos_l = -dot(lv.n, wv);
+            if (!(cos_l > 0)) return Rgb(0.0);
+            light = s == 1 ? lv.beta : lv.beta * m_.reflectance[size_t(lv.patch)] * kInvPi;
+            g = cos_c * cos_l / d2;
+        }
+        if (light.is_zero()) return Rgb(0.0);
+        ++rays;
+        // A luminaire's point is not on a surface: the shadow ray stops short
+        // of it as point_lights.h's does.
+        const double end =
+            lv.kind == Kind::Patch ? dist - geo_.epsilon() : dist - 10 * geo_.epsilon();
+        const Rgb pass = end > 0 ? geo_.segment_transmittance(Ray{oc, wv, 0.0, end}) : Rgb(1.0);
+        return cv.beta * fc * light * pass * g;
+    }
+
     static constexpr int kMaxPath = 160;
 
     const SceneGeometry& geo_;
@@ -165,11 +256,9 @@ Image render_bidirectional(const SceneGeometry& geo, const Camera& cam, const Re
     const size_t pixels = size_t(w) * size_t(h);
     const size_t samples = pixels * size_t(spp);
     const double n_samples = double(samples);
-    const PatchMesh& m = geo.mesh();
     const EmissionSampler emitters(geo, opt.luminaires, opt.power_light_selection);
     const CameraImportance sensor(cam, opt.filter);
     const Tracer tracer(geo, emitters, sensor, opt);
-    const Vec3 eye = sensor.f.eye;
     // Vertices of a whole path: the camera's max_depth + 1 hits, its eye
     // and the source (render_path's limit), within the weights' arrays.
     const int max_path = std::min(std::max(opt.max_depth, 0) + 2, Tracer::kMaxPath);
@@ -215,117 +304,26 @@ Image render_bidirectional(const SceneGeometry& geo, const Camera& cam, const Re
                                 jx = 0.5 + render_detail::tent(jx);
                                 jy = 0.5 + render_detail::tent(jy);
                             }
-                            // The camera subpath.
                             cpath.clear();
-                            Vertex eye_v;
-                            eye_v.kind = Kind::Camera;
-                            eye_v.p = eye;
-                            eye_v.beta = Rgb(1.0);
-                            cpath.push_back(eye_v);
-                            tracer.walk(camera_ray(sensor.f, px + jx, py + jy), Rgb(1.0),
-                                        size_t(max_path), rng, cpath, local_rays);
+                            tracer.camera_subpath(px + jx, py + jy, size_t(max_path), rng, cpath,
+                                                  local_rays);
                             // The light subpath.
                             lpath.clear();
-                            if (lit) {
-                                const EmittedRay e = emitters.sample(lrng);
-                                if (e.valid) {
-                                    Vertex src;
-                                    src.kind = e.patch >= 0 ? Kind::Patch : Kind::Luminaire;
-                                    src.p = e.p;
-                                    src.patch = e.patch;
-                                    src.luminaire = e.luminaire;
-                                    if (e.patch >= 0) src.n = m.normal[size_t(e.patch)];
-                                    src.beta = e.point_weight;
-                                    lpath.push_back(src);
-                                    tracer.walk(e.ray, e.power, size_t(max_path - 1), lrng, lpath,
-                                                local_rays);
-                                }
-                            }
+                            if (lit)
+                                tracer.light_subpath(size_t(max_path - 1), lrng, lpath, local_rays);
                             Rgb a(0.0);  // this sample's t >= 2 strategies, for its own pixel
                             sample_splats.clear();
                             for (int t = 1; t <= int(cpath.size()); ++t)
                                 for (int s = 0; s <= int(lpath.size()); ++s) {
                                     const int n = s + t;
                                     if (n < 2 || n > max_path || (t == 1 && s == 0)) continue;
-                                    Rgb c(0.0);
                                     double rx = 0, ry = 0;
-                                    if (s == 0) {
-                                        // The camera path's last vertex is on an emitter.
-                                        const Vertex& v = cpath[size_t(t - 1)];
-                                        if (v.kind != Kind::Patch ||
-                                            m.exitance[size_t(v.patch)].is_zero())
-                                            continue;
-                                        c = v.beta * m.exitance[size_t(v.patch)] * kInvPi;
-                                    } else if (t == 1) {
-                                        // The light path's vertex seen by the camera.
-                                        const Vertex& v = lpath[size_t(s - 1)];
-                                        if (v.kind != Kind::Patch) continue;
-                                        const Vec3 o = geo.offset(v.p, v.patch);
-                                        const Vec3 d = eye - o;
-                                        const double d2 = length2(d);
-                                        if (!(d2 > 0)) continue;
-                                        const double dist = std::sqrt(d2);
-                                        const Vec3 to_eye = d / dist;
-                                        const double cos_x = dot(v.n, to_eye);
-                                        double cos_theta;
-                                        if (!(cos_x > 0) ||
-                                            !sensor.raster(-to_eye, rx, ry, cos_theta))
-                                            continue;
-                                        const Rgb f = s == 1
-                                                          ? Rgb(1.0)
-                                                          : m.reflectance[size_t(v.patch)] * kInvPi;
-                                        if (f.is_zero()) continue;
-                                        ++local_rays;
-                                        const Rgb pass =
-                                            geo.segment_transmittance(Ray{o, to_eye, 0.0, dist});
-                                        if (pass.is_zero()) continue;
-                                        c = v.beta * f * pass *
-                                            (cos_x / (d2 * cos_theta * cos_theta * cos_theta) *
-                                             sensor.inv_pixel_area);
-                                    } else {
-                                        // Light vertex joined to camera vertex.
-                                        const Vertex& cv = cpath[size_t(t - 1)];
-                                        const Vertex& lv = lpath[size_t(s - 1)];
-                                        const Rgb fc = m.reflectance[size_t(cv.patch)] * kInvPi;
-                                        if (fc.is_zero()) continue;
-                                        const Vec3 oc = geo.offset(cv.p, cv.patch);
-                                        const Vec3 ol = lv.kind == Kind::Patch
-                                                            ? geo.offset(lv.p, lv.patch)
-                                                            : lv.p;
-                                        const Vec3 d = ol - oc;
-                                        const double d2 = length2(d);
-                                        if (!(d2 > 0)) continue;
-                                        const double dist = std::sqrt(d2);
-                                        const Vec3 wv = d / dist;  // camera vertex -> light vertex
-                                        const double cos_c = dot(cv.n, wv);
-                                        if (!(cos_c > 0)) continue;
-                                        Rgb light(0.0);
-                                        double g = 0;
-                                        if (lv.kind == Kind::Luminaire) {
-                                            light = lv.beta *
-                                                    emitters.luminaire_intensity(lv.luminaire, -wv);
-                                            g = cos_c / d2;
-                                        } else {
-                                            const double cos_l = -dot(lv.n, wv);
-                                            if (!(cos_l > 0)) continue;
-                                            light = s == 1 ? lv.beta
-                                                           : lv.beta *
-                                                                 m.reflectance[size_t(lv.patch)] *
-                                                                 kInvPi;
-                                            g = cos_c * cos_l / d2;
-                                        }
-                                        if (light.is_zero()) continue;
-                                        ++local_rays;
-                                        const double end = lv.kind == Kind::Patch
-                                                               ? dist - geo.epsilon()
-                                                               : dist - 10 * geo.epsilon();
-                                        const Rgb pass =
-                                            end > 0
-                                                ? geo.segment_transmittance(Ray{oc, wv, 0.0, end})
-                                                : Rgb(1.0);
-                                        if (pass.is_zero()) continue;
-                                        c = cv.beta * fc * light * pass * g;
-                                    }
+                                    Rgb c = s == 0   ? tracer.emitter_hit(cpath[size_t(t - 1)])
+                                            : t == 1 ? tracer.camera_join(lpath[size_t(s - 1)], s,
+                                                                          &rx, &ry, local_rays)
+                                                     : tracer.vertex_join(cpath[size_t(t - 1)],
+                                                                          lpath[size_t(s - 1)], s,
+                                                                          local_rays);
                                     if (c.is_zero()) continue;
                                     // The path in light-to-camera order, for the weight.
                                     for (int i = 0; i < s; ++i) x[i] = &lpath[size_t(i)];
