@@ -16,6 +16,11 @@ struct BenchOptions {
     std::vector<int> rooms{1, 2, 4, 8};  // `rooms`: building sizes, in rooms
     double tolerance =
         0;  // `switches`: run at this --tolerance instead of each scene's (0: the scene's)
+    // `sensors`: every length of the scenes times this (their illuminance is
+    // the same where emission is given per area), and `defaults`: without
+    // their max_patch_area (the patch size radsim chooses).
+    double scale = 1;
+    bool defaults = false;
 };
 // `radsim bench WHAT`: tables to stdout and OUT/*.csv, charts OUT/*.png.
 int run_bench(const BenchOptions& b);
@@ -29,7 +34,8 @@ int bench_effort(const std::string& out, const std::string& radiance_dir,
                  const std::vector<std::string>& scenes);
 int bench_scaling(const std::string& out, const std::vector<std::string>& scenes);
 int bench_direct(const std::string& out, const std::vector<std::string>& scenes);
-int bench_sensors(const std::string& out, const std::vector<std::string>& scenes);
+int bench_sensors(const std::string& out, const std::vector<std::string>& scenes, double scale,
+                  bool defaults);
 int bench_rooms(const std::string& out, const std::vector<int>& rooms);
 
 }  // namespace radsim

@@ -157,7 +157,8 @@ PatchCheck check_patches(const SceneGeometry& geo, const RunResult& run, int cou
 
 }  // namespace
 
-int bench_sensors(const std::string& out, const std::vector<std::string>& scenes) {
+int bench_sensors(const std::string& out, const std::vector<std::string>& scenes, double scale,
+                  bool defaults) {
     using namespace bench;
     const double limit = 0.02;
     const int first = 40000, rounds = 6;  // 40k, then doubled up to 64 x 40k
@@ -171,8 +172,11 @@ int bench_sensors(const std::string& out, const std::vector<std::string>& scenes
     data = data.substr(0, data.rfind("/cornell-box/"));
     for (const std::string& name : scenes) {
         Scene scene = read_scene_file(data + "/" + name + "/scene.json");
+        if (defaults) scene.settings.max_patch_area_given = false;
+        if (scale != 1) scale_scene(scene, scale);
         RunOptions ro;
         ro.settings = scene.settings;
+        ro.estimate_error = true;  // and how often the truth lies inside it
         double t0 = now();
         RunResult run;
         run_pipeline(scene, ro, run);
@@ -181,6 +185,9 @@ int bench_sensors(const std::string& out, const std::vector<std::string>& scenes
         std::vector<Rgb> got_direct;
         for (auto& set : run.sensors)
             for (auto& r : set) got_direct.push_back(r.direct);
+        std::vector<double> bound;  // the run's error estimate per point (error_estimate.h)
+        for (auto& set : run.error_estimate.bound)
+            bound.insert(bound.end(), set.begin(), set.end());
         struct At {
             size_t set, index;
             Vec3 p, n;
@@ -250,6 +257,10 @@ int bench_sensors(const std::string& out, const std::vector<std::string>& scenes
         size_t count[4] = {0, 0, 0, 0};
         long total_samples = 0;
         double sq = 0, norm = 0, worst = 0;
+        // The error estimate against the truth: |y - r| within the bound once
+        // the reference's own noise (3 sigma) is allowed for.
+        size_t judged = 0, inside = 0;
+        std::vector<double> ratio, bound_rel;
         for (size_t k = 0; k < at.size(); ++k) {
             const double y = luminance_y(got[k]), r = ref[k].mean();
             const Verdict v = verdict(y, ref[k], bright, limit);
@@ -260,6 +271,14 @@ int bench_sensors(const std::string& out, const std::vector<std::string>& scenes
                 sq += (y - r) * (y - r);
                 norm += r * r;
                 worst = std::max(worst, std::fabs(e));
+                if (k < bound.size() && std::isfinite(bound[k])) {
+                    const double s3 = 3 * ref[k].sigma(),
+                                 allowed = std::sqrt(bound[k] * bound[k] + s3 * s3);
+                    ++judged;
+                    inside += std::fabs(y - r) <= allowed;
+                    ratio.push_back(allowed > 0 ? std::fabs(y - r) / allowed : 0);
+                    bound_rel.push_back(bound[k] / y);
+                }
             }
             const At& a = at[k];
             csv << name << "," << scene.sensor_sets[a.set].name << "," << a.index << "," << a.p.x
@@ -284,6 +303,17 @@ int bench_sensors(const std::string& out, const std::vector<std::string>& scenes
         std::printf("%-12s %6zu %6zu %6zu %9zu %6zu %10ld %9.4f %9.4f %8.1f %8.1f\n", name.c_str(),
                     at.size(), count[0], count[1], count[2], count[3], total_samples,
                     norm > 0 ? std::sqrt(sq / norm) : 0.0, worst, t_radsim, t_ref);
+        if (judged > 0) {
+            std::sort(ratio.begin(), ratio.end());
+            std::sort(bound_rel.begin(), bound_rel.end());
+            std::printf(
+                "  %s: error estimate: the truth within the bound at %zu of %zu points; bound "
+                "median %.2f%%, largest %.2f%%; error / bound median %.2f, largest %.2f; %zu "
+                "patches, the estimate %.2f s of %.2f s\n",
+                name.c_str(), inside, judged, 100 * bound_rel[judged / 2], 100 * bound_rel.back(),
+                ratio[judged / 2], ratio.back(), run.mesh.size(), run.error_estimate.seconds,
+                t_radsim);
+        }
         std::fflush(stdout);
         csv.flush();
     }

@@ -149,6 +149,20 @@ ProcessResult run_process(const std::vector<std::string>& argv, const std::strin
     return res;
 }
 
+void scale_scene(Scene& scene, double f) {
+    for (InputPolygon& p : scene.polygons)
+        for (Vec3& v : p.vertices) v = v * f;
+    for (SensorSet& s : scene.sensor_sets) {
+        for (SensorPoint& p : s.points) p.position = p.position * f;
+        s.origin = s.origin * f;
+        s.u = s.u * f;
+        s.v = s.v * f;
+    }
+    for (Camera& c : scene.cameras) c.eye = c.eye * f, c.target = c.target * f;
+    for (Luminaire& l : scene.luminaires) l.position = l.position * f;
+    scene.settings.max_patch_area *= f * f;
+}
+
 double loglog_slope(const std::vector<double>& x, const std::vector<double>& y) {
     double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
     for (size_t i = 0; i < x.size(); ++i) {

@@ -45,6 +45,13 @@ struct ProcessResult {
 ProcessResult run_process(const std::vector<std::string>& argv, const std::string& stdin_path,
                           const std::string& stdout_path, const std::vector<std::string>& env = {});
 
+// Every length of `scene` times f: polygons, sensor points, cameras,
+// luminaires' positions and a given max_patch_area (x f^2). Exitance and
+// luminous intensity stay, so the illuminance of emission given per area is
+// unchanged and a luminaire's falls as 1 / f^2 (the opening's size is
+// the file's: a luminaire is not resized).
+void scale_scene(Scene& scene, double f);
+
 // Ordinary least squares slope of log(y) on log(x): the cost exponent.
 double loglog_slope(const std::vector<double>& x, const std::vector<double>& y);
 

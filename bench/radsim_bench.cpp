@@ -57,14 +57,15 @@ int run_bench(const BenchOptions& b) {
     if (what == "direct") return bench_direct(b.out, direct_scenes);
     std::vector<std::string> sensor_scenes = b.scenes;
     if (sensor_scenes.empty()) sensor_scenes = {"cornell-box", "office", "two-rooms", "fzk-haus"};
-    if (what == "sensors") return bench_sensors(b.out, sensor_scenes);
+    if (what == "sensors") return bench_sensors(b.out, sensor_scenes, b.scale, b.defaults);
     if (what == "rooms") return bench_rooms(b.out, b.rooms);
     if (what == "all")
         return bench_solvers(b.out) | bench_views(b.out) |
                bench_switches(b.out, switch_scenes, b.tolerance) |
                bench_effort(b.out, b.radiance, effort_scenes) |
                bench_scaling(b.out, scaling_scenes) | bench_direct(b.out, direct_scenes) |
-               bench_sensors(b.out, sensor_scenes) | bench_rooms(b.out, b.rooms);
+               bench_sensors(b.out, sensor_scenes, b.scale, b.defaults) |
+               bench_rooms(b.out, b.rooms);
     std::fprintf(stderr,
                  "radsim bench: '%s' is not a benchmark (solvers, views, switches, effort, "
                  "scaling, direct, sensors, rooms, all)\n",
@@ -93,6 +94,12 @@ int main(int argc, char** argv) {
     app.add_option("--rooms", b.rooms, "bench rooms: building sizes in rooms (default 1,2,4,8)")
         ->delimiter(',')
         ->check(CLI::Range(1, 100000));
+    app.add_option("--scale", b.scale,
+                   "bench sensors: every length of the scenes times this (0.01, 100)")
+        ->check(CLI::Range(1e-4, 1e4));
+    app.add_flag("--defaults", b.defaults,
+                 "bench sensors: without the scenes' max_patch_area (the patch size radsim "
+                 "chooses)");
     app.add_option("--tolerance", b.tolerance,
                    "bench switches: solve every scene at this tolerance (and the rays it implies) "
                    "instead of its own")

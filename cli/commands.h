@@ -12,6 +12,7 @@ struct CommonOptions {
     std::string scene;  // empty: the bundled Cornell box
     std::string out;    // empty: ./radsim-out/<scene name>
     bool quiet = false, matrix_free = false, fix_orientation = false;
+    bool no_error_estimate = false;  // solve: skip the sensors' error estimate
     double memory_limit = 0;
     std::string checkpoint;
     std::string cache;  // --cache DIR: where solution.radsim is kept and found (empty: the output

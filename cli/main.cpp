@@ -123,6 +123,8 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(1e-15, 0.999999));
     solve->add_flag("--matrix-free", common.matrix_free,
                     "never store the form factors: shoot with rows computed on demand");
+    solve->add_flag("--no-error-estimate", common.no_error_estimate,
+                    "skip the sensors' error estimate (a second solve on coarser patches)");
     solve->add_option("--checkpoint", common.checkpoint,
                       "write the solution to FILE and resume from it when it exists");
 

@@ -298,6 +298,7 @@ void apply_options(const CommonOptions& o, Scene& s) {
     if (o.refine >= 0) st.refine_passes = o.refine;
     if (o.matrix_free) st.matrix_free = true;
     if (o.fix_orientation) st.fix_orientation = true;
+    if (o.no_error_estimate) st.error_estimate = false;
     for (const std::string& w : s.warnings)
         std::fprintf(stderr, "radsim: warning: %s\n", w.c_str());
     // Guard against a patch count no machine can hold.
@@ -318,8 +319,11 @@ std::string sensors_csv(const Scene& scene, const RunResult& r) {
     // With electric light as well its field is empty (daylight_only).
     const double e_h = scene.sky ? scene.sky->diffuse_horizontal_lux : 0;
     const bool daylight = daylight_only(scene);
+    // With the error estimate, lux_error last: the point's bound (about 95%)
+    // in lux (pipeline/error_estimate.h); empty where the point is inside.
+    const bool errors = r.error_estimate.estimated;
     csv << "set,index,x,y,z,nx,ny,nz,E_r,E_g,E_b,lux,lux_direct,lux_reflected,status"
-        << (scene.sky ? ",daylight_factor\n" : "\n");
+        << (scene.sky ? ",daylight_factor" : "") << (errors ? ",lux_error\n" : "\n");
     for (size_t s = 0; s < scene.sensor_sets.size(); ++s) {
         const SensorSet& set = scene.sensor_sets[s];
         for (size_t k = 0; k < set.points.size(); ++k) {
@@ -334,6 +338,11 @@ std::string sensors_csv(const Scene& scene, const RunResult& r) {
             csv << ',' << (reading.inside ? "inside" : "ok");
             if (scene.sky) csv << ',';
             if (daylight) csv << csv_number(100 * to_photometric(e) / e_h);  // else empty
+            if (errors) {
+                csv << ',';
+                const double u = r.error_estimate.bound[s][k];
+                if (std::isfinite(u)) csv << csv_number(kLuminousEfficacy * u);
+            }
             csv << '\n';
         }
     }
@@ -607,9 +616,25 @@ nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_loa
         rep["form_factors"]["excess_by_material"] = by;
     }
     nlohmann::json sets = nlohmann::json::array();
-    for (size_t s = 0; s < scene.sensor_sets.size(); ++s)
+    const SensorErrorEstimate& ee = r.error_estimate;
+    for (size_t s = 0; s < scene.sensor_sets.size(); ++s) {
         sets.push_back(sensor_summary(scene, scene.sensor_sets[s], r.sensors[s], r.sensor_options));
+        // The set's error estimate (pipeline/error_estimate.h), relative to
+        // the points' readings: bounds at about 95%, and their two parts.
+        if (ee.estimated)
+            sets.back()["error_estimate"] = {{"points", ee.sets[s].points},
+                                             {"bound_rel_median", ee.sets[s].bound_rel_median},
+                                             {"bound_rel_max", ee.sets[s].bound_rel_max},
+                                             {"solution_rel", ee.sets[s].solution_rel},
+                                             {"gather_rel_rms", ee.sets[s].gather_rel_rms}};
+    }
     rep["sensors"] = sets;
+    if (ee.estimated)
+        rep["error_estimate"] = {{"method", "coarser_patches"},
+                                 {"solver_rel", ee.solver_rel},
+                                 {"coarse_patch_area_m2", ee.coarse_patch_area},
+                                 {"coarse_patches", ee.coarse_patches},
+                                 {"seconds", ee.seconds}};
     // Area-weighted averages per material.
     nlohmann::json mats = nlohmann::json::object();
     {
@@ -707,11 +732,17 @@ void print_summary(const Scene& scene, const RunResult& r, const nlohmann::json&
         std::printf(
             "  orientation: %zu suspect material%s, light on back faces (see the warnings)\n",
             r.orientation.suspects(), r.orientation.suspects() == 1 ? "" : "s");
-    for (auto& s : sets)
-        std::printf("  sensors %-12s %5zu points  lux min %.4g  avg %.4g  max %.4g  U0 %.3f\n",
+    for (auto& s : sets) {
+        char error[64] = "";
+        if (s.contains("error_estimate"))
+            std::snprintf(error, sizeof error, "  error <= %.2g%% (median), %.2g%% (worst)",
+                          100 * s["error_estimate"]["bound_rel_median"].get<double>(),
+                          100 * s["error_estimate"]["bound_rel_max"].get<double>());
+        std::printf("  sensors %-12s %5zu points  lux min %.4g  avg %.4g  max %.4g  U0 %.3f%s\n",
                     s["name"].get<std::string>().c_str(), s["points"].get<size_t>(),
                     s["lux_min"].get<double>(), s["lux_avg"].get<double>(),
-                    s["lux_max"].get<double>(), s["uniformity_U0"].get<double>());
+                    s["lux_max"].get<double>(), s["uniformity_U0"].get<double>(), error);
+    }
     std::printf(
         "  time: %.2f s (mesh %.2f, form factors %.2f, solve %.2f, sensors %.2f); %zu rays\n",
         total, tim["mesh"].get<double>(), tim["form_factors"].get<double>(),
@@ -785,6 +816,7 @@ int run_solve(const CommonOptions& o) {
     ro.settings = scene.settings;
     ro.memory_limit = o.memory_limit;
     ro.checkpoint = o.checkpoint;
+    ro.estimate_error = true;
     // What an earlier solve into the same directory (or --cache) left that
     // still holds (pipeline/reuse_file.h), read once the mesh's key is known
     // (with --fix-orientation, that of the repaired scene).

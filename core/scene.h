@@ -86,6 +86,9 @@ struct Settings {
     // Reverse the input polygons that face away from the light before meshing
     // (meshing/orientation_repair.h).
     bool fix_orientation = false;
+    // Estimate the sensors' error by a second solve on coarser patches
+    // (pipeline/error_estimate.h): report.json and sensors.csv's lux_error.
+    bool error_estimate = true;
 };
 
 class Scene {

@@ -672,7 +672,7 @@ void read_luminaire(const Node& n, Scene& scene, double unit, const std::string&
 void read_settings(const Node& n, Settings& s) {
     n.expect_object({"max_patch_area", "solver", "tolerance", "seed", "threads", "rays_per_patch",
                      "sensor_rays", "max_iterations", "refine", "refine_threshold", "matrix_free",
-                     "mesh", "fix_orientation", "comment"});
+                     "mesh", "fix_orientation", "error_estimate", "comment"});
     if (n.has("max_patch_area")) {
         s.max_patch_area = n["max_patch_area"].positive();
         s.max_patch_area_given = true;
@@ -700,6 +700,7 @@ void read_settings(const Node& n, Settings& s) {
     if (n.has("max_iterations")) s.max_iterations = int(n["max_iterations"].integer(1, 1L << 30));
     if (n.has("matrix_free")) s.matrix_free = n["matrix_free"].boolean();
     if (n.has("fix_orientation")) s.fix_orientation = n["fix_orientation"].boolean();
+    if (n.has("error_estimate")) s.error_estimate = n["error_estimate"].boolean();
     if (n.has("refine")) s.refine_passes = int(n["refine"].integer(0, 8));
     if (n.has("refine_threshold"))
         s.refine_threshold = n["refine_threshold"].number_in(1e-3, 10, false, "1e-3 to 10");

@@ -294,6 +294,7 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
                              std::to_string(size_t(opt.memory_limit / 1e6)) +
                              " MB): raise --max-patch-area or --memory-limit");
         mo.warnings = &r.mesh_warnings;
+        mo.warn = !opt.quiet_mesher;
         r.mesh = mesh_scene(scene, mo, &r.mesh_stats);
         if (cache && cache->keep) {
             *cache = ReuseCache{};
@@ -351,6 +352,7 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
         r.timings.push_back({"solve", since(t)});
         check_stop();
         run_sensors(scene, opt, r);
+        estimate_sensor_error(scene, opt, r);
         return;
     }
     // The luminaires' first shot: their direct light on every patch, which
@@ -466,6 +468,7 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
     check_stop();
 
     run_sensors(scene, opt, r);
+    estimate_sensor_error(scene, opt, r);
 }
 
 }  // namespace radsim

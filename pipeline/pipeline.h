@@ -11,6 +11,7 @@
 #include "meshing/adaptive_refine.h"
 #include "meshing/mesher.h"
 #include "meshing/orientation_repair.h"
+#include "pipeline/error_estimate.h"
 #include "solvers/geometry/scene_geometry.h"
 #include "solvers/hierarchical/hierarchical_solver.h"
 #include "solvers/radiosity/form_factors.h"
@@ -28,6 +29,11 @@ struct RunOptions {
     double memory_limit = 0;  // bytes
     double balance_tolerance = 1e-6;
     bool compute_sensors = true;
+    // With settings.error_estimate, the sensors' error estimate
+    // (error_estimate.h: a second solve on coarser patches). Off unless asked
+    // for: `solve` and the Python module's solve ask.
+    bool estimate_error = false;
+    bool quiet_mesher = false;  // the mesher says nothing on stderr (a run's twin)
     std::string checkpoint;  // --checkpoint FILE: resume from it when it exists, keep it up to date
     // What an earlier run left that this one may take (the mesh, the form
     // factors), updated with this run's; null: none kept. Used on the uniform
@@ -84,7 +90,8 @@ struct RunResult {
     LuminaireShot luminaires;  // the first shot of the luminaires and the sky
     LuminaireShot sky_shot;    // the sky's part of it: its totals (no irradiance)
     std::vector<std::vector<SensorReading>> sensors;
-    SensorOptions sensor_options;  // what the sensors were computed with
+    SensorErrorEstimate error_estimate;  // when RunOptions::estimate_error
+    SensorOptions sensor_options;        // what the sensors were computed with
     size_t rays = 0;
     std::vector<std::pair<std::string, double>> timings;  // stage -> seconds, in order
     std::vector<std::string> reused;  // taken from RunOptions::reuse: "mesh", "form_factors"

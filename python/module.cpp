@@ -89,6 +89,7 @@ CommonOptions common_options(const py::dict& kw) {
     if (get("refine")) o.refine = kw["refine"].cast<int>();
     if (get("matrix_free")) o.matrix_free = kw["matrix_free"].cast<bool>();
     if (get("fix_orientation")) o.fix_orientation = kw["fix_orientation"].cast<bool>();
+    if (get("error_estimate")) o.no_error_estimate = !kw["error_estimate"].cast<bool>();
     // The command line's ranges (cli/main.cpp), with its messages' names.
     auto refuse = [](const char* option, const std::string& why) {
         throw InputError(std::string("radsim: ") + option + ": " + why);
@@ -126,6 +127,7 @@ std::unique_ptr<PySolution> solve(const std::string& text, const std::string& pa
         RunOptions ro;
         ro.settings = sol->scene.settings;
         ro.memory_limit = available_memory();
+        ro.estimate_error = true;
         std::unique_lock<std::mutex> held;
         if (cache) {
             held = std::unique_lock<std::mutex>(cache->lock);
@@ -153,7 +155,8 @@ std::unique_ptr<PySolution> solve(const std::string& text, const std::string& pa
 // Each sensor set's readings, as sensors.csv has them (interface.md): name ->
 // {"position", "normal": (n, 3) m; "E": (n, 3) W/m²; "lux", "lux_direct",
 // "lux_reflected"; "status": "ok" or "inside"; "daylight_factor" (percent,
-// under a sky; NaN where sensors.csv leaves it empty)}.
+// under a sky; NaN where sensors.csv leaves it empty); "lux_error" (the error
+// estimate's bound, with the estimate; NaN inside)}.
 py::dict sensors(const PySolution& sol) {
     const Scene& scene = sol.scene;
     const RunResult& r = *sol.result;
@@ -179,6 +182,9 @@ py::dict sensors(const PySolution& sol) {
                 return daylight ? 100 * to_photometric(rd[k].total()) / e_h : std::nan("");
             });
         }
+        if (r.error_estimate.estimated)
+            d["lux_error"] = column(
+                n, [&](size_t k) { return kLuminousEfficacy * r.error_estimate.bound[s][k]; });
         sets[py::str(set.name)] = d;
     }
     return sets;

@@ -108,21 +108,29 @@ TEST(Cli, SolveFurnaceWritesTheSpecFiles) {
     std::ifstream csv(out + "/sensors.csv");
     std::string header;
     std::getline(csv, header);
-    EXPECT_EQ(header, "set,index,x,y,z,nx,ny,nz,E_r,E_g,E_b,lux,lux_direct,lux_reflected,status");
+    EXPECT_EQ(header,
+              "set,index,x,y,z,nx,ny,nz,E_r,E_g,E_b,lux,lux_direct,lux_reflected,status,lux_error");
     std::string row;
     int rows = 0;
     while (std::getline(csv, row)) {
         std::vector<std::string> f;
         std::stringstream ss(row);
         for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
-        ASSERT_EQ(f.size(), 15u) << row;
+        ASSERT_EQ(f.size(), 16u) << row;
         EXPECT_NEAR(std::stod(f[9]), 2.0, 0.01) << row;
         EXPECT_NEAR(std::stod(f[11]), 2.0 * 179, 179 * 0.01) << row;
         // Direct plus reflected is the whole; a point in the furnace is in no solid.
         EXPECT_NEAR(std::stod(f[12]) + std::stod(f[13]), std::stod(f[11]), 1e-6 * std::stod(f[11]));
         EXPECT_EQ(f[14], "ok") << row;
+        // The error estimate holds the exact 358 lx, and is no blanket (the
+        // furnace's answer is exact but for the solver's residual).
+        EXPECT_LE(std::fabs(std::stod(f[11]) - 358), std::stod(f[15])) << row;
+        EXPECT_LT(std::stod(f[15]), 1e-4 * 358) << row;
         ++rows;
     }
+    EXPECT_TRUE(j.contains("error_estimate"));
+    for (auto& set : j["sensors"])
+        EXPECT_LT(set["error_estimate"]["bound_rel_max"].get<double>(), 1e-4) << set;
     EXPECT_GT(rows, 0);
     EXPECT_TRUE(exists(out + "/patches.vtp"));
     // report.html: the EN 12464-1 table with every sensor set, and the energy balance.
@@ -752,6 +760,42 @@ TEST(Cli, PointsWhoseGatherMissesItsTargetAreReported) {
 
 // Daylight through the command line: sensors.csv gains daylight_factor, the
 // report its set figures, and the run's fingerprint follows the sky.
+// Without the error estimate (--no-error-estimate, or the setting false)
+// sensors.csv has the spec's columns alone and report.json no estimate; the
+// setting must be a boolean.
+TEST(Cli, TheErrorEstimateCanBeLeftOut) {
+    const std::string dir = ::testing::TempDir() + "no_error_estimate/";
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    const std::string furnace = test::source_path("data/furnace/scene.json");
+    nlohmann::json scene = nlohmann::json::parse(std::ifstream(furnace));
+    scene["settings"]["error_estimate"] = false;
+    std::ofstream(dir + "off.json") << scene.dump();
+    scene["settings"]["error_estimate"] = 1;
+    std::ofstream(dir + "bad.json") << scene.dump();
+    for (const std::string& args :
+         {"solve " + furnace + " --no-error-estimate --out " + dir + "flag --quiet",
+          "solve " + dir + "off.json --out " + dir + "setting --quiet"}) {
+        Proc r = run(args);
+        ASSERT_EQ(r.status, 0) << args << ": " << r.err;
+        const std::string out = args.find("flag") != std::string::npos ? "flag" : "setting";
+        std::ifstream csv(dir + out + "/sensors.csv");
+        std::string header;
+        std::getline(csv, header);
+        EXPECT_EQ(header,
+                  "set,index,x,y,z,nx,ny,nz,E_r,E_g,E_b,lux,lux_direct,lux_reflected,status");
+        nlohmann::json rep = nlohmann::json::parse(std::ifstream(dir + out + "/report.json"));
+        EXPECT_FALSE(rep.contains("error_estimate"));
+        EXPECT_FALSE(rep["sensors"][0].contains("error_estimate"));
+        EXPECT_FALSE(rep["timings_s"].contains("error_estimate"));
+    }
+    Proc bad = run("solve " + dir + "bad.json --out " + dir + "bad --quiet");
+    EXPECT_EQ(bad.status, 2);
+    EXPECT_NE(bad.err.find("error_estimate"), std::string::npos) << bad.err;
+    EXPECT_NE(bad.err.find("bad.json"), std::string::npos) << bad.err;
+    EXPECT_FALSE(exists(dir + "bad/report.json"));
+}
+
 TEST(Cli, ASkyAddsTheDaylightFactorAndChangesTheFingerprint) {
     const std::string dir = ::testing::TempDir() + "sky_cli/";
     std::filesystem::create_directories(dir);
@@ -777,8 +821,9 @@ TEST(Cli, ASkyAddsTheDaylightFactorAndChangesTheFingerprint) {
     std::getline(csv, row);
     EXPECT_EQ(header,
               "set,index,x,y,z,nx,ny,nz,E_r,E_g,E_b,lux,lux_direct,lux_reflected,status,"
-              "daylight_factor");
-    const double df = std::stod(row.substr(row.rfind(',') + 1));
+              "daylight_factor,lux_error");
+    const std::string before_error = row.substr(0, row.rfind(','));
+    const double df = std::stod(before_error.substr(before_error.rfind(',') + 1));
     EXPECT_NEAR(df, 100 * test::csv_lux(row) / 8000, 1e-6);
     EXPECT_NEAR(df, 100, 0.5);
     nlohmann::json ja = nlohmann::json::parse(std::ifstream(dir + "a/report.json"));
@@ -802,7 +847,7 @@ TEST(Cli, ASkyAddsTheDaylightFactorAndChangesTheFingerprint) {
     std::ifstream ccsv(dir + "c/sensors.csv");
     std::getline(ccsv, header);
     std::getline(ccsv, row);
-    EXPECT_EQ(row.back(), ',') << row;
+    EXPECT_EQ(row.substr(0, row.rfind(',')).back(), ',') << row;  // empty before lux_error
     nlohmann::json jc = nlohmann::json::parse(std::ifstream(dir + "c/report.json"));
     EXPECT_EQ(jc["sky"]["daylight_factor"], false);
     EXPECT_FALSE(jc["sensors"][0].contains("daylight_factor_avg"));

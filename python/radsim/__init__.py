@@ -176,8 +176,11 @@ class Scene:
 
     def solve(self, tolerance=None, seed=None, threads=None, max_patch_area=None, solver=None,
               mesh=None, rays_per_patch=None, sensor_rays=None, refine=None, matrix_free=None,
-              fix_orientation=None):
+              fix_orientation=None, error_estimate=None):
         """Solves the scene as `radsim solve` does, with its options (None: the scene's own).
+
+        error_estimate=False skips the sensors' error estimate (a second
+        solve on coarser patches; `--no-error-estimate`).
 
         Returns a Solution. What the last solve of this Scene computed and
         still holds is reused (the mesh while the geometry is unchanged; the
@@ -188,7 +191,8 @@ class Scene:
         options = dict(tolerance=tolerance, seed=seed, threads=threads,
                        max_patch_area=max_patch_area, solver=solver, mesh=mesh,
                        rays_per_patch=rays_per_patch, sensor_rays=sensor_rays, refine=refine,
-                       matrix_free=matrix_free, fix_orientation=fix_orientation)
+                       matrix_free=matrix_free, fix_orientation=fix_orientation,
+                       error_estimate=error_estimate)
         return Solution(_radsim.solve(self.text(), self.path, options, self._cache))
 
     def forget(self):

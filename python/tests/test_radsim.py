@@ -51,6 +51,23 @@ def test_a_closed_box_is_e_over_one_minus_rho_and_follows_a_changed_reflectance(
     np.testing.assert_allclose(sol.patches["radiosity"], 20.0, rtol=1e-5)
 
 
+def test_the_error_estimate_holds_the_closed_box_and_can_be_left_out():
+    scene = radsim.Scene(closed_box(0.5, 10.0))
+    sol = scene.solve(seed=1)
+    probes = sol.sensors["probes"]
+    exact = 20.0 * 179  # lux: H = B = E / (1 - rho), 179 lm/W
+    err = np.abs(probes["lux"] - exact)
+    assert np.all(err <= probes["lux_error"])
+    assert np.all(probes["lux_error"] < 1e-4 * exact)  # exact but for the solver's residual
+    assert sol.report["sensors"][0]["error_estimate"]["points"] == 2
+    assert sol.sensors_csv.splitlines()[0].endswith(",status,lux_error")
+    off = scene.solve(seed=1, error_estimate=False)
+    assert "lux_error" not in off.sensors["probes"]
+    assert "error_estimate" not in off.report
+    assert off.sensors_csv.splitlines()[0].endswith(",status")
+    np.testing.assert_array_equal(off.sensors["probes"]["lux"], probes["lux"])
+
+
 def test_a_point_luminaire_gives_i_over_d_squared_and_dims():
     # A black room: only the direct light, I cos(theta) / d^2 exactly.
     doc = {

@@ -1,0 +1,176 @@
+// The sensors' error estimate (pipeline/error_estimate.h) against the truth:
+// its arithmetic on made-up readings, a lamp over a floor whose sensors'
+// exact irradiance is a quadrature of the closed-form point-to-polygon
+// factor, and the bundled Cornell box's probes against path tracing.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "core/photometry.h"
+#include "core/scene_reader.h"
+#include "pipeline/bundled_data.h"
+#include "pipeline/pipeline.h"
+#include "solvers/geometry/point_polygon.h"
+#include "solvers/views/path_tracer.h"
+
+namespace radsim {
+namespace {
+
+SensorReading reading(double y, double sigma, bool inside = false) {
+    SensorReading r;
+    r.direct = Rgb(y);  // grey: luminance_y(Rgb(y)) = y
+    r.std_error = sigma;
+    r.inside = inside;
+    return r;
+}
+
+TEST(ErrorEstimate, IsTheCoarserPatchesDifferenceLessTheGathersNoise) {
+    // Set 0: every point 1% above its coarse twin, no gather noise: b is
+    // that relative difference, and each bound b Y.
+    // Set 1: the difference is the gathers' noise alone, d^2 = sigma_h^2 +
+    // sigma_2h^2 at every point: b = 0, the bound 2 sigma_h.
+    // Set 2: a point inside (no bound), a dark point (out of the pool, its
+    // own difference its bound) and two points that differ by 2% and 0%:
+    // the pool's mean of (d / Y)^2 is 2e-4 = b^2, the first point's bound its
+    // own 2%, the second's b.
+    std::vector<std::vector<SensorReading>> fine(3), coarse(3);
+    for (double y : {1.0, 2.0, 5.0}) {
+        fine[0].push_back(reading(y, 0));
+        coarse[0].push_back(reading(y / 1.01, 0));
+        fine[1].push_back(reading(y, 0.003 * y));
+        coarse[1].push_back(reading(y + 0.005 * y, 0.004 * y));
+    }
+    fine[2] = {reading(1, 0, true), reading(1e-4, 0), reading(1, 0), reading(1, 0)};
+    coarse[2] = {reading(3, 0), reading(2e-4, 0), reading(0.98, 0), reading(1, 0)};
+    const SensorErrorEstimate e = combine_sensor_error(fine, coarse);
+    ASSERT_TRUE(e.estimated);
+    const double d = 1 - 1 / 1.01;  // relative difference of set 0
+    EXPECT_EQ(e.sets[0].points, 3u);
+    EXPECT_NEAR(e.sets[0].solution_rel, d, 1e-9);
+    EXPECT_NEAR(e.bound[0][2], d * 5.0, 1e-9);
+    EXPECT_NEAR(e.sets[0].bound_rel_median, d, 1e-9);
+    EXPECT_NEAR(e.sets[1].solution_rel, 0, 1e-9);
+    EXPECT_NEAR(e.bound[1][1], 2 * 0.003 * 2.0, 1e-9);
+    EXPECT_NEAR(e.sets[1].gather_rel_rms, 0.003, 1e-12);
+    EXPECT_TRUE(std::isnan(e.bound[2][0]));
+    EXPECT_EQ(e.sets[2].points, 2u);
+    const double b = std::sqrt(2e-4);
+    EXPECT_NEAR(e.sets[2].solution_rel, b, 1e-12);
+    EXPECT_NEAR(e.bound[2][1], 1e-4, 1e-12);  // its own difference, above b Y
+    EXPECT_NEAR(e.bound[2][2], 0.02, 1e-12);
+    EXPECT_NEAR(e.bound[2][3], b, 1e-12);
+    EXPECT_NEAR(e.sets[2].bound_rel_max, 0.02, 1e-12);
+}
+
+// A 1 m square lamp (exitance 1, black) 1 m over a 4 m square grey floor
+// (rho 0.5), nothing else: the floor's radiosity is rho times the lamp's
+// closed-form factor, B(x) = rho F(x -> lamp), and a sensor at height h
+// facing down reads E(p) = int B(x) h^2 / (pi r^4) dA, the floor's light
+// alone (the lamp is behind it). Midpoint quadrature on a 1200^2 grid: the
+// integrand is smooth, and halving the grid changes it below 1e-6.
+const char* kLampOverFloor = R"({"radsim": 1, "name": "lamp-over-floor",
+  "materials": {"lamp": {"reflectance": 0, "emission": {"exitance": 1}},
+                "floor": {"reflectance": 0.5}},
+  "surfaces": [
+    {"polygon": [[-0.5,-0.5,1], [-0.5,0.5,1], [0.5,0.5,1], [0.5,-0.5,1]], "material": "lamp"},
+    {"polygon": [[-2,-2,0], [2,-2,0], [2,2,0], [-2,2,0]], "material": "floor"}],
+  "sensors": [{"name": "down", "points": [
+    [0,0,0.5, 0,0,-1], [0.6,0.3,0.5, 0,0,-1], [1.2,0,0.5, 0,0,-1], [1.5,1.5,0.5, 0,0,-1],
+    [0.45,0.45,0.2, 0,0,-1], [0.55,0,0.1, 0,0,-1]]}]})";
+
+double exact_down(const Vec3& p) {
+    const Vec3 lamp[4] = {{-0.5, -0.5, 1}, {-0.5, 0.5, 1}, {0.5, 0.5, 1}, {0.5, -0.5, 1}};
+    const int n = 1200;
+    const double step = 4.0 / n;
+    double sum = 0;
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+            const Vec3 x{-2 + (i + 0.5) * step, -2 + (j + 0.5) * step, 0};
+            const double b = 0.5 * point_to_polygon_factor(x, {0, 0, 1}, lamp, 4);
+            const Vec3 r = p - x;
+            const double r2 = dot(r, r);
+            sum += b * p.z * p.z / (kPi * r2 * r2);
+        }
+    return sum * step * step;
+}
+
+// Solves the scene at patch area `a` with the estimate; returns it, the
+// readings in `y`.
+SensorErrorEstimate solve_with_estimate(const Scene& s, double a, std::vector<double>& y) {
+    RunOptions opt;
+    opt.settings = s.settings;
+    opt.settings.max_patch_area = a;
+    opt.settings.max_patch_area_given = true;
+    opt.estimate_error = true;
+    RunResult r;
+    run_pipeline(s, opt, r);
+    y.clear();
+    for (const SensorReading& x : r.sensors[0]) y.push_back(luminance_y(x.total()));
+    return r.error_estimate;
+}
+
+TEST(ErrorEstimate, BoundsThePatchesErrorUnderALampOverAFloor) {
+    const Scene s = read_scene_text(kLampOverFloor, "lamp-over-floor.json");
+    const auto& pts = s.sensor_sets[0].points;
+    std::vector<double> exact;
+    for (const SensorPoint& p : pts) exact.push_back(exact_down(p.position));
+    double median_bound[2] = {0, 0};
+    const double areas[2] = {0.1, 0.00625};
+    for (int level = 0; level < 2; ++level) {
+        std::vector<double> y;
+        const SensorErrorEstimate e = solve_with_estimate(s, areas[level], y);
+        ASSERT_TRUE(e.estimated);
+        double worst = 0;
+        for (size_t k = 0; k < pts.size(); ++k) {
+            const double err = std::fabs(y[k] - exact[k]), u = e.bound[0][k];
+            std::printf("area %g, point %zu: exact %.6f, radsim %.6f (%+.3f%%), bound %.3f%%\n",
+                        areas[level], k, exact[k], y[k], 100 * (y[k] - exact[k]) / exact[k],
+                        100 * u / y[k]);
+            EXPECT_LE(err, u) << "point " << k << " at patch area " << areas[level];
+            worst = std::max(worst, err / exact[k]);
+        }
+        median_bound[level] = e.sets[0].bound_rel_median;
+        // The bound is an estimate, not a blanket: within 4x the worst error.
+        EXPECT_LT(median_bound[level], 4 * worst) << "patch area " << areas[level];
+    }
+    // Sixteen times smaller patches: the bound falls with the error.
+    EXPECT_LT(median_bound[1], median_bound[0] / 3);
+}
+
+// The bundled Cornell box on patches 8x its own area (a coarse mesh, whose
+// error is a few times the gather's): each probe's path-traced irradiance
+// lies within the bound, with the reference's own 3 sigma allowed.
+TEST(ErrorEstimate, HoldsTheCornellBoxProbesOnCoarsePatches) {
+    const Scene s = read_scene_file(bundled_scene_path());
+    RunOptions opt;
+    opt.settings = s.settings;
+    opt.settings.max_patch_area = 8 * s.settings.max_patch_area;
+    opt.estimate_error = true;
+    RunResult r;
+    run_pipeline(s, opt, r);
+    ASSERT_TRUE(r.error_estimate.estimated);
+    size_t probes = 0;
+    while (s.sensor_sets[probes].name != "probes") ++probes;
+    const auto& pts = s.sensor_sets[probes].points;
+    RenderOptions ro;
+    size_t within = 0;
+    for (size_t k = 0; k < pts.size(); ++k) {
+        double var = 0;
+        const int paths = 40000;
+        const double ref = luminance_y(path_traced_irradiance(
+            *r.geometry, pts[k].position, pts[k].normal, paths, 0xe57 + k, ro, nullptr, &var));
+        const double sigma = std::sqrt(var / paths), y = luminance_y(r.sensors[probes][k].total());
+        const double u = r.error_estimate.bound[probes][k];
+        std::printf("probe %zu: radsim %.5g, path %.5g +- %.2f%% (%+.2f%%), bound %.2f%%\n", k, y,
+                    ref, 100 * sigma / ref, 100 * (y - ref) / ref, 100 * u / y);
+        within += std::fabs(y - ref) <= std::sqrt(u * u + 9 * sigma * sigma);
+    }
+    // About 95% bounds: all eight, or seven (a 1-in-20 miss is the bound's
+    // own confidence).
+    EXPECT_GE(within, pts.size() - 1);
+}
+
+}  // namespace
+}  // namespace radsim
