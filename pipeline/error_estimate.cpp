@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "core/error.h"
 #include "core/photometry.h"
 #include "pipeline/pipeline.h"
 
@@ -92,7 +93,9 @@ void estimate_sensor_error(const Scene& scene, const RunOptions& opt, RunResult&
     const auto t0 = std::chrono::steady_clock::now();
     RunOptions twin;
     twin.settings = opt.settings;
-    twin.memory_limit = opt.memory_limit;
+    // The solve's matrix is still held: the twin has what is left.
+    const double held = double(r.ff.G.nonZeros()) * (sizeof(float) + sizeof(int));
+    twin.memory_limit = opt.memory_limit > 0 ? std::max(opt.memory_limit - held, 1.0) : 0.0;
     twin.balance_tolerance = opt.balance_tolerance;
     twin.quiet_mesher = true;  // the solve has said what the mesher had to say
     Settings& st = twin.settings;
@@ -103,7 +106,14 @@ void estimate_sensor_error(const Scene& scene, const RunOptions& opt, RunResult&
     // An independent seed: the two gathers' noise adds, and is subtracted.
     st.seed = opt.settings.seed ^ 0x5bd1e9955bd1e995ULL;
     RunResult coarse;
-    run_pipeline(scene, twin, coarse);
+    try {
+        run_pipeline(scene, twin, coarse);
+    } catch (const LimitError& e) {
+        // The estimate is an addition to the answer, not a condition of it.
+        r.error_estimate = SensorErrorEstimate{};
+        r.error_estimate_skipped = e.what();
+        return;
+    }
     // The solver's residual, as an error of the solution (error_estimate.h).
     double rho_max = 0;
     for (const Rgb& rho : r.mesh.reflectance) rho_max = std::max(rho_max, rho.max());
