@@ -315,11 +315,11 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
     // The run rendered: the path tracer resolves rays_per_patch as the pipeline would.
     const bool own_mesh =
         r.method == "path" || r.method == "light" || r.method == "bdpt" || r.method == "photon";
-    const int rays = own_mesh
-                         ? (scene.settings.rays_per_patch > 0
-                                ? scene.settings.rays_per_patch
-                                : effort_rays_per_patch(scene.settings.tolerance, run.mesh.size()))
-                         : run.ff.rays_per_patch;
+    const int rays =
+        own_mesh ? (scene.settings.rays_per_patch > 0
+                        ? scene.settings.rays_per_patch
+                        : effort_rays_per_patch(target_error(scene.settings), run.mesh.size()))
+                 : run.ff.rays_per_patch;
     rep["run"] = {
         {"fingerprint", run_fingerprint(run.mesh, scene.settings, rays,
                                         own_mesh ? scene.settings.matrix_free : run.matrix_free,

@@ -23,6 +23,7 @@
 #include "core/scene_reader.h"
 #include "pipeline/bundled_data.h"
 #include "pipeline/checkpoint.h"
+#include "pipeline/effort.h"
 #include "pipeline/pipeline.h"
 #include "pipeline/reuse_file.h"
 #include "pipeline/stored_solution.h"
@@ -141,6 +142,30 @@ void warn_gather(const nlohmann::json& sets) {
                      s["name"].get<std::string>().c_str(), over, s["points"].get<int>(),
                      100 * g["target_rel"].get<double>(), g["max_rays"].get<int>(),
                      100 * g["std_error_rel_max"].get<double>());
+    }
+}
+
+// One line on stderr when a sensor set's median error bound stays above the
+// tolerance (pipeline/error_estimate.h: refine_to_target stopped short).
+void warn_target(const nlohmann::json& rep) {
+    const nlohmann::json& e = rep["error_estimate"];
+    const std::string why = e["stopped"].get<std::string>();
+    const char* because = why == "patch_budget"    ? "finer patches would pass the patch budget"
+                          : why == "memory"        ? "finer patches would not fit in memory"
+                          : why == "not_converged" ? "the solver did not converge"
+                          : why == "not_refined"   ? "--refine makes its own mesh"
+                                                 : "the finest mesh radsim refines to was reached";
+    for (const auto& s : rep["sensors"]) {
+        if (!s.contains("error_estimate")) continue;
+        const double median = s["error_estimate"]["bound_rel_median"].get<double>();
+        if (s["error_estimate"]["points"].get<int>() == 0 ||
+            median <= e["target_rel"].get<double>())
+            continue;
+        std::fprintf(stderr,
+                     "radsim: warning: sensor set '%s': its median error bound %.2g%% is above the "
+                     "tolerance of %.2g%% at %zu patches (%s)\n",
+                     s["name"].get<std::string>().c_str(), 100 * median,
+                     100 * e["target_rel"].get<double>(), rep["patches"].get<size_t>(), because);
     }
 }
 
@@ -631,6 +656,10 @@ nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_loa
     rep["sensors"] = sets;
     if (ee.estimated)
         rep["error_estimate"] = {{"method", "coarser_patches"},
+                                 {"target_rel", ee.target_rel},
+                                 {"met", ee.met},
+                                 {"refined_levels", ee.levels},
+                                 {"stopped", ee.stopped},
                                  {"solver_rel", ee.solver_rel},
                                  {"coarse_patch_area_m2", ee.coarse_patch_area},
                                  {"coarse_patches", ee.coarse_patches},
@@ -734,6 +763,13 @@ void print_summary(const Scene& scene, const RunResult& r, const nlohmann::json&
         std::printf(
             "  orientation: %zu suspect material%s, light on back faces (see the warnings)\n",
             r.orientation.suspects(), r.orientation.suspects() == 1 ? "" : "s");
+    if (rep.contains("error_estimate") && rep["error_estimate"].contains("refined_levels") &&
+        rep["error_estimate"]["refined_levels"].get<int>() > 0)
+        std::printf("  patches refined %d time%s to meet the tolerance of %.2g%% (%s)\n",
+                    rep["error_estimate"]["refined_levels"].get<int>(),
+                    rep["error_estimate"]["refined_levels"].get<int>() == 1 ? "" : "s",
+                    100 * rep["error_estimate"]["target_rel"].get<double>(),
+                    rep["error_estimate"]["met"].get<bool>() ? "met" : "not met");
     for (auto& s : sets) {
         char error[64] = "";
         if (s.contains("error_estimate"))
@@ -841,6 +877,7 @@ int run_solve(const CommonOptions& o) {
 
     if (r.repaired) print_repair(scene, r.repair);
     warn_orientation(scene, r.orientation, r.repaired);
+    if (r.error_estimate.estimated && !r.error_estimate.met) warn_target(rep);
     if (!r.error_estimate_skipped.empty())
         std::fprintf(stderr,
                      "radsim: warning: the sensors' error estimate was skipped: its solve on "
@@ -859,11 +896,10 @@ int run_solve(const CommonOptions& o) {
     if (!r.solution.converged) {
         std::fprintf(stderr,
                      "radsim: %s: the solver reached max_iterations (%d) at residual %.2e without "
-                     "meeting the tolerance "
-                     "%.1e and the 1e-6 energy balance: raise settings.max_iterations or try "
-                     "--solver bicgstab\n",
+                     "meeting its residual of %.1e (a hundredth of the tolerance) and the 1e-6 "
+                     "energy balance: raise settings.max_iterations or try --solver bicgstab\n",
                      scene.source.c_str(), scene.settings.max_iterations, r.solution.residual,
-                     scene.settings.tolerance);
+                     solver_residual(target_error(scene.settings)));
         return 3;
     }
     return 0;

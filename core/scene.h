@@ -70,7 +70,9 @@ struct Settings {
     // it (solvers/hierarchical/), max_patch_area only capping its input elements.
     bool hierarchical = false;
     SolverMethod solver = SolverMethod::Shooting;
-    double tolerance = 1e-4;
+    // The answer's target relative error (pipeline/effort.h: the solver's
+    // residual, the rays and, with the error estimate, the patches follow).
+    double tolerance = 1e-2;
     bool tolerance_given = false;
     uint64_t seed = 1;
     int threads = 0;  // 0: all cores

@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "core/photometry.h"
+#include "pipeline/effort.h"
 #include "pipeline/pipeline.h"
 
 namespace radsim {
@@ -25,6 +26,19 @@ double median(std::vector<double> v) {
     const size_t mid = v.size() / 2;
     std::nth_element(v.begin(), v.begin() + long(mid), v.end());
     return v[mid];
+}
+
+// The solver's residual, as an error of the solution (error_estimate.h).
+double solver_part(const RunResult& r) {
+    double rho_max = 0;
+    for (const Rgb& rho : r.mesh.reflectance) rho_max = std::max(rho_max, rho.max());
+    return r.solution.residual / std::max(1 - rho_max, 1e-3);
+}
+
+bool meets(const SensorErrorEstimate& e, double target) {
+    for (const SetErrorEstimate& s : e.sets)
+        if (s.points > 0 && s.bound_rel_median > target) return false;
+    return true;
 }
 
 }  // namespace
@@ -114,17 +128,57 @@ void estimate_sensor_error(const Scene& scene, const RunOptions& opt, RunResult&
         r.error_estimate_skipped = e.what();
         return;
     }
-    // The solver's residual, as an error of the solution (error_estimate.h).
-    double rho_max = 0;
-    for (const Rgb& rho : r.mesh.reflectance) rho_max = std::max(rho_max, rho.max());
-    const double solver_rel = r.solution.residual / std::max(1 - rho_max, 1e-3);
-    r.error_estimate = combine_sensor_error(r.sensors, coarse.sensors, solver_rel);
+    r.error_estimate = combine_sensor_error(r.sensors, coarse.sensors, solver_part(r));
     r.error_estimate.coarse_patch_area = st.max_patch_area;
     r.error_estimate.coarse_patches = coarse.mesh.size();
     r.rays += coarse.rays;
     r.error_estimate.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     r.timings.push_back({"error_estimate", r.error_estimate.seconds});
+}
+
+void refine_to_target(const Scene& scene, const RunOptions& opt, RunResult& r) {
+    if (!r.error_estimate.estimated || !opt.refine_to_target) return;
+    const double target = std::max(target_error(opt.settings), kMinTarget);
+    auto finish = [&](const char* why) {
+        r.error_estimate.target_rel = target;
+        r.error_estimate.met = meets(r.error_estimate, target);
+        r.error_estimate.stopped = why;
+    };
+    if (meets(r.error_estimate, target)) return finish("met");
+    if (opt.settings.refine_passes > 0) return finish("not_refined");
+    for (int level = 1; level <= kRefineLevels; ++level) {
+        if (!r.solution.converged) return finish("not_converged");
+        if (4.0 * double(r.mesh.size()) > kRefinePatches) return finish("patch_budget");
+        check_stop();
+        RunOptions finer;
+        finer.settings = opt.settings;
+        finer.memory_limit = opt.memory_limit;
+        finer.balance_tolerance = opt.balance_tolerance;
+        finer.quiet_mesher = true;
+        Settings& st = finer.settings;
+        st.max_patch_area = r.patch_size.area / 4;
+        st.max_patch_area_given = true;
+        st.fix_orientation = false;
+        // Independent of the run it is compared with (as the twin is).
+        st.seed = opt.settings.seed ^ (0x2545f4914f6cdd1dULL * uint64_t(level));
+        RunResult next;
+        try {
+            run_pipeline(scene, finer, next);
+        } catch (const LimitError&) {
+            return finish("memory");
+        }
+        SensorErrorEstimate e = combine_sensor_error(next.sensors, r.sensors, solver_part(next));
+        e.coarse_patch_area = r.patch_size.area;
+        e.coarse_patches = r.mesh.size();
+        e.levels = level;
+        adopt_run(scene, r, next);
+        // What the estimate cost: every run before the adopted one.
+        e.seconds = r.timings.back().second;
+        r.error_estimate = std::move(e);
+        if (meets(r.error_estimate, target)) return finish("met");
+    }
+    finish("levels");
 }
 
 }  // namespace radsim

@@ -32,6 +32,7 @@
 // sensors` counts how often the truth lies inside it, docs/accuracy.md).
 #pragma once
 #include <cstddef>
+#include <string>
 #include <vector>
 
 #include "solvers/sensors/sensors.h"
@@ -52,7 +53,17 @@ struct SetErrorEstimate {
 
 struct SensorErrorEstimate {
     bool estimated = false;
-    double solver_rel = 0;         // r / (1 - rho_max), in every bound
+    double solver_rel = 0;  // r / (1 - rho_max), in every bound
+    // refine_to_target: the target (the tolerance, not below kMinTarget),
+    // whether every set's median bound meets it, the finer meshes solved to
+    // meet it, and why that ended: "met", "patch_budget", "memory",
+    // "not_converged", "levels", or "not_refined" (with --refine, whose
+    // passes make their own mesh). With a checkpoint, only the first mesh's
+    // solve is kept in it.
+    double target_rel = 0;
+    bool met = false;
+    int levels = 0;
+    std::string stopped;
     double coarse_patch_area = 0;  // m², of the comparison solve
     size_t coarse_patches = 0;
     double seconds = 0;
@@ -74,5 +85,14 @@ SensorErrorEstimate combine_sensor_error(const std::vector<std::vector<SensorRea
 // uniform mesh, stored or matrix-free, with sensors; otherwise it does
 // nothing.
 void estimate_sensor_error(const Scene& scene, const RunOptions& opt, RunResult& r);
+
+// The tolerance as the answer's target (interface.md): while a sensor set's
+// median bound is above it, the scene is solved again on patches of a
+// quarter of the area (the run before is the comparison's coarser twin,
+// so each level costs one solve), up to kRefineLevels finer meshes and
+// kRefinePatches patches; r takes the last (adopt_run). Needs the estimate.
+constexpr int kRefineLevels = 2;
+constexpr double kRefinePatches = 100000;
+void refine_to_target(const Scene& scene, const RunOptions& opt, RunResult& r);
 
 }  // namespace radsim

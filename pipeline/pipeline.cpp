@@ -52,7 +52,7 @@ void run_sensors(const Scene& scene, const RunOptions& opt, RunResult& r,
     auto t = std::chrono::steady_clock::now();
     if (opt.compute_sensors) {
         SensorOptions sopt;
-        effort_sensor_gather(opt.settings.tolerance, sopt);
+        effort_sensor_gather(target_error(opt.settings), sopt);
         if (opt.settings.sensor_rays > 0)  // asked for: exactly that many
             sopt.gather_rays = sopt.max_gather_rays = opt.settings.sensor_rays;
         sopt.seed = opt.settings.seed;
@@ -211,10 +211,10 @@ void run_hierarchical(const Scene& scene, const RunOptions& opt, RunResult& r) {
     const SceneGeometry coarse_geometry(coarse);
     {
         HierarchicalOptions ho;
-        // The tolerance is the answer's target relative error: unless given,
-        // 1%, and not below 0.1% (the links' Monte Carlo visibility and the
-        // sensors' gather are not measured finer than that).
-        ho.tolerance = st.tolerance_given ? std::max(st.tolerance, 1e-3) : 1e-2;
+        // The tolerance is the answer's target relative error (1% unless
+        // given), not below 0.1% (kMinTarget: the links' Monte Carlo
+        // visibility and the sensors' gather are not measured finer).
+        ho.tolerance = std::max(target_error(st), kMinTarget);
         ho.memory_limit = opt.memory_limit;
         ho.seed = st.seed;
         // Leaves no smaller than about a uniform mesh's patches at its
@@ -244,6 +244,10 @@ void run_hierarchical(const Scene& scene, const RunOptions& opt, RunResult& r) {
     run_sensors(scene, opt, r, &coarse_geometry);
 }
 
+namespace {
+void run_uniform(const Scene& scene, const RunOptions& opt, RunResult& r);
+}  // namespace
+
 Scene repaired_scene(const Scene& scene, const Settings& settings, RunResult& r) {
     Scene fixed = scene;
     if (!settings.fix_orientation) return fixed;
@@ -268,6 +272,18 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
         run_hierarchical(scene, opt, r);
         return;
     }
+    run_uniform(scene, opt, r);
+    // The sensors' error, and finer patches until it meets the tolerance
+    // (error_estimate.h; with RunOptions::estimate_error).
+    estimate_sensor_error(scene, opt, r);
+    refine_to_target(scene, opt, r);
+}
+
+namespace {
+
+// The uniform mesh: patches of uniform_patch_area, the form factors stored
+// (or rows on demand where they do not fit), the solve, the sensors.
+void run_uniform(const Scene& scene, const RunOptions& opt, RunResult& r) {
     auto t = std::chrono::steady_clock::now();
     ReuseCache* cache =
         opt.settings.refine_passes == 0 && opt.checkpoint.empty() ? opt.reuse : nullptr;
@@ -316,7 +332,7 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
     FormFactorOptions fo;
     fo.rays_per_patch = opt.settings.rays_per_patch > 0
                             ? opt.settings.rays_per_patch
-                            : effort_rays_per_patch(opt.settings.tolerance, r.mesh.size());
+                            : effort_rays_per_patch(target_error(opt.settings), r.mesh.size());
     fo.seed = opt.settings.seed;
     fo.memory_limit = opt.memory_limit;
     const int rays = fo.rays_per_patch;
@@ -340,7 +356,7 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
         MatrixFreeOptions mf;
         mf.rays_per_shot = rays;
         mf.seed = opt.settings.seed;
-        mf.tolerance = opt.settings.tolerance;
+        mf.tolerance = solver_residual(target_error(opt.settings));
         mf.balance_tolerance = opt.balance_tolerance;
         mf.max_sweeps = opt.settings.max_iterations;
         MatrixFreeResult res = solve_matrix_free(*r.geometry, mf);
@@ -352,7 +368,6 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
         r.timings.push_back({"solve", since(t)});
         check_stop();
         run_sensors(scene, opt, r);
-        estimate_sensor_error(scene, opt, r);
         return;
     }
     // The luminaires' first shot: their direct light on every patch, which
@@ -407,7 +422,7 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
     t = std::chrono::steady_clock::now();
     SolveOptions so;
     so.method = opt.settings.solver;
-    so.tolerance = opt.settings.tolerance;
+    so.tolerance = solver_residual(target_error(opt.settings));
     so.balance_tolerance = opt.balance_tolerance;
     so.max_iterations = opt.settings.max_iterations;
     std::optional<SolverState> resume;
@@ -468,7 +483,43 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
     check_stop();
 
     run_sensors(scene, opt, r);
-    estimate_sensor_error(scene, opt, r);
+}
+
+}  // namespace
+
+void adopt_run(const Scene& scene, RunResult& r, RunResult& next) {
+    // The geometry refers to its mesh and the luminaires to the geometry:
+    // both are built again on the adopted mesh.
+    next.point_lights.reset();
+    next.geometry.reset();
+    r.point_lights.reset();
+    r.geometry.reset();
+    r.mesh = std::move(next.mesh);
+    r.mesh_stats = next.mesh_stats;
+    r.refine_stats = std::move(next.refine_stats);
+    r.patch_size = next.patch_size;
+    r.matrix_free = next.matrix_free;
+    r.ff = std::move(next.ff);
+    r.solution = std::move(next.solution);
+    r.energy = next.energy;
+    r.orientation = std::move(next.orientation);
+    r.sky = std::move(next.sky);
+    r.luminaires = std::move(next.luminaires);
+    r.sky_shot = std::move(next.sky_shot);
+    r.sensors = std::move(next.sensors);
+    r.sensor_options = next.sensor_options;
+    r.rays += next.rays;
+    // What a later run could take is this run's first mesh, no longer r's.
+    r.mesh_key = r.ff_key = 0;
+    // The stages are the adopted run's; what the runs before it took is the
+    // error estimate's.
+    double before = 0;
+    for (const auto& [stage, s] : r.timings) before += s;
+    r.timings = std::move(next.timings);
+    r.timings.push_back({"error_estimate", before});
+    r.geometry = std::make_unique<SceneGeometry>(r.mesh);
+    if (!scene.luminaires.empty())
+        r.point_lights = std::make_unique<PointLights>(scene.luminaires, *r.geometry);
 }
 
 }  // namespace radsim

@@ -33,7 +33,8 @@ struct RunOptions {
     // (error_estimate.h: a second solve on coarser patches). Off unless asked
     // for: `solve` and the Python module's solve ask.
     bool estimate_error = false;
-    bool quiet_mesher = false;  // the mesher says nothing on stderr (a run's twin)
+    bool refine_to_target = true;  // and refine the patches until it meets the tolerance
+    bool quiet_mesher = false;     // the mesher says nothing on stderr (a run's twin)
     std::string checkpoint;  // --checkpoint FILE: resume from it when it exists, keep it up to date
     // What an earlier run left that this one may take (the mesh, the form
     // factors), updated with this run's; null: none kept. Used on the uniform
@@ -106,6 +107,13 @@ struct RunResult {
 PatchSize uniform_patch_area(const Scene& scene, const Settings& settings);
 
 void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r);
+
+// r takes next's mesh, solution and sensors (a finer run of the same scene:
+// error_estimate.h's refinement), its geometry and luminaires built again
+// on them; r keeps its mesher's warnings and what it reused, and counts
+// next's rays, its stages' times as next's and what came before as
+// "error_estimate".
+void adopt_run(const Scene& scene, RunResult& r, RunResult& next);
 
 // With settings.fix_orientation: `scene` with its polygons reversed where they
 // face away from the light (meshing/orientation_repair.h), the repair noted in

@@ -22,6 +22,7 @@
 #include "core/error.h"
 #include "core/photometry.h"
 #include "core/scene_reader.h"
+#include "pipeline/effort.h"
 #include "pipeline/exit_status.h"
 #include "pipeline/pipeline.h"
 #include "pipeline/reuse.h"
@@ -143,10 +144,10 @@ std::unique_ptr<PySolution> solve(const std::string& text, const std::string& pa
         char msg[512];
         std::snprintf(msg, sizeof msg,
                       "%s: the solver reached max_iterations (%d) at residual %.2e without "
-                      "meeting the tolerance %.1e and the 1e-6 energy balance: raise "
-                      "settings.max_iterations or try solver='bicgstab'",
+                      "meeting its residual of %.1e (a hundredth of the tolerance) and the 1e-6 "
+                      "energy balance: raise settings.max_iterations or try solver='bicgstab'",
                       sol->scene.source.c_str(), sol->scene.settings.max_iterations, s.residual,
-                      sol->scene.settings.tolerance);
+                      solver_residual(target_error(sol->scene.settings)));
         throw LimitError(msg);
     }
     return sol;

@@ -366,9 +366,9 @@ TEST(Cli, SummaryCountsShotsOrSweeps) {
     }
 }
 
-// The effort chosen from --tolerance (solvers/effort.h): at 1e-2 radsim casts a
-// fraction of the rays and its work-plane illuminance stays within the 1% the
-// tolerance asks of the fine default's answer, on a room with interreflection.
+// The effort chosen from --tolerance (pipeline/effort.h): at 1e-1 radsim casts
+// a fraction of the rays and its work-plane illuminance stays within 1% of
+// the default's (a tolerance of 1e-2) answer, on a room with interreflection.
 TEST(Cli, CoarseToleranceIsCheaperAndWithinIt) {
     std::string dir = ::testing::TempDir() + "radsim_effort";
     std::string scene = test::source_path("data/office/scene.json");
@@ -388,8 +388,8 @@ TEST(Cli, CoarseToleranceIsCheaperAndWithinIt) {
                               rep["rays"].get<double>());
     };
     std::vector<double> coarse, fine;
-    auto [rays_coarse, total_coarse] = lux_and_rays("1e-2", coarse);
-    auto [rays_fine, total_fine] = lux_and_rays("1e-4", fine);
+    auto [rays_coarse, total_coarse] = lux_and_rays("1e-1", coarse);
+    auto [rays_fine, total_fine] = lux_and_rays("1e-2", fine);
     EXPECT_EQ(rays_coarse, 64);
     EXPECT_GE(rays_fine, 512);
     EXPECT_LT(total_coarse, 0.2 * total_fine);
@@ -548,7 +548,7 @@ TEST(Cli, InsideOutCeilingIsWarnedAbout) {
     { "polygon": [[0,0,3], [4,0,3], [4,4,3], [0,4,3]], "material": "plaster" },
     { "polygon": [[1.5,1.5,2.95], [1.5,2.5,2.95], [2.5,2.5,2.95], [2.5,1.5,2.95]], "material": "lamp" }
   ],
-  "settings": { "max_patch_area": 0.25, "rays_per_patch": 256, "tolerance": 0.0001 }
+  "settings": { "max_patch_area": 0.25, "rays_per_patch": 256 }
 })";
     const std::string out = dir + "inside_out_out";
     Proc r = run("solve " + scene + " --out " + out + " --quiet");
@@ -610,7 +610,7 @@ TEST(Cli, SensorsAndCamerasThatSeeBackFacesAreWarnedAbout) {
     "room": {"eye": [3.5,3.5,1.6], "target": [0.5,0.5,1.8], "fov_deg": 60, "width": 64, "height": 48},
     "away": {"eye": [2,-1,1.6], "target": [2,-5,1.6], "fov_deg": 60, "width": 64, "height": 48},
     "outside": {"eye": [2,-3,1.6], "target": [2,2,1.6], "fov_deg": 60, "width": 64, "height": 48}},
-  "settings": {"max_patch_area": 0.25, "rays_per_patch": 256, "tolerance": 0.0001}
+  "settings": {"max_patch_area": 0.25, "rays_per_patch": 256}
 })";
     };
     write("inside_out.json", "[[0,0,3], [4,0,3], [4,4,3], [0,4,3]]");

@@ -96,14 +96,16 @@ double exact_down(const Vec3& p) {
     return sum * step * step;
 }
 
-// Solves the scene at patch area `a` with the estimate; returns it, the
-// readings in `y`.
-SensorErrorEstimate solve_with_estimate(const Scene& s, double a, std::vector<double>& y) {
+// Solves the scene at patch area `a` with the estimate (and without refining
+// to the tolerance: `refine`); returns it, the readings in `y`.
+SensorErrorEstimate solve_with_estimate(const Scene& s, double a, std::vector<double>& y,
+                                        bool refine = false) {
     RunOptions opt;
     opt.settings = s.settings;
     opt.settings.max_patch_area = a;
     opt.settings.max_patch_area_given = true;
     opt.estimate_error = true;
+    opt.refine_to_target = refine;
     RunResult r;
     run_pipeline(s, opt, r);
     y.clear();
@@ -139,6 +141,27 @@ TEST(ErrorEstimate, BoundsThePatchesErrorUnderALampOverAFloor) {
     EXPECT_LT(median_bound[1], median_bound[0] / 3);
 }
 
+// The tolerance decides the patches: from patches of 0.1 m² (errors up to
+// 2.4%, median bound 5.8%), the solve refines until every set's median bound
+// is within the default 1%, and then the true error is within it too.
+TEST(ErrorEstimate, RefinesThePatchesUntilTheToleranceIsMet) {
+    const Scene s = read_scene_text(kLampOverFloor, "lamp-over-floor.json");
+    const auto& pts = s.sensor_sets[0].points;
+    std::vector<double> y;
+    const SensorErrorEstimate e = solve_with_estimate(s, 0.1, y, true);
+    EXPECT_TRUE(e.met);
+    EXPECT_EQ(e.stopped, "met");
+    EXPECT_GE(e.levels, 1);
+    EXPECT_DOUBLE_EQ(e.target_rel, 1e-2);
+    EXPECT_LE(e.sets[0].bound_rel_median, 1e-2);
+    EXPECT_DOUBLE_EQ(e.coarse_patch_area, 0.1 / std::pow(4.0, e.levels - 1));
+    for (size_t k = 0; k < pts.size(); ++k) {
+        const double exact = exact_down(pts[k].position);
+        EXPECT_LE(std::fabs(y[k] - exact), e.bound[0][k]) << "point " << k;
+        EXPECT_LT(std::fabs(y[k] - exact), 1e-2 * exact) << "point " << k;
+    }
+}
+
 // The bundled Cornell box on patches 8x its own area (a coarse mesh, whose
 // error is a few times the gather's): each probe's path-traced irradiance
 // lies within the bound, with the reference's own 3 sigma allowed.
@@ -148,6 +171,7 @@ TEST(ErrorEstimate, HoldsTheCornellBoxProbesOnCoarsePatches) {
     opt.settings = s.settings;
     opt.settings.max_patch_area = 8 * s.settings.max_patch_area;
     opt.estimate_error = true;
+    opt.refine_to_target = false;
     RunResult r;
     run_pipeline(s, opt, r);
     ASSERT_TRUE(r.error_estimate.estimated);
