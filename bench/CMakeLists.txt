@@ -9,7 +9,7 @@ if(RADSIM_BUILD_BENCH)
 endif()
 
 add_executable(radsim-bench radsim_bench.cpp bench_solvers.cpp bench_views.cpp bench_switches.cpp bench_util.cpp bench_effort.cpp
-               bench_scaling.cpp bench_direct.cpp bench_sensors.cpp bench_rooms.cpp)
+               bench_scaling.cpp bench_direct.cpp bench_sensors.cpp bench_rooms.cpp bench_hemicube.cpp)
 target_link_libraries(radsim-bench PRIVATE radsim_pipeline radsim_viewer CLI11::CLI11 radsim_warnings
                       nlohmann_json::nlohmann_json)
 set_target_properties(radsim-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/cli)

@@ -37,5 +37,6 @@ int bench_direct(const std::string& out, const std::vector<std::string>& scenes)
 int bench_sensors(const std::string& out, const std::vector<std::string>& scenes, double scale,
                   bool defaults);
 int bench_rooms(const std::string& out, const std::vector<int>& rooms);
+int bench_hemicube(const std::string& out, const std::vector<std::string>& scenes);
 
 }  // namespace radsim

@@ -8,6 +8,7 @@
 //   direct    bench_direct.cpp      the direct pass against closed forms and brute force
 //   sensors   bench_sensors.cpp     every sensor point against a path-traced reference
 //   rooms     bench_rooms.cpp       a building of N closed lit rooms, both meshes, against N
+//   hemicube  bench_hemicube.cpp    the hemicube's form factors against the ray-cast ones
 // Tables go to stdout and to OUT/*.csv (default bench-out/), charts to OUT/*.png.
 #include <sys/stat.h>
 
@@ -59,16 +60,19 @@ int run_bench(const BenchOptions& b) {
     if (sensor_scenes.empty()) sensor_scenes = {"cornell-box", "office", "two-rooms", "fzk-haus"};
     if (what == "sensors") return bench_sensors(b.out, sensor_scenes, b.scale, b.defaults);
     if (what == "rooms") return bench_rooms(b.out, b.rooms);
+    std::vector<std::string> hemicube_scenes = b.scenes;
+    if (hemicube_scenes.empty()) hemicube_scenes = {"cornell-box", "office"};
+    if (what == "hemicube") return bench_hemicube(b.out, hemicube_scenes);
     if (what == "all")
         return bench_solvers(b.out) | bench_views(b.out) |
                bench_switches(b.out, switch_scenes, b.tolerance) |
                bench_effort(b.out, b.radiance, effort_scenes) |
                bench_scaling(b.out, scaling_scenes) | bench_direct(b.out, direct_scenes) |
                bench_sensors(b.out, sensor_scenes, b.scale, b.defaults) |
-               bench_rooms(b.out, b.rooms);
+               bench_rooms(b.out, b.rooms) | bench_hemicube(b.out, hemicube_scenes);
     std::fprintf(stderr,
                  "radsim bench: '%s' is not a benchmark (solvers, views, switches, effort, "
-                 "scaling, direct, sensors, rooms, all)\n",
+                 "scaling, direct, sensors, rooms, hemicube, all)\n",
                  what.c_str());
     return 2;
 }
@@ -81,9 +85,10 @@ int main(int argc, char** argv) {
     app.name("radsim bench");
     radsim::BenchOptions b;
     app.add_option("what", b.what,
-                   "solvers | views | switches | effort | scaling | direct | sensors | rooms | all")
+                   "solvers | views | switches | effort | scaling | direct | sensors | rooms | "
+                   "hemicube | all")
         ->check(CLI::IsMember({"solvers", "views", "switches", "effort", "scaling", "direct",
-                               "sensors", "rooms", "all"}));
+                               "sensors", "rooms", "hemicube", "all"}));
     app.add_option("--out", b.out,
                    "directory for the CSV tables and PNG charts (default bench-out)");
     app.add_option("--radiance", b.radiance,

@@ -173,7 +173,7 @@ int main(int argc, char** argv) {
     app.add_subcommand(
         "bench",
         "benchmarks: run time against error (solvers, views, switches, effort, scaling, "
-        "direct, sensors, all); see radsim bench --help");
+        "direct, sensors, rooms, hemicube, all); see radsim bench --help");
 
     radsim::ViewOptions vopt;
     CLI::App* view =

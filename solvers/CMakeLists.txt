@@ -15,7 +15,7 @@ target_link_libraries(radsim_lights PUBLIC radsim_geometry PRIVATE radsim_warnin
 add_library(radsim_radiosity radiosity/form_factors.cpp radiosity/direct_pass.cpp
             radiosity/hemisphere_rows.cpp radiosity/assembly.cpp radiosity/row_balance.cpp
             radiosity/near_pairs.cpp radiosity/radiosity_solver.cpp radiosity/matrix_free.cpp
-            radiosity/orientation.cpp)
+            radiosity/orientation.cpp radiosity/hemicube.cpp)
 target_link_libraries(radsim_radiosity PUBLIC radsim_lights Eigen3::Eigen PRIVATE radsim_warnings)
 
 add_library(radsim_sensors sensors/sensors.cpp sensors/stratified_gather.cpp)
