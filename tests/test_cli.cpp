@@ -331,18 +331,26 @@ TEST(Cli, ProgressOnATerminalOnly) {
         << "no `script` to provide a terminal";
     std::string out = ::testing::TempDir() + "progress_out",
                 log = ::testing::TempDir() + "progress.log";
-    // Fresh: with an earlier run's reuse.radsim there would be no form factors to show.
+    // Fresh: with an earlier run's reuse.radsim there would be no form factors
+    // to show. Patches of half the bundled area, so that the form factors'
+    // stage lasts the second after which the display starts (at the bundled
+    // size it took about 1.1 s, and a fast run showed nothing).
     std::filesystem::remove_all(out);
-    std::string cmd = "script -qfec \"" + std::string(RADSIM_BINARY) + " solve --out " + out +
-                      "\" " + log + " >/dev/null 2>&1";
+    std::string cmd = "script -qfec \"" + std::string(RADSIM_BINARY) +
+                      " solve --max-patch-area 0.00025 --out " + out + "\" " + log +
+                      " >/dev/null 2>&1";
     ASSERT_EQ(std::system(cmd.c_str()), 0);
     std::ifstream in(log);
     std::stringstream ss;
     ss << in.rdbuf();
     std::string tty = ss.str();
-    EXPECT_NE(tty.find("form factors"), std::string::npos) << tty.substr(0, 400);
-    EXPECT_NE(tty.find("% "), std::string::npos);
-    EXPECT_NE(tty.find("s left"), std::string::npos);
+    // The progress line itself (the summary names the stages too).
+    const size_t line = tty.find("\033[Kform factors");
+    ASSERT_NE(line, std::string::npos) << tty.substr(0, 400);
+    const std::string progress = tty.substr(line, tty.find('\r', line + 1) - line);
+    EXPECT_NE(progress.find("% "), std::string::npos) << progress;
+    EXPECT_NE(progress.find("patches/s"), std::string::npos) << progress;
+    EXPECT_NE(progress.find("s left"), std::string::npos) << progress;
     Proc piped =
         run("solve " + test::source_path("data/office/scene.json") + " --out " + out + "_2");
     EXPECT_EQ(piped.err.find("s left"), std::string::npos) << piped.err;
