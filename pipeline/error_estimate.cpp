@@ -35,6 +35,12 @@ double solver_part(const RunResult& r) {
     return r.solution.residual / std::max(1 - rho_max, 1e-3);
 }
 
+// The memory limit of a run made while r's matrix is still held (0: none).
+double memory_left(const RunOptions& opt, const RunResult& r) {
+    const double held = double(r.ff.G.nonZeros()) * (sizeof(float) + sizeof(int));
+    return opt.memory_limit > 0 ? std::max(opt.memory_limit - held, 1.0) : 0.0;
+}
+
 bool meets(const SensorErrorEstimate& e, double target) {
     for (const SetErrorEstimate& s : e.sets)
         if (s.points > 0 && s.bound_rel_median > target) return false;
@@ -107,9 +113,7 @@ void estimate_sensor_error(const Scene& scene, const RunOptions& opt, RunResult&
     const auto t0 = std::chrono::steady_clock::now();
     RunOptions twin;
     twin.settings = opt.settings;
-    // The solve's matrix is still held: the twin has what is left.
-    const double held = double(r.ff.G.nonZeros()) * (sizeof(float) + sizeof(int));
-    twin.memory_limit = opt.memory_limit > 0 ? std::max(opt.memory_limit - held, 1.0) : 0.0;
+    twin.memory_limit = memory_left(opt, r);  // the solve's matrix is still held
     twin.balance_tolerance = opt.balance_tolerance;
     twin.quiet_mesher = true;  // the solve has said what the mesher had to say
     Settings& st = twin.settings;
@@ -153,7 +157,7 @@ void refine_to_target(const Scene& scene, const RunOptions& opt, RunResult& r) {
         check_stop();
         RunOptions finer;
         finer.settings = opt.settings;
-        finer.memory_limit = opt.memory_limit;
+        finer.memory_limit = memory_left(opt, r);  // r's matrix is held until adopted
         finer.balance_tolerance = opt.balance_tolerance;
         finer.quiet_mesher = true;
         Settings& st = finer.settings;

@@ -511,11 +511,17 @@ void adopt_run(const Scene& scene, RunResult& r, RunResult& next) {
     r.rays += next.rays;
     // What a later run could take is this run's first mesh, no longer r's.
     r.mesh_key = r.ff_key = 0;
-    // The stages are the adopted run's; what the runs before it took is the
-    // error estimate's.
+    // The stages are the adopted run's (and r's orientation repair, done
+    // once before both); what the runs before it took is the error estimate's.
     double before = 0;
-    for (const auto& [stage, s] : r.timings) before += s;
-    r.timings = std::move(next.timings);
+    std::vector<std::pair<std::string, double>> kept;
+    for (const auto& [stage, s] : r.timings)
+        if (stage == "orientation_repair")
+            kept.push_back({stage, s});
+        else
+            before += s;
+    for (auto& stage : next.timings) kept.push_back(std::move(stage));
+    r.timings = std::move(kept);
     r.timings.push_back({"error_estimate", before});
     r.geometry = std::make_unique<SceneGeometry>(r.mesh);
     if (!scene.luminaires.empty())
