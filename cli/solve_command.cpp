@@ -569,6 +569,7 @@ nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_loa
                                          : nlohmann::json(nullptr)},
                       {"diffuse_horizontal_lux", sk.diffuse_horizontal_lux},
                       {"direct_normal_lux", sk.direct_normal_lux},
+                      {"brightness", sk.brightness_modelled ? "date_time" : "given"},
                       {"ground_reflectance", sk.ground_reflectance},
                       {"zenith_cd_m2", sky.zenith_cd_m2()},
                       {"daylight_factor", daylight_only(scene)},
@@ -578,6 +579,7 @@ nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_loa
                         {"back_W", r.sky_shot.back},
                         {"sun_W", r.sky_shot.sun}}}};
         if (scene.glazed()) rep["sky"]["first_shot"]["transmitted_W"] = r.sky_shot.transmitted;
+        if (sk.brightness_modelled && sk.general_type == 12) rep["sky"]["turbidity"] = sk.turbidity;
     }
     nlohmann::json tim;
     tim["load"] = t_load;
@@ -738,9 +740,10 @@ void print_summary(const Scene& scene, const RunResult& r, const nlohmann::json&
     }
     if (scene.sky)
         std::printf(
-            "  sky: %s, %.6g lx horizontal, ground %.3g: %.6g W land on the model (%.3g W on "
+            "  sky: %s, %.6g lx horizontal%s, ground %.3g: %.6g W land on the model (%.3g W on "
             "the backs of one-sided surfaces)\n",
             scene.sky->type.c_str(), scene.sky->diffuse_horizontal_lux,
+            scene.sky->brightness_modelled ? " (from the date and time)" : "",
             scene.sky->ground_reflectance, r.sky_shot.emitted, r.sky_shot.back);
     if (scene.sky && scene.sky->direct_normal_lux > 0)
         std::printf(

@@ -146,12 +146,12 @@ void read_date_time(const Node& date, const Node& time, LocalTime& t) {
 
 // "sky" (interface.md, "Daylight"; core/sky.h): the CIE overcast sky, the
 // clear sky and the 15 general types (the sun's position from the site,
-// date and time where the type's indicatrix or the sun's beam needs it). A
-// brightness from the date and time alone is not built yet, and is refused
-// rather than answered without it.
+// date and time where the type's indicatrix or the sun's beam needs it). The
+// brightness is given, or modelled from the date and time for the overcast
+// and the clear sky (model_sky_brightness; `turbidity` for the clear one).
 SkySettings read_sky(const Node& n, const Site& site, bool has_site) {
     n.expect_object({"type", "date", "time", "diffuse_horizontal_lux", "direct_normal_lux",
-                     "ground_reflectance"});
+                     "ground_reflectance", "turbidity"});
     SkySettings s;
     s.site = site;
     if (n.has("type")) {
@@ -192,10 +192,6 @@ SkySettings read_sky(const Node& n, const Site& site, bool has_site) {
         s.diffuse_horizontal_lux = n["diffuse_horizontal_lux"].positive();
         if (s.diffuse_horizontal_lux > 2e5)
             n["diffuse_horizontal_lux"].fail("is over 200000 lux (no sky is that bright)");
-    } else if (n.has("date")) {
-        n.fail(
-            "the sky's brightness from its date and time is not built yet: give "
-            "\"diffuse_horizontal_lux\"");
     }
     if (n.has("direct_normal_lux")) {
         // The solar constant's illuminance outside the atmosphere is about 133,000 lx.
@@ -203,6 +199,22 @@ SkySettings read_sky(const Node& n, const Site& site, bool has_site) {
             0, 1.4e5, false, "0 to 140000 lux (the sun outside the atmosphere gives 133000)");
         if (s.direct_normal_lux > 0 && !s.has_sun)
             place_sun(n["direct_normal_lux"], "the sun's beam");
+    }
+    const bool modelled = !n.has("diffuse_horizontal_lux") && n.has("date");
+    if (n.has("turbidity")) {
+        if (!modelled || s.general_type != 12)
+            n["turbidity"].fail(
+                "sets the clear sky's brightness from its date and time: give it with type "
+                "'cie-clear', \"date\" and \"time\", and without \"diffuse_horizontal_lux\"");
+        // The zenith formula's turbidity factor 1.376 T - 1.81 stays positive.
+        s.turbidity = n["turbidity"].number_in(1.5, 10, false, "1.5 to 10");
+    }
+    if (modelled) {
+        if (!s.has_sun) place_sun(n, "the sky's brightness from its date and time");
+        if (!model_sky_brightness(s, n.has("direct_normal_lux")))
+            n.fail("type '" + s.type +
+                   "' has no brightness model for its date and time (cie-overcast and "
+                   "cie-clear have): give \"diffuse_horizontal_lux\"");
     }
     if (n.has("ground_reflectance"))
         s.ground_reflectance = n["ground_reflectance"].number_in(0, 1, true, "0 to below 1");

@@ -35,6 +35,27 @@ GeneralSkyParameters general_sky_parameters(int type) {
 
 bool general_sky_needs_sun(int type) { return kTypeGroups[type - 1][1] != 0; }
 
+bool model_sky_brightness(SkySettings& s, bool beam_given) {
+    if (!s.has_sun || (s.general_type != 0 && s.general_type != 12)) return false;
+    const double alt = s.sun.altitude_deg * kPi / 180;
+    double zenith_cd;
+    if (s.general_type == 0) {
+        zenith_cd = 1000 * (8.6 * std::sin(alt) + 0.123);
+    } else {
+        const double capped = std::min(alt, 87 * kPi / 180);
+        zenith_cd = std::max(0.0, 1000 * ((1.376 * s.turbidity - 1.81) * std::tan(capped) + 0.38));
+        if (!beam_given)
+            s.direct_normal_lux = 6e-5 * 1.5e9 * (1.147 - 0.147 / std::max(std::sin(alt), 0.16));
+    }
+    // E_h / L_z of the distribution: the Sky of a unit horizontal illuminance
+    // has that zenith luminance's reciprocal.
+    SkySettings unit = s;
+    unit.diffuse_horizontal_lux = 1;
+    s.diffuse_horizontal_lux = zenith_cd / Sky(unit).zenith_cd_m2();
+    s.brightness_modelled = true;
+    return true;
+}
+
 Sky::Sky(const SkySettings& s) : s_(s) {
     if (s.has_sun) {
         // Azimuth from north through east; north is the scene's +y turned

@@ -44,6 +44,11 @@ struct SkySettings {
     // A parallel beam from the sun's centre (its 0.53 degree disc is not
     // resolved: shadows are sharp).
     double direct_normal_lux = 0;
+    // Whether the brightness (diffuse_horizontal_lux, and the clear sky's
+    // beam unless given) was modelled from the sun's altitude
+    // (model_sky_brightness) rather than given; the clear sky's turbidity.
+    bool brightness_modelled = false;
+    double turbidity = 2.45;
 };
 
 // The (a, b, c, d, e) of general sky type 1..15.
@@ -53,6 +58,22 @@ struct GeneralSkyParameters {
 GeneralSkyParameters general_sky_parameters(int type);
 // Types whose indicatrix is 1 everywhere (1, 3, 5): they need no sun.
 bool general_sky_needs_sun(int type);
+
+// A sky's brightness from the date and time alone (interface.md, "Daylight":
+// "the date and time (with a sky model's default turbidity)"): the zenith
+// luminance from the sun's altitude a_s, as Radiance's gensky models it,
+// - the overcast sky, L_z = 8.6 sin a_s + 0.123 kcd/m² (Krochmann's
+//   E_h = 0.30 + 21.0 sin a_s klx, IES RP-21's overcast availability);
+// - the clear sky (type 12), L_z = (1.376 T - 1.81) tan a_s + 0.38 kcd/m²
+//   at turbidity T (Karayel, Navvab, Ne'eman & Selkowitz 1984, "Zenith
+//   luminance and sky luminance distributions for daylighting
+//   calculations"), a_s capped at 87 degrees as gensky caps it;
+// and E_h = L_z times the distribution's integral. The clear sky's sun, unless
+// `beam_given`, gets gensky's beam: a disc of 6e-5 sr of luminance
+// 1.5e9 (1.147 - 0.147 / max(sin a_s, 0.16)) cd/m². Needs `s.has_sun`; sets
+// diffuse_horizontal_lux (and direct_normal_lux) and brightness_modelled.
+// Returns false, changing nothing, for the types it has no model of.
+bool model_sky_brightness(SkySettings& s, bool beam_given);
 
 class Sky {
   public:

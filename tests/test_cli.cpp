@@ -845,6 +845,23 @@ TEST(Cli, ASkyAddsTheDaylightFactorAndChangesTheFingerprint) {
     EXPECT_NEAR(shot["landed_W"].get<double>(),
                 shot["front_W"].get<double>() + shot["back_W"].get<double>(), 1e-9);
     EXPECT_EQ(ja["sky"]["daylight_factor"], true);
+    EXPECT_EQ(ja["sky"]["brightness"], "given");
+
+    // A sky given by its date and time reports its modelled brightness.
+    std::ofstream(dir + "d.json") << R"({"radsim": 1, "name": "open",
+  "materials": {"ground": {"reflectance": 0.2}},
+  "surfaces": [{"polygon": [[0,0,0],[10,0,0],[10,10,0],[0,10,0]], "material": "ground"}],
+  "site": {"latitude": 49, "longitude": 8.4, "timezone": 1},
+  "sky": {"type": "cie-clear", "date": "2026-06-21", "time": "10:00", "turbidity": 3},
+  "sensors": [{"name": "p", "points": [[5,5,0.5,0,0,1]]}], "settings": {"max_patch_area": 1}})";
+    Proc d = run("solve " + dir + "d.json --out " + dir + "d");
+    ASSERT_EQ(d.status, 0) << d.err;
+    EXPECT_NE(d.out.find("lx horizontal (from the date and time)"), std::string::npos) << d.out;
+    nlohmann::json jd = nlohmann::json::parse(std::ifstream(dir + "d/report.json"));
+    EXPECT_EQ(jd["sky"]["brightness"], "date_time");
+    EXPECT_EQ(jd["sky"]["turbidity"], 3.0);
+    EXPECT_GT(jd["sky"]["diffuse_horizontal_lux"].get<double>(), 5000);
+    EXPECT_GT(jd["sky"]["direct_normal_lux"].get<double>(), 50000);
 
     // With a lamp as well, the daylight factor (of the sky alone) is left
     // empty, and the luminaires' first shot is theirs alone.

@@ -163,6 +163,72 @@ TEST(Daylight, AnUnobstructedPointReadsTheSkyAndTheGround) {
     EXPECT_LT(r.energy.rel_error, 1e-9);
 }
 
+// A sky given by its date and time alone (model_sky_brightness), against
+// formulas written independently of it:
+// - the overcast sky's horizontal illuminance is Krochmann's
+//   300 + 21000 sin a_s lx (IES RP-21), which the zenith luminance
+//   8.6 sin a_s + 0.123 kcd/m² times 7 pi / 9 rounds to within 0.1%;
+// - the clear sky's E_h / L_z is gensky's polynomial fit of the CIE clear
+//   sky's integral, normsc(a_s) / F2 (Radiance, src/gen/gensky.c), against
+//   radsim's midpoint rule over the distribution;
+// - the clear sky's beam is 90,000 (1.147 - 0.147 / sin a_s) lx, and an
+//   unobstructed floor point reads E_h + E_dn sin a_s, through the whole solve.
+TEST(Daylight, ASkyGivenByItsDateAndTimeHasTheModelsBrightness) {
+    auto scene = [](const std::string& sky) {
+        std::string text = kOpenFloor;
+        const size_t a = text.find("\"sky\""), b = text.find('}', a);
+        text.replace(a, b + 1 - a, "\"sky\": " + sky);
+        text.insert(text.find("\"sky\""),
+                    R"("site": {"latitude": 49, "longitude": 8.4, "timezone": 1}, )");
+        return read_scene_text(text, "open.json");
+    };
+    for (const char* time : {"08:00", "12:30", "17:00"}) {
+        const Scene over = scene(std::string(R"({"type": "cie-overcast", "date": "2026-03-20",
+                                                 "time": ")") +
+                                 time + "\"}");
+        const double sin_a = std::sin(over.sky->sun.altitude_deg * kPi / 180);
+        const double krochmann = 300 + 21000 * sin_a;
+        std::printf("overcast at %s: altitude %.2f, E_h %.6g lx (Krochmann %.6g)\n", time,
+                    over.sky->sun.altitude_deg, over.sky->diffuse_horizontal_lux, krochmann);
+        EXPECT_TRUE(over.sky->brightness_modelled);
+        EXPECT_NEAR(over.sky->diffuse_horizontal_lux, krochmann, 1e-3 * krochmann);
+        EXPECT_EQ(over.sky->direct_normal_lux, 0.0);
+    }
+    for (const char* time : {"08:00", "10:00", "13:30"}) {
+        const Scene clear = scene(std::string(R"({"type": "cie-clear", "date": "2026-06-21",
+                                                  "time": ")") +
+                                  time + "\"}");
+        const SkySettings& k = *clear.sky;
+        const double alt = k.sun.altitude_deg * kPi / 180;
+        const double zenith = 1000 * ((1.376 * 2.45 - 1.81) * std::tan(alt) + 0.38);
+        const double x = (alt - kPi / 4) / (kPi / 4);
+        const double normsc =
+            2.766521 + x * (0.547665 + x * (-0.369832 + x * (0.009237 + x * 0.059229)));
+        const double f2 = 0.274 * (0.91 + 10 * std::exp(-3 * (kPi / 2 - alt)) +
+                                   0.45 * std::sin(alt) * std::sin(alt));
+        const double gensky_eh = zenith * normsc / f2;
+        const double beam = 90000 * (1.147 - 0.147 / std::sin(alt));
+        std::printf("clear at %s: altitude %.2f, E_h %.6g lx (gensky %.6g, %+.3f%%), E_dn %.6g\n",
+                    time, k.sun.altitude_deg, k.diffuse_horizontal_lux, gensky_eh,
+                    100 * (k.diffuse_horizontal_lux / gensky_eh - 1), k.direct_normal_lux);
+        EXPECT_NEAR(Sky(k).zenith_cd_m2(), zenith, 1e-9 * zenith);
+        EXPECT_NEAR(k.diffuse_horizontal_lux, gensky_eh, 0.005 * gensky_eh);
+        EXPECT_NEAR(k.direct_normal_lux, beam, 1e-9 * beam);
+    }
+    // A turbidity raises the clear sky's zenith; a beam that is given is kept.
+    const Scene hazy = scene(R"({"type": "cie-clear", "date": "2026-06-21", "time": "10:00",
+                                 "turbidity": 4, "direct_normal_lux": 50000})");
+    const double alt = hazy.sky->sun.altitude_deg * kPi / 180;
+    EXPECT_NEAR(Sky(*hazy.sky).zenith_cd_m2(), 1000 * ((1.376 * 4 - 1.81) * std::tan(alt) + 0.38),
+                1e-6);
+    EXPECT_EQ(hazy.sky->direct_normal_lux, 50000);
+    RunResult r;
+    solve(hazy, r);
+    const double want = hazy.sky->diffuse_horizontal_lux + 50000 * std::sin(alt);
+    EXPECT_NEAR(to_photometric(r.sensors[0][0].total()), want, 0.005 * want);
+    EXPECT_LT(r.energy.rel_error, 1e-6);
+}
+
 // A 4 x 4 x 3 m grey room with a 2 x 1.2 m opening in one wall (no glass):
 // the sensors' sky and reflected light against the path tracer's estimate
 // (independent: it follows paths out of the opening to the sky), at points
@@ -228,10 +294,22 @@ TEST(Daylight, SkyKeysAreCheckedAndWhatIsNotBuiltIsRefused) {
         {R"("sky": {"direct_normal_lux": 200000})",
          "room.json: sky.direct_normal_lux: 200000 is out of range"},
         {R"("sky": {"date": "2026-06-21", "time": "12:00"})",
-         "room.json: sky: the sky's brightness from its date and time is not built yet"},
+         "room.json: sky: the sky's brightness from its date and time needs the sun's position"},
+        {R"("site": {"latitude": 49, "longitude": 8.4, "timezone": 1},
+            "sky": {"type": "cie-15:7", "date": "2026-06-21", "time": "12:00"})",
+         "room.json: sky: type 'cie-15:7' has no brightness model for its date and time"},
+        {R"("site": {"latitude": 49, "longitude": 8.4, "timezone": 1},
+            "sky": {"type": "cie-clear", "date": "2026-06-21", "time": "12:00",
+                    "turbidity": 1})",
+         "room.json: sky.turbidity: 1 is out of range"},
+        {R"("site": {"latitude": 49, "longitude": 8.4, "timezone": 1},
+            "sky": {"date": "2026-06-21", "time": "12:00", "turbidity": 3})",
+         "room.json: sky.turbidity: sets the clear sky's brightness from its date and time"},
         {R"("sky": {"diffuse_horizontal_lux": -5})",
          "sky.diffuse_horizontal_lux: -5 must be greater"},
-        {R"("sky": {"turbidity": 3})", "room.json: sky: unknown key \"turbidity\""},
+        {R"("sky": {"turbidity": 3})",
+         "room.json: sky.turbidity: sets the clear sky's brightness from its date and time"},
+        {R"("sky": {"sun": 3})", "room.json: sky: unknown key \"sun\""},
         {R"("site": {"latitude": 95})", "room.json: site.latitude: 95 is out of range"},
     };
     for (const Case& c : cases) {
