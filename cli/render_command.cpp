@@ -184,6 +184,10 @@ int run_render(const CommonOptions& o, const RenderCommandOptions& r) {
         throw InputError(scene.source + ": sky: --method " + r.method +
                          " starts its light paths at the emitters and luminaires, not at the "
                          "sky; render daylight with --method path or gather");
+    if ((r.method == "light" || r.method == "bdpt" || r.method == "photon") && scene.diffusing())
+        throw InputError(scene.source + ": --method " + r.method +
+                         " does not yet carry light through diffusing glazing; render it with "
+                         "--method path, gather or radiosity");
     std::string out = o.out.empty() ? "radsim-out/" + scene.name : o.out;
     make_output_dir(out);
 

@@ -532,6 +532,7 @@ nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_loa
                      {"excess_W", r.energy.excess}};
     // Light that crossed clear glass (counted once: the pane took it first).
     if (scene.glazed()) rep["energy"]["transmitted_W"] = r.energy.transmitted;
+    if (scene.diffusing()) rep["energy"]["diffused_W"] = r.energy.diffused;
     if (!scene.luminaires.empty()) {
         // The luminaires and their first shot (W, grey): emitted = front +
         // back + escaped, with the quadrature's excess over a luminaire's
@@ -727,6 +728,8 @@ void print_summary(const Scene& scene, const RunResult& r, const nlohmann::json&
                 r.energy.emitted, r.energy.absorbed, r.energy.escaped, r.energy.rel_error);
     if (scene.glazed())
         std::printf("  glazing: %.6g W crossed clear glass\n", r.energy.transmitted);
+    if (scene.diffusing())
+        std::printf("  glazing: %.6g W sent on through diffusing glazing\n", r.energy.diffused);
     if (!r.hierarchical && r.patch_size.from_scene) {
         char why[96];
         if (r.patch_size.budget)

@@ -25,6 +25,11 @@ struct PatchMesh {
     // Clear glazing's normal transmittance (core/glazing.h), per patch; empty
     // when nothing transmits (then every patch is opaque).
     std::vector<Rgb> transmittance;
+    // Diffusing glazing's diffuse transmittance (Material::diffuse_transmittance),
+    // per patch, the same on a pane's front and its twin; empty when no material
+    // diffuses. Rays stop at such a pane: its light crosses as radiosity,
+    // B_i = E_i + rho_i H_i + tau_i H_twin(i).
+    std::vector<Rgb> diffuse_transmittance;
     std::vector<int> material;
     std::vector<int> region;       // planar region id (coplanar, same material)
     std::vector<int> twin;         // back-side patch of a two-sided triangle, or -1
@@ -42,6 +47,10 @@ struct PatchMesh {
     size_t size() const { return area.size(); }
     bool glazed() const { return !transmittance.empty(); }
     bool clear(size_t patch) const { return glazed() && !transmittance[patch].is_zero(); }
+    bool diffusing() const { return !diffuse_transmittance.empty(); }
+    bool diffuses(size_t patch) const {
+        return diffusing() && !diffuse_transmittance[patch].is_zero();
+    }
     Vec3 vertex(uint32_t patch, int k) const { return positions[tri[3 * patch + k]]; }
     double total_area() const;
     // Patch that a ray hitting geometry triangle k reaches, given which side it hit; -1 for the

@@ -129,6 +129,12 @@ void Scene::resolve_emission() {
     }
 }
 
+bool Scene::diffusing() const {
+    for (const Material& m : materials)
+        if (m.diffuses()) return true;
+    return false;
+}
+
 bool Scene::glazed() const {
     for (const Material& m : materials)
         if (m.transmits()) return true;

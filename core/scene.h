@@ -29,6 +29,12 @@ struct Material {
     // material is two-sided.
     Rgb transmittance;
     bool transmits() const { return !transmittance.is_zero(); }
+    // Diffusing glazing ("glazing": "diffuse"): the pane's diffuse
+    // transmittance. The irradiance on either face leaves the other face as
+    // Lambertian radiosity, times this (B = E + rho H + tau H_other side);
+    // rays never cross it. Two-sided. Zero: none (transmittance holds clear glass).
+    Rgb diffuse_transmittance;
+    bool diffuses() const { return !diffuse_transmittance.is_zero(); }
     bool emits() const { return !exitance.is_zero() || (flux && !flux->is_zero()); }
 };
 
@@ -111,7 +117,8 @@ class Scene {
     // Turns flux emission into exitance by the total area of the polygons that use it.
     void resolve_emission();
     double total_area() const;
-    bool glazed() const;  // some material transmits (clear glazing)
+    bool glazed() const;     // some material transmits (clear glazing)
+    bool diffusing() const;  // some material is diffusing glazing
 
     std::vector<Material> materials;
     std::vector<InputPolygon> polygons;

@@ -237,16 +237,12 @@ Rgb read_rgb(const Node& n, double lo, double hi, bool hi_open, const char* allo
 }
 
 // "transmittance" and "glazing" (interface.md, "Transmission"): clear glass
-// of that normal transmittance; the diffusing kind is refused until built.
+// of that normal transmittance, or a diffusing pane of that diffuse one.
 void read_glazing(const Node& n, Material& m) {
     if (n.has("glazing")) {
         Node g = n["glazing"];
         if (!g.j.is_string() || (g.j != "clear" && g.j != "diffuse"))
             g.fail("must be \"clear\" or \"diffuse\", got " + g.describe());
-        if (g.j == "diffuse")
-            g.fail(
-                "diffuse glazing is not built yet: give \"clear\" (a diffusing pane "
-                "can be modelled as an opaque emitter for now)");
         if (!n.has("transmittance")) g.fail("needs a transmittance");
     }
     if (!n.has("transmittance")) return;
@@ -262,7 +258,9 @@ void read_glazing(const Node& n, Material& m) {
                    Node::fmt(m.reflectance[c] + m.transmittance[c]) +
                    (grey ? std::string() : std::string(" in ") + kChannel[c]) +
                    ", not below 1 (the pane would create light)");
-    if (m.transmits()) m.two_sided = true;
+    if (n.has("glazing") && n["glazing"].j == "diffuse")
+        std::swap(m.transmittance, m.diffuse_transmittance);
+    if (m.transmits() || m.diffuses()) m.two_sided = true;
 }
 
 Material read_material(const Node& n, const std::string& name) {

@@ -431,6 +431,7 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
     m.region_rings.resize(regions.size());
     const bool glazed = std::any_of(scene.materials.begin(), scene.materials.end(),
                                     [](const Material& mat) { return mat.transmits(); });
+    const bool diffusing = scene.diffusing();
     progress_begin("meshing", regions.size(), "regions");
     for (size_t ri = 0; ri < regions.size(); ++ri) {
         check_stop();
@@ -512,6 +513,7 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
                 m.reflectance.push_back(mat.reflectance);
                 m.exitance.push_back(mat.exitance);
                 if (glazed) m.transmittance.push_back(mat.transmittance);
+                if (diffusing) m.diffuse_transmittance.push_back(mat.diffuse_transmittance);
                 m.material.push_back(r.material);
                 m.region.push_back(int(ri));
                 m.is_twin.push_back(uint8_t(side));

@@ -37,6 +37,10 @@ uint64_t checkpoint_fingerprint(const PatchMesh& m, const Settings& s) {
             const Rgb& t = m.transmittance[i];
             h = mix64(h ^ double_bits(t.r) ^ (double_bits(t.g) << 1) ^ (double_bits(t.b) << 2));
         }
+        if (m.diffusing()) {
+            const Rgb& t = m.diffuse_transmittance[i];
+            h = mix64(h ^ double_bits(t.r) ^ (double_bits(t.g) << 1) ^ (double_bits(t.b) << 2));
+        }
     }
     h = mix64(h ^ s.seed);
     h = mix64(h ^ uint64_t(s.rays_per_patch));

@@ -13,6 +13,7 @@ void put_mesh(std::string& out, const PatchMesh& m) {
     put_vector(out, m.reflectance);
     put_vector(out, m.exitance);
     put_vector(out, m.transmittance);
+    put_vector(out, m.diffuse_transmittance);
     put_vector(out, m.material);
     put_vector(out, m.region);
     put_vector(out, m.twin);
@@ -36,6 +37,7 @@ bool get_mesh(ByteReader& rd, PatchMesh& m) {
     rd.get_vector(m.reflectance);
     rd.get_vector(m.exitance);
     rd.get_vector(m.transmittance);
+    rd.get_vector(m.diffuse_transmittance);
     rd.get_vector(m.material);
     rd.get_vector(m.region);
     rd.get_vector(m.twin);
@@ -55,8 +57,10 @@ bool get_mesh(ByteReader& rd, PatchMesh& m) {
     const size_t n = m.area.size();
     if (!rd.ok || m.tri.size() != 3 * n || m.centroid.size() != n || m.normal.size() != n ||
         m.reflectance.size() != n || m.exitance.size() != n ||
-        (!m.transmittance.empty() && m.transmittance.size() != n) || m.material.size() != n ||
-        m.region.size() != n || m.twin.size() != n || m.is_twin.size() != n)
+        (!m.transmittance.empty() && m.transmittance.size() != n) ||
+        (!m.diffuse_transmittance.empty() && m.diffuse_transmittance.size() != n) ||
+        m.material.size() != n || m.region.size() != n || m.twin.size() != n ||
+        m.is_twin.size() != n)
         return false;
     for (uint32_t v : m.tri)
         if (v >= m.positions.size()) return false;

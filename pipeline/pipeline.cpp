@@ -72,7 +72,7 @@ void run_sensors(const Scene& scene, const RunOptions& opt, RunResult& r,
 // far: anything else is refused rather than answered without their light.
 // Clear glazing likewise: those paths would treat the panes as opaque.
 void refuse_luminaires(const Scene& scene, const RunOptions& opt) {
-    const bool glazed = scene.glazed();
+    const bool glazed = scene.glazed() || scene.diffusing();
     if (scene.luminaires.empty() && !scene.sky && !glazed) return;
     const std::string who = !scene.luminaires.empty() ? "luminaires are not yet lit"
                             : scene.sky               ? "sky is not yet lit"
@@ -92,9 +92,15 @@ void refuse_luminaires(const Scene& scene, const RunOptions& opt) {
 // replaces that reflected part in `emitted`, what the patches absorbed of
 // it joins `absorbed`, and what left joins `escaped`.
 void add_luminaire_shot(EnergyBalance& eb, const PatchMesh& m, const LuminaireShot& shot) {
-    double reflected = 0;  // sum A mean(rho) H_lum, grey W
-    for (size_t i = 0; i < m.size(); ++i)
-        reflected += m.area[i] * (m.reflectance[i] * shot.irradiance[i]).sum() / 3;
+    double reflected = 0;  // sum A mean(rho + tau_diffuse) H_lum, grey W
+    for (size_t i = 0; i < m.size(); ++i) {
+        Rgb sent = m.reflectance[i];
+        if (m.diffuses(i)) {
+            sent += m.diffuse_transmittance[i];
+            eb.diffused += m.area[i] * (m.diffuse_transmittance[i] * shot.irradiance[i]).sum() / 3;
+        }
+        reflected += m.area[i] * (sent * shot.irradiance[i]).sum() / 3;
+    }
     eb.emitted += shot.emitted - reflected;
     eb.absorbed += shot.front - shot.transmitted - reflected + shot.back;
     eb.transmitted += shot.transmitted;
@@ -343,7 +349,7 @@ void run_uniform(const Scene& scene, const RunOptions& opt, RunResult& r) {
         refuse_without_matrix(
             opt,
             fits ? "" : mb(need) + " MB over the memory limit of " + mb(opt.memory_limit) + " MB");
-        if (!scene.luminaires.empty() || scene.sky || scene.glazed())
+        if (!scene.luminaires.empty() || scene.sky || scene.glazed() || scene.diffusing())
             throw LimitError("the form-factor matrix would need " + mb(need) +
                              " MB, over the memory limit of " + mb(opt.memory_limit) +
                              " MB, and the " +
@@ -415,8 +421,13 @@ void run_uniform(const Scene& scene, const RunOptions& opt, RunResult& r) {
     std::vector<Rgb> own_exitance;
     if (shot) {
         own_exitance = r.mesh.exitance;
-        for (size_t i = 0; i < r.mesh.size(); ++i)
+        for (size_t i = 0; i < r.mesh.size(); ++i) {
             r.mesh.exitance[i] += r.mesh.reflectance[i] * r.luminaires.irradiance[i];
+            // Diffusing glazing sends it on from the other face.
+            if (r.mesh.diffuses(i))
+                r.mesh.exitance[size_t(r.mesh.twin[i])] +=
+                    r.mesh.diffuse_transmittance[i] * r.luminaires.irradiance[i];
+        }
     }
 
     t = std::chrono::steady_clock::now();

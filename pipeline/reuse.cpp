@@ -40,7 +40,9 @@ uint64_t mesh_key(const Scene& scene, const Settings& settings) {
     }
     k.add(uint64_t(scene.materials.size()));
     for (const Material& m : scene.materials) {
-        k.add(uint64_t(m.two_sided));
+        // Whether a material diffuses: the mesh holds a transmittance per patch
+        // then (its value is refreshed, as the reflectance is).
+        k.add(uint64_t(m.two_sided) | uint64_t(m.diffuses()) << 1);
         k.add(m.transmittance);
     }
     k.add(settings.max_patch_area_given ? settings.max_patch_area : 0.0);
@@ -63,7 +65,7 @@ uint64_t form_factor_key(uint64_t mesh_key, const PatchMesh& mesh, const FormFac
     uint64_t word = 0;
     for (size_t i = 0; i < mesh.size(); ++i) {
         const uint64_t flags = uint64_t(!mesh.exitance[i].is_zero()) |
-                               uint64_t(!mesh.reflectance[i].is_zero()) << 1 |
+                               uint64_t(!mesh.reflectance[i].is_zero() || mesh.diffuses(i)) << 1 |
                                uint64_t(!fo.lit.empty() && fo.lit[i]) << 2;
         word = word << 3 | flags;
         if (i % 21 == 20) {
@@ -80,6 +82,7 @@ void refresh_materials(const Scene& scene, PatchMesh& mesh) {
         const Material& m = scene.materials[size_t(mesh.material[i])];
         mesh.reflectance[i] = m.reflectance;
         mesh.exitance[i] = m.exitance;
+        if (mesh.diffusing()) mesh.diffuse_transmittance[i] = m.diffuse_transmittance;
     }
 }
 

@@ -11,7 +11,7 @@ namespace radsim {
 
 namespace {
 
-const char kMagic[8] = {'R', 'S', 'R', 'E', 'U', '2', '\n', '\0'};
+const char kMagic[8] = {'R', 'S', 'R', 'E', 'U', '3', '\n', '\0'};
 
 // Every field of FormFactorStats (form_factors.h) and the matrix.
 void put_form_factors(std::string& out, const FormFactors& ff) {

@@ -15,7 +15,7 @@ namespace radsim {
 
 namespace {
 
-const char kMagic[8] = {'R', 'S', 'S', 'O', 'L', '1', '\n', '\0'};
+const char kMagic[8] = {'R', 'S', 'S', 'O', 'L', '2', '\n', '\0'};
 
 }  // namespace
 
@@ -30,6 +30,7 @@ uint64_t solution_key(const Scene& scene, const Settings& s) {
     for (const Material& m : scene.materials) {
         mix_rgb(m.reflectance);
         mix_rgb(m.exitance);
+        mix_rgb(m.diffuse_transmittance);
     }
     mix(luminaires_fingerprint(scene.luminaires));
     if (scene.sky) {

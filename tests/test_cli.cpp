@@ -804,6 +804,44 @@ TEST(Cli, TheErrorEstimateCanBeLeftOut) {
     EXPECT_FALSE(exists(dir + "bad/report.json"));
 }
 
+// Diffusing glazing through the command line: report.json's energy gains
+// diffused_W and the summary a glazing line; the render methods that start
+// paths at the lights refuse it (exit 2, no output), path renders it.
+TEST(Cli, DiffusingGlazingIsReportedAndRefusedWhereNotBuilt) {
+    const std::string dir = ::testing::TempDir() + "diffusing_cli/";
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir + "opal.json") << R"({"radsim": 1, "name": "opal",
+  "materials": {"grey": {"reflectance": 0.5}, "lamp": {"emission": {"lumens": 3000}},
+                "opal": {"reflectance": 0.3, "transmittance": 0.45, "glazing": "diffuse"}},
+  "surfaces": [{"box": {"min": [0,0,0], "max": [4,4,3]}, "material": "grey", "faces": "inward"},
+               {"polygon": [[0.5,0.5,2.5],[0.5,3.5,2.5],[3.5,3.5,2.5],[3.5,0.5,2.5]],
+                "material": "opal"},
+               {"polygon": [[1.5,1.5,2.99],[1.5,2.5,2.99],[2.5,2.5,2.99],[2.5,1.5,2.99]],
+                "material": "lamp"}],
+  "cameras": {"c": {"eye": [0.3, 0.3, 1.5], "target": [3, 3, 1.5], "width": 32, "height": 24}},
+  "sensors": [{"name": "p", "points": [[2,2,0.8,0,0,1]]}], "settings": {"max_patch_area": 0.05}})";
+    Proc r = run("solve " + dir + "opal.json --out " + dir + "solve --no-error-estimate");
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.out.find("W sent on through diffusing glazing"), std::string::npos) << r.out;
+    nlohmann::json rep = nlohmann::json::parse(std::ifstream(dir + "solve/report.json"));
+    EXPECT_GT(rep["energy"]["diffused_W"].get<double>(), 0.0);
+    EXPECT_FALSE(rep["energy"].contains("transmitted_W"));  // no clear glass
+    EXPECT_LT(rep["energy"]["balance_rel_error"].get<double>(), 1e-6);
+    for (const char* method : {"light", "bdpt", "photon"}) {
+        Proc bad = run("render " + dir + "opal.json --camera c --method " + method + " --out " +
+                       dir + method);
+        EXPECT_EQ(bad.status, 2) << method;
+        EXPECT_NE(bad.err.find("does not yet carry light through diffusing glazing"),
+                  std::string::npos)
+            << bad.err;
+        EXPECT_FALSE(exists(dir + method + "/c.pfm")) << method;
+    }
+    Proc path = run("render " + dir + "opal.json --camera c --method path --spp 4 --out " + dir +
+                    "path --quiet");
+    EXPECT_EQ(path.status, 0) << path.err;
+}
+
 TEST(Cli, ASkyAddsTheDaylightFactorAndChangesTheFingerprint) {
     const std::string dir = ::testing::TempDir() + "sky_cli/";
     std::filesystem::create_directories(dir);

@@ -2,7 +2,10 @@
 // stage): the pane's angular transmittance against CIE 171:2006's clear-glass
 // curve, the sky under a glazed roof opening against the sky's integral, a
 // closed room divided by a glass partition and a glazed window against path
-// tracing with their energy balances, and the material keys.
+// tracing with their energy balances, and the material keys. Diffusing
+// glazing: a closed box halved by a pane at E/(1 - rho), every solver; a lamp
+// over a pane against a quadrature of what its other face sends on; a
+// partition against path tracing.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,6 +19,7 @@
 #include "daylight_rooms.h"
 #include "path_reference.h"
 #include "pipeline/pipeline.h"
+#include "solvers/radiosity/radiosity_solver.h"
 #include "solvers/views/path_tracer.h"
 #include "test_util.h"
 
@@ -174,9 +178,9 @@ TEST(Glazing, AGlazedWindowAgreesWithPathTracing) {
 }
 
 // The keys: a pane that would create light, a transmittance without a
-// number, diffusing glazing (not built yet) and a glazing without a
-// transmittance are refused with one line naming the place; a hierarchical
-// solve of a glazed scene is refused rather than answered with opaque panes.
+// number and a glazing without a transmittance are refused with one line
+// naming the place; a hierarchical solve of a glazed scene (clear or
+// diffusing) is refused rather than answered with opaque panes.
 TEST(Glazing, MaterialKeysAreCheckedAndWhatIsNotBuiltIsRefused) {
     struct Case {
         const char* material;
@@ -189,8 +193,9 @@ TEST(Glazing, MaterialKeysAreCheckedAndWhatIsNotBuiltIsRefused) {
          "reflectance + transmittance is 1 in blue, not below 1"},
         {R"({"transmittance": 1})", "room.json: materials.g.transmittance: 1 is out of range"},
         {R"({"transmittance": "clear"})", "room.json: materials.g.transmittance: must be a number"},
-        {R"({"transmittance": 0.5, "glazing": "diffuse"})",
-         "room.json: materials.g.glazing: diffuse glazing is not built yet"},
+        {R"({"reflectance": 0.6, "transmittance": 0.5, "glazing": "diffuse"})",
+         "room.json: materials.g.transmittance: reflectance + transmittance is 1.1, not below 1"},
+        {R"({"glazing": "diffuse"})", "room.json: materials.g.glazing: needs a transmittance"},
         {R"({"transmittance": 0.5, "glazing": "frosted"})",
          "room.json: materials.g.glazing: must be \"clear\" or \"diffuse\""},
         {R"({"glazing": "clear"})", "room.json: materials.g.glazing: needs a transmittance"},
@@ -217,16 +222,152 @@ TEST(Glazing, MaterialKeysAreCheckedAndWhatIsNotBuiltIsRefused) {
                               "room.json");
     EXPECT_TRUE(s.materials[0].two_sided);
     EXPECT_TRUE(s.glazed());
-    s.settings.hierarchical = true;
-    RunResult r;
-    try {
-        solve(s, r);
-        ADD_FAILURE() << "a hierarchical solve of glazing was not refused";
-    } catch (const InputError& err) {
-        EXPECT_NE(std::string(err.what())
-                      .find("the scene's glazing is not yet crossed by light "
-                            "with --mesh hierarchical"),
-                  std::string::npos)
-            << err.what();
+    EXPECT_FALSE(s.diffusing());
+    Scene d = s;
+    d.materials[0].diffuse_transmittance = d.materials[0].transmittance;
+    d.materials[0].transmittance = Rgb(0.0);
+    const Scene diffusing = read_scene_text(
+        R"({"radsim": 1, "materials": {"g": {"transmittance": 0.8, "glazing": "diffuse"}},
+            "surfaces": [{"polygon": [[0,0,0],[1,0,0],[1,1,0]], "material": "g"}]})",
+        "room.json");
+    EXPECT_TRUE(diffusing.materials[0].two_sided);
+    EXPECT_EQ(diffusing.materials[0].diffuse_transmittance.g, 0.8);
+    EXPECT_TRUE(diffusing.materials[0].transmittance.is_zero());
+    EXPECT_FALSE(diffusing.glazed());
+    EXPECT_TRUE(diffusing.diffusing());
+    for (Scene* t : {&s, &d}) {
+        t->settings.hierarchical = true;
+        RunResult r;
+        try {
+            solve(*t, r);
+            ADD_FAILURE() << "a hierarchical solve of glazing was not refused";
+        } catch (const InputError& err) {
+            EXPECT_NE(std::string(err.what())
+                          .find("the scene's glazing is not yet crossed by light "
+                                "with --mesh hierarchical"),
+                      std::string::npos)
+                << err.what();
+        }
     }
+}
+
+// A closed 2 x 1 x 1 m box halved at x = 1 by a pane of diffusing glazing,
+// every surface emitting M = 1 W/m² (the pane from both faces), the walls of
+// reflectance 0.5 and the pane of 0.2 reflectance and 0.3 diffuse
+// transmittance: with rho + tau of the pane equal to the walls' rho, B =
+// M / (1 - 0.5) = 2 everywhere exactly. Without the transmission the pane
+// would read 1.4 and its neighbours less. Every solver, and the balance.
+TEST(Glazing, AClosedBoxHalvedByADiffusingPaneIsAtMOverOneMinusRho) {
+    const Scene s = read_scene_text(R"({"radsim": 1, "name": "halved",
+      "materials": {"wall": {"reflectance": 0.5, "emission": {"exitance": 1}},
+                    "pane": {"reflectance": 0.2, "transmittance": 0.3, "glazing": "diffuse",
+                             "emission": {"exitance": 1}}},
+      "surfaces": [{"box": {"min": [0,0,0], "max": [2,1,1]}, "material": "wall", "faces": "inward"},
+                   {"polygon": [[1,0,0],[1,1,0],[1,1,1],[1,0,1]], "material": "pane"}],
+      "settings": {"max_patch_area": 0.02}})",
+                                    "halved.json");
+    RunResult r;
+    solve(s, r);
+    ASSERT_TRUE(r.mesh.diffusing());
+    for (SolverMethod method : {SolverMethod::Shooting, SolverMethod::Jacobi,
+                                SolverMethod::GaussSeidel, SolverMethod::BiCGSTAB}) {
+        SolveOptions so;
+        so.method = method;
+        so.tolerance = 1e-6;
+        const RadiositySolution sol = solve_radiosity(r.mesh, r.ff, so);
+        double worst = 0, pane = 0, pane_area = 0;
+        for (size_t i = 0; i < r.mesh.size(); ++i) {
+            worst = std::max(worst, std::fabs(sol.radiosity[i].g - 2.0));
+            if (r.mesh.diffuses(i)) {
+                pane += sol.radiosity[i].g * r.mesh.area[i];
+                pane_area += r.mesh.area[i];
+            }
+        }
+        std::printf("%s: pane %.6f W/m² (its patches' mean), worst patch off by %.2e\n",
+                    solver_name(method), pane / pane_area, worst);
+        EXPECT_TRUE(sol.converged) << solver_name(method);
+        // The rows are Monte Carlo estimates: a closed box's sum is exact
+        // (row_balance.cpp), each patch's B is off by its row's noise.
+        EXPECT_NEAR(pane / pane_area, 2.0, 2e-3) << solver_name(method);
+        EXPECT_LT(worst, 0.02) << solver_name(method);
+        const EnergyBalance eb = energy_balance(r.mesh, r.ff, sol.radiosity, sol.irradiance);
+        EXPECT_LT(eb.rel_error, 1e-5) << solver_name(method);
+        EXPECT_GT(eb.diffused, 0.0);
+    }
+}
+
+// An isotropic point luminaire of 1790 lm, 1 m over the centre of a 1 x 1 m
+// pane of diffusing glazing (no reflectance, diffuse transmittance 0.5) that
+// is 1 m over sensors facing up; nothing else. The pane's top takes
+// H(x) = I h / d³ (I = 1790 / 4 pi cd), its underside sends on 0.5 H(x) as
+// Lambertian radiosity, and the sensor reads the integral of that over the
+// pane, E = integral 0.5 H(x) cos cos' / (pi r²) dA, here by a 400 x 400
+// midpoint rule (independent of radsim's patches and rays). None of it is
+// direct under the pane (it stops the lamp's rays).
+TEST(Glazing, ALampOverADiffusingPaneLightsWhatIsBelowByTheQuadrature) {
+    const Scene s = read_scene_text(R"({"radsim": 1, "name": "lamp-over-pane",
+      "materials": {"pane": {"transmittance": 0.5, "glazing": "diffuse"}},
+      "surfaces": [{"polygon": [[-0.5,-0.5,1],[0.5,-0.5,1],[0.5,0.5,1],[-0.5,0.5,1]],
+                    "material": "pane"}],
+      "luminaires": [{"point": {"lumens": 1790}, "position": [0, 0, 2]}],
+      "sensors": [{"name": "p", "points": [[0,0,0,0,0,1], [0.4,0.2,0,0,0,1], [1.5,0,0,0,0,1]]}]})",
+                                    "lamp.json");
+    RunResult r;
+    solve(s, r);
+    const double intensity = 1790 / (4 * kPi);  // cd
+    const Vec3 points[3] = {{0, 0, 0}, {0.4, 0.2, 0}, {1.5, 0, 0}};
+    const int q = 400;
+    for (int k = 0; k < 3; ++k) {
+        double e = 0;
+        for (int a = 0; a < q; ++a)
+            for (int b = 0; b < q; ++b) {
+                const Vec3 x{-0.5 + (a + 0.5) / q, -0.5 + (b + 0.5) / q, 1};
+                const double d = length(x - Vec3(0, 0, 2));
+                const double h = intensity / (d * d * d);  // lux on the pane's top, cos = 1/d
+                const Vec3 v = x - points[k];
+                const double r2 = length2(v), c = v.z / std::sqrt(r2);
+                e += 0.5 * h * c * c / (kPi * r2) / (q * q);
+            }
+        // The third point, beside the pane's shadow, also takes the lamp's
+        // I cos / d² directly (d = 2.5 m, cos = 0.8); its gather's 0.3% target
+        // is of that total, 3% of the part through the pane.
+        const double want_direct = k < 2 ? 0.0 : intensity * 0.8 / 6.25;
+        const double direct = to_photometric(r.sensors[0][size_t(k)].direct);
+        const double total = to_photometric(r.sensors[0][size_t(k)].total());
+        std::printf(
+            "point %d: %.6g lx through the pane, quadrature %.6g lx (%+.3f%%); "
+            "direct %.6g lx\n",
+            k, total - direct, e, 100 * (total - direct - e) / e, direct);
+        EXPECT_NEAR(direct, want_direct, 1e-9 * intensity) << "point " << k;
+        EXPECT_NEAR(total, e + want_direct, 0.01 * (e + want_direct)) << "point " << k;
+    }
+    // What the pane sent on is half of what landed on it; the rest escaped.
+    EXPECT_NEAR(r.energy.diffused, 0.5 * r.luminaires.front, 1e-9 * r.luminaires.front);
+    EXPECT_LT(r.energy.rel_error, 1e-6);
+}
+
+// The glass partition of the test above as diffusing glazing, lit from one
+// side: the points on both sides against path tracing (whose paths cross the
+// pane by its own lobe, path_tracer.cpp), nothing escapes, and the balance
+// closes.
+TEST(Glazing, ADiffusingPartitionAgreesWithPathTracing) {
+    const Scene s = read_scene_text(R"({"radsim": 1, "name": "diffusing-partition",
+      "materials": {"grey": {"reflectance": 0.5},
+                    "opal": {"reflectance": 0.3, "transmittance": 0.45, "glazing": "diffuse"},
+                    "lamp": {"emission": {"lumens": 3000}}},
+      "surfaces": [
+        {"box": {"min": [0,0,0], "max": [4,4,3]}, "material": "grey", "faces": "inward"},
+        {"polygon": [[2,0,0],[2,4,0],[2,4,3],[2,0,3]], "material": "opal"},
+        {"polygon": [[0.5,1.5,2.99],[0.5,2.5,2.99],[1.5,2.5,2.99],[1.5,1.5,2.99]], "material": "lamp"}],
+      "sensors": [{"name": "p", "points": [[1, 2, 0.8, 0, 0, 1], [3, 2, 0.8, 0, 0, 1],
+                                           [3.99, 2, 1.5, -1, 0, 0], [2.5, 1, 1.5, -1, 0, 0]]}]})",
+                                    "partition.json");
+    RunResult r;
+    solve(s, r);
+    EXPECT_LT(r.energy.rel_error, 1e-6);
+    EXPECT_EQ(r.energy.escaped, 0.0);
+    EXPECT_GT(r.energy.diffused, 0.0);
+    std::printf("emitted %.5g W, absorbed %.5g W, sent on through the pane %.5g W\n",
+                r.energy.emitted, r.energy.absorbed, r.energy.diffused);
+    test::expect_path_traced(s, r, 200000, 11, 0.01);
 }

@@ -7,7 +7,7 @@
 namespace radsim {
 
 Rgb sample_direct(const SceneGeometry& geo, const LightSampler& lights, int patch, const Vec3& p,
-                  Rng& rng, bool mis, size_t& rays) {
+                  Rng& rng, bool mis, size_t& rays, const Rgb* albedo) {
     const PatchMesh& m = geo.mesh();
     double us = rng.uniform(), u1 = rng.uniform(), u2 = rng.uniform();
     LightSample ls = lights.sample_point(us, u1, u2);
@@ -34,7 +34,8 @@ Rgb sample_direct(const SceneGeometry& geo, const LightSampler& lights, int patc
     // Solid-angle density of the light sample: p_A r² / cos_l.
     double pdf_w = ls.pdf_area * dist2 / cos_l;
     double w = mis ? power_heuristic(pdf_w, cosine_hemisphere_pdf(cos_s)) : 1.0;
-    return pass * ls.radiance * m.reflectance[size_t(patch)] * (kInvPi * cos_s * w / pdf_w);
+    const Rgb& f = albedo ? *albedo : m.reflectance[size_t(patch)];
+    return pass * ls.radiance * f * (kInvPi * cos_s * w / pdf_w);
 }
 
 }  // namespace radsim

@@ -21,7 +21,9 @@ inline double power_heuristic(double a, double b) {
 // One-sample next-event estimate of the reflected direct radiance at point p
 // of patch `patch` (Lambertian, rho/pi): L_e f cos_s / p_omega, times the
 // power-heuristic weight against cosine sampling when `mis`. `rays` counts the shadow ray.
+// `albedo`, where given, stands for the patch's rho (a lobe's weight: diffusing glazing's
+// transmission, out of its twin's face).
 Rgb sample_direct(const SceneGeometry& geo, const LightSampler& lights, int patch, const Vec3& p,
-                  Rng& rng, bool mis, size_t& rays);
+                  Rng& rng, bool mis, size_t& rays, const Rgb* albedo = nullptr);
 
 }  // namespace radsim

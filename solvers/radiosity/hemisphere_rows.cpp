@@ -80,6 +80,13 @@ HemisphereRows hemisphere_rows(const SceneGeometry& geo, const FormFactorOptions
         reached[i].store(kinds.emitter[i] || !direct[i].empty() || !opt.skip_unlit ||
                              (!opt.lit.empty() && opt.lit[i]),
                          std::memory_order_relaxed);
+    // Light that reaches a pane of diffusing glazing leaves its other face.
+    auto reach = [&](int j) {
+        reached[j].store(1, std::memory_order_relaxed);
+        if (m.diffuses(size_t(j))) reached[m.twin[j]].store(1, std::memory_order_relaxed);
+    };
+    for (size_t i = 0; i < n; ++i)
+        if (m.diffuses(i) && reached[i].load(std::memory_order_relaxed)) reach(int(i));
     tbb::enumerable_thread_specific<RowScratch> scratch([&] {
         RowScratch s;
         s.count.assign(n, 0);
@@ -134,8 +141,7 @@ HemisphereRows hemisphere_rows(const SceneGeometry& geo, const FormFactorOptions
         for (int j : s.touched) {
             if (!kinds.accurate(i, size_t(j)) && !kinds.is_near(i, j))
                 row.push_back({j, s.count[j]});
-            if (!reached[j].load(std::memory_order_relaxed))
-                reached[j].store(1, std::memory_order_relaxed);
+            if (!reached[j].load(std::memory_order_relaxed)) reach(j);
             s.count[j] = 0;
         }
         s.touched.clear();

@@ -35,13 +35,26 @@ inline Rgb row_gather(const Csr& G, int i, const std::vector<Rgb>& x) {
     return {r, g, b};
 }
 
+// What patch i sends on of the radiosities B: rho_i H_i, and on a pane of
+// diffusing glazing also tau_i H_twin(i), the irradiance on its other face
+// carried through (PatchMesh::diffuse_transmittance).
+inline Rgb scattered(const PatchMesh& m, const Csr& G, int i, const std::vector<Rgb>& B) {
+    Rgb out = m.reflectance[i] * (row_gather(G, i, B) / m.area[i]);
+    if (m.diffuses(size_t(i))) {
+        const int t = m.twin[i];
+        out += m.diffuse_transmittance[i] * (row_gather(G, t, B) / m.area[t]);
+    }
+    return out;
+}
+
 double emitted_power(const PatchMesh& m) {
     double e = 0;
     for (size_t i = 0; i < m.size(); ++i) e += m.area[i] * m.exitance[i].sum();
     return e;
 }
 
-// Absolute and signed area-weighted sums of a residual r_i = E_i + rho_i H_i - B_i.
+// Absolute and signed area-weighted sums of a residual r_i = E_i + rho_i H_i
+// (+ tau_i H_twin(i)) - B_i.
 struct ResidualSums {
     double abs = 0, sgn = 0;
     void add(double area, const Rgb& r) {
@@ -60,9 +73,7 @@ ResidualSums residual_sums(const PatchMesh& m, const FormFactors& ff, const std:
         tbb::blocked_range<int>(0, int(m.size()), kRowGrain), ResidualSums{},
         [&](const tbb::blocked_range<int>& r, ResidualSums acc) {
             for (int i = r.begin(); i != r.end(); ++i)
-                acc.add(
-                    m.area[i],
-                    m.exitance[i] + m.reflectance[i] * (row_gather(ff.G, i, B) / m.area[i]) - B[i]);
+                acc.add(m.area[i], m.exitance[i] + scattered(m, ff.G, i, B) - B[i]);
             return acc;
         },
         std::plus<ResidualSums>());
@@ -127,8 +138,7 @@ void solve_jacobi(const PatchMesh& m, const FormFactors& ff, const SolveOptions&
             tbb::blocked_range<int>(0, n, kRowGrain), ResidualSums{},
             [&](const tbb::blocked_range<int>& r, ResidualSums acc) {
                 for (int i = r.begin(); i != r.end(); ++i) {
-                    next[i] = m.exitance[i] +
-                              m.reflectance[i] * (row_gather(ff.G, i, s.radiosity) / m.area[i]);
+                    next[i] = m.exitance[i] + scattered(m, ff.G, i, s.radiosity);
                     acc.add(m.area[i], next[i] - s.radiosity[i]);
                 }
                 return acc;
@@ -149,9 +159,8 @@ void solve_gauss_seidel(const PatchMesh& m, const FormFactors& ff, const SolveOp
         if (mon.after_sweep(residual_sums(m, ff, s.radiosity), s)) return;
         mon.boundary(s, s.iterations, nullptr);
         for (int i = 0; i < n; ++i)
-            if (!m.reflectance[i].is_zero())
-                s.radiosity[i] = m.exitance[i] +
-                                 m.reflectance[i] * (row_gather(ff.G, i, s.radiosity) / m.area[i]);
+            if (!m.reflectance[i].is_zero() || m.diffuses(size_t(i)))
+                s.radiosity[i] = m.exitance[i] + scattered(m, ff.G, i, s.radiosity);
         s.iterations++;
     }
     s.converged = mon.done(s.radiosity, s);
@@ -203,9 +212,16 @@ void solve_shooting(const PatchMesh& m, const FormFactors& ff, const SolveOption
             unshot[j] = Rgb(0.0);
             for (int k = outer[j]; k < outer[j + 1]; ++k) {
                 int i = col[k];
-                Rgb dB = m.reflectance[i] * u * (double(val[k]) / m.area[i]);
+                const Rgb dH = u * (double(val[k]) / m.area[i]);
+                Rgb dB = m.reflectance[i] * dH;
                 s.radiosity[i] += dB;
                 unshot[i] += dB;
+                if (m.diffuses(size_t(i))) {  // and through the pane, from its other face
+                    const int t = m.twin[i];
+                    dB = m.diffuse_transmittance[t] * dH;
+                    s.radiosity[t] += dB;
+                    unshot[t] += dB;
+                }
             }
             ++shots;
         }
@@ -215,6 +231,50 @@ void solve_shooting(const PatchMesh& m, const FormFactors& ff, const SolveOption
     mon.save(s, shots, &unshot);
 }
 
+// BiCGSTAB's channel c for a mesh with diffusing glazing: K = I - diag(rho/A) G
+// - diag(tau/A) P G (P: the twin permutation), built from triplets since a
+// pane's row merges two rows of G.
+void solve_bicgstab_diffusing(const PatchMesh& m, const FormFactors& ff, const SolveOptions& opt,
+                              RadiositySolution& s, int c) {
+    const int n = int(m.size());
+    std::vector<Eigen::Triplet<double, int>> t;
+    t.reserve(size_t(ff.G.nonZeros()) + size_t(n));
+    for (int i = 0; i < n; ++i) {
+        t.emplace_back(i, i, 1.0);
+        const double f = m.reflectance[i][c] / m.area[i];
+        if (f != 0)
+            for (Csr::InnerIterator it(ff.G, i); it; ++it)
+                t.emplace_back(i, int(it.col()), -f * it.value());
+        if (m.diffuses(size_t(i))) {
+            const int tw = m.twin[i];
+            const double g = m.diffuse_transmittance[i][c] / m.area[tw];
+            for (Csr::InnerIterator it(ff.G, tw); it; ++it)
+                t.emplace_back(i, int(it.col()), -g * it.value());
+        }
+    }
+    Eigen::SparseMatrix<double, Eigen::RowMajor, int> K(n, n);
+    K.setFromTriplets(t.begin(), t.end());
+    Eigen::BiCGSTAB<Eigen::SparseMatrix<double, Eigen::RowMajor, int>> solver;
+    solver.setTolerance(std::min(opt.tolerance, opt.balance_tolerance) * 1e-2);
+    solver.compute(K);
+    Eigen::VectorXd e(n), x(n);
+    for (int i = 0; i < n; ++i) {
+        e[i] = m.exitance[i][c];
+        x[i] = s.radiosity[i][c];
+    }
+    int done = 0;
+    while (done < opt.max_iterations) {
+        solver.setMaxIterations(std::min(20, opt.max_iterations - done));
+        x = solver.solveWithGuess(e, x);
+        done += int(solver.iterations());
+        progress_add(size_t(solver.iterations()));
+        if (solver.info() == Eigen::Success || solver.iterations() == 0) break;
+        check_stop();
+    }
+    for (int i = 0; i < n; ++i) s.radiosity[i][c] = x[i];
+    s.iterations = std::max(s.iterations, done);
+}
+
 void solve_bicgstab(const PatchMesh& m, const FormFactors& ff, const SolveOptions& opt,
                     RadiositySolution& s, Monitor& mon) {
     // Krylov solve of (I - diag(rho/A) G) B = E, one channel at a time (Eigen's BiCGSTAB).
@@ -222,7 +282,12 @@ void solve_bicgstab(const PatchMesh& m, const FormFactors& ff, const SolveOption
     for (int c = 0; c < 3; ++c) {
         check_stop();
         // K = I - diag(rho/A) G, written straight into compressed rows (G's
-        // pattern plus the diagonal; 12 bytes per nonzero, no triplets).
+        // pattern plus the diagonal; 12 bytes per nonzero, no triplets). A
+        // diffusing pane's row also takes - tau/A times its twin's row of G.
+        if (m.diffusing()) {
+            solve_bicgstab_diffusing(m, ff, opt, s, c);
+            continue;
+        }
         Eigen::SparseMatrix<double, Eigen::RowMajor, int> K(n, n);
         K.resizeNonZeros(ff.G.nonZeros() + n);
         int* ko = K.outerIndexPtr();
@@ -296,7 +361,12 @@ EnergyBalance energy_balance(const PatchMesh& m, const FormFactors& ff, const st
     EnergyBalance eb;
     for (size_t i = 0; i < m.size(); ++i) {
         eb.emitted += m.area[i] * m.exitance[i].sum();
+        // A diffusing pane sends tau H on from its other face: not absorbed.
         Rgb absorbed = (Rgb(1.0) - m.reflectance[i]) * H[i];
+        if (m.diffuses(i)) {
+            absorbed = absorbed - m.diffuse_transmittance[i] * H[i];
+            eb.diffused += m.area[i] * (m.diffuse_transmittance[i] * H[i]).sum();
+        }
         // What crossed clear glass reached the pane too, whose H holds it:
         // it is not the pane's to absorb (FormFactorStats::through).
         const double out = m.area[i] * B[i].sum(),
@@ -319,6 +389,7 @@ EnergyBalance energy_balance(const PatchMesh& m, const FormFactors& ff, const st
     eb.excess /= 3;
     eb.escaped_rays /= 3;
     eb.transmitted /= 3;
+    eb.diffused /= 3;
     eb.rel_error =
         eb.emitted > 0 ? std::fabs(eb.emitted - eb.absorbed - eb.escaped) / eb.emitted : 0;
     // Within the balance's own resolution (1e-6 of the emitted light, the

@@ -52,6 +52,7 @@ struct EnergyBalance {
     double emitted = 0, absorbed = 0, escaped = 0, rel_error = 0;
     double escaped_rays = 0, excess = 0;
     double transmitted = 0;  // crossed clear glass (absorbed beyond it, not by the pane)
+    double diffused = 0;     // sent on through diffusing glazing (from the pane's other face)
 };
 
 RadiositySolution solve_radiosity(const PatchMesh& mesh, const FormFactors& ff,

@@ -109,7 +109,9 @@ struct PointGather {
 
     // A hit at distance t on patch j is in j's near field.
     bool near(int j, double t) const {
+        // (Not on diffusing glazing, whose radiosity also holds its other face's light.)
         return opt.near_field > 0 && !m.reflectance[size_t(j)].is_zero() &&
+               !m.diffuses(size_t(j)) &&
                t * t < opt.near_field * opt.near_field * m.area[size_t(j)];
     }
     // A ray that met patch j (hit h) and, where j is clear glass, goes on

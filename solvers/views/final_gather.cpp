@@ -91,9 +91,13 @@ Image render_gather(const SceneGeometry& geo, const Camera& cam, const std::vect
         reflected[j] = Rgb(std::max(d.r, 0.0), std::max(d.g, 0.0), std::max(d.b, 0.0));
     }
     const LightSampler lights(m, opt.power_light_selection);
+    const std::vector<Rgb> pane_vb = m.diffusing() ? vertex_radiosity(m, B) : std::vector<Rgb>();
     // One shading point: patch id hit at h by ray r.
     auto shade = [&](const Ray& r, int id, const Hit& h, Rng& rng, size_t& rays) -> Rgb {
         const size_t i = size_t(id);
+        // Diffusing glazing reads its radiosity, interpolated, which holds
+        // what crossed it from the other face (this gather's rays would not).
+        if (m.diffuses(i)) return interpolate(m, pane_vb, B, h, id) * kInvPi;
         Rgb L = m.exitance[i] * kInvPi;
         const Rgb& rho = m.reflectance[i];
         if (rho.is_zero()) return L;

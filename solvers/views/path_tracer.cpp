@@ -144,20 +144,37 @@ Rgb trace_path(const SceneGeometry& geo, const LightSampler& lights, const Rende
         if (id < 0) break;  // left the scene, or the black back of a one-sided surface
         const size_t i = size_t(id);
         const Vec3 p = ray.org + ray.dir * hit.t;
-        const Vec3 n = m.normal[i];
         if (!on_pane) emitted(i, hit);
         if (depth >= opt.max_depth) break;
-        const Rgb& rho = m.reflectance[i];
+        // Diffusing glazing: a Lambertian lobe on either face, reflection
+        // (rho) or transmission (tau, out of the other face: its twin patch),
+        // one chosen in proportion to its mean albedo and weighted by its
+        // inverse probability. Elsewhere the reflection alone.
+        Rgb rho = m.reflectance[i];
+        int side = id;
+        if (m.diffuses(i)) {
+            const Rgb& tau = m.diffuse_transmittance[i];
+            const double pt = tau.sum() / (tau.sum() + rho.sum());
+            if (rng.uniform() < pt) {
+                side = m.twin[i];
+                rho = tau / pt;
+            } else {
+                rho = rho / (1 - pt);
+            }
+        }
         if (rho.is_zero()) break;
+        const Vec3 ns = m.normal[size_t(side)];
 
-        if (nee) L += beta * sample_direct(geo, lights, id, p, rng, true, rays);
+        if (nee) L += beta * sample_direct(geo, lights, side, p, rng, true, rays, &rho);
         // A point light cannot be hit by a continuation: light sampling alone, no MIS.
         if (opt.luminaires && !opt.luminaires->empty())
             L += beta * rho *
-                 opt.luminaires->sample_irradiance(p, n, geo.offset(p, id), rng.uniform(), &rays) *
+                 opt.luminaires->sample_irradiance(p, ns, geo.offset(p, side), rng.uniform(),
+                                                   &rays) *
                  kInvPi;
         // Nor the sun's parallel beam.
-        if (opt.sky) L += beta * rho * beam_at(geo, *opt.sky, n, geo.offset(p, id), &rays) * kInvPi;
+        if (opt.sky)
+            L += beta * rho * beam_at(geo, *opt.sky, ns, geo.offset(p, side), &rays) * kInvPi;
 
         // Cosine-weighted continuation: f cos / pdf = rho.
         double u1 = rng.uniform(), u2 = rng.uniform();
@@ -170,7 +187,7 @@ Rgb trace_path(const SceneGeometry& geo, const LightSampler& lights, const Rende
             if (!(rng.uniform() < q)) break;
             beta = beta / q;
         }
-        ray = Ray{geo.offset(p, id), to_world(local, n), 0.0, HUGE_VAL};
+        ray = Ray{geo.offset(p, side), to_world(local, ns), 0.0, HUGE_VAL};
     }
     return L;
 }
