@@ -129,13 +129,23 @@ std::string html_report_page(const nlohmann::json& r, const std::string& dir) {
          "E<sub>min</sub>/E<sub>avg</sub>.</p>\n"
          "<table><tr><th>sensor set</th><th>points</th><th>E<sub>min</sub> "
          "(lx)</th><th>E<sub>avg</sub> (lx)</th>"
-         "<th>E<sub>max</sub> (lx)</th><th>U<sub>0</sub></th></tr>\n";
+         "<th>E<sub>max</sub> (lx)</th><th>U<sub>0</sub></th>"
+         "<th>error bound, median / worst</th></tr>\n";
     const nlohmann::json sensors = r.value("sensors", nlohmann::json::array());
-    for (auto& s : sensors)
+    for (auto& s : sensors) {
+        // The sensors' error estimate (report.json sensors[].error_estimate), when made.
+        std::string bound = "&ndash;";
+        if (s.contains("error_estimate")) {
+            const nlohmann::json& e = s["error_estimate"];
+            bound = num(100 * e.value("bound_rel_median", 0.0), 2) + "% / " +
+                    num(100 * e.value("bound_rel_max", 0.0), 2) + "%";
+        }
         h << "<tr><td>" << esc(s.value("name", std::string())) << "</td><td>"
           << s.value("points", 0) << "</td><td>" << num(s.value("lux_min", 0.0)) << "</td><td>"
           << num(s.value("lux_avg", 0.0)) << "</td><td>" << num(s.value("lux_max", 0.0))
-          << "</td><td>" << num(s.value("uniformity_U0", 0.0), 3) << "</td></tr>\n";
+          << "</td><td>" << num(s.value("uniformity_U0", 0.0), 3) << "</td><td>" << bound
+          << "</td></tr>\n";
+    }
     h << "</table>\n<h2>Surfaces by material</h2>\n<table><tr><th>material</th><th>area (m²)</th>"
          "<th>average illuminance (lx)</th></tr>\n";
     const nlohmann::json materials = r.value("materials", nlohmann::json::object());

@@ -667,8 +667,8 @@ nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_loa
                                  {"coarse_patch_area_m2", ee.coarse_patch_area},
                                  {"coarse_patches", ee.coarse_patches},
                                  {"seconds", ee.seconds}};
-    else if (!r.error_estimate_skipped.empty())
-        rep["error_estimate"] = {{"skipped", r.error_estimate_skipped}};
+    else if (!r.error_estimate.skipped.empty())
+        rep["error_estimate"] = {{"skipped", r.error_estimate.skipped}};
     // Area-weighted averages per material.
     nlohmann::json mats = nlohmann::json::object();
     {
@@ -884,11 +884,11 @@ int run_solve(const CommonOptions& o) {
     if (r.repaired) print_repair(scene, r.repair);
     warn_orientation(scene, r.orientation, r.repaired);
     if (r.error_estimate.estimated && !r.error_estimate.met) warn_target(rep);
-    if (!r.error_estimate_skipped.empty())
+    if (!r.error_estimate.skipped.empty())
         std::fprintf(stderr,
                      "radsim: warning: the sensors' error estimate was skipped: its solve on "
                      "coarser patches reached a limit (%s)\n",
-                     r.error_estimate_skipped.c_str());
+                     r.error_estimate.skipped.c_str());
     warn_gather(rep["sensors"]);
     warn_inside(rep["sensors"]);
     warn_back_faces(rep["sensors"]);

@@ -22,26 +22,31 @@ double slab(double r, double a) { return (1 - r) * (1 - r) * a / (1 - r * r * a 
 
 }  // namespace
 
-double clear_glass_transmittance(double tau_n, double cos_theta) {
-    if (!(tau_n > 0)) return 0;
-    const double c = std::clamp(std::fabs(cos_theta), 0.0, 1.0);
-    if (c == 0) return 0;
+GlassSlab clear_glass_slab(double tau_n) {
     const double r0 =
         (kGlassIndex - 1) * (kGlassIndex - 1) / ((kGlassIndex + 1) * (kGlassIndex + 1));
     const double lossless = (1 - r0) / (1 + r0);
     // a_0 from tau_n = (1 - R0)² a / (1 - R0² a²): the positive root of
     // tau_n R0² a² + (1 - R0)² a - tau_n = 0.
-    double a0 = 1, scale = 1;
+    GlassSlab g;
     if (tau_n < lossless) {
         const double q = (1 - r0) * (1 - r0), k = tau_n * r0 * r0;
-        a0 = (-q + std::sqrt(q * q + 4 * k * tau_n)) / (2 * k);
+        g.a0 = (-q + std::sqrt(q * q + 4 * k * tau_n)) / (2 * k);
     } else {
-        scale = tau_n / lossless;
+        g.scale = tau_n / lossless;
     }
+    return g;
+}
+
+double clear_glass_transmittance(double tau_n, double cos_theta) {
+    if (!(tau_n > 0)) return 0;
+    const double c = std::clamp(std::fabs(cos_theta), 0.0, 1.0);
+    if (c == 0) return 0;
+    const GlassSlab g = clear_glass_slab(tau_n);
     double rs, rp, cos_t;
     fresnel(c, rs, rp, cos_t);
-    const double a = std::pow(a0, 1 / cos_t);
-    return scale * 0.5 * (slab(rs, a) + slab(rp, a));
+    const double a = std::pow(g.a0, 1 / cos_t);
+    return g.scale * 0.5 * (slab(rs, a) + slab(rp, a));
 }
 
 Rgb clear_glass_transmittance(const Rgb& tau_n, double cos_theta) {

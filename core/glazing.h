@@ -17,6 +17,12 @@ constexpr double kGlassIndex = 1.52;  // soda-lime float glass
 // transmittance is tau_n. Above the index's lossless limit 2n/(n²+1) = 0.918
 // (coated glass) the lossless pane's curve is scaled to tau_n.
 double clear_glass_transmittance(double tau_n, double cos_theta);
+// The pane's constants for that curve: a_0, and the scale of a coated
+// pane's (1 where tau_n is below the lossless limit).
+struct GlassSlab {
+    double a0 = 1, scale = 1;
+};
+GlassSlab clear_glass_slab(double tau_n);
 Rgb clear_glass_transmittance(const Rgb& tau_n, double cos_theta);
 // The pane's hemispherical (diffuse) transmittance, 2 ∫ τ(θ) cos θ sin θ dθ.
 double clear_glass_hemispherical(double tau_n);

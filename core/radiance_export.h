@@ -11,7 +11,11 @@
 // both sides; radsim's one-sided surfaces are black from behind, written as a
 // `mixfunc` of the plastic and black on the sign of Rdot. A two-sided emitter
 // has no counterpart (Radiance's light is one-sided, as radsim's default) and
-// is written one-sided.
+// is written one-sided. Glazing is a `BRTDfunc`: the pane's diffuse
+// reflectance on both faces, and clear glass's specular transmittance as a
+// function of incidence (core/glazing.h, in a .cal file beside the .rad,
+// named by its absolute path) or diffusing glass's diffuse transmittance.
+// Not written yet: luminaires and the sky.
 #pragma once
 #include <string>
 

@@ -29,6 +29,9 @@ void add_patch(PatchMesh& out, const PatchMesh& in, int src, uint32_t a, uint32_
     out.area.push_back(area);
     out.reflectance.push_back(in.reflectance[in.twin[src] >= 0 && twin ? in.twin[src] : src]);
     out.exitance.push_back(in.exitance[in.twin[src] >= 0 && twin ? in.twin[src] : src]);
+    // Glazing: a pane's transmittances are its material's, on both faces.
+    if (in.glazed()) out.transmittance.push_back(in.transmittance[src]);
+    if (in.diffusing()) out.diffuse_transmittance.push_back(in.diffuse_transmittance[src]);
     out.material.push_back(in.material[src]);
     out.region.push_back(in.region[src]);
     out.is_twin.push_back(uint8_t(twin));

@@ -129,7 +129,7 @@ void estimate_sensor_error(const Scene& scene, const RunOptions& opt, RunResult&
     } catch (const LimitError& e) {
         // The estimate is an addition to the answer, not a condition of it.
         r.error_estimate = SensorErrorEstimate{};
-        r.error_estimate_skipped = e.what();
+        r.error_estimate.skipped = e.what();
         return;
     }
     r.error_estimate = combine_sensor_error(r.sensors, coarse.sensors, solver_part(r));

@@ -67,6 +67,9 @@ struct SensorErrorEstimate {
     double coarse_patch_area = 0;  // m², of the comparison solve
     size_t coarse_patches = 0;
     double seconds = 0;
+    // Why it was asked for and not made (its coarser solve reached a limit);
+    // empty otherwise.
+    std::string skipped;
     std::vector<SetErrorEstimate> sets;
     // Per set and point: u, in the readings' luminance units (W/m²; lux =
     // kLuminousEfficacy u); NaN where the point is inside a solid.

@@ -68,23 +68,28 @@ void run_sensors(const Scene& scene, const RunOptions& opt, RunResult& r,
     }
     r.timings.push_back({"sensors", since(t)});
 }
-// What only the uniform mesh with its stored matrix does with luminaires so
-// far: anything else is refused rather than answered without their light.
-// Clear glazing likewise: those paths would treat the panes as opaque.
+// What only the uniform mesh does with luminaires, the sky and glazing so
+// far (with its stored matrix, or matrix-free but for glazing): the
+// hierarchy is refused rather than answered without their light or with
+// opaque panes.
 void refuse_luminaires(const Scene& scene, const RunOptions& opt) {
     const bool glazed = scene.glazed() || scene.diffusing();
     if (scene.luminaires.empty() && !scene.sky && !glazed) return;
     const std::string who = !scene.luminaires.empty() ? "luminaires are not yet lit"
                             : scene.sky               ? "sky is not yet lit"
                                                       : "glazing is not yet crossed by light";
-    auto refuse = [&](const std::string& what) {
-        throw InputError("radsim: the scene's " + who + " with " + what +
-                         ": solve without it (the uniform mesh and its stored form factors)");
-    };
-    if (opt.settings.hierarchical) refuse("--mesh hierarchical");
-    if (opt.settings.matrix_free) refuse("--matrix-free");
-    if (opt.settings.refine_passes > 0) refuse("--refine");
-    if (!opt.checkpoint.empty()) refuse("--checkpoint");
+    if (opt.settings.hierarchical)
+        throw InputError("radsim: the scene's " + who +
+                         " with --mesh hierarchical: solve without it (the uniform mesh)");
+    // The matrix-free shots take the luminaires' and the sky's first shot
+    // (MatrixFreeOptions::shot) but their rays stop at glazing.
+    if (opt.settings.matrix_free && glazed)
+        throw InputError(
+            "radsim: the scene's glazing is not yet crossed by light with --matrix-free: solve "
+            "without it (the stored form factors)");
+    // --refine shoots again on each finer mesh (run_uniform); --checkpoint
+    // takes its fingerprint on the exitance with the first shot, which a
+    // resumed run computes again.
 }
 
 // The physical balance with the luminaires: `eb` was taken on the solve's
@@ -345,44 +350,22 @@ void run_uniform(const Scene& scene, const RunOptions& opt, RunResult& r) {
     const bool krylov = opt.settings.solver == SolverMethod::BiCGSTAB;
     const double need = matrix_bytes(r.mesh, rays, krylov);
     const bool fits = opt.memory_limit <= 0 || need <= opt.memory_limit;
-    if (opt.settings.matrix_free || !fits) {
-        refuse_without_matrix(
-            opt,
-            fits ? "" : mb(need) + " MB over the memory limit of " + mb(opt.memory_limit) + " MB");
-        if (!scene.luminaires.empty() || scene.sky || scene.glazed() || scene.diffusing())
-            throw LimitError("the form-factor matrix would need " + mb(need) +
-                             " MB, over the memory limit of " + mb(opt.memory_limit) +
-                             " MB, and the " +
-                             std::string(!scene.luminaires.empty() ? "luminaires need"
-                                         : scene.sky               ? "sky needs"
-                                                                   : "glazing needs") +
-                             " it: raise --memory-limit or --max-patch-area");
-        // The matrix would not fit (or was not wanted): shoot with rows computed on demand.
-        r.matrix_free = true;
-        MatrixFreeOptions mf;
-        mf.rays_per_shot = rays;
-        mf.seed = opt.settings.seed;
-        mf.tolerance = solver_residual(target_error(opt.settings));
-        mf.balance_tolerance = opt.balance_tolerance;
-        mf.max_sweeps = opt.settings.max_iterations;
-        MatrixFreeResult res = solve_matrix_free(*r.geometry, mf);
-        r.rays += res.rays;
-        r.solution = std::move(res.solution);
-        r.energy = res.energy;
-        r.ff.rays_per_patch = rays;
-        r.timings.push_back({"form_factors", 0.0});
-        r.timings.push_back({"solve", since(t)});
-        check_stop();
-        run_sensors(scene, opt, r);
-        return;
-    }
+    // Matrix-free shots do not cross glazing yet (refuse_luminaires refuses
+    // --matrix-free with it).
+    if (!fits && (scene.glazed() || scene.diffusing()))
+        throw LimitError("the form-factor matrix would need " + mb(need) +
+                         " MB, over the memory limit of " + mb(opt.memory_limit) +
+                         " MB, and the glazing needs it: raise --memory-limit or "
+                         "--max-patch-area");
     // The luminaires' first shot: their direct light on every patch, which
     // the patches reflect as if they emitted it (B = E + rho (H_lum + F B));
     // the patches it lights start the form factors' waves with the emitters.
     // The sky's (sky_light.h) joins theirs.
     const bool shot = !scene.luminaires.empty() || scene.sky;
-    if (shot) {
-        const auto t_lum = std::chrono::steady_clock::now();
+    // (Again on each refined mesh: the shot is per patch.)
+    auto first_shot = [&] {
+        r.point_lights.reset();
+        r.luminaires = LuminaireShot{};
         if (!scene.luminaires.empty()) {
             r.point_lights = std::make_unique<PointLights>(scene.luminaires, *r.geometry);
             r.luminaires = r.point_lights->first_shot(opt.settings.seed);
@@ -398,9 +381,37 @@ void run_uniform(const Scene& scene, const RunOptions& opt, RunResult& r) {
         fo.lit.resize(r.mesh.size());
         for (size_t i = 0; i < r.mesh.size(); ++i)
             fo.lit[i] = !r.luminaires.irradiance[i].is_zero();
+    };
+    if (shot) {
+        const auto t_lum = std::chrono::steady_clock::now();
+        first_shot();
         r.timings.push_back({"luminaires", since(t_lum)});
         check_stop();
         t = std::chrono::steady_clock::now();
+    }
+    if (opt.settings.matrix_free || !fits) {
+        refuse_without_matrix(
+            opt,
+            fits ? "" : mb(need) + " MB over the memory limit of " + mb(opt.memory_limit) + " MB");
+        // The matrix would not fit (or was not wanted): shoot with rows computed on demand.
+        r.matrix_free = true;
+        MatrixFreeOptions mf;
+        mf.rays_per_shot = rays;
+        mf.seed = opt.settings.seed;
+        mf.tolerance = solver_residual(target_error(opt.settings));
+        mf.balance_tolerance = opt.balance_tolerance;
+        mf.max_sweeps = opt.settings.max_iterations;
+        if (shot) mf.shot = &r.luminaires;
+        MatrixFreeResult res = solve_matrix_free(*r.geometry, mf);
+        r.rays += res.rays;
+        r.solution = std::move(res.solution);
+        r.energy = res.energy;
+        r.ff.rays_per_patch = rays;
+        r.timings.push_back({"form_factors", 0.0});
+        r.timings.push_back({"solve", since(t)});
+        check_stop();
+        run_sensors(scene, opt, r);
+        return;
     }
     const uint64_t fkey = cache ? form_factor_key(mkey, r.mesh, fo) : 0;
     r.mesh_key = mkey;
@@ -418,8 +429,9 @@ void run_uniform(const Scene& scene, const RunOptions& opt, RunResult& r) {
     }
     r.timings.push_back({"form_factors", since(t)});
     check_stop();
+    // The first shot, reflected, joins the patches' own exitance in the solve.
     std::vector<Rgb> own_exitance;
-    if (shot) {
+    auto shoot_in = [&] {
         own_exitance = r.mesh.exitance;
         for (size_t i = 0; i < r.mesh.size(); ++i) {
             r.mesh.exitance[i] += r.mesh.reflectance[i] * r.luminaires.irradiance[i];
@@ -428,7 +440,8 @@ void run_uniform(const Scene& scene, const RunOptions& opt, RunResult& r) {
                 r.mesh.exitance[size_t(r.mesh.twin[i])] +=
                     r.mesh.diffuse_transmittance[i] * r.luminaires.irradiance[i];
         }
-    }
+    };
+    if (shot) shoot_in();
 
     t = std::chrono::steady_clock::now();
     SolveOptions so;
@@ -462,9 +475,14 @@ void run_uniform(const Scene& scene, const RunOptions& opt, RunResult& r) {
         ro.threshold = opt.settings.refine_threshold;
         ro.min_area = r.patch_size.area / 64;
         RefineStats rs;
+        // The finer patches take their own exitance; their first shot is their own.
+        if (shot) r.mesh.exitance = own_exitance;
         PatchMesh finer = refine_patches(r.mesh, r.solution.radiosity, ro, &rs);
         r.refine_stats.push_back(rs);
-        if (rs.split_edges == 0) break;
+        if (rs.split_edges == 0) {
+            if (shot) shoot_in();  // as it was: the energy balance below takes it out
+            break;
+        }
         // The finer mesh's matrix must fit as the first one did.
         const double finer_need = matrix_bytes(finer, rays, krylov);
         if (opt.memory_limit > 0 && finer_need > opt.memory_limit)
@@ -473,9 +491,14 @@ void run_uniform(const Scene& scene, const RunOptions& opt, RunResult& r) {
                              " patches, whose form-factor matrix needs about " + mb(finer_need) +
                              " MB, over the memory limit of " + mb(opt.memory_limit) +
                              " MB: lower --refine, raise --max-patch-area or raise --memory-limit");
+        r.point_lights.reset();  // it refers to the geometry
         r.geometry.reset();
         r.mesh = std::move(finer);
         r.geometry = std::make_unique<SceneGeometry>(r.mesh);
+        if (shot) {
+            first_shot();
+            shoot_in();
+        }
         r.ff = compute_form_factors(*r.geometry, fo);
         r.rays += r.ff.rays;
         so.resume = nullptr;

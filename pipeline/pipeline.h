@@ -92,7 +92,6 @@ struct RunResult {
     LuminaireShot sky_shot;    // the sky's part of it: its totals (no irradiance)
     std::vector<std::vector<SensorReading>> sensors;
     SensorErrorEstimate error_estimate;  // when RunOptions::estimate_error
-    std::string error_estimate_skipped;  // why it was asked for and not made ("": it was)
     SensorOptions sensor_options;        // what the sensors were computed with
     size_t rays = 0;
     std::vector<std::pair<std::string, double>> timings;  // stage -> seconds, in order

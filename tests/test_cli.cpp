@@ -138,8 +138,15 @@ TEST(Cli, SolveFurnaceWritesTheSpecFiles) {
     std::stringstream html;
     html << html_in.rdbuf();
     EXPECT_NE(html.str().find("U<sub>0</sub>"), std::string::npos);
-    for (auto& set : j["sensors"])
+    for (auto& set : j["sensors"]) {
         EXPECT_NE(html.str().find(set["name"].get<std::string>()), std::string::npos);
+        // Its error bound, median / worst, as report.json has it.
+        char bound[96];
+        std::snprintf(bound, sizeof bound, "<td>%.2g%% / %.2g%%</td>",
+                      100 * set["error_estimate"]["bound_rel_median"].get<double>(),
+                      100 * set["error_estimate"]["bound_rel_max"].get<double>());
+        EXPECT_NE(html.str().find(bound), std::string::npos) << bound;
+    }
     EXPECT_NE(html.str().find("Energy balance"), std::string::npos);
 }
 

@@ -259,6 +259,39 @@ TEST(Daylight, ARoomLitThroughAWindowAgreesWithPathTracing) {
     }
 }
 
+// The same room without the stored matrix (--matrix-free): the sky's and
+// the sun's first shot starts the shooting, the balance closes and the
+// sensors agree with the stored matrix's solve.
+TEST(Daylight, WithoutTheStoredMatrixTheSkysFirstShotStartsTheShooting) {
+    const Scene s = read_scene_text(std::string(R"({"radsim": 1, "name": "window-room",
+      "materials": {"grey": {"reflectance": 0.5}, "floor": {"reflectance": 0.3}},
+      "surfaces": [)" + std::string(test::kWindowRoom) +
+                                                R"(],
+      "site": {"latitude": 49, "longitude": 8.4, "timezone": 1},
+      "sky": {"type": "cie-clear", "date": "2026-06-21", "time": "12:28", "diffuse_horizontal_lux": 15000},
+      "sensors": [{"name": "p", "points": [[2, 1, 0.8, 0, 0, 1], [2, 3.5, 0.8, 0, 0, 1],
+                                           [0.01, 2, 1.5, 1, 0, 0]]}],
+      "settings": {"max_patch_area": 0.1}})"),
+                                    "window.json");
+    RunResult stored, free;
+    solve(s, stored);
+    RunOptions opt;
+    opt.settings = s.settings;
+    opt.settings.matrix_free = true;
+    run_pipeline(s, opt, free);
+    ASSERT_TRUE(free.matrix_free);
+    EXPECT_NEAR(free.energy.emitted, stored.energy.emitted, 1e-9 * stored.energy.emitted);
+    EXPECT_LT(free.energy.rel_error, 1e-5);
+    EXPECT_NEAR(free.energy.escaped, stored.energy.escaped, 0.01 * stored.energy.escaped);
+    for (size_t k = 0; k < stored.sensors[0].size(); ++k) {
+        const double a = to_photometric(stored.sensors[0][k].total()),
+                     b = to_photometric(free.sensors[0][k].total());
+        std::printf("point %zu: stored %.5g, matrix-free %.5g (%+.2f%%)\n", k, a, b,
+                    100 * (b - a) / a);
+        EXPECT_NEAR(b, a, 0.01 * a) << "point " << k;
+    }
+}
+
 // What is not built is refused, one line naming the key; the rest is checked.
 TEST(Daylight, SkyKeysAreCheckedAndWhatIsNotBuiltIsRefused) {
     struct Case {

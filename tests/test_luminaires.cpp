@@ -77,6 +77,89 @@ TEST(Luminaires, APointLightFollowsTheInverseSquareCosineLaw) {
     EXPECT_LT(r.luminaires.excess, 1e-2 * watts);
 }
 
+// Without the stored matrix (--matrix-free, or a matrix over the memory
+// limit) the luminaires' first shot starts the shooting: in the closed grey
+// room the balance closes with their flux, sum A H = Phi / (1 - rho) holds,
+// the direct light is the inverse-square law's and the total agrees with the
+// stored matrix's solve.
+TEST(Luminaires, WithoutTheStoredMatrixTheFirstShotStartsTheShooting) {
+    const Scene s = read_scene_text(room(R"([{"point": {"lumens": 10000}, "position": [2, 2, 2]},
+                 {"spot": {"intensity_cd": 800, "cone_deg": 30, "falloff_deg": 5},
+                  "position": [1, 1, 2.9], "aim": [0, 0, -1]}])"),
+                                    "room.json");
+    RunResult stored, free;
+    solve(s, stored);
+    RunOptions opt;
+    opt.settings = s.settings;
+    opt.settings.matrix_free = true;
+    run_pipeline(s, opt, free);
+    ASSERT_TRUE(free.matrix_free);
+    const double watts =
+        s.luminaires[0].lumens() / kLuminousEfficacy + s.luminaires[1].lumens() / kLuminousEfficacy;
+    EXPECT_NEAR(free.energy.emitted, watts, 1e-9 * watts);
+    EXPECT_LT(free.energy.rel_error, 1e-5);
+    EXPECT_NEAR(free.energy.escaped, 0.0, 1e-9 * watts);
+    double sum = 0;
+    for (size_t i = 0; i < free.mesh.size(); ++i)
+        sum += free.mesh.area[i] * free.solution.irradiance[i].sum() / 3;
+    EXPECT_NEAR(sum, watts / (1 - 0.5), 2e-3 * watts / 0.5);
+    const double cd = 10000 / (4 * kPi);
+    EXPECT_NEAR(lux(free.sensors[0][0].direct), cd / (1.5 * 1.5), 1e-9 * cd);
+    for (size_t k = 0; k < stored.sensors[0].size(); ++k) {
+        const double a = lux(stored.sensors[0][k].total()), b = lux(free.sensors[0][k].total());
+        std::printf("point %zu: stored %.5g, matrix-free %.5g (%+.2f%%)\n", k, a, b,
+                    100 * (b - a) / a);
+        EXPECT_NEAR(b, a, 0.01 * a) << "point " << k;
+    }
+}
+
+// Adaptive subdivision (--refine) shoots again on the finer patches. The
+// grey room is halved by a pane of diffusing glazing whose reflectance and
+// transmittance sum to the walls' 0.5, so that every surface still sends on
+// half of what reaches it and sum A H = Phi / (1 - 0.5) holds exactly, with
+// the lamp on one side only; the direct light stays the inverse-square law's.
+TEST(Luminaires, RefinedPatchesTakeTheirOwnFirstShot) {
+    std::string text = room(R"([{"point": {"lumens": 10000}, "position": [2, 2, 2]}])");
+    const std::string surfaces = R"("material": "grey", "faces": "inward"}])";
+    const size_t at = text.find(surfaces);
+    ASSERT_NE(at, std::string::npos);
+    text.replace(at, surfaces.size(), R"("material": "grey", "faces": "inward"},
+        {"polygon": [[0,3.5,0],[4,3.5,0],[4,3.5,3],[0,3.5,3]], "material": "pane"}])");
+    const std::string grey = R"("grey": {"reflectance": 0.5})";
+    text.replace(
+        text.find(grey), grey.size(),
+        grey + R"(, "pane": {"reflectance": 0.2, "transmittance": 0.3, "glazing": "diffuse"})");
+    const Scene s = read_scene_text(text, "room.json");
+    RunResult plain, refined;
+    solve(s, plain);
+    RunOptions opt;
+    opt.settings = s.settings;
+    opt.settings.refine_passes = 1;
+    run_pipeline(s, opt, refined);
+    ASSERT_EQ(refined.refine_stats.size(), 1u);
+    EXPECT_GT(refined.mesh.size(), plain.mesh.size());
+    ASSERT_EQ(refined.luminaires.irradiance.size(), refined.mesh.size());
+    ASSERT_EQ(refined.mesh.diffuse_transmittance.size(), refined.mesh.size());
+    const double watts = 10000 / kLuminousEfficacy;
+    for (const RunResult* r : {&plain, &refined}) {
+        EXPECT_NEAR(r->energy.emitted, watts, 1e-9 * watts);
+        EXPECT_LT(r->energy.rel_error, 1e-5);
+        EXPECT_NEAR(r->energy.escaped, 0.0, 1e-9 * watts);
+        EXPECT_GT(r->energy.diffused, 0.0);
+        double sum = 0;
+        for (size_t i = 0; i < r->mesh.size(); ++i)
+            sum += r->mesh.area[i] * r->solution.irradiance[i].sum() / 3;
+        EXPECT_NEAR(sum, watts / (1 - 0.5), 2e-3 * watts / 0.5);
+        const double cd = 10000 / (4 * kPi);
+        EXPECT_NEAR(lux(r->sensors[0][0].direct), cd / (1.5 * 1.5), 1e-9 * cd);
+    }
+    for (size_t k = 0; k < plain.sensors[0].size(); ++k) {
+        const double a = lux(plain.sensors[0][k].total()), b = lux(refined.sensors[0][k].total());
+        std::printf("point %zu: plain %.5g, refined %.5g (%+.2f%%)\n", k, a, b, 100 * (b - a) / a);
+        EXPECT_NEAR(b, a, 0.01 * a) << "point " << k;
+    }
+}
+
 // A square floor 2 m wide, 1 m under a point, nothing else: it takes I times
 // its solid angle, 4 asin(a b / sqrt((a^2 + 4h^2)(b^2 + 4h^2))), and the rest
 // escapes, as the first shot's quadrature and its rays both say.

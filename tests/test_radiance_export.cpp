@@ -11,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/glazing.h"
 #include "core/radiance_export.h"
 #include "test_util.h"
 
@@ -129,5 +130,97 @@ TEST(RadianceExport, OneSidedSurfacesAreBlackBehind) {
             EXPECT_EQ(got[0], 0.0);
         else
             EXPECT_GT(got[0], 0.1);
+    }
+}
+
+namespace {
+
+// The lamp over the floor (M = 10, the floor black) with a 6 m square pane
+// between them at z = 0.5: clear glass of normal transmittance 0.88, or
+// diffusing glass of 0.5.
+Scene lamp_over_pane(bool clear) {
+    Scene s = lamp_over_floor(10.0);
+    s.materials[0].reflectance = Rgb(0.0);
+    Material pane;
+    pane.name = clear ? "clear pane" : "opal pane";
+    pane.reflectance = Rgb(0.08);
+    pane.two_sided = true;
+    (clear ? pane.transmittance : pane.diffuse_transmittance) = Rgb(clear ? 0.88 : 0.5);
+    s.materials.push_back(pane);
+    s.add_polygon(test::rect_z(-3, -3, 3, 3, 0.5, true, int(s.materials.size()) - 1));
+    return s;
+}
+
+// Midpoint sums over the 1 m lamp (z = 1) of L cos cos / r² at a point x
+// under it, each term times w(cos), w the pane's transmittance (clear) or 1.
+template <class W>
+double lamp_irradiance(const Vec3& x, int steps, W w) {
+    const double L = 10.0 / M_PI, dA = 1.0 / (steps * steps);
+    double e = 0;
+    for (int i = 0; i < steps; ++i)
+        for (int j = 0; j < steps; ++j) {
+            const Vec3 d = Vec3((i + 0.5) / steps, (j + 0.5) / steps, 1.0) - x;
+            const double r2 = dot(d, d), c = d.z / std::sqrt(r2);
+            e += L * w(c) * c * c / r2 * dA;
+        }
+    return e;
+}
+
+}  // namespace
+
+// Clear glazing through the .cal of its transmittance: Radiance's direct
+// light through the pane is the lamp's, each direction times the pane's
+// transmittance at its incidence (a quadrature of core/glazing.h's curve).
+TEST(RadianceExport, ClearGlazingTransmitsByItsAngularCurve) {
+    const Scene s = lamp_over_pane(true);
+    std::vector<double> got = radiance_irradiance(s, "-ab 0 -ds 0.002 -dj 0");
+    if (got.empty())
+        RADSIM_SKIP_UNLESS_REQUIRED("RADSIM_REQUIRE_RADIANCE",
+                                    "Radiance not installed (bash scripts/install-radiance.sh)");
+    ASSERT_EQ(got.size(), 3u);
+    const std::string rad = read_all(::testing::TempDir() + "/lamp.rad");
+    EXPECT_NE(rad.find("void BRTDfunc m2_clear_pane\n10 0 0 0 radsim_tau("), std::string::npos)
+        << rad;
+    for (int k = 0; k < 3; ++k) {
+        const Vec3 x = s.sensor_sets[0].points[size_t(k)].position;
+        const double want =
+            lamp_irradiance(x, 400, [](double c) { return clear_glass_transmittance(0.88, c); });
+        std::printf("sensor %d: Radiance %.5g, quadrature %.5g (%+.2f%%)\n", k, got[size_t(k)],
+                    want, 100 * (got[size_t(k)] - want) / want);
+        EXPECT_NEAR(got[size_t(k)], want, 0.01 * want) << "sensor " << k;
+    }
+}
+
+// Diffusing glazing: what the pane's top receives, H, leaves its bottom as
+// Lambertian radiance tau H / pi, seen by Radiance's view rays from below
+// (-I-: radiance, not irradiance) against the lamp's quadrature at the
+// point each ray meets. (Radiance's own irradiance under the pane, -I+ -ab
+// 1, is not a reference here: it moves by 40% with -ad, 1.50 at 128 and
+// 2.12 at 1024 under the lamp's centre, where the direct rays read the
+// pane's radiance exactly.)
+TEST(RadianceExport, DiffusingGlazingSendsOnItsDiffuseTransmittance) {
+    Scene s = lamp_over_pane(false);
+    // Rays straight up from 0.1 m under the pane: the "normal" is the direction.
+    s.sensor_sets[0].points = {
+        {{0.5, 0.5, 0.4}, {0, 0, 1}}, {{0.0, 0.0, 0.4}, {0, 0, 1}}, {{2.0, 0.5, 0.4}, {0, 0, 1}}};
+    std::vector<double> got = radiance_irradiance(s, "-I- -ab 0 -ds 0.005 -dj 0");
+    if (got.empty())
+        RADSIM_SKIP_UNLESS_REQUIRED("RADSIM_REQUIRE_RADIANCE",
+                                    "Radiance not installed (bash scripts/install-radiance.sh)");
+    ASSERT_EQ(got.size(), 3u);
+    const std::string rad = read_all(::testing::TempDir() + "/lamp.rad");
+    EXPECT_NE(rad.find("void BRTDfunc m2_opal_pane\n10 0 0 0 0 0 0 0 0 0 .\n0\n9 0.08 0.08 0.08 "
+                       "0.08 0.08 0.08 0.5 0.5 0.5\n"),
+              std::string::npos)
+        << rad;
+    for (int k = 0; k < 3; ++k) {
+        Vec3 x = s.sensor_sets[0].points[size_t(k)].position;
+        x.z = 0.5;
+        const double want = 0.5 * lamp_irradiance(x, 400, [](double) { return 1.0; }) / M_PI;
+        std::printf("ray %d: Radiance %.5g, quadrature %.5g (%+.2f%%)\n", k, got[size_t(k)], want,
+                    100 * (got[size_t(k)] - want) / want);
+        // 1%: Radiance's direct light from the polygon lamp reads 0.43% over
+        // Howell's closed form 0.5 m under its centre, pane or not.
+        EXPECT_NEAR(got[size_t(k)], want, 0.01 * want) << "ray " << k;
     }
 }

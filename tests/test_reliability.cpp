@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "core/output_file.h"
+#include "daylight_rooms.h"
 #include "solvers/radiosity/radiosity_solver.h"
 #include "solvers/sensors/sensors.h"
 #include "test_util.h"
@@ -404,6 +405,66 @@ TEST(Checkpoint, ResumedSolveEqualsUninterruptedSolve) {
         EXPECT_EQ(
             run_quiet("solve " + other + " --quiet --checkpoint " + ck + " --out " + part + "_x"),
             2);
+    }
+}
+
+// The same with the lights that are not patches: a closed room lit by a
+// point luminaire and halved by diffusing glazing, and a room lit through a
+// clear-glazed window by the overcast sky. A resumed run computes their
+// first shot again and takes up the solve where it stopped.
+TEST(Checkpoint, ResumedSolveWithLuminairesSkyAndGlazingEqualsUninterruptedSolve) {
+    const std::string dir = ::testing::TempDir();
+    const std::string lamp = R"("materials": {"w": {"reflectance": 0.95},
+                      "pane": {"reflectance": 0.1, "transmittance": 0.6, "glazing": "diffuse"}},
+        "surfaces": [{"box": {"min": [0,0,0], "max": [2,1.5,1]}, "material": "w", "faces": "inward"},
+                     {"polygon": [[1,0,0],[1,1.5,0],[1,1.5,1],[1,0,1]], "material": "pane"}],
+        "luminaires": [{"point": {"lumens": 1000}, "position": [0.5, 0.7, 0.8]}],
+        "sensors": [{"name": "p", "points": [[1.5, 0.7, 0.5, 0, 0, 1], [0.5, 0.7, 0.2, 0, 0, 1]]}],)";
+    const std::string sky =
+        R"("materials": {"grey": {"reflectance": 0.9}, "floor": {"reflectance": 0.9},
+                      "glass": {"reflectance": 0.08, "transmittance": 0.88, "glazing": "clear"}},
+        "surfaces": [)" +
+        std::string(test::kWindowRoom) +
+        R"(, {"polygon": [[1,0,0.9],[3,0,0.9],[3,0,2.1],[1,0,2.1]], "material": "glass"}],
+        "sky": {"type": "cie-overcast", "diffuse_horizontal_lux": 10000},
+        "sensors": [{"name": "p", "points": [[2, 1, 0.8, 0, 0, 1], [2, 3.5, 0.8, 0, 0, 1]]}],)";
+    struct Case {
+        const char* name;
+        const std::string& body;
+        const char* solver;
+    };
+    for (const Case& c : {Case{"lamp", lamp, "shooting"}, Case{"sky", sky, "gauss-seidel"}}) {
+        auto scene = [&](int max_iterations) {
+            std::string path = dir + "ckl_" + c.name + std::to_string(max_iterations) + ".json";
+            std::ofstream(path)
+                << R"({"radsim": 1, "name": "ck", )" + c.body +
+                       R"( "settings": {"max_patch_area": 0.1, "rays_per_patch": 256, "solver": ")" +
+                       c.solver + R"(", "tolerance": 1e-7, "max_iterations": )" +
+                       std::to_string(max_iterations) + "}}";
+            return path;
+        };
+        const std::string ck = dir + "ckl_" + c.name + ".bin";
+        std::remove(ck.c_str());
+        const std::string whole = dir + "ckl_whole_" + c.name, part = dir + "ckl_part_" + c.name;
+        ASSERT_EQ(run_quiet("solve " + scene(100000) + " --quiet --threads 2 --out " + whole), 0)
+            << c.name;
+        EXPECT_EQ(run_quiet("solve " + scene(c.solver == std::string("shooting") ? 20 : 3) +
+                            " --quiet --threads 2 --checkpoint " + ck + " --out " + part),
+                  3)
+            << c.name << ": the short run should stop at its iteration limit";
+        struct stat st;
+        ASSERT_EQ(::stat(ck.c_str(), &st), 0) << c.name << ": no checkpoint written";
+        ASSERT_EQ(run_quiet("solve " + scene(100000) + " --quiet --threads 2 --checkpoint " + ck +
+                            " --out " + part),
+                  0)
+            << c.name;
+        EXPECT_TRUE(slurp(whole + "/patches.vtp") == slurp(part + "/patches.vtp"))
+            << c.name << ": patches.vtp differs";
+        EXPECT_TRUE(slurp(whole + "/sensors.csv") == slurp(part + "/sensors.csv"))
+            << c.name << ": sensors.csv differs";
+        const nlohmann::json a = nlohmann::json::parse(slurp(whole + "/report.json")),
+                             b = nlohmann::json::parse(slurp(part + "/report.json"));
+        EXPECT_EQ(a["energy"], b["energy"]) << c.name;
     }
 }
 

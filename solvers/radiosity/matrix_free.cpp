@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <stdexcept>
 
 #include "core/error.h"
 #include "core/progress.h"
@@ -36,6 +37,9 @@ MatrixFreeResult solve_matrix_free(const SceneGeometry& geo, const MatrixFreeOpt
     std::vector<Rgb> unshot(n, Rgb(0.0));
     Rgb emitted(0.0), absorbed(0.0), escaped(0.0);
     for (int i = 0; i < n; ++i) emitted += m.exitance[i] * m.area[i];
+    const LuminaireShot* lum = opt.shot;
+    if (lum && lum->irradiance.size() != size_t(n))
+        throw std::logic_error("solve_matrix_free: the first shot is of another mesh");
     std::atomic<size_t> rays{0};
 
     // 1. Direct light on every patch from every other luminaire, accurately.
@@ -55,7 +59,7 @@ MatrixFreeResult solve_matrix_free(const SceneGeometry& geo, const MatrixFreeOpt
                 a.sum[e] = 0;
             }
             a.touched.clear();
-            s.irradiance[i] = h;
+            s.irradiance[i] = h;  // the luminaires' join below, outside `received`
             progress_add();
         }
         rays += local;
@@ -63,14 +67,24 @@ MatrixFreeResult solve_matrix_free(const SceneGeometry& geo, const MatrixFreeOpt
     check_stop();
     Rgb received(0.0);
     for (int i = 0; i < n; ++i) {
+        received += s.irradiance[i] * m.area[i];
+        if (lum) s.irradiance[i] += lum->irradiance[i];
         const Rgb& h = s.irradiance[i];
-        received += h * m.area[i];
         absorbed += (Rgb(1.0) - m.reflectance[i]) * h * m.area[i];
         unshot[i] = m.reflectance[i] * h;
         s.radiosity[i] += unshot[i];
     }
-    // What the luminaires emitted and no patch received left the scene (or hit backs).
+    // What the emitting patches sent and no patch received left the scene
+    // (or hit backs).
     escaped += emitted - received;
+    // The luminaires' flux, grey watts as LuminaireShot holds them: what
+    // reached fronts is absorbed and reflected above, what reached backs is
+    // absorbed, the rest left.
+    if (lum) {
+        emitted += Rgb(lum->emitted);
+        absorbed += Rgb(lum->back);
+        escaped += Rgb(lum->escaped);
+    }
 
     // 2. Shoot the unshot power, one hemisphere row per shot.
     auto power = [&](int i) { return m.area[i] * unshot[i].sum(); };

@@ -6,6 +6,7 @@
 // Power is accounted ray by ray, so absorbed + escaped + unshot = emitted exactly.
 #pragma once
 #include "solvers/geometry/scene_geometry.h"
+#include "solvers/lights/point_lights.h"
 #include "solvers/radiosity/radiosity_solver.h"
 
 namespace radsim {
@@ -18,6 +19,11 @@ struct MatrixFreeOptions {
     int max_sweeps = 10000;
     int emitter_points = 16;
     int visibility_rays = 4;
+    // The luminaires' and the sky's first shot (point_lights.h, sky_light.h),
+    // or null: their direct light joins the patches' in step 1, and their
+    // flux the balance. It must hold no light through glazing (its panes
+    // are opaque to the shots' rays here).
+    const LuminaireShot* shot = nullptr;
 };
 
 struct MatrixFreeResult {
