@@ -231,6 +231,35 @@ void solve_shooting(const PatchMesh& m, const FormFactors& ff, const SolveOption
     mon.save(s, shots, &unshot);
 }
 
+using RowMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
+
+// Solves K B = E for channel c of s.radiosity from its current values, in
+// chunks of 20 iterations restarted from the last iterate, so that a stop
+// request is honoured.
+void bicgstab_channel(const RowMatrix& K, const PatchMesh& m, const SolveOptions& opt,
+                      RadiositySolution& s, int c) {
+    const int n = int(m.size());
+    Eigen::BiCGSTAB<RowMatrix> solver;
+    solver.setTolerance(std::min(opt.tolerance, opt.balance_tolerance) * 1e-2);
+    solver.compute(K);
+    Eigen::VectorXd e(n), x(n);
+    for (int i = 0; i < n; ++i) {
+        e[i] = m.exitance[i][c];
+        x[i] = s.radiosity[i][c];
+    }
+    int done = 0;
+    while (done < opt.max_iterations) {
+        solver.setMaxIterations(std::min(20, opt.max_iterations - done));
+        x = solver.solveWithGuess(e, x);
+        done += int(solver.iterations());
+        progress_add(size_t(solver.iterations()));
+        if (solver.info() == Eigen::Success || solver.iterations() == 0) break;
+        check_stop();
+    }
+    for (int i = 0; i < n; ++i) s.radiosity[i][c] = x[i];
+    s.iterations = std::max(s.iterations, done);
+}
+
 // BiCGSTAB's channel c for a mesh with diffusing glazing: K = I - diag(rho/A) G
 // - diag(tau/A) P G (P: the twin permutation), built from triplets since a
 // pane's row merges two rows of G.
@@ -252,27 +281,9 @@ void solve_bicgstab_diffusing(const PatchMesh& m, const FormFactors& ff, const S
                 t.emplace_back(i, int(it.col()), -g * it.value());
         }
     }
-    Eigen::SparseMatrix<double, Eigen::RowMajor, int> K(n, n);
+    RowMatrix K(n, n);
     K.setFromTriplets(t.begin(), t.end());
-    Eigen::BiCGSTAB<Eigen::SparseMatrix<double, Eigen::RowMajor, int>> solver;
-    solver.setTolerance(std::min(opt.tolerance, opt.balance_tolerance) * 1e-2);
-    solver.compute(K);
-    Eigen::VectorXd e(n), x(n);
-    for (int i = 0; i < n; ++i) {
-        e[i] = m.exitance[i][c];
-        x[i] = s.radiosity[i][c];
-    }
-    int done = 0;
-    while (done < opt.max_iterations) {
-        solver.setMaxIterations(std::min(20, opt.max_iterations - done));
-        x = solver.solveWithGuess(e, x);
-        done += int(solver.iterations());
-        progress_add(size_t(solver.iterations()));
-        if (solver.info() == Eigen::Success || solver.iterations() == 0) break;
-        check_stop();
-    }
-    for (int i = 0; i < n; ++i) s.radiosity[i][c] = x[i];
-    s.iterations = std::max(s.iterations, done);
+    bicgstab_channel(K, m, opt, s, c);
 }
 
 void solve_bicgstab(const PatchMesh& m, const FormFactors& ff, const SolveOptions& opt,
@@ -288,7 +299,7 @@ void solve_bicgstab(const PatchMesh& m, const FormFactors& ff, const SolveOption
             solve_bicgstab_diffusing(m, ff, opt, s, c);
             continue;
         }
-        Eigen::SparseMatrix<double, Eigen::RowMajor, int> K(n, n);
+        RowMatrix K(n, n);
         K.resizeNonZeros(ff.G.nonZeros() + n);
         int* ko = K.outerIndexPtr();
         int* ki = K.innerIndexPtr();
@@ -313,27 +324,7 @@ void solve_bicgstab(const PatchMesh& m, const FormFactors& ff, const SolveOption
         }
         ko[n] = k;
         K.resizeNonZeros(k);
-        Eigen::BiCGSTAB<Eigen::SparseMatrix<double, Eigen::RowMajor, int>> solver;
-        solver.setTolerance(std::min(opt.tolerance, opt.balance_tolerance) * 1e-2);
-        solver.compute(K);
-        Eigen::VectorXd e(n), x(n);
-        for (int i = 0; i < n; ++i) {
-            e[i] = m.exitance[i][c];
-            x[i] = s.radiosity[i][c];
-        }
-        // In chunks of 20 iterations, restarted from the last iterate, so that a stop request is
-        // honoured.
-        int done = 0;
-        while (done < opt.max_iterations) {
-            solver.setMaxIterations(std::min(20, opt.max_iterations - done));
-            x = solver.solveWithGuess(e, x);
-            done += int(solver.iterations());
-            progress_add(size_t(solver.iterations()));
-            if (solver.info() == Eigen::Success || solver.iterations() == 0) break;
-            check_stop();
-        }
-        for (int i = 0; i < n; ++i) s.radiosity[i][c] = x[i];
-        s.iterations = std::max(s.iterations, done);
+        bicgstab_channel(K, m, opt, s, c);
     }
     s.converged = mon.done(s.radiosity, s);
 }
