@@ -15,7 +15,11 @@
 // reflectance on both faces, and clear glass's specular transmittance as a
 // function of incidence (core/glazing.h, in a .cal file beside the .rad,
 // named by its absolute path) or diffusing glass's diffuse transmittance.
-// Not written yet: luminaires and the sky.
+// Luminaires are small spheres of `light` (a thousandth of the scene's
+// size) whose `brightdata` tabulates their intensity on a 1 degree grid; the
+// sky is a `glow` of radsim's own distribution (a `brightfunc`), sky and
+// ground, with the sun as a `light` of the 0.533 degree disc, as gensky
+// writes it. The .cal and .dat files are written beside the .rad.
 #pragma once
 #include <string>
 

@@ -85,6 +85,12 @@ class Sky {
     Rgb radiance(const Vec3& dir) const;
     // Zenith luminance, cd/m^2.
     double zenith_cd_m2() const { return zenith_; }
+    // The ground's luminance, cd/m^2; a general sky's (a, b, c, d, e) and
+    // its normalisation f(Z_s) phi(0) (for writers of the same sky
+    // elsewhere: core/radiance_export.h).
+    double ground_cd_m2() const { return ground_; }
+    const GeneralSkyParameters& parameters() const { return p_; }
+    double normalisation() const { return norm_; }
     // The unobstructed sky's horizontal illuminance, lux (E_h).
     double horizontal_lux() const { return s_.diffuse_horizontal_lux; }
     // The unit vector towards the sun in scene coordinates (where it was placed).

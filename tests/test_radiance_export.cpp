@@ -12,7 +12,10 @@
 #include <sstream>
 
 #include "core/glazing.h"
+#include "core/photometry.h"
 #include "core/radiance_export.h"
+#include "core/scene_reader.h"
+#include "core/sky.h"
 #include "test_util.h"
 
 using namespace radsim;
@@ -222,5 +225,104 @@ TEST(RadianceExport, DiffusingGlazingSendsOnItsDiffuseTransmittance) {
         // 1%: Radiance's direct light from the polygon lamp reads 0.43% over
         // Howell's closed form 0.5 m under its centre, pane or not.
         EXPECT_NEAR(got[size_t(k)], want, 0.01 * want) << "ray " << k;
+    }
+}
+
+// Luminaires: spheres of `light` whose brightdata is the luminaire's
+// intensity. Radiance's direct light at points under the IES downlight
+// (turned 30 degrees about its aim, so that the table's azimuth counts) and
+// an isotropic point against I cos / r² from radsim's own intensity.
+TEST(RadianceExport, LuminairesLightByTheirIntensity) {
+    Scene s = read_scene_text(R"({"radsim": 1,
+      "materials": {"black": {"reflectance": 0}},
+      "surfaces": [{"polygon": [[-4, -4, 0], [4, -4, 0], [4, 4, 0], [-4, 4, 0]], "material": "black"}],
+      "sensors": [{"name": "p", "points": [[0, 0, 0, 0, 0, 1], [1, 0.5, 0, 0, 0, 1],
+                                           [-0.7, 1.2, 0, 0, 0, 1], [0.3, -1.5, 0, 0, 0, 1]]}],
+      "luminaires": [{"file": "downlight.ies", "position": [0, 0, 2.5], "rotate_deg": 30},
+                     {"point": {"lumens": 500}, "position": [2, 2, 1]}]})",
+                              test::source_path("tests/data/photometry/room.json"));
+    std::vector<double> got = radiance_irradiance(s, "-ab 0 -ds 0.01 -dj 0");
+    if (got.empty())
+        RADSIM_SKIP_UNLESS_REQUIRED("RADSIM_REQUIRE_RADIANCE",
+                                    "Radiance not installed (bash scripts/install-radiance.sh)");
+    ASSERT_EQ(got.size(), 4u);
+    for (size_t k = 0; k < got.size(); ++k) {
+        const Vec3 x = s.sensor_sets[0].points[k].position;
+        double want = 0;
+        for (const Luminaire& l : s.luminaires) {
+            const Vec3 d = l.position - x;
+            const double r2 = dot(d, d);
+            want += l.candela(-d / std::sqrt(r2)) / kLuminousEfficacy * d.z / std::sqrt(r2) / r2;
+        }
+        std::printf("sensor %zu: Radiance %.5g, I cos / r^2 %.5g (%+.2f%%)\n", k, got[k], want,
+                    100 * (got[k] - want) / want);
+        // 0.3%: the 1 degree table against the web's own interpolation.
+        EXPECT_NEAR(got[k], want, 0.003 * want) << "sensor " << k;
+    }
+}
+
+// The sky with radsim's distribution (a brightfunc of its own .cal), its
+// ground and its sun: at points in free space (the only surface far below
+// and aside), Radiance's irradiance facing up is the sky's E_h plus the
+// beam's, and facing a wall's ways it is the quadrature of Sky::radiance
+// over the hemisphere, sky and ground, plus the beam's.
+TEST(RadianceExport, TheSkyIsRadsimsDistribution) {
+    SkySettings clear;
+    clear.type = "cie-clear";
+    clear.general_type = 12;
+    clear.has_sun = true;
+    clear.sun.altitude_deg = 40;
+    clear.sun.azimuth_deg = 200;
+    clear.diffuse_horizontal_lux = 15000;
+    clear.direct_normal_lux = 60000;
+    SkySettings overcast;
+    overcast.ground_reflectance = 0.3;
+    for (const SkySettings* settings : {&overcast, &clear}) {
+        Scene s;
+        const int black = test::grey(s, "black", 0.0);
+        s.add_polygon(test::rect_z(100, 100, 101, 101, -50, true, black));
+        s.sky = *settings;
+        SensorSet set;
+        set.name = "p";
+        set.points = {{{0, 0, 0}, {0, 0, 1}},
+                      {{0, 0, 0}, {1, 0, 0}},
+                      {{0, 0, 0}, {0, -1, 0}},
+                      {{0, 0, 0}, normalize(Vec3(0.3, 0.5, -0.8))}};
+        s.sensor_sets.push_back(set);
+        std::vector<double> got =
+            radiance_irradiance(s, "-ab 1 -ad 16384 -as 0 -aa 0 -lw 1e-7 -ds 0.01 -dj 0");
+        if (got.empty())
+            RADSIM_SKIP_UNLESS_REQUIRED(
+                "RADSIM_REQUIRE_RADIANCE",
+                "Radiance not installed (bash scripts/install-radiance.sh)");
+        ASSERT_EQ(got.size(), 4u);
+        const Sky sky(*settings);
+        for (size_t k = 0; k < got.size(); ++k) {
+            const Vec3 n = set.points[k].normal;
+            // Midpoints over the sphere: 720 zenith by 1440 azimuth cells.
+            const int nz = 720, na = 1440;
+            double want = sky.beam_irradiance(n).g;
+            for (int i = 0; i < nz; ++i) {
+                const double z = (i + 0.5) * M_PI / nz;
+                for (int j = 0; j < na; ++j) {
+                    const double a = (j + 0.5) * 2 * M_PI / na;
+                    const Vec3 d{std::sin(z) * std::cos(a), std::sin(z) * std::sin(a), std::cos(z)};
+                    want += sky.radiance(d).g * std::max(0.0, dot(d, n)) * std::sin(z) *
+                            (M_PI / nz) * (2 * M_PI / na);
+                }
+            }
+            std::printf("%s, sensor %zu: Radiance %.5g, quadrature %.5g (%+.2f%%)\n",
+                        settings->type.c_str(), k, got[k], want, 100 * (got[k] - want) / want);
+            // 0.3%: Radiance's 16,384 ambient rays over a smooth sky.
+            EXPECT_NEAR(got[k], want, 0.003 * want) << settings->type << ", sensor " << k;
+        }
+        if (settings == &clear) {
+            const double eh = (clear.diffuse_horizontal_lux +
+                               clear.direct_normal_lux * std::sin(40 * M_PI / 180)) /
+                              kLuminousEfficacy;
+            EXPECT_NEAR(got[0], eh, 0.01 * eh);
+        } else {
+            EXPECT_NEAR(got[0], 10000 / kLuminousEfficacy, 100 / kLuminousEfficacy);
+        }
     }
 }
