@@ -144,7 +144,7 @@ int bench_direct(const std::string& out, const std::vector<std::string>& scenes)
     std::string data = bundled_scene_path();
     data = data.substr(0, data.rfind("/cornell-box/"));
     for (const std::string& name : scenes) {
-        Scene scene = read_scene_file(data + "/" + name + "/scene.json");
+        Scene scene = read_scene_file(bench_scene_file(data, name));
         MeshingOptions mo;
         mo.max_patch_area = scene.settings.max_patch_area;
         PatchMesh mesh = mesh_scene(scene, mo);

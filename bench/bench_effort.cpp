@@ -236,8 +236,12 @@ const Point* cheapest_within(const std::vector<Point>& pts, const std::string& p
     return best;
 }
 
-void bench_scene(Ctx& c, const std::string& data, const std::string& name) {
-    Scene scene = read_scene_file(data + "/" + name + "/scene.json");
+// `scene`: a bundled scene's name, or the path of a scene file (named by its
+// folder: bench/scenes/).
+void bench_scene(Ctx& c, const std::string& data, const std::string& scene_arg) {
+    const std::string path = bench_scene_file(data, scene_arg);
+    const std::string name = bench_scene_name(scene_arg);
+    Scene scene = read_scene_file(path);
     const bool furnace = name == "furnace";
     if (!furnace)
         for (Material& m : scene.materials)
@@ -263,15 +267,28 @@ void bench_scene(Ctx& c, const std::string& data, const std::string& name) {
         SceneGeometry geo(mesh);
         // Two independent halves: their mean is the reference, and half their
         // difference estimates its own noise (the floor of every error below).
-        std::vector<Rgb> a = reference_sensors(geo, scene, c.reference_samples / 2, 77);
-        std::vector<Rgb> b = reference_sensors(geo, scene, c.reference_samples / 2, 7777777);
+        // More samples until that noise is below 0.25% (light through a window
+        // is noisier to path trace than a lamp), at most 100 times as many.
+        int samples = c.reference_samples;
+        std::vector<Rgb> a, b;
+        double noise = 0;
+        for (;;) {
+            a = reference_sensors(geo, scene, samples / 2, 77);
+            b = reference_sensors(geo, scene, samples / 2, 7777777);
+            noise = 0.5 * rel_rms(a, b);
+            if (noise <= 0.0025 || samples >= 100 * c.reference_samples) break;
+            // The noise falls as the square root of the samples.
+            const double more = std::min(100.0 * c.reference_samples / samples,
+                                         std::ceil(std::pow(noise / 0.002, 2)));
+            samples = int(samples * std::max(2.0, more));
+        }
         ref.resize(n);
         for (size_t i = 0; i < n; ++i) ref[i] = (a[i] + b[i]) * 0.5;
         std::printf(
             "%s: reference = path tracing, %d samples at each of %zu sensor points, %.1f s; its "
             "own noise "
             "about %.4f rel RMS\n",
-            name.c_str(), c.reference_samples, n, now() - t0, 0.5 * rel_rms(a, b));
+            name.c_str(), samples, n, now() - t0, noise);
     }
     // The patch radiosity's reference on the scene's own mesh: exact for the
     // furnace; elsewhere two independent solves (seeds apart from the runs') at half of

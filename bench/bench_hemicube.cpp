@@ -80,7 +80,7 @@ int bench_hemicube(const std::string& out, const std::vector<std::string>& scene
     std::string data = bundled_scene_path();
     data = data.substr(0, data.rfind("/cornell-box/"));
     for (const std::string& name : scenes) {
-        const Scene scene = read_scene_file(data + "/" + name + "/scene.json");
+        const Scene scene = read_scene_file(bench_scene_file(data, name));
         MeshingOptions mo;
         // About a thousand patches: the reference's 32k rays each stay affordable.
         mo.max_patch_area = scene.total_area() / 600;

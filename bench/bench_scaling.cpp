@@ -31,7 +31,7 @@ int bench_scaling(const std::string& out, const std::vector<std::string>& scenes
     data = data.substr(0, data.rfind("/cornell-box/"));
     ChartSpec time_chart{"time and memory against patch count", "patches", "seconds / GB", {}};
     for (const std::string& name : scenes) {
-        Scene scene = read_scene_file(data + "/" + name + "/scene.json");
+        Scene scene = read_scene_file(bench_scene_file(data, name));
         // Patch counts scale as 1/area; probe the default size, then aim at the targets.
         MeshingOptions mo;
         mo.max_patch_area = scene.settings.max_patch_area;

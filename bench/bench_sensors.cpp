@@ -107,7 +107,10 @@ PatchCheck check_patches(const SceneGeometry& geo, const RunResult& run, int cou
     for (int& j : pick)
         j = int(std::lower_bound(cdf.begin(), cdf.end(), pick_rng.uniform() * acc) - cdf.begin());
     std::vector<double> rd(pick.size()), rr(pick.size()), pd(pick.size()), pr(pick.size());
+    // The luminaires and the sky light the paths as they lit the run.
     RenderOptions all, direct;
+    all.luminaires = direct.luminaires = run.point_lights.get();
+    all.sky = direct.sky = run.sky.get();
     direct.max_depth = 1;
     tbb::parallel_for(size_t(0), pick.size(), [&](size_t q) {
         if (stop_signal()) return;
@@ -116,7 +119,10 @@ PatchCheck check_patches(const SceneGeometry& geo, const RunResult& run, int cou
         for (Eigen::SparseMatrix<float, Eigen::RowMajor, int>::InnerIterator it(run.ff.G, j); it;
              ++it)
             hd += m.exitance[size_t(it.col())] * double(it.value());
-        rd[q] = luminance_y(m.reflectance[j] * hd) / m.area[j];
+        hd = hd / m.area[j];
+        // The luminaires' and the sky's first shot is direct light too.
+        if (!run.luminaires.irradiance.empty()) hd += run.luminaires.irradiance[size_t(j)];
+        rd[q] = luminance_y(m.reflectance[j] * hd);
         rr[q] = luminance_y(B[j] - m.exitance[j]) - rd[q];
         Rng rng(0x9a7c5, q + 1);
         double t = 0, d = 0;
@@ -171,7 +177,7 @@ int bench_sensors(const std::string& out, const std::vector<std::string>& scenes
     std::string data = bundled_scene_path();
     data = data.substr(0, data.rfind("/cornell-box/"));
     for (const std::string& name : scenes) {
-        Scene scene = read_scene_file(data + "/" + name + "/scene.json");
+        Scene scene = read_scene_file(bench_scene_file(data, name));
         if (defaults) scene.settings.max_patch_area_given = false;
         if (scale != 1) scale_scene(scene, scale);
         RunOptions ro;
@@ -206,6 +212,8 @@ int bench_sensors(const std::string& out, const std::vector<std::string>& scenes
         std::vector<char> todo(at.size(), 1);
         t0 = now();
         RenderOptions po;
+        po.luminaires = run.point_lights.get();
+        po.sky = run.sky.get();
         for (int round = 0; round <= rounds; ++round) {
             const int samples = round == 0 ? first : first << (round - 1);
             tbb::parallel_for(size_t(0), at.size(), [&](size_t k) {
@@ -249,6 +257,8 @@ int bench_sensors(const std::string& out, const std::vector<std::string>& scenes
             if ((v != Verdict::Fail && v != Verdict::Undecided) || stop_signal()) return;
             RenderOptions direct_only;
             direct_only.max_depth = 1;
+            direct_only.luminaires = run.point_lights.get();
+            direct_only.sky = run.sky.get();
             ref_direct[k] = luminance_y(path_traced_irradiance(
                 geo, at[k].p, at[k].n, int(std::min(ref[k].samples, 1L << 30)), 0xd1ec7ULL + k,
                 direct_only));

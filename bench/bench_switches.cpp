@@ -36,7 +36,7 @@ int bench_switches(const std::string& out, const std::vector<std::string>& scene
     data = data.substr(0, data.rfind("/cornell-box/"));
     for (const std::string& scene_name : scenes) {
         const char* name = scene_name.c_str();
-        Scene scene = read_scene_file(data + "/" + scene_name + "/scene.json");
+        Scene scene = read_scene_file(bench_scene_file(data, scene_name));
         if (tolerance > 0) scene.settings.tolerance = tolerance;
         MeshingOptions mo;
         mo.max_patch_area = scene.settings.max_patch_area;

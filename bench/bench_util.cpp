@@ -12,9 +12,11 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <memory>
 
 #include "core/error.h"
 #include "core/photometry.h"
+#include "solvers/lights/point_lights.h"
 #include "solvers/views/path_tracer.h"
 
 extern char** environ;
@@ -52,6 +54,17 @@ std::vector<Rgb> reference_sensors(const SceneGeometry& geo, const Scene& scene,
                                    uint64_t seed) {
     std::vector<Rgb> out;
     RenderOptions po;
+    // The scene's luminaires and sky light the paths as they light the solve.
+    std::unique_ptr<PointLights> lights;
+    std::unique_ptr<Sky> sky;
+    if (!scene.luminaires.empty()) {
+        lights = std::make_unique<PointLights>(scene.luminaires, geo);
+        po.luminaires = lights.get();
+    }
+    if (scene.sky) {
+        sky = std::make_unique<Sky>(*scene.sky);
+        po.sky = sky.get();
+    }
     size_t k = 0;
     for (auto& set : scene.sensor_sets)
         for (auto& p : set.points) {
@@ -60,6 +73,24 @@ std::vector<Rgb> reference_sensors(const SceneGeometry& geo, const Scene& scene,
                 path_traced_irradiance(geo, p.position, p.normal, samples, seed + k++, po));
         }
     return out;
+}
+
+namespace {
+bool is_scene_path(const std::string& s) {
+    return s.find('/') != std::string::npos ||
+           (s.size() > 5 && s.compare(s.size() - 5, 5, ".json") == 0);
+}
+}  // namespace
+
+std::string bench_scene_file(const std::string& data, const std::string& scene) {
+    return is_scene_path(scene) ? scene : data + "/" + scene + "/scene.json";
+}
+
+std::string bench_scene_name(const std::string& scene) {
+    if (!is_scene_path(scene)) return scene;
+    std::string dir = scene.substr(0, scene.rfind('/') == std::string::npos ? 0 : scene.rfind('/'));
+    const size_t slash = dir.rfind('/');
+    return dir.empty() ? scene : dir.substr(slash == std::string::npos ? 0 : slash + 1);
 }
 
 std::vector<Rgb> flatten(const std::vector<std::vector<SensorReading>>& s) {

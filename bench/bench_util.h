@@ -20,11 +20,17 @@ double rel_rms(const std::vector<Rgb>& a, const std::vector<Rgb>& ref,
 double rel_max(const std::vector<Rgb>& a, const std::vector<Rgb>& ref);
 
 // Irradiance at every sensor point by path tracing (independent of the
-// radiosity solution): the reference for rooms without a closed form.
+// radiosity solution), with the scene's luminaires and sky: the reference
+// for rooms without a closed form.
 // Polls the stop flag between points (throws Interrupted, core/error.h).
 std::vector<Rgb> reference_sensors(const SceneGeometry& geo, const Scene& scene, int samples,
                                    uint64_t seed = 77);
 std::vector<Rgb> flatten(const std::vector<std::vector<SensorReading>>& s);
+
+// A benchmark's scene argument: a bundled scene's name (a folder of `data`),
+// or the path of a scene file, named by its folder (bench/scenes/NAME/scene.json).
+std::string bench_scene_file(const std::string& data, const std::string& scene);
+std::string bench_scene_name(const std::string& scene);
 
 // Peak resident memory of this process since the last reset (Linux VmHWM;
 // reset through /proc/self/clear_refs). Bytes; 0 where unavailable. The reset

@@ -17,6 +17,7 @@
 #include <string>
 
 #include "bench/bench.h"
+#include "bench/bench_util.h"
 #include "core/error.h"
 #include "core/scene_reader.h"
 #include "pipeline/bundled_data.h"
@@ -31,10 +32,12 @@ int run_bench(const BenchOptions& b) {
     data = data.substr(0, data.rfind("/cornell-box/"));
     for (const std::string& name : b.scenes) {
         struct stat st {};
-        if (::stat((data + "/" + name + "/scene.json").c_str(), &st) != 0)
+        const std::string file = bench::bench_scene_file(data, name);
+        if (::stat(file.c_str(), &st) != 0)
             throw InputError("radsim bench: --scenes: '" + name +
-                             "' is not a bundled scene (a folder of " + data + ")");
-        (void)read_scene_file(data + "/" + name + "/scene.json");
+                             "' is neither a bundled scene (a folder of " + data +
+                             ") nor a scene file");
+        (void)read_scene_file(file);
     }
     ::mkdir(b.out.c_str(), 0777);
     const std::string& what = b.what;
@@ -94,7 +97,8 @@ int main(int argc, char** argv) {
     app.add_option("--radiance", b.radiance,
                    "directory of Radiance's rtrace and oconv, for bench effort");
     app.add_option("--scenes", b.scenes,
-                   "bundled scenes for bench switches / effort / scaling / direct / sensors")
+                   "bundled scenes (or scene files: bench/scenes/) for bench switches / effort / "
+                   "scaling / direct / sensors")
         ->delimiter(',');
     app.add_option("--rooms", b.rooms, "bench rooms: building sizes in rooms (default 1,2,4,8)")
         ->delimiter(',')
