@@ -69,9 +69,8 @@ void run_sensors(const Scene& scene, const RunOptions& opt, RunResult& r,
     r.timings.push_back({"sensors", since(t)});
 }
 // What only the uniform mesh does with luminaires, the sky and glazing so
-// far (with its stored matrix, or matrix-free but for glazing): the
-// hierarchy is refused rather than answered without their light or with
-// opaque panes.
+// far (with its stored matrix or matrix-free): the hierarchy is refused
+// rather than answered without their light or with opaque panes.
 void refuse_luminaires(const Scene& scene, const RunOptions& opt) {
     const bool glazed = scene.glazed() || scene.diffusing();
     if (scene.luminaires.empty() && !scene.sky && !glazed) return;
@@ -81,12 +80,6 @@ void refuse_luminaires(const Scene& scene, const RunOptions& opt) {
     if (opt.settings.hierarchical)
         throw InputError("radsim: the scene's " + who +
                          " with --mesh hierarchical: solve without it (the uniform mesh)");
-    // The matrix-free shots take the luminaires' and the sky's first shot
-    // (MatrixFreeOptions::shot) but their rays stop at glazing.
-    if (opt.settings.matrix_free && glazed)
-        throw InputError(
-            "radsim: the scene's glazing is not yet crossed by light with --matrix-free: solve "
-            "without it (the stored form factors)");
     // --refine shoots again on each finer mesh (run_uniform); --checkpoint
     // takes its fingerprint on the exitance with the first shot, which a
     // resumed run computes again.
@@ -350,13 +343,6 @@ void run_uniform(const Scene& scene, const RunOptions& opt, RunResult& r) {
     const bool krylov = opt.settings.solver == SolverMethod::BiCGSTAB;
     const double need = matrix_bytes(r.mesh, rays, krylov);
     const bool fits = opt.memory_limit <= 0 || need <= opt.memory_limit;
-    // Matrix-free shots do not cross glazing yet (refuse_luminaires refuses
-    // --matrix-free with it).
-    if (!fits && (scene.glazed() || scene.diffusing()))
-        throw LimitError("the form-factor matrix would need " + mb(need) +
-                         " MB, over the memory limit of " + mb(opt.memory_limit) +
-                         " MB, and the glazing needs it: raise --memory-limit or "
-                         "--max-patch-area");
     // The luminaires' first shot: their direct light on every patch, which
     // the patches reflect as if they emitted it (B = E + rho (H_lum + F B));
     // the patches it lights start the form factors' waves with the emitters.

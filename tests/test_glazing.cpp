@@ -177,6 +177,81 @@ TEST(Glazing, AGlazedWindowAgreesWithPathTracing) {
     test::expect_path_traced(s, r, 200000, 11, 0.015);  // as test_daylight's unglazed window
 }
 
+// Without the stored matrix (--matrix-free, or a matrix over the memory
+// limit) the shots' rays cross clear glass by its transmittance and a
+// diffusing pane sends its share on from its other face: the lamp-lit room
+// with a glass partition and the glazed window under the overcast sky agree
+// with the stored matrix's solve, the balance closes with what crossed the
+// glass, and the closed box halved by a diffusing pane keeps its exact
+// total, sum A B = sum A M / (1 - rho).
+TEST(Glazing, WithoutTheStoredMatrixTheShotsCrossTheGlazing) {
+    const std::string partition = R"({"radsim": 1, "name": "partition",
+      "materials": {"grey": {"reflectance": 0.5},
+                    "glass": {"reflectance": 0.08, "transmittance": 0.85},
+                    "lamp": {"emission": {"lumens": 3000}}},
+      "surfaces": [
+        {"polygon": [[0,0,0],[4,0,0],[4,4,0],[0,4,0]], "material": "grey"},
+        {"polygon": [[0,0,3],[0,4,3],[4,4,3],[4,0,3]], "material": "grey"},
+        {"polygon": [[0,4,0],[4,4,0],[4,4,3],[0,4,3]], "material": "grey"},
+        {"polygon": [[0,0,0],[0,4,0],[0,4,3],[0,0,3]], "material": "grey"},
+        {"polygon": [[4,0,0],[4,0,3],[4,4,3],[4,4,0]], "material": "grey"},
+        {"polygon": [[0,0,0],[0,0,3],[4,0,3],[4,0,0]], "material": "grey"},
+        {"polygon": [[2,0,0],[2,4,0],[2,4,3],[2,0,3]], "material": "glass"},
+        {"polygon": [[0.5,1.5,2.99],[0.5,2.5,2.99],[1.5,2.5,2.99],[1.5,1.5,2.99]], "material": "lamp"}],
+      "sensors": [{"name": "p", "points": [[1, 2, 0.8, 0, 0, 1], [3, 2, 0.8, 0, 0, 1],
+                                           [3.99, 2, 1.5, -1, 0, 0]]}],
+      "settings": {"max_patch_area": 0.1}})";
+    const std::string window = R"({"radsim": 1, "name": "glazed-window",
+      "materials": {"grey": {"reflectance": 0.5}, "floor": {"reflectance": 0.3},
+                    "glass": {"reflectance": 0.08, "transmittance": 0.88, "glazing": "clear"}},
+      "surfaces": [)" + std::string(test::kWindowRoom) +
+                               R"(,
+        {"polygon": [[1,0,0.9],[1,0,2.1],[3,0,2.1],[3,0,0.9]], "material": "glass"}],
+      "sky": {"type": "cie-overcast", "diffuse_horizontal_lux": 10000, "ground_reflectance": 0.2},
+      "sensors": [{"name": "p", "points": [[2, 1, 0.8, 0, 0, 1], [2, 3.5, 0.8, 0, 0, 1],
+                                           [0.01, 2, 1.5, 1, 0, 0]]}],
+      "settings": {"max_patch_area": 0.1}})";
+    const std::string halved = R"({"radsim": 1, "name": "halved",
+      "materials": {"wall": {"reflectance": 0.5, "emission": {"exitance": 1}},
+                    "pane": {"reflectance": 0.2, "transmittance": 0.3, "glazing": "diffuse",
+                             "emission": {"exitance": 1}}},
+      "surfaces": [{"box": {"min": [0,0,0], "max": [2,1,1]}, "material": "wall", "faces": "inward"},
+                   {"polygon": [[1,0,0],[1,1,0],[1,1,1],[1,0,1]], "material": "pane"}],
+      "sensors": [{"name": "p", "points": [[0.5, 0.5, 0.5, 0, 0, 1], [1.5, 0.5, 0.5, -1, 0, 0]]}],
+      "settings": {"max_patch_area": 0.05}})";
+    for (const std::string* text : {&partition, &window, &halved}) {
+        const Scene s = read_scene_text(*text, "glazed.json");
+        RunResult stored, free;
+        solve(s, stored);
+        RunOptions opt;
+        opt.settings = s.settings;
+        opt.settings.matrix_free = true;
+        run_pipeline(s, opt, free);
+        ASSERT_TRUE(free.matrix_free) << s.name;
+        EXPECT_LT(free.energy.rel_error, 1e-5) << s.name;
+        EXPECT_NEAR(free.energy.emitted, stored.energy.emitted, 1e-9 * stored.energy.emitted)
+            << s.name;
+        if (text == &halved) {
+            EXPECT_GT(free.energy.diffused, 0.0);
+            double ab = 0, a = 0;
+            for (size_t i = 0; i < free.mesh.size(); ++i) {
+                ab += free.mesh.area[i] * free.solution.radiosity[i].g;
+                a += free.mesh.area[i];
+            }
+            EXPECT_NEAR(ab / a, 2.0, 1e-4) << "sum A B / sum A";
+        } else {
+            EXPECT_GT(free.energy.transmitted, 0.0) << s.name;
+        }
+        for (size_t k = 0; k < stored.sensors[0].size(); ++k) {
+            const double x = to_photometric(stored.sensors[0][k].total()),
+                         y = to_photometric(free.sensors[0][k].total());
+            std::printf("%s, point %zu: stored %.5g, matrix-free %.5g (%+.2f%%)\n", s.name.c_str(),
+                        k, x, y, 100 * (y - x) / x);
+            EXPECT_NEAR(y, x, 0.01 * x) << s.name << ", point " << k;
+        }
+    }
+}
+
 // The keys: a pane that would create light, a transmittance without a
 // number and a glazing without a transmittance are refused with one line
 // naming the place; a hierarchical solve of a glazed scene (clear or

@@ -17,10 +17,11 @@ namespace radsim {
 
 namespace {
 
-// Where the rays of one shot went: patch hits, and counts that left or hit backs.
+// Where the rays of one shot went: patch hits, and counts that left or hit
+// backs; `passed`: hits on clear panes whose ray went on through them.
 struct ShotRays {
     std::vector<int> hits;
-    int missed = 0, backs = 0;
+    int missed = 0, backs = 0, passed = 0;
 };
 
 }  // namespace
@@ -36,53 +37,85 @@ MatrixFreeResult solve_matrix_free(const SceneGeometry& geo, const MatrixFreeOpt
     s.irradiance.assign(n, Rgb(0.0));
     std::vector<Rgb> unshot(n, Rgb(0.0));
     Rgb emitted(0.0), absorbed(0.0), escaped(0.0);
+    Rgb crossed(0.0), diffused(0.0);  // through clear and diffusing glazing
     for (int i = 0; i < n; ++i) emitted += m.exitance[i] * m.area[i];
     const LuminaireShot* lum = opt.shot;
     if (lum && lum->irradiance.size() != size_t(n))
         throw std::logic_error("solve_matrix_free: the first shot is of another mesh");
+    // Glazing: the emitting patches' direct light is shot by rays like the
+    // rest (the kernel below does not say what of it crossed a pane); the
+    // shots' rays cross clear panes by their transmittance, and a diffusing
+    // pane sends tau H on from its twin.
+    const bool glazed = m.glazed() || m.diffusing();
+    // The light on patch i (irradiance h): reflected, sent on through
+    // diffusing glazing, and what of it is absorbed. `power` is h A_i.
+    auto receive = [&](int i, const Rgb& h, const Rgb& power) {
+        s.irradiance[i] += h;
+        const Rgb dB = m.reflectance[i] * h;
+        s.radiosity[i] += dB;
+        unshot[i] += dB;
+        Rgb kept = Rgb(1.0) - m.reflectance[i];
+        if (m.diffuses(size_t(i))) {
+            // B_twin = ... + tau H_i (the same triangle, the same area).
+            const size_t tw = size_t(m.twin[i]);
+            const Rgb dT = m.diffuse_transmittance[tw] * h;
+            s.radiosity[tw] += dT;
+            unshot[tw] += dT;
+            kept = kept - m.diffuse_transmittance[tw];
+            diffused += m.diffuse_transmittance[tw] * power;
+        }
+        absorbed += kept * power;
+    };
     std::atomic<size_t> rays{0};
 
     // 1. Direct light on every patch from every other luminaire, accurately.
     const DirectLight lights(geo);
-    progress_begin("direct light", size_t(n), "patches");
+    progress_begin("direct light", glazed ? 0 : size_t(n), "patches");
     tbb::enumerable_thread_specific<DirectLight::Scratch> accs(
         [&] { return lights.make_scratch(); });
-    tbb::parallel_for(tbb::blocked_range<int>(0, n, 8), [&](const tbb::blocked_range<int>& range) {
-        DirectLight::Scratch& a = accs.local();
-        size_t local = 0;
-        for (int i = range.begin(); i != range.end(); ++i) {
-            if (stop_signal()) return;
-            lights.patch_factors(i, opt.emitter_points, opt.seed, opt.visibility_rays, a, &local);
-            Rgb h(0.0);
-            for (int e : a.touched) {
-                h += m.exitance[e] * (a.sum[e] / opt.emitter_points);
-                a.sum[e] = 0;
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, glazed ? 0 : n, 8), [&](const tbb::blocked_range<int>& range) {
+            DirectLight::Scratch& a = accs.local();
+            size_t local = 0;
+            for (int i = range.begin(); i != range.end(); ++i) {
+                if (stop_signal()) return;
+                lights.patch_factors(i, opt.emitter_points, opt.seed, opt.visibility_rays, a,
+                                     &local);
+                Rgb h(0.0);
+                for (int e : a.touched) {
+                    h += m.exitance[e] * (a.sum[e] / opt.emitter_points);
+                    a.sum[e] = 0;
+                }
+                a.touched.clear();
+                s.irradiance[i] = h;  // the luminaires' join below, outside `received`
+                progress_add();
             }
-            a.touched.clear();
-            s.irradiance[i] = h;  // the luminaires' join below, outside `received`
-            progress_add();
-        }
-        rays += local;
-    });
+            rays += local;
+        });
     check_stop();
     Rgb received(0.0);
+    std::vector<Rgb> direct(std::move(s.irradiance));
+    s.irradiance.assign(size_t(n), Rgb(0.0));
     for (int i = 0; i < n; ++i) {
-        received += s.irradiance[i] * m.area[i];
-        if (lum) s.irradiance[i] += lum->irradiance[i];
-        const Rgb& h = s.irradiance[i];
-        absorbed += (Rgb(1.0) - m.reflectance[i]) * h * m.area[i];
-        unshot[i] = m.reflectance[i] * h;
-        s.radiosity[i] += unshot[i];
+        received += direct[i] * m.area[i];
+        if (lum) direct[i] += lum->irradiance[i];
+        receive(i, direct[i], direct[i] * m.area[i]);
     }
-    // What the emitting patches sent and no patch received left the scene
-    // (or hit backs).
-    escaped += emitted - received;
+    if (glazed) {
+        // The emitting patches shoot their own exitance with the rest.
+        for (int i = 0; i < n; ++i) unshot[i] += m.exitance[i];
+    } else {
+        // What the emitting patches sent and no patch received left the
+        // scene (or hit backs).
+        escaped += emitted - received;
+    }
     // The luminaires' flux, grey watts as LuminaireShot holds them: what
     // reached fronts is absorbed and reflected above, what reached backs is
     // absorbed, the rest left.
     if (lum) {
         emitted += Rgb(lum->emitted);
-        absorbed += Rgb(lum->back);
+        // What crossed clear glass landed on the pane too (counted once, there).
+        absorbed += Rgb(lum->back - lum->transmitted);
         escaped += Rgb(lum->escaped);
     }
 
@@ -143,6 +176,24 @@ MatrixFreeResult solve_matrix_free(const SceneGeometry& geo, const MatrixFreeOpt
                     ShotRays& out = shot[k];
                     for (int q = 0; q < R; ++q) {
                         int i = geo.classify(rv[q], hv[q]);
+                        // A clear pane takes the hit and lets the ray on
+                        // with the probability of its (grey) transmittance
+                        // at that angle, as the stored rows do
+                        // (hemisphere_rows.cpp, through_panes).
+                        for (int pane = 0; i >= 0 && i != j && m.clear(size_t(i)) &&
+                                           pane < SceneGeometry::kMaxPanes;
+                             ++pane) {
+                            out.hits.push_back(i);
+                            if (!(rng.uniform() < geo.transmission(i, rv[q].dir).sum() / 3)) {
+                                i = -3;  // stopped at the pane: counted
+                                break;
+                            }
+                            ++out.passed;
+                            rv[q] = geo.beyond(rv[q], hv[q]);
+                            hv[q] = geo.tracer().intersect(rv[q]);
+                            i = geo.classify(rv[q], hv[q]);
+                        }
+                        if (i == -3) continue;
                         if (i == SceneGeometry::kMiss)
                             ++out.missed;
                         else if (i == SceneGeometry::kBack || i == j)
@@ -160,15 +211,10 @@ MatrixFreeResult solve_matrix_free(const SceneGeometry& geo, const MatrixFreeOpt
             // / (R A_i).
             const Rgb per_ray = amount[k] * (m.area[j] / R);
             escaped += per_ray * double(shot[k].missed);
-            absorbed += per_ray * double(shot[k].backs);
-            for (int i : shot[k].hits) {
-                Rgb h = per_ray / m.area[i];
-                s.irradiance[i] += h;
-                Rgb dB = m.reflectance[i] * h;
-                s.radiosity[i] += dB;
-                unshot[i] += dB;
-                absorbed += (Rgb(1.0) - m.reflectance[i]) * per_ray;
-            }
+            // Backs absorb; what passed a pane was not absorbed there.
+            absorbed += per_ray * double(shot[k].backs - shot[k].passed);
+            crossed += per_ray * double(shot[k].passed);
+            for (int i : shot[k].hits) receive(i, per_ray / m.area[i], per_ray);
             ++res.shots;
         }
         ++sweep;
@@ -179,6 +225,8 @@ MatrixFreeResult solve_matrix_free(const SceneGeometry& geo, const MatrixFreeOpt
     res.energy.emitted = emitted.sum() / 3;
     res.energy.absorbed = absorbed.sum() / 3;
     res.energy.escaped = escaped.sum() / 3;
+    res.energy.transmitted = crossed.sum() / 3 + (lum ? lum->transmitted : 0.0);
+    res.energy.diffused = diffused.sum() / 3;
     res.energy.rel_error =
         res.energy.emitted > 0
             ? std::fabs(res.energy.emitted - res.energy.absorbed - res.energy.escaped) /

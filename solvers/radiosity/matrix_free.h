@@ -3,6 +3,9 @@
 // shot computes its row on demand by casting hemisphere rays from the shooting
 // patch. Direct light comes first from the accurate kernel (direct_light.h),
 // then unshot power is shot in Southwell order (halving-threshold sweeps).
+// With glazing the emitters' direct light is shot by rays too; rays cross
+// clear panes by Russian roulette on their transmittance, and diffusing
+// panes send tau H on from their other face.
 // Power is accounted ray by ray, so absorbed + escaped + unshot = emitted exactly.
 #pragma once
 #include "solvers/geometry/scene_geometry.h"
@@ -21,8 +24,7 @@ struct MatrixFreeOptions {
     int visibility_rays = 4;
     // The luminaires' and the sky's first shot (point_lights.h, sky_light.h),
     // or null: their direct light joins the patches' in step 1, and their
-    // flux the balance. It must hold no light through glazing (its panes
-    // are opaque to the shots' rays here).
+    // flux the balance.
     const LuminaireShot* shot = nullptr;
 };
 
