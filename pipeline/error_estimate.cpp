@@ -131,6 +131,15 @@ void estimate_sensor_error(const Scene& scene, const RunOptions& opt, RunResult&
         r.error_estimate = SensorErrorEstimate{};
         r.error_estimate.skipped = e.what();
         return;
+    } catch (const InputError& e) {
+        // The same where what is left of the limit holds the twin's patches
+        // but not the matrix its solver needs (the solve's own settings
+        // were accepted: nothing else refuses them).
+        r.error_estimate = SensorErrorEstimate{};
+        std::string why = e.what();
+        if (why.rfind("radsim: ", 0) == 0) why = why.substr(8);
+        r.error_estimate.skipped = why;
+        return;
     }
     r.error_estimate = combine_sensor_error(r.sensors, coarse.sensors, solver_part(r));
     r.error_estimate.coarse_patch_area = st.max_patch_area;
@@ -170,6 +179,10 @@ void refine_to_target(const Scene& scene, const RunOptions& opt, RunResult& r) {
         try {
             run_pipeline(scene, finer, next);
         } catch (const LimitError&) {
+            return finish("memory");
+        } catch (const InputError&) {
+            // Its matrix does not fit and its solver needs it (the solve's
+            // own settings were accepted at the coarser patches).
             return finish("memory");
         }
         SensorErrorEstimate e = combine_sensor_error(next.sensors, r.sensors, solver_part(next));

@@ -198,3 +198,56 @@ TEST(ErrorEstimate, HoldsTheCornellBoxProbesOnCoarsePatches) {
 
 }  // namespace
 }  // namespace radsim
+
+namespace radsim {
+
+// The estimate is an addition to the answer, not a condition of it: where
+// its solve on coarser patches does not fit in what the solve's matrix
+// leaves of the memory limit (too little for its patches at all: a limit;
+// or room for its patches but not for the matrix that --solver jacobi
+// needs), the estimate is skipped with the reason and the answer stands.
+TEST(ErrorEstimate, IsSkippedWhereItsSolveDoesNotFitWhatTheSolveLeaves) {
+    const Scene s = read_scene_text(kLampOverFloor, "lamp-over-floor.json");
+    RunOptions opt;
+    opt.settings = s.settings;
+    opt.settings.max_patch_area = 0.05;
+    opt.settings.max_patch_area_given = true;
+    opt.settings.solver = SolverMethod::Jacobi;
+    RunResult r;
+    run_pipeline(s, opt, r);
+    const double held = double(r.ff.G.nonZeros()) * (sizeof(float) + sizeof(int));
+    // The coarser solve's patches: 4 x 0.05 m² each.
+    const double coarse_patches = s.total_area() / 0.2;
+    for (const double left : {1.0, 1000 * coarse_patches}) {
+        RunOptions o = opt;
+        o.estimate_error = true;
+        o.memory_limit = held + left;
+        r.error_estimate = SensorErrorEstimate{};
+        ASSERT_NO_THROW(estimate_sensor_error(s, o, r)) << "left " << left << " bytes";
+        EXPECT_FALSE(r.error_estimate.estimated) << "left " << left << " bytes";
+        EXPECT_FALSE(r.error_estimate.skipped.empty()) << "left " << left << " bytes";
+        std::printf("left %.3g bytes: skipped: %s\n", left, r.error_estimate.skipped.c_str());
+    }
+    // Refining to the tolerance (from 0.1 m², where it goes on: the test
+    // above) within a limit just over the first solve's matrix: the finer
+    // solve does not fit, and the run ends with the answer it has.
+    RunOptions coarse = opt;
+    coarse.settings.max_patch_area = 0.1;
+    RunResult first;
+    run_pipeline(s, coarse, first);
+    size_t emitting = 0;
+    for (const Rgb& e : first.mesh.exitance) emitting += !e.is_zero();
+    RunOptions o = coarse;
+    o.estimate_error = o.refine_to_target = true;
+    o.memory_limit = 1.05 * estimate_form_factor_bytes(first.mesh.size(), first.ff.rays_per_patch,
+                                                       emitting, false);
+    RunResult refined;
+    ASSERT_NO_THROW(run_pipeline(s, o, refined));
+    std::printf("refining within %.3g MB: stopped '%s', skipped '%s'\n", o.memory_limit / 1e6,
+                refined.error_estimate.stopped.c_str(), refined.error_estimate.skipped.c_str());
+    EXPECT_TRUE(refined.error_estimate.stopped == "memory" ||
+                !refined.error_estimate.skipped.empty());
+    EXPECT_EQ(refined.mesh.size(), first.mesh.size());
+}
+
+}  // namespace radsim
