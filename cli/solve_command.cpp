@@ -72,7 +72,7 @@ namespace {
 // reading, with the points where it stayed above its target.
 nlohmann::json sensor_summary(const Scene& scene, const SensorSet& set,
                               const std::vector<SensorReading>& r, const SensorOptions& so) {
-    double mn = HUGE_VAL, mx = 0, sum = 0, worst = 0;
+    double mn = HUGE_VAL, mx = 0, sum = 0, worst = 0, sky = 0;
     int over = 0;
     size_t inside = 0, facing_backs = 0;
     std::vector<size_t> back_points(scene.materials.size(), 0);  // per material
@@ -89,6 +89,7 @@ nlohmann::json sensor_summary(const Scene& scene, const SensorSet& set,
         mn = std::min(mn, l);
         mx = std::max(mx, l);
         sum += l;
+        sky += to_photometric(x.sky);
         const double y = luminance_y(x.total()), rel = y > 0 ? x.std_error / y : 0.0;
         worst = std::max(worst, rel);
         if (rel > so.gather_rel_error * (1 + 1e-9)) ++over;
@@ -124,6 +125,10 @@ nlohmann::json sensor_summary(const Scene& scene, const SensorSet& set,
         out["daylight_factor_min"] = counted == 0 ? 0 : 100 * mn / e_h;
         out["daylight_factor_avg"] = 100 * avg / e_h;
     }
+    // The sky component (CIE 171:2006): the sky seen straight, percent of E_h.
+    if (scene.sky && scene.sky->diffuse_horizontal_lux > 0)
+        out["sky_component_avg"] =
+            counted == 0 ? 0 : 100 * sky / double(counted) / scene.sky->diffuse_horizontal_lux;
     return out;
 }
 
@@ -348,7 +353,7 @@ std::string sensors_csv(const Scene& scene, const RunResult& r) {
     // in lux (pipeline/error_estimate.h); empty where the point is inside.
     const bool errors = r.error_estimate.estimated;
     csv << "set,index,x,y,z,nx,ny,nz,E_r,E_g,E_b,lux,lux_direct,lux_reflected,status"
-        << (scene.sky ? ",daylight_factor" : "") << (errors ? ",lux_error\n" : "\n");
+        << (scene.sky ? ",daylight_factor,sky_component" : "") << (errors ? ",lux_error\n" : "\n");
     for (size_t s = 0; s < scene.sensor_sets.size(); ++s) {
         const SensorSet& set = scene.sensor_sets[s];
         for (size_t k = 0; k < set.points.size(); ++k) {
@@ -363,6 +368,8 @@ std::string sensors_csv(const Scene& scene, const RunResult& r) {
             csv << ',' << (reading.inside ? "inside" : "ok");
             if (scene.sky) csv << ',';
             if (daylight) csv << csv_number(100 * to_photometric(e) / e_h);  // else empty
+            // The sky component: the sky seen straight (CIE 171:2006), percent of E_h.
+            if (scene.sky) csv << ',' << csv_number(100 * to_photometric(reading.sky) / e_h);
             if (errors) {
                 csv << ',';
                 const double u = r.error_estimate.bound[s][k];

@@ -156,7 +156,8 @@ std::unique_ptr<PySolution> solve(const std::string& text, const std::string& pa
 // Each sensor set's readings, as sensors.csv has them (interface.md): name ->
 // {"position", "normal": (n, 3) m; "E": (n, 3) W/m²; "lux", "lux_direct",
 // "lux_reflected"; "status": "ok" or "inside"; "daylight_factor" (percent,
-// under a sky; NaN where sensors.csv leaves it empty); "lux_error" (the error
+// under a sky; NaN where sensors.csv leaves it empty) and "sky_component"
+// (percent of the sky's horizontal illuminance, under a sky); "lux_error" (the error
 // estimate's bound, with the estimate; NaN inside)}.
 py::dict sensors(const PySolution& sol) {
     const Scene& scene = sol.scene;
@@ -182,6 +183,8 @@ py::dict sensors(const PySolution& sol) {
             d["daylight_factor"] = column(n, [&](size_t k) {
                 return daylight ? 100 * to_photometric(rd[k].total()) / e_h : std::nan("");
             });
+            d["sky_component"] =
+                column(n, [&](size_t k) { return 100 * to_photometric(rd[k].sky) / e_h; });
         }
         if (r.error_estimate.estimated)
             d["lux_error"] = column(

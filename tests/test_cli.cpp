@@ -874,14 +874,28 @@ TEST(Cli, ASkyAddsTheDaylightFactorAndChangesTheFingerprint) {
     std::getline(csv, row);
     EXPECT_EQ(header,
               "set,index,x,y,z,nx,ny,nz,E_r,E_g,E_b,lux,lux_direct,lux_reflected,status,"
-              "daylight_factor,lux_error");
-    const std::string before_error = row.substr(0, row.rfind(','));
-    const double df = std::stod(before_error.substr(before_error.rfind(',') + 1));
+              "daylight_factor,sky_component,lux_error");
+    // A row's fields by the header's names.
+    auto field = [](const std::string& head, const std::string& line, const std::string& name) {
+        std::vector<std::string> h, f;
+        std::stringstream hs(head), ls(line);
+        for (std::string x; std::getline(hs, x, ',');) h.push_back(x);
+        for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+        if (line.back() == ',') f.push_back("");
+        const size_t i = size_t(std::find(h.begin(), h.end(), name) - h.begin());
+        return i < f.size() ? f[i] : std::string("?");
+    };
+    const double df = std::stod(field(header, row, "daylight_factor"));
     EXPECT_NEAR(df, 100 * test::csv_lux(row) / 8000, 1e-6);
     EXPECT_NEAR(df, 100, 0.5);
+    // Facing up over the open floor the point sees the whole sky and nothing
+    // else: its sky component is its daylight factor.
+    const double sc = std::stod(field(header, row, "sky_component"));
+    EXPECT_NEAR(sc, df, 0.5);
     nlohmann::json ja = nlohmann::json::parse(std::ifstream(dir + "a/report.json"));
     nlohmann::json jb = nlohmann::json::parse(std::ifstream(dir + "b/report.json"));
     EXPECT_NEAR(ja["sensors"][0]["daylight_factor_avg"].get<double>(), df, 1e-6);
+    EXPECT_NEAR(ja["sensors"][0]["sky_component_avg"].get<double>(), sc, 1e-6);
     EXPECT_NE(ja["run"]["fingerprint"], jb["run"]["fingerprint"]);
     // The sky's light lands on the floor's top (E_h) and, from the ground
     // beyond the model, on its underside (rho_g E_h): 100 m² x 1.2 x 8000 / 179 W.
@@ -917,7 +931,9 @@ TEST(Cli, ASkyAddsTheDaylightFactorAndChangesTheFingerprint) {
     std::ifstream ccsv(dir + "c/sensors.csv");
     std::getline(ccsv, header);
     std::getline(ccsv, row);
-    EXPECT_EQ(row.substr(0, row.rfind(',')).back(), ',') << row;  // empty before lux_error
+    EXPECT_EQ(field(header, row, "daylight_factor"), "") << row;
+    // The sky component is the sky's alone, lamp or not.
+    EXPECT_NEAR(std::stod(field(header, row, "sky_component")), sc, 0.5) << row;
     nlohmann::json jc = nlohmann::json::parse(std::ifstream(dir + "c/report.json"));
     EXPECT_EQ(jc["sky"]["daylight_factor"], false);
     EXPECT_FALSE(jc["sensors"][0].contains("daylight_factor_avg"));

@@ -382,32 +382,45 @@ TEST(Daylight, SkyKeysAreCheckedAndWhatIsNotBuiltIsRefused) {
 // radsim's rays). Points under the centre, under an edge and in a corner, at
 // default settings (the gather's target: 0.3% standard error).
 TEST(Daylight, TheSkyComponentUnderARoofOpeningIsTheSkysIntegral) {
-    const Scene s = read_scene_text(R"({"radsim": 1, "name": "roof-opening",
-      "materials": {"black": {"reflectance": 0}},
+    // Black (CIE 171's 5.9: the whole reading is the sky component), and grey
+    // (the reading gains the reflected light; the sky component stays).
+    for (const char* rho : {"0", "0.5"}) {
+        const Scene s = read_scene_text(std::string(R"({"radsim": 1, "name": "roof-opening",
+      "materials": {"black": {"reflectance": )") +
+                                            rho + R"(}},
       "surfaces": [)" + std::string(test::kRoofOpeningRoom) +
-                                        R"(],
+                                            R"(],
       "sky": {"type": "cie-overcast", "diffuse_horizontal_lux": 10000},
       "sensors": [{"name": "p", "points": [[2, 2, 0, 0, 0, 1], [2.5, 2, 0.8, 0, 0, 1],
-                                           [0.3, 0.3, 0, 0, 0, 1]]}]})",
-                                    "roof.json");
-    RunResult r;
-    solve(s, r);
-    const Sky sky(*s.sky);
-    for (size_t k = 0; k < s.sensor_sets[0].points.size(); ++k) {
-        const Vec3 x = s.sensor_sets[0].points[k].position;
-        const int n = 400;
-        double e = 0;
-        for (int i = 0; i < n; ++i)
-            for (int j = 0; j < n; ++j) {
-                const Vec3 q{1.5 + (i + 0.5) / n, 1.5 + (j + 0.5) / n, 3.0};
-                const Vec3 d = q - x;
-                const double r2 = dot(d, d), c = d.z / std::sqrt(r2);  // both cosines
-                e += to_photometric(sky.radiance(d)) * c * c / r2 / (n * n);
-            }
-        const double got = to_photometric(r.sensors[0][k].total());
-        std::printf("point %zu: %.5g lx, the integral %.5g lx (%+.2f%%)\n", k, got, e,
-                    100 * (got - e) / e);
-        EXPECT_NEAR(got, e, 0.01 * e) << "point " << k;
+                                           [0.3, 0.3, 0, 0, 0, 1]]}],
+      "settings": {"max_patch_area": 0.25}})",
+                                        "roof.json");
+        RunResult r;
+        solve(s, r);
+        const Sky sky(*s.sky);
+        for (size_t k = 0; k < s.sensor_sets[0].points.size(); ++k) {
+            const Vec3 x = s.sensor_sets[0].points[k].position;
+            const int n = 400;
+            double e = 0;
+            for (int i = 0; i < n; ++i)
+                for (int j = 0; j < n; ++j) {
+                    const Vec3 q{1.5 + (i + 0.5) / n, 1.5 + (j + 0.5) / n, 3.0};
+                    const Vec3 d = q - x;
+                    const double r2 = dot(d, d), c = d.z / std::sqrt(r2);  // both cosines
+                    e += to_photometric(sky.radiance(d)) * c * c / r2 / (n * n);
+                }
+            const double got = to_photometric(r.sensors[0][k].total()),
+                         sc = to_photometric(r.sensors[0][k].sky);
+            std::printf(
+                "reflectance %s, point %zu: %.5g lx, sky component %.5g lx, the "
+                "integral %.5g lx (%+.2f%%)\n",
+                rho, k, got, sc, e, 100 * (sc - e) / e);
+            EXPECT_NEAR(sc, e, 0.01 * e) << "point " << k;
+            if (rho == std::string("0"))
+                EXPECT_NEAR(got, e, 0.01 * e) << "point " << k;
+            else
+                EXPECT_GT(got, 1.05 * sc) << "point " << k;
+        }
     }
 }
 

@@ -116,6 +116,8 @@ TEST(Glazing, TheSkyComponentUnderAGlazedRoofOpeningIsTheSkysIntegralThroughTheP
             "point %zu: %.5g lx, the integral %.5g lx (%+.2f%%); with CIE's curve %.5g lx\n", k,
             got, e, 100 * (got - e) / e, e_cie);
         EXPECT_NEAR(got, e, 0.01 * e) << "point " << k;
+        // All of it is the sky component, seen through the pane.
+        EXPECT_NEAR(to_photometric(r.sensors[0][k].sky), got, 1e-9 * got) << "point " << k;
     }
     // The pane takes the sky's light first: what crosses it is not counted twice.
     EXPECT_GT(r.sky_shot.transmitted, 0.0);

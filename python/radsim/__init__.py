@@ -217,7 +217,8 @@ class Solution:
         """Sensor set name -> dict of NumPy arrays in scene order: ``position``,
         ``normal`` (n, 3); ``E`` (n, 3) W/m²; ``lux``, ``lux_direct``,
         ``lux_reflected``; ``status`` ("ok" or "inside"); under a sky
-        ``daylight_factor`` (percent; NaN where sensors.csv leaves it empty)."""
+        ``daylight_factor`` (percent; NaN where sensors.csv leaves it empty)
+        and ``sky_component`` (percent of the sky's horizontal illuminance)."""
         if self._sensors is None:
             self._sensors = self._native.sensors()
         return self._sensors

@@ -202,15 +202,18 @@ Rgb PointGather::gather(const Vec3& p, const Vec3& n, uint64_t seed, SensorReadi
                 if (j == SceneGeometry::kBack)
                     count_material(back_materials, m.material[m.geom_patch[size_t(hv[g].prim)]]);
             }
-            Rgb v(0.0), w;
+            Rgb v(0.0), w, vault(0.0);
             const int jb = past_glass(rv[g], hv[g], j, v, w);
-            if (jb == SceneGeometry::kMiss && sky)
-                v += w * kPi * sky->radiance(rv[g].dir);  // as a B
-            else if (jb >= 0)
+            if (jb == SceneGeometry::kMiss && sky) {
+                const Rgb b = w * kPi * sky->radiance(rv[g].dir);  // as a B
+                v += b;
+                if (rv[g].dir.z > 0) vault = b;  // the sky, not the ground
+            } else if (jb >= 0) {
                 v += w * (near(jb, hv[g].t)
                               ? reflected_at(rv[g].org + rv[g].dir * hv[g].t, jb, 1, rng, local)
                               : reflected[size_t(jb)]);
-            gather.add(samples[g].stratum, v, luminance_y(v));
+            }
+            gather.add(samples[g].stratum, v, luminance_y(v), vault);
         }
         gather.end_round();
         if (first_round) record_first_round(out_k, first, hits, backs, back_materials);
@@ -241,6 +244,7 @@ Rgb PointGather::gather(const Vec3& p, const Vec3& n, uint64_t seed, SensorReadi
         trace_round(false);
     }
     out_k.std_error = gather.std_error_y();
+    out_k.sky = gather.estimate_part();
     local += size_t(gather.rays());
     return gather.estimate();
 }

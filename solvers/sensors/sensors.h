@@ -56,6 +56,11 @@ struct SensorOptions {
 
 struct SensorReading {
     Rgb direct, indirect;
+    // Of `indirect`, the sky seen straight from the point above the
+    // horizon, through openings and clear glazing (its transmittance
+    // applied): the sky component of CIE 171:2006 (the ground and every
+    // surface, outside or in, are the rest).
+    Rgb sky;
     // The gather's standard error of the reflected part's luminance (Y,
     // W/m^2); 0 where that part is the exact sum over the patches.
     double std_error = 0;

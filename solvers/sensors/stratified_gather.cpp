@@ -55,12 +55,13 @@ void StratifiedGather::allocate(int rest, Rng& rng, std::vector<Sample>& out) co
     }
 }
 
-void StratifiedGather::add(int stratum, const Rgb& value, double y) {
+void StratifiedGather::add(int stratum, const Rgb& value, double y, const Rgb& part) {
     Stratum& s = strata_[size_t(stratum)];
     s.y += y;
     s.yy += y * y;
     ++s.n;
     s.round_sum += value;
+    s.round_part += part;
     s.round_y += y;
     ++s.round_n;
 }
@@ -69,32 +70,38 @@ void StratifiedGather::end_round() {
     int round_rays = 0;
     for (const Stratum& s : strata_) round_rays += s.round_n;
     if (round_rays == 0) return;
-    Rgb e(0.0);
+    Rgb e(0.0), ep(0.0);
     double ey = 0;
     for (Stratum& s : strata_) {
         if (s.round_n > 0) {
             e += s.round_sum / double(s.round_n);
+            ep += s.round_part / double(s.round_n);
             ey += s.round_y / s.round_n;
             s.q += double(round_rays) * double(round_rays) / s.round_n;
         }
-        s.round_sum = Rgb(0.0);
+        s.round_sum = s.round_part = Rgb(0.0);
         s.round_y = 0;
         s.round_n = 0;
     }
     const double a = 1.0 / double(strata_.size());
     mix_ += e * (a * round_rays);
+    mix_part_ += ep * (a * round_rays);
     mix_y_ += ey * a * round_rays;
     rays_ += round_rays;
 }
 
 void StratifiedGather::restart_estimate() {
     for (Stratum& s : strata_) s.q = 0;
-    mix_ = Rgb(0.0);
+    mix_ = mix_part_ = Rgb(0.0);
     mix_y_ = 0;
     rays_ = 0;
 }
 
 Rgb StratifiedGather::estimate() const { return rays_ > 0 ? mix_ / double(rays_) : Rgb(0.0); }
+
+Rgb StratifiedGather::estimate_part() const {
+    return rays_ > 0 ? mix_part_ / double(rays_) : Rgb(0.0);
+}
 
 double StratifiedGather::estimate_y() const { return rays_ > 0 ? mix_y_ / rays_ : 0.0; }
 

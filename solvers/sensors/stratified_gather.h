@@ -51,8 +51,9 @@ class StratifiedGather {
     void final_round(Rng& rng, std::vector<Sample>& out) const;
 
     // One sample of the current round: its value (the radiosity its ray
-    // found) and that value's luminance.
-    void add(int stratum, const Rgb& value, double y);
+    // found) and that value's luminance; `part`, a part of the value (the
+    // sky seen straight), estimated alike (estimate_part).
+    void add(int stratum, const Rgb& value, double y, const Rgb& part = Rgb(0.0));
     // Closes the current round: its estimate joins the mix.
     void end_round();
     // Drops the closed rounds from the estimate (they become a pilot: their
@@ -62,6 +63,7 @@ class StratifiedGather {
     void restart_estimate();
 
     Rgb estimate() const;        // E, over the closed rounds
+    Rgb estimate_part() const;   // the same estimator of the samples' parts
     double estimate_y() const;   // its luminance
     double std_error_y() const;  // sqrt(Var(E)) of the luminance
     int rays() const { return rays_; }
@@ -71,7 +73,7 @@ class StratifiedGather {
         double y = 0, yy = 0;  // all rounds: sums of the samples' luminance and its square
         int n = 0;
         double q = 0;  // sum_r N_r^2 / n_{c,r} over the closed rounds
-        Rgb round_sum{0.0};
+        Rgb round_sum{0.0}, round_part{0.0};
         double round_y = 0;
         int round_n = 0;
         double sd() const;  // standard deviation of all its samples (0 below two)
@@ -83,6 +85,7 @@ class StratifiedGather {
     int g_ = 1, first_ = 1, rays_ = 0;
     std::vector<Stratum> strata_;
     Rgb mix_{0.0};  // sum_r N_r E_r
+    Rgb mix_part_{0.0};
     double mix_y_ = 0;
 };
 
