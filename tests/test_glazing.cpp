@@ -27,6 +27,40 @@ using namespace radsim;
 
 namespace {
 
+// A closed grey room divided at x = 2 by a clear glass partition, a ceiling
+// lamp on one side.
+const char* const kPartition = R"({"radsim": 1, "name": "partition",
+      "materials": {"grey": {"reflectance": 0.5},
+                    "glass": {"reflectance": 0.08, "transmittance": 0.85},
+                    "lamp": {"emission": {"lumens": 3000}}},
+      "surfaces": [
+        {"polygon": [[0,0,0],[4,0,0],[4,4,0],[0,4,0]], "material": "grey"},
+        {"polygon": [[0,0,3],[0,4,3],[4,4,3],[4,0,3]], "material": "grey"},
+        {"polygon": [[0,4,0],[4,4,0],[4,4,3],[0,4,3]], "material": "grey"},
+        {"polygon": [[0,0,0],[0,4,0],[0,4,3],[0,0,3]], "material": "grey"},
+        {"polygon": [[4,0,0],[4,0,3],[4,4,3],[4,4,0]], "material": "grey"},
+        {"polygon": [[0,0,0],[0,0,3],[4,0,3],[4,0,0]], "material": "grey"},
+        {"polygon": [[2,0,0],[2,4,0],[2,4,3],[2,0,3]], "material": "glass"},
+        {"polygon": [[0.5,1.5,2.99],[0.5,2.5,2.99],[1.5,2.5,2.99],[1.5,1.5,2.99]], "material": "lamp"}],
+      "sensors": [{"name": "p", "points": [[1, 2, 0.8, 0, 0, 1], [3, 2, 0.8, 0, 0, 1],
+                                           [3.99, 2, 1.5, -1, 0, 0]]}]})";
+
+// The grey room of test_daylight's window test with its 2 x 1.2 m opening
+// glazed, under the overcast sky.
+std::string glazed_window() {
+    return R"({"radsim": 1, "name": "glazed-window",
+      "materials": {"grey": {"reflectance": 0.5}, "floor": {"reflectance": 0.3},
+                    "glass": {"reflectance": 0.08, "transmittance": 0.88, "glazing": "clear"}},
+      "surfaces": [)" +
+           std::string(test::kWindowRoom) +
+           R"(,
+        {"polygon": [[1,0,0.9],[1,0,2.1],[3,0,2.1],[3,0,0.9]], "material": "glass"}],
+      "sky": {"type": "cie-overcast", "diffuse_horizontal_lux": 10000, "ground_reflectance": 0.2},
+      "sensors": [{"name": "p", "points": [[2, 1, 0.8, 0, 0, 1], [2, 3.5, 0.8, 0, 0, 1],
+                                           [0.01, 2, 1.5, 1, 0, 0]]}],
+      "settings": {"max_patch_area": 0.1}})";
+}
+
 void solve(const Scene& s, RunResult& r) {
     RunOptions opt;
     opt.settings = s.settings;
@@ -129,22 +163,7 @@ TEST(Glazing, TheSkyComponentUnderAGlazedRoofOpeningIsTheSkysIntegralThroughTheP
 // nothing escapes, and the balance closes with the light that crossed the
 // glass counted once.
 TEST(Glazing, AGlassPartitionPassesTheLightItShouldAndTheBalanceCloses) {
-    const Scene s = read_scene_text(R"({"radsim": 1, "name": "partition",
-      "materials": {"grey": {"reflectance": 0.5},
-                    "glass": {"reflectance": 0.08, "transmittance": 0.85},
-                    "lamp": {"emission": {"lumens": 3000}}},
-      "surfaces": [
-        {"polygon": [[0,0,0],[4,0,0],[4,4,0],[0,4,0]], "material": "grey"},
-        {"polygon": [[0,0,3],[0,4,3],[4,4,3],[4,0,3]], "material": "grey"},
-        {"polygon": [[0,4,0],[4,4,0],[4,4,3],[0,4,3]], "material": "grey"},
-        {"polygon": [[0,0,0],[0,4,0],[0,4,3],[0,0,3]], "material": "grey"},
-        {"polygon": [[4,0,0],[4,0,3],[4,4,3],[4,4,0]], "material": "grey"},
-        {"polygon": [[0,0,0],[0,0,3],[4,0,3],[4,0,0]], "material": "grey"},
-        {"polygon": [[2,0,0],[2,4,0],[2,4,3],[2,0,3]], "material": "glass"},
-        {"polygon": [[0.5,1.5,2.99],[0.5,2.5,2.99],[1.5,2.5,2.99],[1.5,1.5,2.99]], "material": "lamp"}],
-      "sensors": [{"name": "p", "points": [[1, 2, 0.8, 0, 0, 1], [3, 2, 0.8, 0, 0, 1],
-                                           [3.99, 2, 1.5, -1, 0, 0]]}]})",
-                                    "partition.json");
+    const Scene s = read_scene_text(kPartition, "partition.json");
     RunResult r;
     solve(s, r);
     EXPECT_LT(r.energy.rel_error, 1e-6);
@@ -160,17 +179,7 @@ TEST(Glazing, AGlassPartitionPassesTheLightItShouldAndTheBalanceCloses) {
 // The grey room of test_daylight's window test with its 2 x 1.2 m opening
 // glazed: under the overcast sky, against path tracing.
 TEST(Glazing, AGlazedWindowAgreesWithPathTracing) {
-    const Scene s = read_scene_text(R"({"radsim": 1, "name": "glazed-window",
-      "materials": {"grey": {"reflectance": 0.5}, "floor": {"reflectance": 0.3},
-                    "glass": {"reflectance": 0.08, "transmittance": 0.88, "glazing": "clear"}},
-      "surfaces": [)" + std::string(test::kWindowRoom) +
-                                        R"(,
-        {"polygon": [[1,0,0.9],[1,0,2.1],[3,0,2.1],[3,0,0.9]], "material": "glass"}],
-      "sky": {"type": "cie-overcast", "diffuse_horizontal_lux": 10000, "ground_reflectance": 0.2},
-      "sensors": [{"name": "p", "points": [[2, 1, 0.8, 0, 0, 1], [2, 3.5, 0.8, 0, 0, 1],
-                                           [0.01, 2, 1.5, 1, 0, 0]]}],
-      "settings": {"max_patch_area": 0.1}})",
-                                    "window.json");
+    const Scene s = read_scene_text(glazed_window(), "window.json");
     RunResult r;
     solve(s, r);
     EXPECT_LT(r.energy.rel_error, 1e-6);
@@ -187,32 +196,12 @@ TEST(Glazing, AGlazedWindowAgreesWithPathTracing) {
 // glass, and the closed box halved by a diffusing pane keeps its exact
 // total, sum A B = sum A M / (1 - rho).
 TEST(Glazing, WithoutTheStoredMatrixTheShotsCrossTheGlazing) {
-    const std::string partition = R"({"radsim": 1, "name": "partition",
-      "materials": {"grey": {"reflectance": 0.5},
-                    "glass": {"reflectance": 0.08, "transmittance": 0.85},
-                    "lamp": {"emission": {"lumens": 3000}}},
-      "surfaces": [
-        {"polygon": [[0,0,0],[4,0,0],[4,4,0],[0,4,0]], "material": "grey"},
-        {"polygon": [[0,0,3],[0,4,3],[4,4,3],[4,0,3]], "material": "grey"},
-        {"polygon": [[0,4,0],[4,4,0],[4,4,3],[0,4,3]], "material": "grey"},
-        {"polygon": [[0,0,0],[0,4,0],[0,4,3],[0,0,3]], "material": "grey"},
-        {"polygon": [[4,0,0],[4,0,3],[4,4,3],[4,4,0]], "material": "grey"},
-        {"polygon": [[0,0,0],[0,0,3],[4,0,3],[4,0,0]], "material": "grey"},
-        {"polygon": [[2,0,0],[2,4,0],[2,4,3],[2,0,3]], "material": "glass"},
-        {"polygon": [[0.5,1.5,2.99],[0.5,2.5,2.99],[1.5,2.5,2.99],[1.5,1.5,2.99]], "material": "lamp"}],
-      "sensors": [{"name": "p", "points": [[1, 2, 0.8, 0, 0, 1], [3, 2, 0.8, 0, 0, 1],
-                                           [3.99, 2, 1.5, -1, 0, 0]]}],
-      "settings": {"max_patch_area": 0.1}})";
-    const std::string window = R"({"radsim": 1, "name": "glazed-window",
-      "materials": {"grey": {"reflectance": 0.5}, "floor": {"reflectance": 0.3},
-                    "glass": {"reflectance": 0.08, "transmittance": 0.88, "glazing": "clear"}},
-      "surfaces": [)" + std::string(test::kWindowRoom) +
-                               R"(,
-        {"polygon": [[1,0,0.9],[1,0,2.1],[3,0,2.1],[3,0,0.9]], "material": "glass"}],
-      "sky": {"type": "cie-overcast", "diffuse_horizontal_lux": 10000, "ground_reflectance": 0.2},
-      "sensors": [{"name": "p", "points": [[2, 1, 0.8, 0, 0, 1], [2, 3.5, 0.8, 0, 0, 1],
-                                           [0.01, 2, 1.5, 1, 0, 0]]}],
-      "settings": {"max_patch_area": 0.1}})";
+    // With its patch size given: its default makes 6,674 patches, 23 s matrix-free.
+    const std::string partition = [] {
+        std::string p = kPartition;
+        return p.replace(p.rfind('}'), 1, R"(, "settings": {"max_patch_area": 0.1}})");
+    }();
+    const std::string window = glazed_window();
     const std::string halved = R"({"radsim": 1, "name": "halved",
       "materials": {"wall": {"reflectance": 0.5, "emission": {"exitance": 1}},
                     "pane": {"reflectance": 0.2, "transmittance": 0.3, "glazing": "diffuse",
