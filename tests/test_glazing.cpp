@@ -196,12 +196,16 @@ TEST(Glazing, AGlazedWindowAgreesWithPathTracing) {
 // glass, and the closed box halved by a diffusing pane keeps its exact
 // total, sum A B = sum A M / (1 - rho).
 TEST(Glazing, WithoutTheStoredMatrixTheShotsCrossTheGlazing) {
-    // With its patch size given: its default makes 6,674 patches, 23 s matrix-free.
+    // Coarse patches: matrix-free shooting is slow (6,674 patches at the
+    // partition's default, 23 s), and the comparison holds at any size.
     const std::string partition = [] {
         std::string p = kPartition;
-        return p.replace(p.rfind('}'), 1, R"(, "settings": {"max_patch_area": 0.1}})");
+        return p.replace(p.rfind('}'), 1, R"(, "settings": {"max_patch_area": 0.2}})");
     }();
-    const std::string window = glazed_window();
+    const std::string window = [] {
+        std::string w = glazed_window();
+        return w.replace(w.find("0.1}}"), 5, "0.2}}");
+    }();
     const std::string halved = R"({"radsim": 1, "name": "halved",
       "materials": {"wall": {"reflectance": 0.5, "emission": {"exitance": 1}},
                     "pane": {"reflectance": 0.2, "transmittance": 0.3, "glazing": "diffuse",
@@ -209,7 +213,7 @@ TEST(Glazing, WithoutTheStoredMatrixTheShotsCrossTheGlazing) {
       "surfaces": [{"box": {"min": [0,0,0], "max": [2,1,1]}, "material": "wall", "faces": "inward"},
                    {"polygon": [[1,0,0],[1,1,0],[1,1,1],[1,0,1]], "material": "pane"}],
       "sensors": [{"name": "p", "points": [[0.5, 0.5, 0.5, 0, 0, 1], [1.5, 0.5, 0.5, -1, 0, 0]]}],
-      "settings": {"max_patch_area": 0.05}})";
+      "settings": {"max_patch_area": 0.1}})";
     for (const std::string* text : {&partition, &window, &halved}) {
         const Scene s = read_scene_text(*text, "glazed.json");
         RunResult stored, free;

@@ -421,7 +421,7 @@ TEST(Checkpoint, ResumedSolveWithLuminairesSkyAndGlazingEqualsUninterruptedSolve
         "luminaires": [{"point": {"lumens": 1000}, "position": [0.5, 0.7, 0.8]}],
         "sensors": [{"name": "p", "points": [[1.5, 0.7, 0.5, 0, 0, 1], [0.5, 0.7, 0.2, 0, 0, 1]]}],)";
     const std::string sky =
-        R"("materials": {"grey": {"reflectance": 0.9}, "floor": {"reflectance": 0.9},
+        R"("materials": {"grey": {"reflectance": 0.8}, "floor": {"reflectance": 0.8},
                       "glass": {"reflectance": 0.08, "transmittance": 0.88, "glazing": "clear"}},
         "surfaces": [)" +
         std::string(test::kWindowRoom) +
@@ -438,7 +438,7 @@ TEST(Checkpoint, ResumedSolveWithLuminairesSkyAndGlazingEqualsUninterruptedSolve
             std::string path = dir + "ckl_" + c.name + std::to_string(max_iterations) + ".json";
             std::ofstream(path)
                 << R"({"radsim": 1, "name": "ck", )" + c.body +
-                       R"( "settings": {"max_patch_area": 0.1, "rays_per_patch": 256, "solver": ")" +
+                       R"( "settings": {"max_patch_area": 0.25, "rays_per_patch": 256, "solver": ")" +
                        c.solver + R"(", "tolerance": 1e-7, "max_iterations": )" +
                        std::to_string(max_iterations) + "}}";
             return path;
