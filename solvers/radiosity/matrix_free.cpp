@@ -24,6 +24,78 @@ struct ShotRays {
     int missed = 0, backs = 0, passed = 0;
 };
 
+// Casts shooter j's R cosine rays (sweep `sweep`; rv, hv: scratch of R)
+// and records where they went.
+void trace_shot(const SceneGeometry& geo, int j, int R, uint64_t seed, int sweep,
+                std::vector<Ray>& rv, std::vector<Hit>& hv, ShotRays& out) {
+    const PatchMesh& m = geo.mesh();
+    Rng rng = stream_rng(stream_key(seed, Stream::MatrixFreeShot, uint64_t(sweep), uint64_t(j)));
+    uint32_t s1 = rng.next(), s2 = rng.next();
+    for (int q = 0; q < R; ++q) {
+        Vec3 p = geo.sample_point(j, van_der_corput(uint32_t(q), s1), sobol2(uint32_t(q), s2));
+        Vec3 d = to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()), m.normal[j]);
+        rv[q] = Ray{geo.offset(p, j), d, 0, HUGE_VAL};
+    }
+    geo.tracer().intersect_batch(rv.data(), size_t(R), hv.data(), false);
+    for (int q = 0; q < R; ++q) {
+        int i = geo.classify(rv[q], hv[q]);
+        // A clear pane takes the hit and lets the ray on with the
+        // probability of its (grey) transmittance at that angle, as the
+        // stored rows do (hemisphere_rows.cpp, through_panes).
+        bool stopped = false;
+        for (int pane = 0;
+             i >= 0 && i != j && m.clear(size_t(i)) && pane < SceneGeometry::kMaxPanes; ++pane) {
+            out.hits.push_back(i);
+            if (!(rng.uniform() < geo.transmission(i, rv[q].dir).sum() / 3)) {
+                stopped = true;  // at the pane: counted there
+                break;
+            }
+            ++out.passed;
+            rv[q] = geo.beyond(rv[q], hv[q]);
+            hv[q] = geo.tracer().intersect(rv[q]);
+            i = geo.classify(rv[q], hv[q]);
+        }
+        if (stopped) continue;
+        if (i == SceneGeometry::kMiss)
+            ++out.missed;
+        else if (i == SceneGeometry::kBack || i == j)
+            ++out.backs;
+        else
+            out.hits.push_back(i);
+    }
+}
+
+// The emitting patches' direct irradiance on every patch, by the accurate
+// kernel (direct_light.h). `rays` counts its shadow rays.
+std::vector<Rgb> emitters_direct(const SceneGeometry& geo, const MatrixFreeOptions& opt,
+                                 std::atomic<size_t>& rays) {
+    const PatchMesh& m = geo.mesh();
+    const int n = int(m.size());
+    std::vector<Rgb> out(size_t(n), Rgb(0.0));
+    const DirectLight lights(geo);
+    progress_begin("direct light", size_t(n), "patches");
+    tbb::enumerable_thread_specific<DirectLight::Scratch> accs(
+        [&] { return lights.make_scratch(); });
+    tbb::parallel_for(tbb::blocked_range<int>(0, n, 8), [&](const tbb::blocked_range<int>& range) {
+        DirectLight::Scratch& a = accs.local();
+        size_t local = 0;
+        for (int i = range.begin(); i != range.end(); ++i) {
+            if (stop_signal()) return;
+            lights.patch_factors(i, opt.emitter_points, opt.seed, opt.visibility_rays, a, &local);
+            Rgb h(0.0);
+            for (int e : a.touched) {
+                h += m.exitance[e] * (a.sum[e] / opt.emitter_points);
+                a.sum[e] = 0;
+            }
+            a.touched.clear();
+            out[size_t(i)] = h;
+            progress_add();
+        }
+        rays += local;
+    });
+    return out;
+}
+
 }  // namespace
 
 MatrixFreeResult solve_matrix_free(const SceneGeometry& geo, const MatrixFreeOptions& opt) {
@@ -68,34 +140,12 @@ MatrixFreeResult solve_matrix_free(const SceneGeometry& geo, const MatrixFreeOpt
     };
     std::atomic<size_t> rays{0};
 
-    // 1. Direct light on every patch from every other luminaire, accurately.
-    const DirectLight lights(geo);
-    progress_begin("direct light", glazed ? 0 : size_t(n), "patches");
-    tbb::enumerable_thread_specific<DirectLight::Scratch> accs(
-        [&] { return lights.make_scratch(); });
-    tbb::parallel_for(
-        tbb::blocked_range<int>(0, glazed ? 0 : n, 8), [&](const tbb::blocked_range<int>& range) {
-            DirectLight::Scratch& a = accs.local();
-            size_t local = 0;
-            for (int i = range.begin(); i != range.end(); ++i) {
-                if (stop_signal()) return;
-                lights.patch_factors(i, opt.emitter_points, opt.seed, opt.visibility_rays, a,
-                                     &local);
-                Rgb h(0.0);
-                for (int e : a.touched) {
-                    h += m.exitance[e] * (a.sum[e] / opt.emitter_points);
-                    a.sum[e] = 0;
-                }
-                a.touched.clear();
-                s.irradiance[i] = h;  // the luminaires' join below, outside `received`
-                progress_add();
-            }
-            rays += local;
-        });
+    // 1. Direct light on every patch from every emitting patch, accurately
+    // (without glazing), and from the luminaires and the sky.
+    std::vector<Rgb> direct =
+        glazed ? std::vector<Rgb>(size_t(n), Rgb(0.0)) : emitters_direct(geo, opt, rays);
     check_stop();
     Rgb received(0.0);
-    std::vector<Rgb> direct(std::move(s.irradiance));
-    s.irradiance.assign(size_t(n), Rgb(0.0));
     for (int i = 0; i < n; ++i) {
         received += direct[i] * m.area[i];
         if (lum) direct[i] += lum->irradiance[i];
@@ -154,55 +204,15 @@ MatrixFreeResult solve_matrix_free(const SceneGeometry& geo, const MatrixFreeOpt
             amount[k] = unshot[shooters[k]];
             unshot[shooters[k]] = Rgb(0.0);
         }
-        tbb::parallel_for(
-            tbb::blocked_range<size_t>(0, shooters.size(), 1),
-            [&](const tbb::blocked_range<size_t>& range) {
-                std::vector<Ray> rv(R);
-                std::vector<Hit> hv(R);
-                for (size_t k = range.begin(); k != range.end(); ++k) {
-                    if (stop_signal()) return;
-                    const int j = shooters[k];
-                    Rng rng = stream_rng(
-                        stream_key(opt.seed, Stream::MatrixFreeShot, uint64_t(sweep), uint64_t(j)));
-                    uint32_t s1 = rng.next(), s2 = rng.next();
-                    for (int q = 0; q < R; ++q) {
-                        Vec3 p = geo.sample_point(j, van_der_corput(uint32_t(q), s1),
-                                                  sobol2(uint32_t(q), s2));
-                        Vec3 d = to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform()),
-                                          m.normal[j]);
-                        rv[q] = Ray{geo.offset(p, j), d, 0, HUGE_VAL};
-                    }
-                    geo.tracer().intersect_batch(rv.data(), size_t(R), hv.data(), false);
-                    ShotRays& out = shot[k];
-                    for (int q = 0; q < R; ++q) {
-                        int i = geo.classify(rv[q], hv[q]);
-                        // A clear pane takes the hit and lets the ray on
-                        // with the probability of its (grey) transmittance
-                        // at that angle, as the stored rows do
-                        // (hemisphere_rows.cpp, through_panes).
-                        for (int pane = 0; i >= 0 && i != j && m.clear(size_t(i)) &&
-                                           pane < SceneGeometry::kMaxPanes;
-                             ++pane) {
-                            out.hits.push_back(i);
-                            if (!(rng.uniform() < geo.transmission(i, rv[q].dir).sum() / 3)) {
-                                i = -3;  // stopped at the pane: counted
-                                break;
-                            }
-                            ++out.passed;
-                            rv[q] = geo.beyond(rv[q], hv[q]);
-                            hv[q] = geo.tracer().intersect(rv[q]);
-                            i = geo.classify(rv[q], hv[q]);
-                        }
-                        if (i == -3) continue;
-                        if (i == SceneGeometry::kMiss)
-                            ++out.missed;
-                        else if (i == SceneGeometry::kBack || i == j)
-                            ++out.backs;
-                        else
-                            out.hits.push_back(i);
-                    }
-                }
-            });
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, shooters.size(), 1),
+                          [&](const tbb::blocked_range<size_t>& range) {
+                              std::vector<Ray> rv(R);
+                              std::vector<Hit> hv(R);
+                              for (size_t k = range.begin(); k != range.end(); ++k) {
+                                  if (stop_signal()) return;
+                                  trace_shot(geo, shooters[k], R, opt.seed, sweep, rv, hv, shot[k]);
+                              }
+                          });
         check_stop();  // the sweep is discarded whole if a stop came during it
         rays += shooters.size() * size_t(R);
         for (size_t k = 0; k < shooters.size(); ++k) {
