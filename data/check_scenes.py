@@ -129,7 +129,7 @@ def load(path, errors):
         for v in (r if isinstance(r, list) else [r]):
             if not (0 <= v < 1):
                 errors.append("materials.%s.reflectance %s not in [0, 1)" % (name, v))
-        e = m.get("emission", {})
+        e = {k: v for k, v in m.get("emission", {}).items() if k != "per_surface"}
         if len(e) > 1:
             errors.append("materials.%s.emission has %d kinds" % (name, len(e)))
     faces = []
@@ -291,8 +291,14 @@ def check(path, nrays):
         if not e:
             continue
         a = mat_area.get(mname, 0.0)
-        k, v = next(iter(e.items()))
+        k, v = next((k, v) for k, v in e.items() if k != "per_surface")
         v = v if isinstance(v, list) else [v] * 3
+        if k == "lumens":  # the spec's photometric convention: 179 lm/W, white
+            k, v = "flux", [x / 179 for x in v]
+        if e.get("per_surface"):
+            print("   emitter %-10s %s %s per surface (each polygon or OBJ group): %.4f m² in all"
+                  % (mname, k, [round(x, 4) for x in v], a))
+            continue
         M = [x * math.pi for x in v] if k == "radiance" else (v if k == "exitance" else [x / a for x in v])
         phi = [x * a for x in M]
         lm = 179 * (0.265 * phi[0] + 0.670 * phi[1] + 0.065 * phi[2])
