@@ -12,6 +12,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <utility>
 
 #include "core/image.h"
 #include "test_util.h"
@@ -418,20 +419,23 @@ TEST(Cli, CoarseToleranceIsCheaperAndWithinIt) {
     EXPECT_LT(std::sqrt(num / den), 1e-2);
 }
 
-// radsim bench: a scene that is not bundled, or a Radiance directory without
-// rtrace, fails at once with one line and exit 2, before any table is written.
+// radsim bench: a scene that is not bundled, a scene file that is missing or
+// malformed, or a Radiance directory without rtrace, fails at once with one
+// line and exit 2, before any table is written.
 TEST(Cli, BenchBadScenesAndRadianceExitTwo) {
     std::string dir = ::testing::TempDir() + "radsim_bench_bad";
-    for (const std::string& args :
-         {"bench switches --scenes furnace,no-such-scene --out " + dir,
-          "bench effort --scenes furnace --radiance /no/such/dir --out " + dir}) {
+    const std::string bad = ::testing::TempDir() + "bench_bad_scene.json";
+    std::ofstream(bad) << "{\"radsim\": 1, \"surfaces\": [";
+    const std::pair<std::string, std::string> cases[] = {
+        {"bench switches --scenes furnace,no-such-scene --out " + dir, "no-such-scene"},
+        {"bench effort --scenes /no/such/scene.json --out " + dir, "/no/such/scene.json"},
+        {"bench effort --scenes " + bad + " --out " + dir, "bench_bad_scene.json"},
+        {"bench effort --scenes furnace --radiance /no/such/dir --out " + dir, "/no/such/dir"}};
+    for (const auto& [args, named] : cases) {
         Proc p = run(args);
         EXPECT_EQ(p.status, 2) << args << ": " << p.err;
         EXPECT_EQ(std::count(p.err.begin(), p.err.end(), '\n'), 1) << p.err;
-        EXPECT_NE(p.err.find(args.find("radiance") != std::string::npos ? "/no/such/dir"
-                                                                        : "no-such-scene"),
-                  std::string::npos)
-            << p.err;
+        EXPECT_NE(p.err.find(named), std::string::npos) << p.err;
         EXPECT_FALSE(exists(dir + "/switches.csv"));
         EXPECT_FALSE(exists(dir + "/effort.csv"));
     }
