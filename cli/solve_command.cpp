@@ -505,6 +505,7 @@ nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_loa
                             {"cluster_links", h.cluster_links},
                             {"partial_links", h.partial_links},
                             {"shadow_refinements", h.shadow_refinements},
+                            {"direct_refinements", h.direct_refinements},
                             {"culled_links", h.culled_links},
                             {"links_estimated", h.links_estimated},
                             {"passes", h.passes},

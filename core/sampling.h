@@ -127,13 +127,14 @@ enum class Stream : uint64_t {
     HierarchyCoverage,   // hierarchical radiosity: a leaf's coverage rays (row normalisation)
     OrientationRepair,   // --fix-orientation: points and rays of a component (component, pass)
     MeanFreePath,        // hierarchical radiosity: rays that measure the coarse mesh's scale
-    LuminaireShot,  // luminaires: points of a receiver and their shadow rays (luminaire, patch)
-    LuminaireFate,  // luminaires: rays over the sphere that find where the flux goes (luminaire)
-    SkyShot,        // daylight: points and rays of a patch that look for the sky (patch, side)
-    SunBeam,        // daylight: points of a patch and their shadow rays to the sun (patch, side)
-    LightPath,      // views: one light-tracing path (path)
-    BidirPath,      // views: the light subpath of one bidirectional sample (pixel, sample)
-    PhotonPath,     // views: one photon path of the photon map (path)
+    LuminaireShot,    // luminaires: points of a receiver and their shadow rays (luminaire, patch)
+    LuminaireFate,    // luminaires: rays over the sphere that find where the flux goes (luminaire)
+    SkyShot,          // daylight: points and rays of a patch that look for the sky (patch, side)
+    SunBeam,          // daylight: points of a patch and their shadow rays to the sun (patch, side)
+    LightPath,        // views: one light-tracing path (path)
+    BidirPath,        // views: the light subpath of one bidirectional sample (pixel, sample)
+    PhotonPath,       // views: one photon path of the photon map (path)
+    HierarchyDirect,  // hierarchical radiosity: a node's first shot (parent, child)
 };
 
 // A key derived from `key` for the index-th thing it decides for.

@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "core/error.h"
+#include "core/photometry.h"
 #include "pipeline/checkpoint.h"
 #include "pipeline/effort.h"
 #include "pipeline/reuse.h"
@@ -68,18 +69,15 @@ void run_sensors(const Scene& scene, const RunOptions& opt, RunResult& r,
     }
     r.timings.push_back({"sensors", since(t)});
 }
-// What only the uniform mesh does with luminaires, the sky and glazing so
-// far (with its stored matrix or matrix-free): the hierarchy is refused
-// rather than answered without their light or with opaque panes.
+// What only the uniform mesh does with glazing so far (with its stored
+// matrix or matrix-free): the hierarchy's links do not cross panes, and it
+// is refused rather than answered with opaque ones.
 void refuse_luminaires(const Scene& scene, const RunOptions& opt) {
     const bool glazed = scene.glazed() || scene.diffusing();
-    if (scene.luminaires.empty() && !scene.sky && !glazed) return;
-    const std::string who = !scene.luminaires.empty() ? "luminaires are not yet lit"
-                            : scene.sky               ? "sky is not yet lit"
-                                                      : "glazing is not yet crossed by light";
-    if (opt.settings.hierarchical)
-        throw InputError("radsim: the scene's " + who +
-                         " with --mesh hierarchical: solve without it (the uniform mesh)");
+    if (glazed && opt.settings.hierarchical)
+        throw InputError(
+            "radsim: the scene's glazing is not yet crossed by light with --mesh hierarchical: "
+            "solve without it (the uniform mesh)");
     // --refine shoots again on each finer mesh (run_uniform); --checkpoint
     // takes its fingerprint on the exitance with the first shot, which a
     // resumed run computes again.
@@ -177,6 +175,46 @@ PatchSize uniform_patch_area(const Scene& scene, const Settings& st) {
 }
 
 // Hierarchical radiosity (solvers/hierarchical/): the input elements are a
+// The hierarchy's first shot (the luminaires' and the sky's direct light on
+// its leaves) into the run: r.luminaires and r.sky_shot as the uniform mesh
+// holds them, the direct light added to the leaves' irradiance, and the
+// balance with the luminaires' flux and the sky's light in place of their
+// reflected part, its escape still measured by rays: the leaves' coverage
+// rays for what the surfaces send, the luminaires' fate rays for theirs.
+void add_hierarchy_shot(const PointLights* lights, uint64_t seed, HierarchicalResult& h,
+                        RunResult& r) {
+    LuminaireShot& shot = h.luminaires;
+    double flux = 0;
+    if (lights)
+        for (size_t l = 0; l < lights->size(); ++l) {
+            const double watts = lights->luminaires()[l].lumens() / kLuminousEfficacy;
+            flux += watts;
+            const PointLights::Fate f = lights->fate(l, seed, 65536, &shot.rays);
+            if (f.all > 0) shot.escaped_rays += watts * f.missed / f.all;
+        }
+    const double lum_taken = shot.front - h.sky.front + shot.back - h.sky.back;
+    shot.emitted = flux + h.sky.emitted;
+    shot.escaped = std::max(0.0, flux - lum_taken);
+    shot.excess = std::max(0.0, lum_taken - flux);
+    double reflected = 0;  // sum A rho H_direct, which the hierarchy's balance took as emission
+    for (size_t i = 0; i < h.leaves.size(); ++i)
+        reflected += h.leaves.area[i] * (h.leaves.reflectance[i] * shot.irradiance[i]).sum() / 3;
+    EnergyBalance& eb = h.energy;
+    eb.emitted += shot.emitted - reflected;
+    eb.absorbed += shot.front + shot.back - reflected;
+    eb.escaped_rays += shot.escaped_rays;
+    eb.escaped = std::max(0.0, eb.emitted - eb.absorbed);
+    eb.excess = std::max(0.0, eb.absorbed - eb.emitted);
+    eb.rel_error =
+        eb.emitted > 0
+            ? std::fabs(eb.emitted - eb.absorbed - eb.escaped_rays - h.stats.back_W) / eb.emitted
+            : 0;
+    for (size_t i = 0; i < h.leaves.size(); ++i) h.solution.irradiance[i] += shot.irradiance[i];
+    r.rays += shot.rays;
+    r.luminaires = std::move(shot);
+    r.sky_shot = h.sky;
+}
+
 // coarse mesh, its edges a tenth of the scene's size or a quarter of its mean
 // free path, whichever is smaller (under max_patch_area when it is given):
 // a building of many rooms starts from the elements one of its rooms would,
@@ -231,7 +269,19 @@ void run_hierarchical(const Scene& scene, const RunOptions& opt, RunResult& r) {
         // 0.70% and 1.9%; it needs its own tuning before it follows.
         if (free_path > 0 && !st.max_patch_area_given)
             ho.resolution_area = std::pow(free_path / kEdgesPerFreePath, 2);
+        // The luminaires and the sky light the nodes (their first shot) on
+        // the input elements' geometry.
+        std::unique_ptr<PointLights> lights;
+        if (!scene.luminaires.empty()) {
+            lights = std::make_unique<PointLights>(scene.luminaires, coarse_geometry);
+            ho.lights = lights.get();
+        }
+        if (scene.sky) {
+            r.sky = std::make_unique<Sky>(*scene.sky);
+            ho.sky = r.sky.get();
+        }
         h = solve_hierarchical(coarse_geometry, ho);
+        if (lights || scene.sky) add_hierarchy_shot(lights.get(), st.seed, h, r);
     }
     r.timings.push_back({"form_factors", h.stats.link_seconds});
     r.timings.push_back({"solve", h.stats.solve_seconds});
@@ -243,6 +293,8 @@ void run_hierarchical(const Scene& scene, const RunOptions& opt, RunResult& r) {
     r.energy = h.energy;
     t = std::chrono::steady_clock::now();
     r.geometry = std::make_unique<SceneGeometry>(r.mesh);
+    if (!scene.luminaires.empty())
+        r.point_lights = std::make_unique<PointLights>(scene.luminaires, *r.geometry);
     r.timings.push_back({"accelerator", since(t)});
     check_stop();
     run_sensors(scene, opt, r, &coarse_geometry);

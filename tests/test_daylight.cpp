@@ -359,18 +359,39 @@ TEST(Daylight, SkyKeysAreCheckedAndWhatIsNotBuiltIsRefused) {
             << "got: " << e << "\nexpected: " << c.expect;
         EXPECT_EQ(e.find('\n'), std::string::npos);
     }
-    // What only the stored matrix does with the sky so far is refused.
-    Scene s = read_scene_text(kOpenFloor, "open.json");
-    s.settings.hierarchical = true;
-    RunResult r;
-    try {
-        solve(s, r);
-        ADD_FAILURE() << "a hierarchical solve of a sky was not refused";
-    } catch (const InputError& err) {
-        EXPECT_NE(
-            std::string(err.what()).find("the scene's sky is not yet lit with --mesh hierarchical"),
-            std::string::npos)
-            << err.what();
+}
+
+// Through the hierarchy (--mesh hierarchical) the sky and the sun light the
+// nodes: the window room under both skies of
+// ARoomLitThroughAWindowAgreesWithPathTracing, against path tracing.
+TEST(Daylight, TheHierarchyIsLitByTheSky) {
+    const char* const skies[] = {
+        R"("sky": {"type": "cie-overcast", "diffuse_horizontal_lux": 10000, "ground_reflectance": 0.2})",
+        R"("site": {"latitude": 49, "longitude": 8.4, "timezone": 1},
+      "sky": {"type": "cie-clear", "date": "2026-06-21", "time": "12:28", "diffuse_horizontal_lux": 15000,
+              "direct_normal_lux": 60000})"};
+    for (const char* sky : skies) {
+        const Scene s = read_scene_text(std::string(R"({"radsim": 1, "name": "window-room",
+      "materials": {"grey": {"reflectance": 0.5}, "floor": {"reflectance": 0.3}},
+      "surfaces": [)" + std::string(test::kWindowRoom) +
+                                                    R"(],
+      )") + sky + R"(,
+      "sensors": [{"name": "p", "points": [[2, 1, 0.8, 0, 0, 1], [2, 3.5, 0.8, 0, 0, 1],
+                                           [0.01, 2, 1.5, 1, 0, 0]]}]})",
+                                        "window.json");
+        RunResult r;
+        RunOptions opt;
+        opt.settings = s.settings;
+        opt.settings.hierarchical = true;
+        run_pipeline(s, opt, r);
+        ASSERT_TRUE(r.hierarchical);
+        std::printf("balance %.2g, sky landed %.5g W (sun %.5g W), %zu leaves, %zu split for it\n",
+                    r.energy.rel_error, r.sky_shot.emitted, r.sky_shot.sun, r.hierarchy.leaves,
+                    r.hierarchy.direct_refinements);
+        EXPECT_LT(r.energy.rel_error, 0.01);
+        EXPECT_NEAR(r.energy.emitted, r.sky_shot.emitted, 1e-9 * r.sky_shot.emitted);
+        EXPECT_GT(r.energy.escaped_rays, 0.0);  // light reflected back out of the opening
+        test::expect_path_traced(s, r, 1000000, 11, 0.01);
     }
 }
 

@@ -283,22 +283,91 @@ TEST(Luminaires, AMaterialsLumensAreItsFluxInWatts) {
     EXPECT_NEAR(s.materials[0].exitance.g, 3000 / kLuminousEfficacy, 1e-9);
 }
 
-// What is not lit with luminaires yet says so instead of answering without them.
-TEST(Luminaires, MethodsWithoutLuminairesRefuseThem) {
-    Scene s = read_scene_text(room(R"([{"point": {"lumens": 100}, "position": [2, 2, 2]}])"),
-                              "room.json");
+// Through the hierarchy (--mesh hierarchical) the luminaires light the
+// nodes: in the closed grey room the first shot takes their flux, the
+// balance closes with it, sum A H = Phi / (1 - rho) holds to the
+// hierarchy's tolerance (1%), the direct light at the sensors is the
+// inverse-square law's and the totals agree with the uniform mesh's solve
+// within the tolerance.
+TEST(Luminaires, TheHierarchyTakesTheirFirstShot) {
+    const Scene s = read_scene_text(room(R"([{"point": {"lumens": 10000}, "position": [2, 2, 2]},
+                 {"spot": {"intensity_cd": 800, "cone_deg": 30, "falloff_deg": 5},
+                  "position": [1, 1, 2.9], "aim": [0, 0, -1]}])"),
+                                    "room.json");
+    // Both at their default patch sizes, not the scene's coarse 0.25 m².
+    RunResult uniform, h;
     RunOptions opt;
     opt.settings = s.settings;
+    opt.settings.max_patch_area_given = false;
+    run_pipeline(s, opt, uniform);
     opt.settings.hierarchical = true;
-    RunResult r;
-    try {
-        run_pipeline(s, opt, r);
-        FAIL() << "no error";
-    } catch (const InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("not yet lit with --mesh hierarchical"),
-                  std::string::npos)
-            << e.what();
+    run_pipeline(s, opt, h);
+    ASSERT_TRUE(h.hierarchical);
+    const double watts =
+        s.luminaires[0].lumens() / kLuminousEfficacy + s.luminaires[1].lumens() / kLuminousEfficacy;
+    EXPECT_NEAR(h.energy.emitted, watts, 1e-9 * watts);
+    EXPECT_NEAR(h.luminaires.front, watts, 1e-3 * watts);  // the nodes' quadrature
+    EXPECT_EQ(h.luminaires.escaped_rays, 0.0);
+    EXPECT_EQ(h.energy.escaped_rays, 0.0);
+    EXPECT_LT(h.energy.rel_error, 0.01);
+    double sum = 0;
+    for (size_t i = 0; i < h.mesh.size(); ++i)
+        sum += h.mesh.area[i] * h.solution.irradiance[i].sum() / 3;
+    std::printf("sum A H %.5g W against Phi / (1 - rho) %.5g W (%+.2f%%)\n", sum, 2 * watts,
+                100 * (sum - 2 * watts) / (2 * watts));
+    EXPECT_NEAR(sum, watts / (1 - 0.5), 0.01 * watts / 0.5);
+    const double cd = 10000 / (4 * kPi);
+    EXPECT_NEAR(lux(h.sensors[0][0].direct), cd / (1.5 * 1.5), 1e-9 * cd);
+    for (size_t k = 0; k < uniform.sensors[0].size(); ++k) {
+        const double a = lux(uniform.sensors[0][k].total()), b = lux(h.sensors[0][k].total());
+        std::printf("point %zu: uniform %.5g, hierarchical %.5g (%+.2f%%)\n", k, a, b,
+                    100 * (b - a) / a);
+        EXPECT_NEAR(b, a, 0.01 * a) << "point " << k;
     }
+}
+
+// The open floor of AnOpenFloorTakesItsSolidAngleOfTheFlux through the
+// hierarchy: the leaves take the floor's solid angle of the flux and the
+// rest escapes as the rays measure it; leaves are split for the point's
+// light, which changes across the floor by a factor of 27, but none for a
+// point 1 km up, whose light on it is even to 3 parts in a million.
+TEST(Luminaires, TheHierarchyRefinesWhereTheirLightVaries) {
+    auto floor = [](double h, double cd) {
+        return read_scene_text(R"({"radsim": 1,
+      "materials": {"grey": {"reflectance": 0.4}},
+      "surfaces": [{"polygon": [[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], "material": "grey"}],
+      "luminaires": [{"point": {"intensity_cd": )" +
+                                   std::to_string(cd) + R"(}, "position": [0, 0, )" +
+                                   std::to_string(h) + "]}]}",
+                               "floor.json");
+    };
+    auto run = [](const Scene& s, RunResult& r) {
+        RunOptions opt;
+        opt.settings = s.settings;
+        opt.settings.hierarchical = true;
+        run_pipeline(s, opt, r);
+    };
+    const Scene s = floor(1, 1000);
+    RunResult r;
+    run(s, r);
+    const double a = 2, h = 1;
+    const double omega = 4 * std::asin(a * a / (a * a + 4 * h * h));
+    const double cd_w = 1000 / kLuminousEfficacy;
+    EXPECT_NEAR(r.luminaires.emitted, 4 * kPi * cd_w, 1e-9 * 4 * kPi * cd_w);
+    std::printf("front %.6g W against I omega %.6g W (%+.3f%%); %zu leaves, %zu split for it\n",
+                r.luminaires.front, omega * cd_w,
+                100 * (r.luminaires.front - omega * cd_w) / (omega * cd_w), r.hierarchy.leaves,
+                r.hierarchy.direct_refinements);
+    EXPECT_NEAR(r.luminaires.front, omega * cd_w, 1e-3 * omega * cd_w);
+    EXPECT_NEAR(r.luminaires.escaped_rays, (4 * kPi - omega) * cd_w, 6e-3 * 4 * kPi * cd_w);
+    EXPECT_GT(r.hierarchy.direct_refinements, 0u);
+    EXPECT_LT(r.energy.rel_error, 0.01);
+    RunResult far;
+    run(floor(1000, 1e9), far);
+    std::printf("1 km up: %zu leaves, %zu split for it\n", far.hierarchy.leaves,
+                far.hierarchy.direct_refinements);
+    EXPECT_EQ(far.hierarchy.direct_refinements, 0u);
+    EXPECT_LT(far.hierarchy.leaves, r.hierarchy.leaves);
 }
 
 // The path tracer with the luminaires as its light (one chosen by flux at

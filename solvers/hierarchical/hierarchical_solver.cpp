@@ -4,6 +4,8 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -15,6 +17,7 @@
 #include "core/sampling.h"
 #include "solvers/hierarchical/hierarchy.h"
 #include "solvers/hierarchical/link_estimate.h"
+#include "solvers/lights/sky_light.h"
 
 namespace radsim {
 
@@ -28,6 +31,15 @@ enum Decision : uint8_t {
     kSplitReceiver = 2,
     kSplitSource = 3,
     kDrop = 4
+};
+
+// A node's direct light from the luminaires and the sky (their first shot):
+// its front's mean irradiance, that mean's standard error (grey), and the
+// luminaires' part, the luminaires' light on its back (one-sided surfaces,
+// absorbed there) and the sun's part (grey W/m²).
+struct Direct {
+    Rgb h;
+    float sigma = 0, lum = 0, lum_back = 0, sun = 0;
 };
 
 class HierarchicalSolver {
@@ -51,6 +63,10 @@ class HierarchicalSolver {
             for (uint32_t c = k.child; c < k.child + k.children; ++c) f(c);
     }
     void grow();
+    bool lit() const { return opt_.lights || opt_.sky; }
+    Direct direct_on(const Vec3 tri[3], int root, int side, uint64_t key) const;
+    void light_new(size_t first);
+    size_t refine_direct();
     uint8_t decide(uint32_t p, const Link& l) const;
     size_t refine();
     double sweep();
@@ -60,6 +76,7 @@ class HierarchicalSolver {
     void update_floor();
     double probe_escape();
     void export_leaves(HierarchicalResult& out);
+    void shot_totals(HierarchicalResult& out);
     std::vector<double> leaf_row_sums(std::vector<double>* errors = nullptr) const;
     void row_sums();
     void measure_coverage();
@@ -81,13 +98,21 @@ class HierarchicalSolver {
     std::vector<float> row_scale_;       // the same where normalise_rows (empty: 1)
     std::vector<float> missed_, backs_;  // per node: a leaf's rays that left, that hit a back
     std::vector<uint32_t> leaf_nodes_;   // per exported patch: its node
+    std::vector<Direct> direct_;         // per surface node, with luminaires or a sky
+    std::vector<uint8_t> direct_state_;  // 0: to be lit; 1: lit; 2: lit, its variation checked
+    mutable std::atomic<uint64_t> direct_rays_{0};
     HierarchicalStats stats_;
     std::vector<double> history_;
 };
 
-// New nodes (from splits) start from their parent's radiosity.
+// New nodes (from splits) start from their parent's radiosity, and the new
+// surface nodes are lit (light_new).
 void HierarchicalSolver::grow() {
     const size_t old = B_.size(), n = h_.nodes.size();
+    if (lit()) {
+        direct_.resize(n);
+        direct_state_.resize(n, 0);
+    }
     B_.resize(n);
     own_.resize(n);
     leaf_irradiance_.resize(n);
@@ -101,6 +126,120 @@ void HierarchicalSolver::grow() {
         bmax_[i] = bmax_[parent];
         bmin_[i] = bmin_[parent];
     }
+    light_new(old);
+}
+
+// The node's key: (its parent, which child) below an input element, (none,
+// the element) for one, so a child's light can be estimated before it exists.
+uint64_t direct_key(uint64_t seed, uint32_t parent, uint64_t which) {
+    return stream_key(seed, Stream::HierarchyDirect, parent, which);
+}
+
+Direct HierarchicalSolver::direct_on(const Vec3 tri[3], int root, int side, uint64_t key) const {
+    Direct d;
+    size_t rays = 0;
+    double var = 0;
+    const Vec3 centre = (tri[0] + tri[1] + tri[2]) / 3.0;
+    const double area = 0.5 * length(cross(tri[1] - tri[0], tri[2] - tri[0]));
+    if (opt_.lights && side == 0) {
+        for (size_t l = 0; l < opt_.lights->size(); ++l) {
+            const PointLights::TriangleLight t =
+                opt_.lights->on_triangle(l, tri, centre, area, root, derive_key(key, l), &rays);
+            d.h += Rgb(t.front);
+            d.lum += float(t.front);
+            d.lum_back += float(t.back);
+            var += t.sigma * t.sigma;
+        }
+    }
+    if (opt_.sky) {
+        std::vector<Ray> r;
+        std::vector<Hit> h;
+        const uint64_t k = derive_key(key, uint64_t(-1) - uint64_t(side));
+        const SkyOnTriangle t =
+            sky_on_triangle(geo_, *opt_.sky, tri, root, side,
+                            {derive_key(k, 0), derive_key(k, 1), derive_key(k, 2)}, 64, rays, r, h);
+        d.h += t.irradiance;
+        d.sun = float(t.sun);
+        var += t.sigma * t.sigma;
+    }
+    d.sigma = float(std::sqrt(var));
+    direct_rays_ += rays;
+    return d;
+}
+
+// Lights the surface nodes from `first` on that are not lit yet.
+void HierarchicalSolver::light_new(size_t first) {
+    if (!lit()) return;
+    const size_t n = h_.nodes.size();
+    tbb::parallel_for(tbb::blocked_range<size_t>(first, n, 16), [&](const auto& range) {
+        for (size_t i = range.begin(); i < range.end(); ++i) {
+            const HNode& k = h_.nodes[i];
+            if (k.cluster || direct_state_[i] != 0) continue;
+            const uint64_t key =
+                k.parent == kNoNode ? direct_key(opt_.seed, kNoNode, i)
+                                    : direct_key(opt_.seed, k.parent, i - h_.nodes[k.parent].child);
+            direct_[i] = direct_on(k.v, k.root, 0, key);
+            direct_state_[i] = 1;
+        }
+    });
+}
+
+// Refinement for the direct light (the luminaires' and the sky's first
+// shot, which no link carries): a leaf whose four children's direct light
+// differs from their mean by more than its noise allows (twice the
+// estimates' standard errors) and, reflected, by more than the links'
+// bound on the variation across a receiver (across_factor x tolerance of
+// its radiosity + the floor) is split, and its children checked in turn,
+// down to the resolution area. The children are then lit afresh: kept, the
+// estimates it was decided by would be biased (chosen for their spread).
+// Returns the number of leaves split.
+size_t HierarchicalSolver::refine_direct() {
+    if (!lit()) return 0;
+    size_t total = 0;
+    for (;;) {
+        check_stop();
+        std::vector<uint32_t> check;
+        for (size_t p = 0; p < h_.nodes.size(); ++p) {
+            const HNode& k = h_.nodes[p];
+            if (k.cluster || k.children != 0 || direct_state_[p] == 2) continue;
+            direct_state_[p] = 2;
+            const bool resolved = k.area <= opt_.resolution_area;
+            if (resolved || k.level >= opt_.max_level || k.area * 0.25 < min_area_) continue;
+            if (direct_[p].h.is_zero() || grey(h_.reflectance(uint32_t(p))) <= 0) continue;
+            check.push_back(uint32_t(p));
+        }
+        if (check.empty()) break;
+        std::vector<uint8_t> split(check.size(), 0);
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, check.size(), 4), [&](const auto& range) {
+            for (size_t i = range.begin(); i < range.end(); ++i) {
+                const uint32_t p = check[i];
+                const HNode& k = h_.nodes[p];
+                const Vec3 a = k.v[0], b = k.v[1], c = k.v[2];
+                const Vec3 ab = (a + b) * 0.5, bc = (b + c) * 0.5, ca = (c + a) * 0.5;
+                const Vec3 tris[4][3] = {{a, ab, ca}, {ab, b, bc}, {ca, bc, c}, {ab, bc, ca}};
+                std::array<Direct, 4> est;
+                double mean = 0;
+                for (int j = 0; j < 4; ++j) {
+                    est[size_t(j)] =
+                        direct_on(tris[j], k.root, 0, direct_key(opt_.seed, p, 8 + uint64_t(j)));
+                    mean += grey(est[size_t(j)].h) / 4;
+                }
+                double err = 0;
+                for (const Direct& d : est)
+                    err = std::max(err, std::fabs(grey(d.h) - mean) - 2.0 * double(d.sigma));
+                const double small = h_.nodes[size_t(k.root)].area * small_area_;
+                const double tol =
+                    across_factor_ * eps_ * (grey(B_[p]) + floor_) * std::max(1.0, small / k.area);
+                split[i] = grey(h_.reflectance(p)) * err > tol;
+            }
+        });
+        for (size_t i = 0; i < check.size(); ++i)
+            if (split[i]) h_.split(check[i]), ++total;
+        grow();
+        check_memory();
+    }
+    stats_.direct_refinements += total;
+    return total;
 }
 
 uint8_t HierarchicalSolver::decide(uint32_t p, const Link& l) const {
@@ -255,7 +394,7 @@ Rgb HierarchicalSolver::push_pull(uint32_t n, const Rgb& above, double& change) 
     Rgb b;
     if (k.children == 0) {
         const Rgb Hs = row_scale_.empty() ? H : H * double(row_scale_[n]);
-        b = h_.exitance(n) + h_.reflectance(n) * Hs;
+        b = h_.exitance(n) + h_.reflectance(n) * (direct_.empty() ? Hs : Hs + direct_[n].h);
         leaf_irradiance_[n] = Hs;
         change += k.area * grey(Rgb(std::fabs(b.r - B_[n].r), std::fabs(b.g - B_[n].g),
                                     std::fabs(b.b - B_[n].b)));
@@ -610,14 +749,52 @@ void HierarchicalSolver::export_leaves(HierarchicalResult& out) {
     leaf_nodes_ = std::move(leaves);
 }
 
+// The first shot's totals over the leaves, and their direct light. The
+// backs of one-sided leaves take the sky's light there (absorbed), measured
+// here, leaf by leaf.
+void HierarchicalSolver::shot_totals(HierarchicalResult& out) {
+    const PatchMesh& m = out.leaves;
+    const size_t nl = m.size();
+    LuminaireShot& lum = out.luminaires;
+    LuminaireShot& sky = out.sky;
+    lum.irradiance.resize(nl);
+    std::vector<double> sky_back(nl, 0.0), sky_sun_back(nl, 0.0);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, nl, 64), [&](const auto& range) {
+        for (size_t p = range.begin(); p < range.end(); ++p) {
+            const uint32_t n = leaf_nodes_[p];
+            lum.irradiance[p] = direct_[n].h;
+            if (!opt_.sky || m.twin[p] >= 0) continue;
+            const HNode& k = h_.nodes[n];
+            const Direct d = direct_on(k.v, k.root, 1, direct_key(opt_.seed, n, 4));
+            sky_back[p] = grey(d.h);
+            sky_sun_back[p] = double(d.sun);
+        }
+    });
+    for (size_t p = 0; p < nl; ++p) {
+        const Direct& d = direct_[leaf_nodes_[p]];
+        const double a = m.area[p];
+        lum.front += a * double(d.lum);
+        lum.back += a * double(d.lum_back);
+        sky.front += a * (grey(d.h) - double(d.lum));
+        sky.back += a * sky_back[p];
+        sky.sun += a * (double(d.sun) + sky_sun_back[p]);
+    }
+    sky.emitted = sky.front + sky.back;  // what the sky puts into the scene
+    // The luminaires and the sky together, as the uniform mesh's first shot holds them.
+    lum.front += sky.front;
+    lum.back += sky.back;
+    lum.sun = sky.sun;
+}
+
 HierarchicalResult HierarchicalSolver::run() {
     HierarchicalResult out;
     stats_.input_elements = roots();
     stats_.clusters = h_.clusters();
     stats_.resolution_area = opt_.resolution_area;
-    grow();
+    grow();  // (lights the input elements)
     for (size_t r = 0; r < roots(); ++r) {
         B_[r] = h_.exitance(uint32_t(r));
+        if (lit()) B_[r] += h_.reflectance(uint32_t(r)) * direct_[r].h;
         bmax_[r] = bmin_[r] = float(grey(B_[r]));
         emitted_ += h_.nodes[r].area * grey(B_[r]);
     }
@@ -644,7 +821,10 @@ HierarchicalResult HierarchicalSolver::run() {
     progress_begin("hierarchy", 0, "links refined");
     for (int pass = 0; emitted_ > 0 && pass < opt_.max_passes; ++pass) {
         auto t0 = std::chrono::steady_clock::now();
-        const size_t changed = refine();
+        // The direct light's own refinement once the first solve has put
+        // the indirect light into the receivers' radiosities.
+        size_t changed = refine();
+        if (pass > 0) changed += refine_direct();
         stats_.link_seconds +=
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         ++stats_.passes;
@@ -681,8 +861,17 @@ HierarchicalResult HierarchicalSolver::run() {
     s.converged = converged;
 
     // Energy: absorbed at the leaves, against an escape measured by rays.
+    // The emission is the leaves' own with their reflected direct light.
     EnergyBalance& e = out.energy;
     e.emitted = emitted_;
+    if (lit()) {
+        e.emitted = 0;
+        for (size_t p = 0; p < out.leaves.size(); ++p)
+            e.emitted +=
+                out.leaves.area[p] * grey(out.leaves.exitance[p] +
+                                          out.leaves.reflectance[p] * direct_[leaf_nodes_[p]].h);
+        shot_totals(out);
+    }
     for (size_t p = 0; p < out.leaves.size(); ++p)
         e.absorbed +=
             out.leaves.area[p] * grey((Rgb(1.0) - out.leaves.reflectance[p]) * s.irradiance[p]);
@@ -704,6 +893,7 @@ HierarchicalResult HierarchicalSolver::run() {
     e.excess = std::max(0.0, e.absorbed - e.emitted);
     e.rel_error =
         emitted_ > 0 ? std::fabs(e.emitted - e.absorbed - e.escaped_rays - backs) / e.emitted : 0.0;
+    stats_.rays += direct_rays_;
     out.stats = stats_;
     return out;
 }

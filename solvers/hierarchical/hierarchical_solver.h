@@ -8,13 +8,18 @@
 // on the hierarchy; refine and solve alternate until no link is refined.
 // The leaves are then the patch mesh that the sensors, the images and the
 // writers read, like a uniform mesh's patches.
+// Luminaires and the sky light the nodes directly (their first shot, node
+// by node): a leaf reflects rho H_direct as if it emitted it, and a leaf
+// whose direct light varies across it beyond the tolerance is split.
 #pragma once
 #include <cstddef>
 #include <cstdint>
 #include <vector>
 
 #include "core/patches.h"
+#include "core/sky.h"
 #include "solvers/geometry/scene_geometry.h"
+#include "solvers/lights/point_lights.h"
 #include "solvers/radiosity/radiosity_solver.h"
 
 namespace radsim {
@@ -51,6 +56,10 @@ struct HierarchicalOptions {
     // Bytes the nodes and links may take; refinement stops with a
     // LimitError beyond it (0: no limit).
     double memory_limit = 0;
+    // The luminaires (on the input elements' geometry) and the sky, or null.
+    // Glazing is not crossed by the links: a glazed scene is for the uniform mesh.
+    const PointLights* lights = nullptr;
+    const Sky* sky = nullptr;
 };
 
 struct HierarchicalStats {
@@ -58,6 +67,7 @@ struct HierarchicalStats {
     size_t links = 0, cluster_links = 0, partial_links = 0;
     size_t shadow_refinements = 0;  // links split because their visibility was partial
     size_t culled_links = 0;        // cluster links dropped as behind one planar surface
+    size_t direct_refinements = 0;  // leaves split because their direct light varied across them
     size_t links_estimated = 0;     // over all passes, refinements included
     uint64_t rays = 0;
     int passes = 0, sweeps = 0;
@@ -82,6 +92,13 @@ struct HierarchicalResult {
     RadiositySolution solution;
     EnergyBalance energy;
     HierarchicalStats stats;
+    // With luminaires or a sky: each leaf's direct irradiance on its front
+    // (W/m²; solution.irradiance is what the links brought, without it) and
+    // the first shot's totals as LuminaireShot holds them (front, back and
+    // for the sky its sun; the caller sets the luminaires' emitted and
+    // escaped flux, which only it knows). energy.emitted counts
+    // rho H_direct as emission.
+    LuminaireShot luminaires, sky;
 };
 
 // `coarse` is the geometry of the input elements (their patch mesh and its tracer).

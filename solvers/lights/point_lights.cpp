@@ -113,6 +113,67 @@ Rgb PointLights::sample_irradiance(const Vec3& x, const Vec3& n, const Vec3& fro
     return pmf > 0 ? Rgb(from_one(l, x, n, from, rays) / pmf) : Rgb(0.0);
 }
 
+PointLights::TriangleLight PointLights::on_triangle(size_t l, const Vec3 tri[3], const Vec3& centre,
+                                                    double area, int patch, uint64_t key,
+                                                    size_t* rays) const {
+    const Luminaire& lum = lum_[l];
+    const Vec3& n = geo_.mesh().normal[size_t(patch)];
+    const bool one_sided = geo_.mesh().twin[size_t(patch)] < 0;
+    TriangleLight out;
+    // Which side can see the luminaire: its height over the triangle's plane.
+    const double side = dot(lum.position - centre, n);
+    if (side == 0 || (side < 0 && !one_sided)) return out;
+    const double size = std::sqrt(area);
+    const double dist = length(lum.position - centre);
+    // Stratified points: 16, and more where the luminaire is within a few
+    // sizes of the triangle (1/r^2 varies across it).
+    const int k_points = dist < 1.5 * size ? 256 : dist < 4 * size ? 64 : 16;
+    const Scramble2 sc = scrambles(key);
+    double f = 0, f2 = 0, b = 0, t = 0;
+    for (int k = 0; k < k_points; ++k) {
+        double u1, u2;
+        sample_02(uint32_t(k), sc, u1, u2);
+        const Vec3 p = triangle_point(tri[0], tri[1], tri[2], u1, u2);
+        if (side > 0) {
+            const double e = from_one(l, p, n, p + n * geo_.epsilon(), rays, &t);
+            f += e;
+            f2 += e * e;
+        } else {
+            b += from_one(l, p, -n, p - n * geo_.epsilon(), rays);
+        }
+    }
+    out.front = f / k_points;
+    out.back = b / k_points;
+    out.glazed = t / k_points;
+    // The mean's standard error, from the points' spread (a (0,2)-sequence's
+    // mean errs less: an upper bound).
+    out.sigma = std::sqrt(std::max(0.0, f2 / k_points - out.front * out.front) / k_points);
+    return out;
+}
+
+PointLights::Fate PointLights::fate(size_t l, uint64_t seed, int fate_rays, size_t* rays) const {
+    const Luminaire& lum = lum_[l];
+    Fate out;
+    const Scramble2 sc = scrambles(stream_key(seed, Stream::LuminaireFate, l));
+    for (int k = 0; k < fate_rays; ++k) {
+        double u1, u2;
+        sample_02(uint32_t(k), sc, u1, u2);
+        const double z = 1 - 2 * u1, rr = std::sqrt(std::max(0.0, 1 - z * z)), phi = 2 * kPi * u2;
+        const Vec3 w{rr * std::cos(phi), rr * std::sin(phi), z};
+        const double cd = lum.candela(w);
+        if (!(cd > 0)) continue;
+        out.all += cd;
+        const Ray ray{lum.position, w, geo_.point_epsilon(), HUGE_VAL};
+        if (rays) ++*rays;
+        Hit hit;
+        Rgb pass(1.0);  // through clear glass, by its transmittance
+        if (geo_.trace_glazed(ray, &hit, pass, [](int, const Hit&, const Rgb&) {}) ==
+            SceneGeometry::kMiss)
+            out.missed += cd * pass.sum() / 3;
+    }
+    return out;
+}
+
 LuminaireShot PointLights::first_shot(uint64_t seed, int fate_rays) const {
     const PatchMesh& m = geo_.mesh();
     LuminaireShot shot;
@@ -127,29 +188,13 @@ LuminaireShot PointLights::first_shot(uint64_t seed, int fate_rays) const {
         tbb::parallel_for(tbb::blocked_range<size_t>(0, m.size(), 256), [&](const auto& range) {
             size_t& local = rays.local();
             for (size_t r = range.begin(); r != range.end(); ++r) {
-                front[r] = back[r] = 0;
-                const Vec3& n = m.normal[r];
-                const bool one_sided = m.twin[r] < 0;
-                // Which side can see the luminaire: its height over the patch's plane.
-                const double side = dot(lum.position - m.centroid[r], n);
-                const double size = std::sqrt(m.area[r]);
-                const double dist = length(lum.position - m.centroid[r]);
-                // Stratified points: 16, and more where the luminaire is
-                // within a few patch sizes (1/r^2 varies across the patch).
-                const int k_points = dist < 1.5 * size ? 256 : dist < 4 * size ? 64 : 16;
-                const Scramble2 sc = scrambles(stream_key(seed, Stream::LuminaireShot, l, r));
-                double f = 0, b = 0, t = 0;
-                for (int k = 0; k < k_points; ++k) {
-                    double u1, u2;
-                    sample_02(uint32_t(k), sc, u1, u2);
-                    const Vec3 p = geo_.sample_point(int(r), u1, u2);
-                    if (side > 0) f += from_one(l, p, n, geo_.offset(p, int(r)), &local, &t);
-                    if (one_sided && side < 0)
-                        b += from_one(l, p, -n, p - n * geo_.epsilon(), &local);
-                }
-                front[r] = f / k_points;
-                back[r] = b / k_points;
-                glazed[r] = t / k_points;
+                const Vec3 tri[3] = {m.vertex(r, 0), m.vertex(r, 1), m.vertex(r, 2)};
+                const TriangleLight t =
+                    on_triangle(l, tri, m.centroid[r], m.area[r], int(r),
+                                stream_key(seed, Stream::LuminaireShot, l, r), &local);
+                front[r] = t.front;
+                back[r] = t.back;
+                glazed[r] = t.glazed;
             }
         });
         for (size_t t : rays) shot.rays += t;
@@ -162,24 +207,9 @@ LuminaireShot PointLights::first_shot(uint64_t seed, int fate_rays) const {
         // The escaped flux measured: rays over the sphere, weighted by intensity.
         double all = 0, missed = 0;
         if (fate_rays > 0 && watts > 0) {
-            const Scramble2 sc = scrambles(stream_key(seed, Stream::LuminaireFate, l));
-            for (int k = 0; k < fate_rays; ++k) {
-                double u1, u2;
-                sample_02(uint32_t(k), sc, u1, u2);
-                const double z = 1 - 2 * u1, rr = std::sqrt(std::max(0.0, 1 - z * z)),
-                             phi = 2 * kPi * u2;
-                const Vec3 w{rr * std::cos(phi), rr * std::sin(phi), z};
-                const double cd = lum.candela(w);
-                if (!(cd > 0)) continue;
-                all += cd;
-                const Ray ray{lum.position, w, geo_.point_epsilon(), HUGE_VAL};
-                ++shot.rays;
-                Hit hit;
-                Rgb pass(1.0);  // through clear glass, by its transmittance
-                if (geo_.trace_glazed(ray, &hit, pass, [](int, const Hit&, const Rgb&) {}) ==
-                    SceneGeometry::kMiss)
-                    missed += cd * pass.sum() / 3;
-            }
+            const Fate f = fate(l, seed, fate_rays, &shot.rays);
+            all = f.all;
+            missed = f.missed;
             if (all > 0) shot.escaped_rays += watts * missed / all;
         }
         // Where none of those rays escaped (a closed room) the surfaces take

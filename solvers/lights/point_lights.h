@@ -58,6 +58,24 @@ class PointLights {
     // its intensity, measure the escaped flux independently.
     LuminaireShot first_shot(uint64_t seed, int fate_rays = 65536) const;
 
+    // Luminaire l's mean irradiance over the triangle `tri` (patch `patch` of
+    // the geometry, or a part of it, with the patch's normal; centroid
+    // `centre`, area `area`) at stratified points seeded by `key`, as the
+    // first shot takes it per patch: on the front, on the back where the
+    // patch is one-sided (absorbed there), the part of the front that crossed
+    // clear glass, and the front mean's standard error.
+    struct TriangleLight {
+        double front = 0, back = 0, glazed = 0, sigma = 0;
+    };
+    TriangleLight on_triangle(size_t l, const Vec3 tri[3], const Vec3& centre, double area,
+                              int patch, uint64_t key, size_t* rays) const;
+    // Luminaire l's fate rays (`fate_rays` over the sphere): the intensity
+    // they carried, and the part of it that left the scene.
+    struct Fate {
+        double all = 0, missed = 0;
+    };
+    Fate fate(size_t l, uint64_t seed, int fate_rays, size_t* rays) const;
+
   private:
     // Irradiance at x (normal n) from luminaire l, the shadow ray from `from`.
     // *through (when given) gains what of it crossed clear glass.

@@ -10,20 +10,22 @@ namespace radsim {
 
 namespace {
 
-// Mean of pi L_sky over `n` cosine rays around `n_side` from points of patch
-// `r` (side 0 its front, 1 its back), rays k0 .. k0+n of the (0,2)-sequence;
-// `escaped` counts the rays that left the scene, `through` sums the L_sky
-// (not yet times pi) of those that crossed clear glass to it.
-Rgb sky_sum(const SceneGeometry& geo, const Sky& sky, int r, int side, const Vec3& n_side,
-            const Scramble2& points, const Scramble2& dirs, uint32_t k0, uint32_t n,
-            std::vector<Ray>& rays, std::vector<Hit>& hits, uint32_t& escaped, Rgb& through) {
+// Sum of pi L_sky over `n` cosine rays around `n_side` from points of the
+// triangle `tri` of patch `r` (side 0 its front, 1 its back), rays k0 ..
+// k0+n of the (0,2)-sequence; `escaped` counts the rays that left the scene,
+// `through` sums the L_sky (not yet times pi) of those that crossed clear
+// glass to it, `sum2` the squares of the rays' grey pi L_sky.
+Rgb sky_sum(const SceneGeometry& geo, const Sky& sky, const Vec3 tri[3], int r, int side,
+            const Vec3& n_side, const Scramble2& points, const Scramble2& dirs, uint32_t k0,
+            uint32_t n, std::vector<Ray>& rays, std::vector<Hit>& hits, uint32_t& escaped,
+            Rgb& through, double& sum2) {
     rays.resize(n);
     hits.resize(n);
     for (uint32_t k = 0; k < n; ++k) {
         double u1, u2, v1, v2;
         sample_02(k0 + k, points, u1, u2);
         sample_02(k0 + k, dirs, v1, v2);
-        const Vec3 p = geo.sample_point(r, u1, u2);
+        const Vec3 p = triangle_point(tri[0], tri[1], tri[2], u1, u2);
         const Vec3 o = side == 0 ? geo.offset(p, r) : p + n_side * geo.epsilon();
         rays[k] = Ray{o, to_world(sample_cosine_hemisphere(v1, v2), n_side), 0.0, HUGE_VAL};
     }
@@ -31,7 +33,9 @@ Rgb sky_sum(const SceneGeometry& geo, const Sky& sky, int r, int side, const Vec
     Rgb sum(0.0);
     for (uint32_t k = 0; k < n; ++k) {
         if (!hits[k].hit()) {
-            sum += sky.radiance(rays[k].dir);
+            const Rgb l = sky.radiance(rays[k].dir);
+            sum += l;
+            sum2 += std::pow(kPi * l.sum() / 3, 2);
             ++escaped;
             continue;
         }
@@ -43,6 +47,7 @@ Rgb sky_sum(const SceneGeometry& geo, const Sky& sky, int r, int side, const Vec
             SceneGeometry::kMiss) {
             const Rgb l = w * sky.radiance(rays[k].dir);
             sum += l;
+            sum2 += std::pow(kPi * l.sum() / 3, 2);
             through += l;
             ++escaped;
         }
@@ -55,15 +60,15 @@ Rgb sky_sum(const SceneGeometry& geo, const Sky& sky, int r, int side, const Vec
 // passing its transmittance) at stratified points: 16 that decide, then 64
 // fresh ones where they disagree (a shadow edge across the patch) or 16
 // (fresh too: see the sky's probe below). `through` gains what crossed glass.
-Rgb beam_on(const SceneGeometry& geo, const Sky& sky, int r, int side, const Vec3& n_side,
-            uint64_t seed, size_t& rays, Rgb& through) {
+Rgb beam_on(const SceneGeometry& geo, const Sky& sky, const Vec3 tri[3], int r, int side,
+            const Vec3& n_side, uint64_t key, size_t& rays, Rgb& through) {
     const Rgb e = sky.beam_irradiance(n_side);
     if (e.is_zero()) return Rgb(0.0);
-    const Scramble2 sc = scrambles(stream_key(seed, Stream::SunBeam, uint64_t(r), uint64_t(side)));
+    const Scramble2 sc = scrambles(key);
     auto pass_at = [&](uint32_t k, bool& crossed) {
         double u1, u2;
         sample_02(k, sc, u1, u2);
-        const Vec3 p = geo.sample_point(r, u1, u2);
+        const Vec3 p = triangle_point(tri[0], tri[1], tri[2], u1, u2);
         const Vec3 o = side == 0 ? geo.offset(p, r) : p + n_side * geo.epsilon();
         ++rays;
         return geo.segment_transmittance(Ray{o, sky.sun_direction(), 0.0, HUGE_VAL}, &crossed);
@@ -88,13 +93,49 @@ Rgb beam_on(const SceneGeometry& geo, const Sky& sky, int r, int side, const Vec
 
 }  // namespace
 
+SkyOnTriangle sky_on_triangle(const SceneGeometry& geo, const Sky& sky, const Vec3 tri[3],
+                              int patch, int side, const SkyKeys& keys, int first_rays,
+                              size_t& ray_count, std::vector<Ray>& rays, std::vector<Hit>& hits) {
+    SkyOnTriangle out;
+    const Vec3 n = side == 0 ? geo.mesh().normal[size_t(patch)] : -geo.mesh().normal[size_t(patch)];
+    const Scramble2 points = scrambles(keys.points), dirs = scrambles(keys.directions);
+    const uint32_t n1 = uint32_t(std::max(first_rays, 1)), n2 = 16 * n1;
+    // A probe of n1 rays decides how many rays the estimate takes: n2 where
+    // the triangle sees the sky in part (through a window), n1 elsewhere;
+    // the estimate's own rays are fresh ones. (Its rays must not be the
+    // probe's: a probe that found no sky would answer 0 for every patch that
+    // sees it small, and the first rounds of a window's far patches read
+    // half their sky, 2-4% of a room's ground light.)
+    uint32_t escaped = 0;
+    Rgb glazed(0.0);
+    double sum2 = 0;
+    sky_sum(geo, sky, tri, patch, side, n, points, dirs, 0, n1, rays, hits, escaped, glazed, sum2);
+    const uint32_t total = escaped > 0 && escaped < n1 ? n2 : n1;
+    glazed = Rgb(0.0);
+    sum2 = 0;
+    const Rgb sum = sky_sum(geo, sky, tri, patch, side, n, points, dirs, n1, total, rays, hits,
+                            escaped, glazed, sum2);
+    ray_count += n1 + total;
+    out.irradiance = sum / double(total);
+    const double mean = out.irradiance.sum() / 3;
+    out.sigma = std::sqrt(std::max(0.0, sum2 / total - mean * mean) / total);
+    out.through = kPi * glazed.sum() / 3 / double(total);
+    if (sky.has_beam()) {
+        Rgb beam_glazed(0.0);
+        const Rgb beam = beam_on(geo, sky, tri, patch, side, n, keys.beam, ray_count, beam_glazed);
+        out.irradiance += beam;
+        out.through += beam_glazed.sum() / 3;
+        out.sun = beam.sum() / 3;
+    }
+    return out;
+}
+
 LuminaireShot sky_first_shot(const SceneGeometry& geo, const Sky& sky, uint64_t seed,
                              int first_rays) {
     const PatchMesh& m = geo.mesh();
     LuminaireShot shot;
     shot.irradiance.assign(m.size(), Rgb(0.0));
     std::vector<double> back(m.size(), 0.0), through(m.size(), 0.0), sun(m.size(), 0.0);
-    const uint32_t n1 = uint32_t(std::max(first_rays, 1)), n2 = 16 * n1;
     tbb::enumerable_thread_specific<size_t> ray_count(0);
     tbb::parallel_for(tbb::blocked_range<size_t>(0, m.size(), 64), [&](const auto& range) {
         std::vector<Ray> rays;
@@ -106,35 +147,16 @@ LuminaireShot sky_first_shot(const SceneGeometry& geo, const Sky& sky, uint64_t 
             // a patch of its own), and the back of a one-sided one, where the
             // light is absorbed.
             for (int side = 0; side < (m.twin[r] < 0 ? 2 : 1); ++side) {
-                const Vec3 n = side == 0 ? m.normal[r] : -m.normal[r];
-                const Scramble2 points = scrambles(stream_key(seed, Stream::SkyShot, r, 2 * side));
-                const Scramble2 dirs =
-                    scrambles(stream_key(seed, Stream::SkyShot, r, 2 * side + 1));
-                // A probe of n1 rays decides how many rays the estimate takes:
-                // n2 where the patch sees the sky in part (through a window),
-                // n1 elsewhere; the estimate's own rays are fresh ones. (Its
-                // rays must not be the probe's: a probe that found no sky
-                // would answer 0 for every patch that sees it small, and
-                // the first rounds of a window's far patches read half
-                // their sky, 2-4% of a room's ground light.)
-                uint32_t escaped = 0;
-                Rgb glazed(0.0);
-                sky_sum(geo, sky, int(r), side, n, points, dirs, 0, n1, rays, hits, escaped,
-                        glazed);
-                const uint32_t total = escaped > 0 && escaped < n1 ? n2 : n1;
-                glazed = Rgb(0.0);
-                const Rgb sum = sky_sum(geo, sky, int(r), side, n, points, dirs, n1, total, rays,
-                                        hits, escaped, glazed);
-                local += n1 + total;
-                Rgb h = sum / double(total);
-                through[r] += kPi * glazed.sum() / 3 / double(total);
-                if (sky.has_beam()) {
-                    Rgb beam_glazed(0.0);
-                    const Rgb beam = beam_on(geo, sky, int(r), side, n, seed, local, beam_glazed);
-                    h += beam;
-                    through[r] += beam_glazed.sum() / 3;
-                    sun[r] += m.area[r] * beam.sum() / 3;
-                }
+                const Vec3 tri[3] = {m.vertex(r, 0), m.vertex(r, 1), m.vertex(r, 2)};
+                const SkyOnTriangle t = sky_on_triangle(
+                    geo, sky, tri, int(r), side,
+                    {stream_key(seed, Stream::SkyShot, r, 2 * side),
+                     stream_key(seed, Stream::SkyShot, r, 2 * side + 1),
+                     stream_key(seed, Stream::SunBeam, uint64_t(r), uint64_t(side))},
+                    first_rays, local, rays, hits);
+                const Rgb& h = t.irradiance;
+                through[r] += t.through;
+                sun[r] += m.area[r] * t.sun;
                 if (side == 0)
                     shot.irradiance[r] = h;
                 else

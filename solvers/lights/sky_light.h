@@ -11,6 +11,7 @@
 // emitted power (LuminaireShot: front, back, nothing escaped).
 #pragma once
 #include <cstdint>
+#include <vector>
 
 #include "core/sky.h"
 #include "solvers/geometry/scene_geometry.h"
@@ -20,6 +21,24 @@ namespace radsim {
 
 LuminaireShot sky_first_shot(const SceneGeometry& geo, const Sky& sky, uint64_t seed,
                              int first_rays = 64);
+
+// The keys that seed one triangle's estimate: its points, its directions, its sun's points.
+struct SkyKeys {
+    uint64_t points, directions, beam;
+};
+// The sky's and the sun's mean irradiance over the triangle `tri` (patch
+// `patch`, or a part of it, with the patch's normal) on side `side` (0: the
+// front, 1: the back), as the first shot takes it per patch: W/m², what of
+// it crossed clear glass and what of it is the sun's beam (grey), and the
+// sky's part's standard error (grey, from the rays' spread). `rays` and
+// `hits` are scratch space; `ray_count` counts the rays.
+struct SkyOnTriangle {
+    Rgb irradiance;
+    double through = 0, sun = 0, sigma = 0;
+};
+SkyOnTriangle sky_on_triangle(const SceneGeometry& geo, const Sky& sky, const Vec3 tri[3],
+                              int patch, int side, const SkyKeys& keys, int first_rays,
+                              size_t& ray_count, std::vector<Ray>& rays, std::vector<Hit>& hits);
 
 // The sun's beam at a point of unit normal n whose shadow ray leaves from
 // `from`: E_dn max(0, n . s) times what gets through (0 in shadow, clear
