@@ -21,6 +21,7 @@ struct BenchOptions {
     // their max_patch_area (the patch size radsim chooses).
     double scale = 1;
     bool defaults = false;
+    bool hierarchical = false;  // `sensors`: solve with --mesh hierarchical
 };
 // `radsim bench WHAT`: tables to stdout and OUT/*.csv, charts OUT/*.png.
 int run_bench(const BenchOptions& b);
@@ -35,7 +36,7 @@ int bench_effort(const std::string& out, const std::string& radiance_dir,
 int bench_scaling(const std::string& out, const std::vector<std::string>& scenes);
 int bench_direct(const std::string& out, const std::vector<std::string>& scenes);
 int bench_sensors(const std::string& out, const std::vector<std::string>& scenes, double scale,
-                  bool defaults);
+                  bool defaults, bool hierarchical = false);
 int bench_rooms(const std::string& out, const std::vector<int>& rooms);
 int bench_hemicube(const std::string& out, const std::vector<std::string>& scenes);
 

@@ -164,7 +164,7 @@ PatchCheck check_patches(const SceneGeometry& geo, const RunResult& run, int cou
 }  // namespace
 
 int bench_sensors(const std::string& out, const std::vector<std::string>& scenes, double scale,
-                  bool defaults) {
+                  bool defaults, bool hierarchical) {
     using namespace bench;
     const double limit = 0.02;
     const int first = 40000, rounds = 6;  // 40k, then doubled up to 64 x 40k
@@ -182,6 +182,7 @@ int bench_sensors(const std::string& out, const std::vector<std::string>& scenes
         if (scale != 1) scale_scene(scene, scale);
         RunOptions ro;
         ro.settings = scene.settings;
+        if (hierarchical) ro.settings.hierarchical = true;
         ro.estimate_error = true;  // and how often the truth lies inside it
         double t0 = now();
         RunResult run;

@@ -61,7 +61,8 @@ int run_bench(const BenchOptions& b) {
     if (what == "direct") return bench_direct(b.out, direct_scenes);
     std::vector<std::string> sensor_scenes = b.scenes;
     if (sensor_scenes.empty()) sensor_scenes = {"cornell-box", "office", "two-rooms", "fzk-haus"};
-    if (what == "sensors") return bench_sensors(b.out, sensor_scenes, b.scale, b.defaults);
+    if (what == "sensors")
+        return bench_sensors(b.out, sensor_scenes, b.scale, b.defaults, b.hierarchical);
     if (what == "rooms") return bench_rooms(b.out, b.rooms);
     std::vector<std::string> hemicube_scenes = b.scenes;
     if (hemicube_scenes.empty()) hemicube_scenes = {"cornell-box", "office"};
@@ -109,12 +110,16 @@ int main(int argc, char** argv) {
     app.add_flag("--defaults", b.defaults,
                  "bench sensors: without the scenes' max_patch_area (the patch size radsim "
                  "chooses)");
+    std::string mesh = "uniform";
+    app.add_option("--mesh", mesh, "bench sensors: uniform (the default) or hierarchical")
+        ->check(CLI::IsMember({"uniform", "hierarchical"}));
     app.add_option("--tolerance", b.tolerance,
                    "bench switches: solve every scene at this tolerance (and the rays it implies) "
                    "instead of its own")
         ->check(CLI::Range(1e-15, 0.999999));
     try {
         app.parse(argc, argv);
+        b.hierarchical = mesh == "hierarchical";
     } catch (const CLI::CallForHelp& e) {
         return app.exit(e);
     } catch (const CLI::ParseError& e) {

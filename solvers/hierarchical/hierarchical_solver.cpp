@@ -520,8 +520,9 @@ void HierarchicalSolver::check_memory() {
     if (!(opt_.memory_limit > 0)) return;
     size_t links = 0;
     for (const HNode& k : h_.nodes) links += k.links.capacity();
-    const double bytes = double(h_.nodes.size()) * double(sizeof(HNode) + 3 * sizeof(Rgb) + 8) +
-                         double(links) * double(sizeof(Link));
+    const size_t per_node = sizeof(HNode) + 3 * sizeof(Rgb) + 8 + (lit() ? sizeof(Direct) + 1 : 0);
+    const double bytes =
+        double(h_.nodes.size()) * double(per_node) + double(links) * double(sizeof(Link));
     if (bytes > opt_.memory_limit)
         throw LimitError("the hierarchy's " + std::to_string(h_.nodes.size()) + " elements and " +
                          std::to_string(links) + " links need about " +
