@@ -69,19 +69,6 @@ void run_sensors(const Scene& scene, const RunOptions& opt, RunResult& r,
     }
     r.timings.push_back({"sensors", since(t)});
 }
-// What only the uniform mesh does with glazing so far (with its stored
-// matrix or matrix-free): the hierarchy's links do not cross panes, and it
-// is refused rather than answered with opaque ones.
-void refuse_luminaires(const Scene& scene, const RunOptions& opt) {
-    const bool glazed = scene.glazed() || scene.diffusing();
-    if (glazed && opt.settings.hierarchical)
-        throw InputError(
-            "radsim: the scene's glazing is not yet crossed by light with --mesh hierarchical: "
-            "solve without it (the uniform mesh)");
-    // --refine shoots again on each finer mesh (run_uniform); --checkpoint
-    // takes its fingerprint on the exitance with the first shot, which a
-    // resumed run computes again.
-}
 
 // The physical balance with the luminaires: `eb` was taken on the solve's
 // emission E + rho H_lum (their first shot, reflected), so their flux
@@ -184,24 +171,39 @@ PatchSize uniform_patch_area(const Scene& scene, const Settings& st) {
 void add_hierarchy_shot(const PointLights* lights, uint64_t seed, HierarchicalResult& h,
                         RunResult& r) {
     LuminaireShot& shot = h.luminaires;
-    double flux = 0;
+    double flux = 0, out_through_glass = 0;
     if (lights)
         for (size_t l = 0; l < lights->size(); ++l) {
             const double watts = lights->luminaires()[l].lumens() / kLuminousEfficacy;
             flux += watts;
             const PointLights::Fate f = lights->fate(l, seed, 65536, &shot.rays);
             if (f.all > 0) shot.escaped_rays += watts * f.missed / f.all;
+            if (f.all > 0) out_through_glass += watts * f.missed_glazed / f.all;
         }
-    const double lum_taken = shot.front - h.sky.front + shot.back - h.sky.back;
+    // What crossed a pane landed on it too: the flux taken is the rest.
+    const double lum_taken =
+        shot.front - h.sky.front + shot.back - h.sky.back - (shot.transmitted - h.sky.transmitted);
     shot.emitted = flux + h.sky.emitted;
     shot.escaped = std::max(0.0, flux - lum_taken);
     shot.excess = std::max(0.0, lum_taken - flux);
-    double reflected = 0;  // sum A rho H_direct, which the hierarchy's balance took as emission
-    for (size_t i = 0; i < h.leaves.size(); ++i)
-        reflected += h.leaves.area[i] * (h.leaves.reflectance[i] * shot.irradiance[i]).sum() / 3;
+    // sum A (rho + tau_diffuse) H_direct, which the hierarchy's balance took as emission
+    const PatchMesh& m = h.leaves;
+    double sent = 0;
+    for (size_t i = 0; i < m.size(); ++i) {
+        Rgb on = m.reflectance[i];
+        if (m.diffuses(i)) {
+            on += m.diffuse_transmittance[i];
+            h.energy.diffused +=
+                m.area[i] * (m.diffuse_transmittance[i] * shot.irradiance[i]).sum() / 3;
+        }
+        sent += m.area[i] * (on * shot.irradiance[i]).sum() / 3;
+    }
     EnergyBalance& eb = h.energy;
-    eb.emitted += shot.emitted - reflected;
-    eb.absorbed += shot.front + shot.back - reflected;
+    eb.emitted += shot.emitted - sent;
+    // The panes' direct light holds what crossed them: landed beyond
+    // (transmitted) or, for the luminaires' light, left through them.
+    eb.absorbed += shot.front + shot.back - sent - shot.transmitted - out_through_glass;
+    eb.transmitted += shot.transmitted;
     eb.escaped_rays += shot.escaped_rays;
     eb.escaped = std::max(0.0, eb.emitted - eb.absorbed);
     eb.excess = std::max(0.0, eb.absorbed - eb.emitted);
@@ -323,7 +325,6 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
         run_pipeline(fixed, rest, r);
         return;
     }
-    refuse_luminaires(scene, opt);
     if (opt.settings.hierarchical) {
         run_hierarchical(scene, opt, r);
         return;

@@ -1,6 +1,7 @@
 // Sensor readings against path tracing, shared by the daylight and glazing
 // tests: each point of a scene's first sensor set against
-// path_traced_irradiance (the sky of the run, `paths` paths, seeds seed + k).
+// path_traced_irradiance (the sky and luminaires of the run, `paths` paths,
+// seeds seed + k).
 #pragma once
 #include <gtest/gtest.h>
 
@@ -18,6 +19,7 @@ inline void expect_path_traced(const Scene& s, const RunResult& r, int paths, ui
                                double rel) {
     RenderOptions ro;
     ro.sky = r.sky.get();
+    ro.luminaires = r.point_lights.get();
     for (size_t k = 0; k < s.sensor_sets[0].points.size(); ++k) {
         const SensorPoint& p = s.sensor_sets[0].points[k];
         double var = 0;

@@ -45,6 +45,18 @@ const char* const kPartition = R"({"radsim": 1, "name": "partition",
       "sensors": [{"name": "p", "points": [[1, 2, 0.8, 0, 0, 1], [3, 2, 0.8, 0, 0, 1],
                                            [3.99, 2, 1.5, -1, 0, 0]]}]})";
 
+// kPartition's room with the partition of diffusing glazing (opal glass).
+const char* const kDiffusingPartition = R"({"radsim": 1, "name": "diffusing-partition",
+      "materials": {"grey": {"reflectance": 0.5},
+                    "opal": {"reflectance": 0.3, "transmittance": 0.45, "glazing": "diffuse"},
+                    "lamp": {"emission": {"lumens": 3000}}},
+      "surfaces": [
+        {"box": {"min": [0,0,0], "max": [4,4,3]}, "material": "grey", "faces": "inward"},
+        {"polygon": [[2,0,0],[2,4,0],[2,4,3],[2,0,3]], "material": "opal"},
+        {"polygon": [[0.5,1.5,2.99],[0.5,2.5,2.99],[1.5,2.5,2.99],[1.5,1.5,2.99]], "material": "lamp"}],
+      "sensors": [{"name": "p", "points": [[1, 2, 0.8, 0, 0, 1], [3, 2, 0.8, 0, 0, 1],
+                                           [3.99, 2, 1.5, -1, 0, 0], [2.5, 1, 1.5, -1, 0, 0]]}]})";
+
 // The grey room of test_daylight's window test with its 2 x 1.2 m opening
 // glazed, under the overcast sky.
 std::string glazed_window() {
@@ -285,17 +297,14 @@ TEST(Glazing, MaterialKeysAreCheckedAndWhatIsNotBuiltIsRefused) {
         EXPECT_EQ(e.find('\n'), std::string::npos);
     }
     // A transmitting material is two-sided: a pane has two faces.
-    Scene s = read_scene_text(R"({"radsim": 1, "materials": {"g": {"transmittance": 0.8},
+    const Scene s = read_scene_text(R"({"radsim": 1, "materials": {"g": {"transmittance": 0.8},
                                    "lamp": {"emission": {"flux": 1}}},
       "surfaces": [{"polygon": [[0,0,0],[1,0,0],[1,1,0]], "material": "g"},
                    {"polygon": [[0,0,1],[0,1,1],[1,0,1]], "material": "lamp"}]})",
-                              "room.json");
+                                    "room.json");
     EXPECT_TRUE(s.materials[0].two_sided);
     EXPECT_TRUE(s.glazed());
     EXPECT_FALSE(s.diffusing());
-    Scene d = s;
-    d.materials[0].diffuse_transmittance = d.materials[0].transmittance;
-    d.materials[0].transmittance = Rgb(0.0);
     const Scene diffusing = read_scene_text(
         R"({"radsim": 1, "materials": {"g": {"transmittance": 0.8, "glazing": "diffuse"}},
             "surfaces": [{"polygon": [[0,0,0],[1,0,0],[1,1,0]], "material": "g"}]})",
@@ -305,20 +314,6 @@ TEST(Glazing, MaterialKeysAreCheckedAndWhatIsNotBuiltIsRefused) {
     EXPECT_TRUE(diffusing.materials[0].transmittance.is_zero());
     EXPECT_FALSE(diffusing.glazed());
     EXPECT_TRUE(diffusing.diffusing());
-    for (Scene* t : {&s, &d}) {
-        t->settings.hierarchical = true;
-        RunResult r;
-        try {
-            solve(*t, r);
-            ADD_FAILURE() << "a hierarchical solve of glazing was not refused";
-        } catch (const InputError& err) {
-            EXPECT_NE(std::string(err.what())
-                          .find("the scene's glazing is not yet crossed by light "
-                                "with --mesh hierarchical"),
-                      std::string::npos)
-                << err.what();
-        }
-    }
 }
 
 // A closed 2 x 1 x 1 m box halved at x = 1 by a pane of diffusing glazing,
@@ -421,17 +416,7 @@ TEST(Glazing, ALampOverADiffusingPaneLightsWhatIsBelowByTheQuadrature) {
 // pane by its own lobe, path_tracer.cpp), nothing escapes, and the balance
 // closes.
 TEST(Glazing, ADiffusingPartitionAgreesWithPathTracing) {
-    const Scene s = read_scene_text(R"({"radsim": 1, "name": "diffusing-partition",
-      "materials": {"grey": {"reflectance": 0.5},
-                    "opal": {"reflectance": 0.3, "transmittance": 0.45, "glazing": "diffuse"},
-                    "lamp": {"emission": {"lumens": 3000}}},
-      "surfaces": [
-        {"box": {"min": [0,0,0], "max": [4,4,3]}, "material": "grey", "faces": "inward"},
-        {"polygon": [[2,0,0],[2,4,0],[2,4,3],[2,0,3]], "material": "opal"},
-        {"polygon": [[0.5,1.5,2.99],[0.5,2.5,2.99],[1.5,2.5,2.99],[1.5,1.5,2.99]], "material": "lamp"}],
-      "sensors": [{"name": "p", "points": [[1, 2, 0.8, 0, 0, 1], [3, 2, 0.8, 0, 0, 1],
-                                           [3.99, 2, 1.5, -1, 0, 0], [2.5, 1, 1.5, -1, 0, 0]]}]})",
-                                    "partition.json");
+    const Scene s = read_scene_text(kDiffusingPartition, "partition.json");
     RunResult r;
     solve(s, r);
     EXPECT_LT(r.energy.rel_error, 1e-6);
@@ -440,4 +425,48 @@ TEST(Glazing, ADiffusingPartitionAgreesWithPathTracing) {
     std::printf("emitted %.5g W, absorbed %.5g W, sent on through the pane %.5g W\n",
                 r.energy.emitted, r.energy.absorbed, r.energy.diffused);
     test::expect_path_traced(s, r, 200000, 11, 0.01);
+}
+
+// Through the hierarchy (--mesh hierarchical): the links cross clear glass
+// by its transmittance, diffusing panes send their share on from the other
+// face, and the first shot (luminaires, sky, sun) crosses clear panes as the
+// uniform mesh's does. The glass partition, the glazed window under the
+// overcast sky, a diffusing partition and a lamp-lit room with a window of
+// clear glass under a clear sky with sun, against path tracing; the
+// balance closes to the hierarchy's tolerance with what crossed the glass.
+TEST(Glazing, TheHierarchyCrossesTheGlazing) {
+    const std::string sunlit = R"({"radsim": 1, "name": "sun-window",
+      "materials": {"grey": {"reflectance": 0.5}, "floor": {"reflectance": 0.3},
+                    "glass": {"reflectance": 0.08, "transmittance": 0.88}},
+      "surfaces": [)" + std::string(test::kWindowRoom) +
+                               R"(,
+        {"polygon": [[1,0,0.9],[1,0,2.1],[3,0,2.1],[3,0,0.9]], "material": "glass"}],
+      "luminaires": [{"point": {"lumens": 2000}, "position": [2, 3, 2.5]}],
+      "site": {"latitude": 49, "longitude": 8.4, "timezone": 1},
+      "sky": {"type": "cie-clear", "date": "2026-06-21", "time": "12:28",
+              "diffuse_horizontal_lux": 15000, "direct_normal_lux": 70000},
+      "sensors": [{"name": "p", "points": [[2, 0.3, 0.8, 0, 0, 1], [2, 1.5, 0.8, 0, 0, 1],
+                                           [2, 3.5, 0.8, 0, 0, 1], [0.01, 2, 1.5, 1, 0, 0]]}]})";
+    const std::string scenes[] = {kPartition, glazed_window(), kDiffusingPartition, sunlit};
+    for (const std::string& text : scenes) {
+        const Scene s = read_scene_text(text, "glazed.json");
+        RunResult r;
+        RunOptions opt;
+        opt.settings = s.settings;
+        opt.settings.max_patch_area_given = false;
+        opt.settings.hierarchical = true;
+        run_pipeline(s, opt, r);
+        ASSERT_TRUE(r.hierarchical);
+        std::printf(
+            "%s: %zu leaves; emitted %.5g W, absorbed %.5g W, escaped by rays %.5g W, "
+            "crossed clear glass %.4g W, sent on by diffusing glass %.4g W: balance %.2g\n",
+            s.name.c_str(), r.hierarchy.leaves, r.energy.emitted, r.energy.absorbed,
+            r.energy.escaped_rays, r.energy.transmitted, r.energy.diffused, r.energy.rel_error);
+        // The hierarchy's balance holds to 2% (docs/accuracy.md): its links
+        // are estimated one by one, and what reaches a pane and what
+        // crosses it (the coverage rays) are estimated apart.
+        EXPECT_LT(r.energy.rel_error, 0.02) << s.name;
+        EXPECT_GT(r.energy.transmitted + r.energy.diffused, 0.0) << s.name;
+        test::expect_path_traced(s, r, 400000, 11, 0.01);
+    }
 }

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -21,6 +22,15 @@
 using namespace radsim;
 
 namespace {
+
+// A directory of the running test's own: ctest runs the tests of this file
+// side by side, and one shared file would be read by both.
+std::string test_dir() {
+    const std::string dir = ::testing::TempDir() + "/radsim-radiance-" +
+                            ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    std::filesystem::create_directories(dir);
+    return dir;
+}
 
 std::string read_all(const std::string& path) {
     std::ifstream f(path);
@@ -56,7 +66,7 @@ std::string radiance_bin() {
 
 TEST(RadianceExport, MaterialsAndPolygons) {
     Scene s = lamp_over_floor(2 * M_PI);
-    std::string dir = ::testing::TempDir();
+    std::string dir = test_dir();
     write_radiance_scene(s, dir + "/t.rad");
     write_radiance_sensors(s, dir + "/t.pts");
     std::string rad = read_all(dir + "/t.rad");
@@ -79,7 +89,7 @@ std::vector<double> radiance_irradiance(const Scene& s, const std::string& optio
     const std::string bin = radiance_bin();
     struct stat st {};
     if (bin.empty() || ::stat((bin + "/rtrace").c_str(), &st) != 0) return {};
-    std::string dir = ::testing::TempDir();
+    std::string dir = test_dir();
     write_radiance_scene(s, dir + "/lamp.rad");
     write_radiance_sensors(s, dir + "/lamp.pts");
     std::string env = "RAYPATH=.:" + bin.substr(0, bin.rfind('/')) + "/lib ";
@@ -181,7 +191,7 @@ TEST(RadianceExport, ClearGlazingTransmitsByItsAngularCurve) {
         RADSIM_SKIP_UNLESS_REQUIRED("RADSIM_REQUIRE_RADIANCE",
                                     "Radiance not installed (bash scripts/install-radiance.sh)");
     ASSERT_EQ(got.size(), 3u);
-    const std::string rad = read_all(::testing::TempDir() + "/lamp.rad");
+    const std::string rad = read_all(test_dir() + "/lamp.rad");
     EXPECT_NE(rad.find("void BRTDfunc m2_clear_pane\n10 0 0 0 radsim_tau("), std::string::npos)
         << rad;
     for (int k = 0; k < 3; ++k) {
@@ -211,7 +221,7 @@ TEST(RadianceExport, DiffusingGlazingSendsOnItsDiffuseTransmittance) {
         RADSIM_SKIP_UNLESS_REQUIRED("RADSIM_REQUIRE_RADIANCE",
                                     "Radiance not installed (bash scripts/install-radiance.sh)");
     ASSERT_EQ(got.size(), 3u);
-    const std::string rad = read_all(::testing::TempDir() + "/lamp.rad");
+    const std::string rad = read_all(test_dir() + "/lamp.rad");
     EXPECT_NE(rad.find("void BRTDfunc m2_opal_pane\n10 0 0 0 0 0 0 0 0 0 .\n0\n9 0.08 0.08 0.08 "
                        "0.08 0.08 0.08 0.5 0.5 0.5\n"),
               std::string::npos)

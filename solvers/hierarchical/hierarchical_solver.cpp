@@ -40,6 +40,7 @@ enum Decision : uint8_t {
 struct Direct {
     Rgb h;
     float sigma = 0, lum = 0, lum_back = 0, sun = 0;
+    float glazed = 0, sky_glazed = 0;  // of h, what crossed clear glass (grey; the sky's part)
 };
 
 class HierarchicalSolver {
@@ -64,6 +65,8 @@ class HierarchicalSolver {
     }
     void grow();
     bool lit() const { return opt_.lights || opt_.sky; }
+    bool diffusing() const { return h_.coarse().diffusing(); }
+    void diffuse_through();
     Direct direct_on(const Vec3 tri[3], int root, int side, uint64_t key) const;
     void light_new(size_t first);
     size_t refine_direct();
@@ -97,6 +100,10 @@ class HierarchicalSolver {
     std::vector<float> row_error_;       // per node: a leaf's measured row sum over its links' sum
     std::vector<float> row_scale_;       // the same where normalise_rows (empty: 1)
     std::vector<float> missed_, backs_;  // per node: a leaf's rays that left, that hit a back
+    // Per node: a leaf's rays that crossed clear glass, and that landed on a
+    // surface's front beyond it (x the panes' transmittance).
+    std::vector<float> crossed_, landed_;
+    std::vector<Rgb> through_;  // per node: what a diffusing leaf sends on from its twin's side
     std::vector<uint32_t> leaf_nodes_;   // per exported patch: its node
     std::vector<Direct> direct_;         // per surface node, with luminaires or a sky
     std::vector<uint8_t> direct_state_;  // 0: to be lit; 1: lit; 2: lit, its variation checked
@@ -114,6 +121,7 @@ void HierarchicalSolver::grow() {
         direct_state_.resize(n, 0);
     }
     B_.resize(n);
+    if (diffusing()) through_.resize(n);
     own_.resize(n);
     leaf_irradiance_.resize(n);
     bmax_.resize(n);
@@ -148,6 +156,7 @@ Direct HierarchicalSolver::direct_on(const Vec3 tri[3], int root, int side, uint
             d.h += Rgb(t.front);
             d.lum += float(t.front);
             d.lum_back += float(t.back);
+            d.glazed += float(t.glazed);
             var += t.sigma * t.sigma;
         }
     }
@@ -160,6 +169,8 @@ Direct HierarchicalSolver::direct_on(const Vec3 tri[3], int root, int side, uint
                             {derive_key(k, 0), derive_key(k, 1), derive_key(k, 2)}, 64, rays, r, h);
         d.h += t.irradiance;
         d.sun = float(t.sun);
+        d.glazed += float(t.through);
+        d.sky_glazed = float(t.through);
         var += t.sigma * t.sigma;
     }
     d.sigma = float(std::sqrt(var));
@@ -395,6 +406,7 @@ Rgb HierarchicalSolver::push_pull(uint32_t n, const Rgb& above, double& change) 
     if (k.children == 0) {
         const Rgb Hs = row_scale_.empty() ? H : H * double(row_scale_[n]);
         b = h_.exitance(n) + h_.reflectance(n) * (direct_.empty() ? Hs : Hs + direct_[n].h);
+        if (!through_.empty()) b += through_[n];
         leaf_irradiance_[n] = Hs;
         change += k.area * grey(Rgb(std::fabs(b.r - B_[n].r), std::fabs(b.g - B_[n].g),
                                     std::fabs(b.b - B_[n].b)));
@@ -413,6 +425,28 @@ Rgb HierarchicalSolver::push_pull(uint32_t n, const Rgb& above, double& change) 
                   "a hierarchy node's radiosity is finite");
     B_[n] = b;
     return b;
+}
+
+// Diffusing glazing (B_i = E_i + rho_i H_i + tau_twin H_twin): each
+// diffusing leaf's twin sends on tau times what reached the leaf in the
+// last sweep, its links' light and its direct light (a twin's leaves split
+// with it, so twins are leaves together). Taken before the push-pull, so
+// that the sweep reads one state whatever the thread order.
+void HierarchicalSolver::diffuse_through() {
+    if (through_.empty()) return;
+    const PatchMesh& c = h_.coarse();
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, h_.nodes.size(), 512), [&](const auto& range) {
+        for (size_t n = range.begin(); n < range.end(); ++n) {
+            const HNode& k = h_.nodes[n];
+            through_[n] = Rgb(0.0);
+            if (k.cluster || k.children != 0 || k.twin == kNoNode) continue;
+            const size_t from = size_t(h_.nodes[k.twin].root);
+            if (!c.diffuses(from)) continue;
+            Rgb H = leaf_irradiance_[k.twin];
+            if (!direct_.empty()) H += direct_[k.twin].h;
+            through_[n] = c.diffuse_transmittance[from] * H;
+        }
+    });
 }
 
 // Clusters: area-weighted means of their children, children first.
@@ -444,6 +478,7 @@ double HierarchicalSolver::sweep() {
             own_[p] = s;
         }
     });
+    diffuse_through();
     std::vector<double> change(roots(), 0.0);
     tbb::parallel_for(tbb::blocked_range<size_t>(0, roots(), 64), [&](const auto& range) {
         for (size_t r = range.begin(); r < range.end(); ++r)
@@ -584,6 +619,10 @@ void HierarchicalSolver::measure_coverage() {
     row_error_.assign(n, 1.0f);
     missed_.assign(n, 0.0f);
     backs_.assign(n, 0.0f);
+    if (geo_.glazed()) {
+        crossed_.assign(n, 0.0f);
+        landed_.assign(n, 0.0f);
+    }
     const int rays = opt_.coverage_rays;
     tbb::enumerable_thread_specific<uint64_t> traced(0);
     tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 256), [&](const auto& range) {
@@ -599,7 +638,10 @@ void HierarchicalSolver::measure_coverage() {
             const Scramble2 s = scrambles(key);
             Rng rng = stream_rng(derive_key(key, 1));
             const Vec3& normal = h_.normal(uint32_t(k));
-            int seen = 0, missed = 0, back = 0;
+            // Through a clear pane a ray counts the pane (its links hold
+            // all the light that reaches it) and, by the panes'
+            // transmittance, what it meets beyond (the links through them).
+            double seen = 0, missed = 0, back = 0, crossed = 0, landed = 0;
             for (int j = 0; j < rays; ++j) {
                 double u1, u2;
                 sample_02(uint32_t(j), s, u1, u2);
@@ -607,10 +649,22 @@ void HierarchicalSolver::measure_coverage() {
                 const Vec3 x = triangle_point(node.v[0], node.v[1], node.v[2], u1, u2);
                 const Ray ray{x + normal * geo_.epsilon(),
                               to_world(sample_cosine_hemisphere(w1, w2), normal)};
-                const int hit = geo_.trace(ray);
+                Hit first;
+                const int hit = geo_.trace(ray, &first);
                 seen += hit >= 0;  // a front face
                 missed += hit == SceneGeometry::kMiss;
                 back += hit == SceneGeometry::kBack;
+                if (hit >= 0 && geo_.mesh().clear(size_t(hit))) {
+                    Rgb w(1.0);
+                    const int beyond =
+                        geo_.trace_glazed(ray, nullptr, w, [](int, const Hit&, const Rgb&) {});
+                    const double t = w.sum() / 3;
+                    seen += beyond >= 0 ? t : 0;
+                    landed += beyond >= 0 ? t : 0;
+                    missed += beyond == SceneGeometry::kMiss ? t : 0;
+                    back += beyond == SceneGeometry::kBack ? t : 0;
+                    crossed += t;
+                }
             }
             traced.local() += uint64_t(rays);
             // The binomial variance, T (1 - T) / rays, except where no ray met
@@ -620,14 +674,18 @@ void HierarchicalSolver::measure_coverage() {
             // 0.2 m lamp gathered 45% too little (tests/test_hierarchical.cpp).
             // Where every ray met a surface, T = 1 decides: in a closed room
             // it is exact.
-            const double T = double(seen) / rays;
-            const double p = seen > 0 ? T : std::clamp(S[k], 1.0 / rays, 0.5);
+            const double T = seen / rays;
+            const double p = seen > 0 ? std::min(T, 1.0) : std::clamp(S[k], 1.0 / rays, 0.5);
             const double var_T = p * (1 - p) / rays;
             const double var_S = 0.25 * E[k] * E[k];
             const double sum = var_T + var_S > 0 ? (T * var_S + S[k] * var_T) / (var_T + var_S) : T;
             row_error_[k] = S[k] > 0 ? float(sum / S[k]) : 1.0f;
-            missed_[k] = float(double(missed) / rays);
-            backs_[k] = float(double(back) / rays);
+            missed_[k] = float(missed / rays);
+            backs_[k] = float(back / rays);
+            if (!crossed_.empty()) {
+                crossed_[k] = float(crossed / rays);
+                landed_[k] = float(landed / rays);
+            }
         }
     });
     for (uint64_t t : traced) stats_.rays += t;
@@ -730,6 +788,8 @@ void HierarchicalSolver::export_leaves(HierarchicalResult& out) {
         m.area.push_back(k.area);
         m.reflectance.push_back(c.reflectance[r]);
         m.exitance.push_back(c.exitance[r]);
+        if (c.glazed()) m.transmittance.push_back(c.transmittance[r]);
+        if (c.diffusing()) m.diffuse_transmittance.push_back(c.diffuse_transmittance[r]);
         m.material.push_back(c.material[r]);
         m.region.push_back(c.region[r]);
         m.is_twin.push_back(c.is_twin[r]);
@@ -779,8 +839,11 @@ void HierarchicalSolver::shot_totals(HierarchicalResult& out) {
         sky.front += a * (grey(d.h) - double(d.lum));
         sky.back += a * sky_back[p];
         sky.sun += a * (double(d.sun) + sky_sun_back[p]);
+        lum.transmitted += a * double(d.glazed);
+        sky.transmitted += a * double(d.sky_glazed);
     }
-    sky.emitted = sky.front + sky.back;  // what the sky puts into the scene
+    // What the sky puts into the scene: what crossed a pane landed on it first.
+    sky.emitted = sky.front + sky.back - sky.transmitted;
     // The luminaires and the sky together, as the uniform mesh's first shot holds them.
     lum.front += sky.front;
     lum.back += sky.back;
@@ -862,20 +925,38 @@ HierarchicalResult HierarchicalSolver::run() {
     s.converged = converged;
 
     // Energy: absorbed at the leaves, against an escape measured by rays.
-    // The emission is the leaves' own with their reflected direct light.
+    // The emission is the leaves' own with their direct light sent on
+    // (reflected, and through diffusing glazing).
+    const PatchMesh& m = out.leaves;
     EnergyBalance& e = out.energy;
     e.emitted = emitted_;
     if (lit()) {
         e.emitted = 0;
-        for (size_t p = 0; p < out.leaves.size(); ++p)
-            e.emitted +=
-                out.leaves.area[p] * grey(out.leaves.exitance[p] +
-                                          out.leaves.reflectance[p] * direct_[leaf_nodes_[p]].h);
+        for (size_t p = 0; p < m.size(); ++p) {
+            const Rgb sent =
+                m.diffuses(p) ? m.reflectance[p] + m.diffuse_transmittance[p] : m.reflectance[p];
+            e.emitted += m.area[p] * grey(m.exitance[p] + sent * direct_[leaf_nodes_[p]].h);
+        }
         shot_totals(out);
     }
-    for (size_t p = 0; p < out.leaves.size(); ++p)
-        e.absorbed +=
-            out.leaves.area[p] * grey((Rgb(1.0) - out.leaves.reflectance[p]) * s.irradiance[p]);
+    // A diffusing pane sends tau H on from its other face: not absorbed.
+    for (size_t p = 0; p < m.size(); ++p) {
+        Rgb kept = Rgb(1.0) - m.reflectance[p];
+        if (m.diffuses(p)) {
+            kept = kept - m.diffuse_transmittance[p];
+            e.diffused += m.area[p] * grey(m.diffuse_transmittance[p] * s.irradiance[p]);
+        }
+        e.absorbed += m.area[p] * grey(kept * s.irradiance[p]);
+    }
+    // What crossed clear glass reached the pane too, whose H holds it: it
+    // is not the pane's to absorb. Measured by the coverage rays through
+    // the panes: what landed beyond (transmitted), escaped or met a back.
+    if (!crossed_.empty() && !missed_.empty())
+        for (size_t p = 0; p < m.size(); ++p) {
+            const double power = m.area[p] * grey(s.radiosity[p]);
+            e.absorbed -= power * double(crossed_[leaf_nodes_[p]]);
+            e.transmitted += power * double(landed_[leaf_nodes_[p]]);
+        }
     // The escape by rays: the leaves' own coverage rays where they were
     // traced (64 per leaf), else 16 per input element. Light into backs is
     // absorbed there, outside the leaves' balance.

@@ -49,6 +49,17 @@ bool blocked(const SceneGeometry& geo, const Ray& ray, int region_a, int region_
     return r != region_a && r != region_b;
 }
 
+// What of the light along the segment gets through: 0 where it is blocked
+// (blocked()), the transmittance of the clear panes it crosses (grey, by
+// their angle), else 1.
+double passes(const SceneGeometry& geo, const Ray& ray, int region_a, int region_b) {
+    if (!geo.glazed()) return blocked(geo, ray, region_a, region_b) ? 0.0 : 1.0;
+    if (!geo.tracer().occluded(ray)) return 1.0;
+    const double t = geo.segment_transmittance(ray).sum() / 3;
+    if (t > 0) return t;
+    return blocked(geo, ray, region_a, region_b) ? 0.0 : 1.0;
+}
+
 // What the rays between a link's two sides found (estimate_link): the
 // visible fraction for the factor, and the oracle's own.
 struct LinkVisibility {
@@ -78,7 +89,8 @@ LinkVisibility link_visibility(const Hierarchy& h, const SceneGeometry& geo, uin
     // re-estimated by its children, so that light through doors and gaps
     // would be lost on average (and cluster links, whose F the oracle
     // read, were kept 12% low in the two-rooms test).
-    int open[2] = {0, 0};
+    // (Through clear glass a ray passes its transmittance.)
+    double open[2] = {0, 0}, lo = 1, hi = 0;
     double cluster_mc = 0;
     for (int k = 0; k < 2 * kPoints; ++k) {
         const Vec3& from = x[k % kPoints];
@@ -98,24 +110,27 @@ LinkVisibility link_visibility(const Hierarchy& h, const SceneGeometry& geo, uin
         const Vec3 a = from + ns * eps, b = y + ny * eps;
         Ray ray{a, b - a, 0.0, 1.0};
         const int near_region = flip ? h.region(src) : region_p;
-        const bool clear = !blocked(geo, ray, near_region, h.coarse().region[size_t(element)]);
-        open[k / kPoints] += clear;
-        if (estimate && clear && q.cluster) {
+        const double pass = passes(geo, ray, near_region, h.coarse().region[size_t(element)]);
+        open[k / kPoints] += pass;
+        if (!estimate) lo = std::min(lo, pass), hi = std::max(hi, pass);
+        if (estimate && pass > 0 && q.cluster) {
             // The cluster's factor itself, by Monte Carlo over its area
             // (unbiased where only a part of it is seen, as through a door).
             const Vec3 d = y - from;
             const double r2 = length2(d);
             const double ce = std::max(0.0, -dot(ny, d)), cp = std::max(0.0, dot(np, d));
-            if (r2 > 0) cluster_mc += q.area * ce * cp / (kPi * r2 * r2);
+            if (r2 > 0) cluster_mc += pass * q.area * ce * cp / (kPi * r2 * r2);
         }
     }
     counters.rays += 2 * kPoints;
-    v.vis = double(open[0]) / kPoints;
+    v.vis = open[0] / kPoints;
     // For a cluster, the visible fraction that makes the Monte Carlo
     // factor: F = f0 vis.
     if (q.cluster) v.vis = f0 > 0 ? cluster_mc / kPoints / f0 : 0.0;
-    v.vis_decide = double(open[1]) / kPoints;
-    if (open[1] > 0 && open[1] < kPoints) {
+    v.vis_decide = open[1] / kPoints;
+    // (Rays through a pane and beside it differ by less than half: the
+    // pane's edge is not a shadow's.)
+    if (hi - lo > 0.5) {
         // A shadow boundary crosses the pair: the oracle splits it until
         // the parts are seen or hidden whole, or are too small to matter.
         v.partial = 1;

@@ -167,9 +167,13 @@ PointLights::Fate PointLights::fate(size_t l, uint64_t seed, int fate_rays, size
         if (rays) ++*rays;
         Hit hit;
         Rgb pass(1.0);  // through clear glass, by its transmittance
-        if (geo_.trace_glazed(ray, &hit, pass, [](int, const Hit&, const Rgb&) {}) ==
-            SceneGeometry::kMiss)
+        bool crossed = false;
+        if (geo_.trace_glazed(ray, &hit, pass, [&](int, const Hit&, const Rgb&) {
+                crossed = true;
+            }) == SceneGeometry::kMiss) {
             out.missed += cd * pass.sum() / 3;
+            if (crossed) out.missed_glazed += cd * pass.sum() / 3;
+        }
     }
     return out;
 }

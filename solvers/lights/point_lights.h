@@ -70,9 +70,10 @@ class PointLights {
     TriangleLight on_triangle(size_t l, const Vec3 tri[3], const Vec3& centre, double area,
                               int patch, uint64_t key, size_t* rays) const;
     // Luminaire l's fate rays (`fate_rays` over the sphere): the intensity
-    // they carried, and the part of it that left the scene.
+    // they carried, the part of it that left the scene, and of that the part
+    // that crossed clear glass on the way (by its transmittance).
     struct Fate {
-        double all = 0, missed = 0;
+        double all = 0, missed = 0, missed_glazed = 0;
     };
     Fate fate(size_t l, uint64_t seed, int fate_rays, size_t* rays) const;
 
