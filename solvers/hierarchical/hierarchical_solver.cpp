@@ -298,6 +298,13 @@ uint8_t HierarchicalSolver::decide(uint32_t p, const Link& l) const {
     bool receiver_first = !resolved && error_across / across_factor_ > error_mean;
     if (l.partial == 1 && across <= rest) receiver_first = size_r > size_q;
     if (receiver_first && split_receiver) return kSplitReceiver;
+    // A partly visible pair whose receiver is resolved: splitting a source
+    // already no larger than it does not take the shadow's edge off the
+    // receiver (a box standing on a floor hides part of every resolved
+    // floor leaf along its foot, from every source), so the link is kept.
+    // Split down to the receiver's size the source still finds a shadow
+    // cast across it.
+    if (l.partial == 1 && resolved && !q.cluster && size_q <= size_r) return kKeep;
     if (split_source) return kSplitSource;
     if (split_receiver) return kSplitReceiver;
     return kKeep;
@@ -649,8 +656,7 @@ void HierarchicalSolver::measure_coverage() {
                 const Vec3 x = triangle_point(node.v[0], node.v[1], node.v[2], u1, u2);
                 const Ray ray{x + normal * geo_.epsilon(),
                               to_world(sample_cosine_hemisphere(w1, w2), normal)};
-                Hit first;
-                const int hit = geo_.trace(ray, &first);
+                const int hit = geo_.trace(ray);
                 seen += hit >= 0;  // a front face
                 missed += hit == SceneGeometry::kMiss;
                 back += hit == SceneGeometry::kBack;
