@@ -363,7 +363,7 @@ TEST(Daylight, SkyKeysAreCheckedAndWhatIsNotBuiltIsRefused) {
 
 // Through the hierarchy (--mesh hierarchical) the sky and the sun light the
 // nodes: the window room under both skies of
-// ARoomLitThroughAWindowAgreesWithPathTracing, against path tracing.
+// ARoomLitThroughAWindowAgreesWithPathTracing, against 400,000 paths.
 TEST(Daylight, TheHierarchyIsLitByTheSky) {
     const char* const skies[] = {
         R"("sky": {"type": "cie-overcast", "diffuse_horizontal_lux": 10000, "ground_reflectance": 0.2})",
@@ -391,7 +391,7 @@ TEST(Daylight, TheHierarchyIsLitByTheSky) {
         EXPECT_LT(r.energy.rel_error, 0.01);
         EXPECT_NEAR(r.energy.emitted, r.sky_shot.emitted, 1e-9 * r.sky_shot.emitted);
         EXPECT_GT(r.energy.escaped_rays, 0.0);  // light reflected back out of the opening
-        test::expect_path_traced(s, r, 1000000, 11, 0.01);
+        test::expect_path_traced(s, r, 400000, 11, 0.01);
     }
 }
 

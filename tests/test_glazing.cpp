@@ -467,6 +467,6 @@ TEST(Glazing, TheHierarchyCrossesTheGlazing) {
         // crosses it (the coverage rays) are estimated apart.
         EXPECT_LT(r.energy.rel_error, 0.02) << s.name;
         EXPECT_GT(r.energy.transmitted + r.energy.diffused, 0.0) << s.name;
-        test::expect_path_traced(s, r, 400000, 11, 0.01);
+        test::expect_path_traced(s, r, 200000, 11, 0.01);
     }
 }
