@@ -161,7 +161,6 @@ PatchSize uniform_patch_area(const Scene& scene, const Settings& st) {
     return ps;
 }
 
-// Hierarchical radiosity (solvers/hierarchical/): the input elements are a
 // The hierarchy's first shot (the luminaires' and the sky's direct light on
 // its leaves) into the run: r.luminaires and r.sky_shot as the uniform mesh
 // holds them, the direct light added to the leaves' irradiance, and the
@@ -217,6 +216,7 @@ void add_hierarchy_shot(const PointLights* lights, uint64_t seed, HierarchicalRe
     r.sky_shot = h.sky;
 }
 
+// Hierarchical radiosity (solvers/hierarchical/): the input elements are a
 // coarse mesh, its edges a tenth of the scene's size or a quarter of its mean
 // free path, whichever is smaller (under max_patch_area when it is given):
 // a building of many rooms starts from the elements one of its rooms would,

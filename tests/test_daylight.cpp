@@ -37,6 +37,19 @@ const char* kOpenFloor = R"({"radsim": 1, "name": "open",
   "sensors": [{"name": "p", "points": [[5,5,0.5,0,0,1], [105,5,1,1,0,0], [5,5,0,0,0,1]]}],
   "settings": {"max_patch_area": 1}})";
 
+// The window room (daylight_rooms.h) under `sky` (its keys), the three
+// points the window tests read, and `settings` (a "settings" item or empty).
+Scene window_room(const char* sky, const std::string& settings) {
+    return read_scene_text(std::string(R"({"radsim": 1, "name": "window-room",
+      "materials": {"grey": {"reflectance": 0.5}, "floor": {"reflectance": 0.3}},
+      "surfaces": [)") + test::kWindowRoom +
+                               "],\n" + sky + R"(,
+      "sensors": [{"name": "p", "points": [[2, 1, 0.8, 0, 0, 1], [2, 3.5, 0.8, 0, 0, 1],
+                                           [0.01, 2, 1.5, 1, 0, 0]]}])" +
+                               settings + "}",
+                           "window.json");
+}
+
 }  // namespace
 
 // L = L_z (1 + 2 cos theta) / 3 integrates to E_h = 7 pi L_z / 9 over the
@@ -241,15 +254,7 @@ TEST(Daylight, ARoomLitThroughAWindowAgreesWithPathTracing) {
         R"("site": {"latitude": 49, "longitude": 8.4, "timezone": 1},
       "sky": {"type": "cie-clear", "date": "2026-06-21", "time": "12:28", "diffuse_horizontal_lux": 15000})"};
     for (const char* sky : skies) {
-        const Scene s = read_scene_text(std::string(R"({"radsim": 1, "name": "window-room",
-      "materials": {"grey": {"reflectance": 0.5}, "floor": {"reflectance": 0.3}},
-      "surfaces": [)" + std::string(test::kWindowRoom) +
-                                                    R"(],
-      )") + sky + R"(,
-      "sensors": [{"name": "p", "points": [[2, 1, 0.8, 0, 0, 1], [2, 3.5, 0.8, 0, 0, 1],
-                                           [0.01, 2, 1.5, 1, 0, 0]]}],
-      "settings": {"max_patch_area": 0.1}})",
-                                        "window.json");
+        const Scene s = window_room(sky, R"(, "settings": {"max_patch_area": 0.1})");
         RunResult r;
         solve(s, r);
         EXPECT_LT(r.energy.rel_error, 1e-6);
@@ -263,16 +268,9 @@ TEST(Daylight, ARoomLitThroughAWindowAgreesWithPathTracing) {
 // the sun's first shot starts the shooting, the balance closes and the
 // sensors agree with the stored matrix's solve.
 TEST(Daylight, WithoutTheStoredMatrixTheSkysFirstShotStartsTheShooting) {
-    const Scene s = read_scene_text(std::string(R"({"radsim": 1, "name": "window-room",
-      "materials": {"grey": {"reflectance": 0.5}, "floor": {"reflectance": 0.3}},
-      "surfaces": [)" + std::string(test::kWindowRoom) +
-                                                R"(],
-      "site": {"latitude": 49, "longitude": 8.4, "timezone": 1},
-      "sky": {"type": "cie-clear", "date": "2026-06-21", "time": "12:28", "diffuse_horizontal_lux": 15000},
-      "sensors": [{"name": "p", "points": [[2, 1, 0.8, 0, 0, 1], [2, 3.5, 0.8, 0, 0, 1],
-                                           [0.01, 2, 1.5, 1, 0, 0]]}],
-      "settings": {"max_patch_area": 0.1}})"),
-                                    "window.json");
+    const Scene s = window_room(R"("site": {"latitude": 49, "longitude": 8.4, "timezone": 1},
+      "sky": {"type": "cie-clear", "date": "2026-06-21", "time": "12:28", "diffuse_horizontal_lux": 15000})",
+                                R"(, "settings": {"max_patch_area": 0.1})");
     RunResult stored, free;
     solve(s, stored);
     RunOptions opt;
@@ -371,14 +369,7 @@ TEST(Daylight, TheHierarchyIsLitByTheSky) {
       "sky": {"type": "cie-clear", "date": "2026-06-21", "time": "12:28", "diffuse_horizontal_lux": 15000,
               "direct_normal_lux": 60000})"};
     for (const char* sky : skies) {
-        const Scene s = read_scene_text(std::string(R"({"radsim": 1, "name": "window-room",
-      "materials": {"grey": {"reflectance": 0.5}, "floor": {"reflectance": 0.3}},
-      "surfaces": [)" + std::string(test::kWindowRoom) +
-                                                    R"(],
-      )") + sky + R"(,
-      "sensors": [{"name": "p", "points": [[2, 1, 0.8, 0, 0, 1], [2, 3.5, 0.8, 0, 0, 1],
-                                           [0.01, 2, 1.5, 1, 0, 0]]}]})",
-                                        "window.json");
+        const Scene s = window_room(sky, "");
         RunResult r;
         RunOptions opt;
         opt.settings = s.settings;

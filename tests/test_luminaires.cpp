@@ -39,6 +39,27 @@ void solve(const Scene& s, RunResult& r) {
 
 double lux(const Rgb& e) { return to_photometric(e); }
 
+// A closed grey room's balance and total: sum A H = Phi / (1 - 0.5) within
+// `rel` of it, H with the luminaires' direct part; the point under the
+// 10,000 lm bulb reads I / h² of direct light; and every sensor of `b`
+// within 1% of `a`'s (named `na`, `nb`).
+void expect_closed_room(const RunResult& a, const RunResult& b, const char* na, const char* nb,
+                        double watts, double rel) {
+    double sum = 0;
+    for (size_t i = 0; i < b.mesh.size(); ++i)
+        sum += b.mesh.area[i] * b.solution.irradiance[i].sum() / 3;
+    std::printf("sum A H %.5g W against Phi / (1 - rho) %.5g W (%+.2f%%)\n", sum, 2 * watts,
+                100 * (sum - 2 * watts) / (2 * watts));
+    EXPECT_NEAR(sum, watts / (1 - 0.5), rel * watts / 0.5);
+    const double cd = 10000 / (4 * kPi);
+    EXPECT_NEAR(lux(b.sensors[0][0].direct), cd / (1.5 * 1.5), 1e-9 * cd);
+    for (size_t k = 0; k < a.sensors[0].size(); ++k) {
+        const double x = lux(a.sensors[0][k].total()), y = lux(b.sensors[0][k].total());
+        std::printf("point %zu: %s %.5g, %s %.5g (%+.2f%%)\n", k, na, x, nb, y, 100 * (y - x) / x);
+        EXPECT_NEAR(y, x, 0.01 * x) << "point " << k;
+    }
+}
+
 }  // namespace
 
 // An isotropic point of 10,000 lm at (2, 2, 2): a sensor 1.5 m below reads
@@ -99,18 +120,7 @@ TEST(Luminaires, WithoutTheStoredMatrixTheFirstShotStartsTheShooting) {
     EXPECT_NEAR(free.energy.emitted, watts, 1e-9 * watts);
     EXPECT_LT(free.energy.rel_error, 1e-5);
     EXPECT_NEAR(free.energy.escaped, 0.0, 1e-9 * watts);
-    double sum = 0;
-    for (size_t i = 0; i < free.mesh.size(); ++i)
-        sum += free.mesh.area[i] * free.solution.irradiance[i].sum() / 3;
-    EXPECT_NEAR(sum, watts / (1 - 0.5), 2e-3 * watts / 0.5);
-    const double cd = 10000 / (4 * kPi);
-    EXPECT_NEAR(lux(free.sensors[0][0].direct), cd / (1.5 * 1.5), 1e-9 * cd);
-    for (size_t k = 0; k < stored.sensors[0].size(); ++k) {
-        const double a = lux(stored.sensors[0][k].total()), b = lux(free.sensors[0][k].total());
-        std::printf("point %zu: stored %.5g, matrix-free %.5g (%+.2f%%)\n", k, a, b,
-                    100 * (b - a) / a);
-        EXPECT_NEAR(b, a, 0.01 * a) << "point " << k;
-    }
+    expect_closed_room(stored, free, "stored", "matrix-free", watts, 2e-3);
 }
 
 // Adaptive subdivision (--refine) shoots again on the finer patches. The
@@ -310,20 +320,7 @@ TEST(Luminaires, TheHierarchyTakesTheirFirstShot) {
     EXPECT_EQ(h.luminaires.escaped_rays, 0.0);
     EXPECT_EQ(h.energy.escaped_rays, 0.0);
     EXPECT_LT(h.energy.rel_error, 0.01);
-    double sum = 0;
-    for (size_t i = 0; i < h.mesh.size(); ++i)
-        sum += h.mesh.area[i] * h.solution.irradiance[i].sum() / 3;
-    std::printf("sum A H %.5g W against Phi / (1 - rho) %.5g W (%+.2f%%)\n", sum, 2 * watts,
-                100 * (sum - 2 * watts) / (2 * watts));
-    EXPECT_NEAR(sum, watts / (1 - 0.5), 0.01 * watts / 0.5);
-    const double cd = 10000 / (4 * kPi);
-    EXPECT_NEAR(lux(h.sensors[0][0].direct), cd / (1.5 * 1.5), 1e-9 * cd);
-    for (size_t k = 0; k < uniform.sensors[0].size(); ++k) {
-        const double a = lux(uniform.sensors[0][k].total()), b = lux(h.sensors[0][k].total());
-        std::printf("point %zu: uniform %.5g, hierarchical %.5g (%+.2f%%)\n", k, a, b,
-                    100 * (b - a) / a);
-        EXPECT_NEAR(b, a, 0.01 * a) << "point " << k;
-    }
+    expect_closed_room(uniform, h, "uniform", "hierarchical", watts, 0.01);
 }
 
 // The open floor of AnOpenFloorTakesItsSolidAngleOfTheFlux through the
