@@ -161,8 +161,9 @@ Direct HierarchicalSolver::direct_on(const Vec3 tri[3], int root, int side, uint
         }
     }
     if (opt_.sky) {
-        std::vector<Ray> r;
-        std::vector<Hit> h;
+        // Scratch space of the thread's own, kept from node to node.
+        thread_local std::vector<Ray> r;
+        thread_local std::vector<Hit> h;
         const uint64_t k = derive_key(key, uint64_t(-1) - uint64_t(side));
         const SkyOnTriangle t =
             sky_on_triangle(geo_, *opt_.sky, tri, root, side,
