@@ -39,6 +39,12 @@ void solve(const Scene& s, RunResult& r) {
 
 double lux(const Rgb& e) { return to_photometric(e); }
 
+// The closed room's two luminaires of the matrix-free and hierarchy tests:
+// the 10,000 lm bulb at the centre and a spot near a corner.
+const char* const kBulbAndSpot = R"([{"point": {"lumens": 10000}, "position": [2, 2, 2]},
+                 {"spot": {"intensity_cd": 800, "cone_deg": 30, "falloff_deg": 5},
+                  "position": [1, 1, 2.9], "aim": [0, 0, -1]}])";
+
 // A closed grey room's balance and total: sum A H = Phi / (1 - 0.5) within
 // `rel` of it, H with the luminaires' direct part; the point under the
 // 10,000 lm bulb reads I / h² of direct light; and every sensor of `b`
@@ -104,10 +110,7 @@ TEST(Luminaires, APointLightFollowsTheInverseSquareCosineLaw) {
 // the direct light is the inverse-square law's and the total agrees with the
 // stored matrix's solve.
 TEST(Luminaires, WithoutTheStoredMatrixTheFirstShotStartsTheShooting) {
-    const Scene s = read_scene_text(room(R"([{"point": {"lumens": 10000}, "position": [2, 2, 2]},
-                 {"spot": {"intensity_cd": 800, "cone_deg": 30, "falloff_deg": 5},
-                  "position": [1, 1, 2.9], "aim": [0, 0, -1]}])"),
-                                    "room.json");
+    const Scene s = read_scene_text(room(kBulbAndSpot), "room.json");
     RunResult stored, free;
     solve(s, stored);
     RunOptions opt;
@@ -300,10 +303,7 @@ TEST(Luminaires, AMaterialsLumensAreItsFluxInWatts) {
 // inverse-square law's and the totals agree with the uniform mesh's solve
 // within the tolerance.
 TEST(Luminaires, TheHierarchyTakesTheirFirstShot) {
-    const Scene s = read_scene_text(room(R"([{"point": {"lumens": 10000}, "position": [2, 2, 2]},
-                 {"spot": {"intensity_cd": 800, "cone_deg": 30, "falloff_deg": 5},
-                  "position": [1, 1, 2.9], "aim": [0, 0, -1]}])"),
-                                    "room.json");
+    const Scene s = read_scene_text(room(kBulbAndSpot), "room.json");
     // Both at their default patch sizes, not the scene's coarse 0.25 m².
     RunResult uniform, h;
     RunOptions opt;
