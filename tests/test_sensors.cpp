@@ -372,6 +372,53 @@ TEST(StratifiedGather, UnbiasedWithAnHonestErrorOnAThinStrip) {
         << "claimed standard error " << std::sqrt(claimed) << ", spread " << std::sqrt(var);
 }
 
+TEST(StratifiedGather, TheAdaptiveGatherDoesNotStopOnAnEdgeItHasNotSeen) {
+    // A point that sees the sky low through a window: a strip 12 times as
+    // bright as the rest along the rim of the unit square, whose edges cut
+    // strata (2 samples each in the first round). Where both of an edge
+    // stratum's samples fall on one side, its own spread says 0; the first
+    // round then claimed 0.3% and the gather stopped (the sunlit window
+    // room's back point: 3 of 12 seeds, 1.6-2.6% off). The gather runs as
+    // sensors do (a target of 0.3%, up to 16 rounds) over 300 seeds: its
+    // mean must be the exact one, no reading may lie more than 4 claimed
+    // standard errors off, and the claimed error must be the spread.
+    // Measured: mean 1.10272 (exact 1.10264), spread 0.095%, claimed 0.100%;
+    // trusting two samples, 5 seeds stopped after the first round, 8
+    // readings lay beyond 4 claimed errors, spread 0.37% against 0.30%.
+    const double lo = 0.9431, hi = 0.9957, a = 0.4113, b = 0.5887;
+    auto f = [&](double u1, double u2) {
+        return u1 > lo && u1 < hi && u2 > a && u2 < b ? 12.0 : 1.0;
+    };
+    const double exact = 1 + 11 * (hi - lo) * (b - a);
+    const int seeds = 300;
+    double m1 = 0, m2 = 0, claimed = 0;
+    int far = 0, stopped_early = 0;
+    for (int seed = 0; seed < seeds; ++seed) {
+        Rng rng(uint64_t(seed) + 1, 11);
+        StratifiedGather g(2048);
+        std::vector<StratifiedGather::Sample> samples;
+        const int pilot = g.run(rng, {32768, 0.003, 0.0}, samples,
+                                [&](const std::vector<StratifiedGather::Sample>& round, bool) {
+                                    for (const auto& s : round) {
+                                        const double v = f(s.u1, s.u2);
+                                        g.add(s.stratum, Rgb(v), v);
+                                    }
+                                });
+        stopped_early += pilot == 2048;
+        const double e = g.estimate_y(), se = g.std_error_y();
+        far += std::fabs(e - exact) > 4 * se;
+        m1 += e / seeds;
+        m2 += e * e / seeds;
+        claimed += se * se / seeds;
+    }
+    const double var = (m2 - m1 * m1) * seeds / (seeds - 1);
+    EXPECT_NEAR(m1, exact, 4 * std::sqrt(var / seeds)) << "biased";
+    EXPECT_EQ(stopped_early, 0);
+    EXPECT_EQ(far, 0);
+    EXPECT_NEAR(var / claimed, 1.0, 0.3)
+        << "claimed standard error " << std::sqrt(claimed) << ", spread " << std::sqrt(var);
+}
+
 // A sensor inside a block (a solid: outward faces) or outside a closed room
 // meets the backs of surfaces with most of its rays: it reads "inside", and
 // one on the floor beside the block does not.

@@ -171,9 +171,11 @@ Rgb PointGather::reflected_at(const Vec3& x, int j, int level, Rng& rng, size_t&
 // Cosine-weighted gather, E = pi * mean(L) = mean(B) over pdf cos/pi, by
 // adaptive stratified sampling (stratified_gather.h): a first round of
 // gather_rays, then rounds of as many while the estimate's standard error
-// exceeds gather_rel_error of the point's irradiance, up to max_gather_rays:
-// a point lit only through a door or a slit (a small bright patch in a dark
-// hemisphere) gets the rays it needs, where they are needed.
+// exceeds gather_rel_error of the point's irradiance, up to max_gather_rays,
+// and a fresh round with their allocation as the estimate
+// (StratifiedGather::run): a point lit only through a door or a slit (a
+// small bright patch in a dark hemisphere) gets the rays it needs, where
+// they are needed.
 Rgb PointGather::gather(const Vec3& p, const Vec3& n, uint64_t seed, SensorReading& out_k,
                         Scratch& sc, size_t& local) const {
     Rng rng = stream_rng(derive_key(seed, 1));
@@ -181,16 +183,13 @@ Rgb PointGather::gather(const Vec3& p, const Vec3& n, uint64_t seed, SensorReadi
     const double direct_y = luminance_y(out_k.direct);
     auto& rv = sc.rv;
     auto& hv = sc.hv;
-    auto& samples = sc.samples;
     auto& back_materials = sc.back_materials;
-    samples.clear();
     // Of the first round's rays, those that met a surface and those
     // that met a back face.
     size_t hits = 0, backs = 0;
     back_materials.clear();  // (material, back hits) of the first round
-    // Traces the round's samples into the gather and closes it.
-    auto trace_round = [&](bool first_round) {
-        const size_t first = samples.size();
+    // Traces a round's samples into the gather.
+    auto trace_round = [&](const std::vector<StratifiedGather::Sample>& samples, bool first_round) {
         cosine_rays(samples, p, n, geo.point_epsilon(), rv);
         hv.resize(samples.size());
         geo.tracer().intersect_batch(rv.data(), rv.size(), hv.data(), true);
@@ -215,34 +214,11 @@ Rgb PointGather::gather(const Vec3& p, const Vec3& n, uint64_t seed, SensorReadi
             }
             gather.add(samples[g].stratum, v, luminance_y(v), vault);
         }
-        gather.end_round();
-        if (first_round) record_first_round(out_k, first, hits, backs, back_materials);
-        samples.clear();
+        if (first_round) record_first_round(out_k, samples.size(), hits, backs, back_materials);
     };
-    gather.first_round(rng, samples);
-    trace_round(true);
-    const int round = opt.gather_rays;
-    // (With no error target the rounds run to the limit
-    // whatever they find: nothing to correct.)
-    const bool adaptive = opt.max_gather_rays > opt.gather_rays && opt.gather_rel_error > 0;
-    while (adaptive && gather.rays() + round <= opt.max_gather_rays &&
-           gather.std_error_y() > opt.gather_rel_error * (direct_y + gather.estimate_y())) {
-        gather.next_round(round, rng, samples);
-        trace_round(false);
-    }
-    if (adaptive) {
-        // The rounds so far decided how many rays the point needs
-        // and where: they are the pilot. The estimate is a fresh
-        // round of as many rays with their allocation (stopping
-        // when the rounds look good enough biased the mix high:
-        // +0.3% to +1.2% where a point sees the sky through an
-        // opening, tests/test_daylight.cpp).
-        const int pilot = gather.rays();
-        local += size_t(pilot);
-        gather.restart_estimate();
-        gather.final_round(rng, samples);
-        trace_round(false);
-    }
+    // (With no error target the first round is the estimate.)
+    const StratifiedGather::Budget budget{opt.max_gather_rays, opt.gather_rel_error, direct_y};
+    local += size_t(gather.run(rng, budget, sc.samples, trace_round));
     out_k.std_error = gather.std_error_y();
     out_k.sky = gather.estimate_part();
     local += size_t(gather.rays());

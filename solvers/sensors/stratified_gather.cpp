@@ -15,6 +15,36 @@ double StratifiedGather::Stratum::sd() const {
     return std::sqrt(std::max(0.0, (yy - y * y / n) / (n - 1)));
 }
 
+std::vector<double> StratifiedGather::spreads() const {
+    // The samples' pooled within-stratum variance: the noise level against
+    // which a difference between neighbours is an edge.
+    double pooled = 0;
+    int counted = 0;
+    for (const Stratum& s : strata_)
+        if (s.n >= 2) pooled += s.sd() * s.sd(), ++counted;
+    pooled = counted > 0 ? pooled / counted : 0.0;
+    std::vector<double> out(strata_.size());
+    for (int j = 0; j < g_; ++j)
+        for (int i = 0; i < g_; ++i) {
+            const Stratum& s = strata_[size_t(j * g_ + i)];
+            double sd = s.sd();
+            if (s.n > 0 && s.n < kTrusted) {
+                const double m = s.y / s.n;
+                auto edge = [&](int a, int b) {
+                    if (a < 0 || b < 0 || a >= g_ || b >= g_) return;
+                    const Stratum& t = strata_[size_t(b * g_ + a)];
+                    if (t.n == 0) return;
+                    const double d = std::fabs(m - t.y / t.n);
+                    if (d * d > kEdge * kEdge * pooled * (1.0 / s.n + 1.0 / t.n))
+                        sd = std::max(sd, 0.5 * d);
+                };
+                edge(i - 1, j), edge(i + 1, j), edge(i, j - 1), edge(i, j + 1);
+            }
+            out[size_t(j * g_ + i)] = sd;
+        }
+    return out;
+}
+
 void StratifiedGather::push(int stratum, Rng& rng, std::vector<Sample>& out) const {
     const int i = stratum % g_, j = stratum / g_;
     const double u1 = (i + rng.uniform()) / g_, u2 = (j + rng.uniform()) / g_;
@@ -41,8 +71,9 @@ void StratifiedGather::final_round(Rng& rng, std::vector<Sample>& out) const {
 
 void StratifiedGather::allocate(int rest, Rng& rng, std::vector<Sample>& out) const {
     const size_t cells = strata_.size();
+    const std::vector<double> sd = spreads();
     double total = 0;
-    for (const Stratum& s : strata_) total += s.sd();
+    for (double v : sd) total += v;
     if (!(total > 0) || rest <= 0) return;
     // Systematic rounding of rest * sd_c / sum(sd): `rest` in all, each
     // stratum within one of its share.
@@ -50,7 +81,7 @@ void StratifiedGather::allocate(int rest, Rng& rng, std::vector<Sample>& out) co
     double cum = 0;
     for (size_t c = 0; c < cells; ++c) {
         const double before = std::floor(cum + offset);
-        cum += rest * strata_[c].sd() / total;
+        cum += rest * sd[c] / total;
         for (int k = int(std::floor(cum + offset) - before); k > 0; --k) push(int(c), rng, out);
     }
 }
@@ -107,8 +138,9 @@ double StratifiedGather::estimate_y() const { return rays_ > 0 ? mix_y_ / rays_ 
 
 double StratifiedGather::std_error_y() const {
     if (rays_ == 0) return 0.0;
+    const std::vector<double> sd = spreads();
     double v = 0;
-    for (const Stratum& s : strata_) v += s.sd() * s.sd() * s.q;
+    for (size_t c = 0; c < strata_.size(); ++c) v += sd[c] * sd[c] * strata_[c].q;
     return std::sqrt(v) / double(strata_.size()) / double(rays_);
 }
 

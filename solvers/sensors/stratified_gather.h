@@ -20,7 +20,8 @@ namespace radsim {
 //   E_r = sum_c A_c mean_{c,r},   Var(E_r) = sum_c A_c^2 s_c^2 / n_{c,r}   (A_c = 1/G^2),
 // is unbiased, and so is their mix weighted by the rounds' ray counts N_r:
 //   E = sum_r N_r E_r / N,        Var(E) = sum_c A_c^2 s_c^2 sum_r N_r^2 / n_{c,r} / N^2,
-// with s_c the standard deviation of all of stratum c's samples. (Pooling a
+// with s_c the standard deviation of all of stratum c's samples (spreads():
+// at least half the jump to a neighbour across an edge while c has few). (Pooling a
 // stratum's samples across rounds instead would be biased low: a stratum whose
 // first samples all missed a bright strip gets few more and keeps a low mean;
 // measured 12% low under a table.) Where a point sees a bright strip through
@@ -62,6 +63,44 @@ class StratifiedGather {
     // whatever the pilot decided.
     void restart_estimate();
 
+    // The adaptive scheme (a sensor point's gather, sensors.cpp): the first
+    // round, then rounds of as many rays while the standard error exceeds
+    // `rel_error` of (`floor_y` + the estimate) and `max_rays` allow; those
+    // rounds are the pilot, and a fresh round with their allocation
+    // (final_round) is the estimate. (Stopping when the rounds look good
+    // enough biased their own mix high: +0.3% to +1.2% where a point sees
+    // the sky through an opening, tests/test_daylight.cpp.) `trace(samples,
+    // first)` adds every sample of a round (add); `first` marks the first
+    // round. With no error target or no rays to spare the first round is
+    // the estimate. Returns the pilot's rays (0 without one).
+    struct Budget {
+        int max_rays = 0;
+        double rel_error = 0;
+        double floor_y = 0;  // the reading's part that is not gathered
+    };
+    template <class Trace>
+    int run(Rng& rng, const Budget& b, std::vector<Sample>& samples, Trace&& trace) {
+        auto round = [&](bool first) {
+            trace(samples, first);
+            end_round();
+            samples.clear();
+        };
+        samples.clear();
+        first_round(rng, samples);
+        round(true);
+        if (!(b.max_rays > first_ && b.rel_error > 0)) return 0;
+        while (rays() + first_ <= b.max_rays &&
+               std_error_y() > b.rel_error * (b.floor_y + estimate_y())) {
+            next_round(first_, rng, samples);
+            round(false);
+        }
+        const int pilot = rays();
+        restart_estimate();
+        final_round(rng, samples);
+        round(false);
+        return pilot;
+    }
+
     Rgb estimate() const;        // E, over the closed rounds
     Rgb estimate_part() const;   // the same estimator of the samples' parts
     double estimate_y() const;   // its luminance
@@ -78,6 +117,18 @@ class StratifiedGather {
         int round_n = 0;
         double sd() const;  // standard deviation of all its samples (0 below two)
     };
+    // Each stratum's standard deviation as allocation and error take it: its
+    // samples' own, or, in a stratum of fewer than kTrusted samples that
+    // differs from a neighbour by d more than kEdge times the noise (the
+    // pooled within-stratum deviation) allows, at least d / 2, the most an
+    // edge between the two means can give one stratum. Two samples that
+    // both missed a window's edge say nothing of the edge; the neighbour
+    // across it does. (Measured at the back of the sunlit window room,
+    // tests/test_daylight.cpp: without it 3 of 12 seeds stopped after the
+    // first round claiming 0.3%, 1.6-2.6% off.)
+    std::vector<double> spreads() const;
+    static constexpr int kTrusted = 8;
+    static constexpr double kEdge = 4;
     void push(int stratum, Rng& rng, std::vector<Sample>& out) const;
     // `rest` points to the strata in proportion to their standard deviations.
     void allocate(int rest, Rng& rng, std::vector<Sample>& out) const;
