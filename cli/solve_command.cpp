@@ -666,15 +666,16 @@ nlohmann::json solve_report(const Scene& scene, const RunResult& r, double t_loa
     }
     rep["sensors"] = sets;
     if (ee.estimated)
-        rep["error_estimate"] = {{"method", "coarser_patches"},
-                                 {"target_rel", ee.target_rel},
-                                 {"met", ee.met},
-                                 {"refined_levels", ee.levels},
-                                 {"stopped", ee.stopped},
-                                 {"solver_rel", ee.solver_rel},
-                                 {"coarse_patch_area_m2", ee.coarse_patch_area},
-                                 {"coarse_patches", ee.coarse_patches},
-                                 {"seconds", ee.seconds}};
+        rep["error_estimate"] = {
+            {"method", r.hierarchical ? "coarser_hierarchy" : "coarser_patches"},
+            {"target_rel", ee.target_rel},
+            {"met", ee.met},
+            {"refined_levels", ee.levels},
+            {"stopped", ee.stopped},
+            {"solver_rel", ee.solver_rel},
+            {"coarse_patch_area_m2", ee.coarse_patch_area},
+            {"coarse_patches", ee.coarse_patches},
+            {"seconds", ee.seconds}};
     else if (!r.error_estimate.skipped.empty())
         rep["error_estimate"] = {{"skipped", r.error_estimate.skipped}};
     // Area-weighted averages per material.

@@ -105,7 +105,7 @@ SensorErrorEstimate combine_sensor_error(const std::vector<std::vector<SensorRea
 
 void estimate_sensor_error(const Scene& scene, const RunOptions& opt, RunResult& r) {
     if (!opt.estimate_error || !opt.compute_sensors || !opt.settings.error_estimate ||
-        r.hierarchical || r.patch_size.area <= 0)
+        (!r.hierarchical && r.patch_size.area <= 0))
         return;
     size_t points = 0;
     for (const auto& set : r.sensors) points += set.size();
@@ -117,9 +117,15 @@ void estimate_sensor_error(const Scene& scene, const RunOptions& opt, RunResult&
     twin.balance_tolerance = opt.balance_tolerance;
     twin.quiet_mesher = true;  // the solve has said what the mesher had to say
     Settings& st = twin.settings;
-    st.max_patch_area = 4 * r.patch_size.area;
-    st.max_patch_area_given = true;
-    st.rays_per_patch = r.ff.rays_per_patch;
+    if (r.hierarchical) {
+        // The hierarchy's twin: twice the tolerance, leaves of up to 4x the
+        // resolution area (its links' error and its leaves' alike).
+        twin.hierarchy_coarsening = 2 * opt.hierarchy_coarsening;
+    } else {
+        st.max_patch_area = 4 * r.patch_size.area;
+        st.max_patch_area_given = true;
+        st.rays_per_patch = r.ff.rays_per_patch;
+    }
     st.fix_orientation = false;  // `scene` is the repaired one when it was asked for
     // An independent seed: the two gathers' noise adds, and is subtracted.
     st.seed = opt.settings.seed ^ 0x5bd1e9955bd1e995ULL;
@@ -142,7 +148,8 @@ void estimate_sensor_error(const Scene& scene, const RunOptions& opt, RunResult&
         return;
     }
     r.error_estimate = combine_sensor_error(r.sensors, coarse.sensors, solver_part(r));
-    r.error_estimate.coarse_patch_area = st.max_patch_area;
+    r.error_estimate.coarse_patch_area =
+        r.hierarchical ? coarse.hierarchy.resolution_area : st.max_patch_area;
     r.error_estimate.coarse_patches = coarse.mesh.size();
     r.rays += coarse.rays;
     r.error_estimate.seconds =
@@ -162,7 +169,8 @@ void refine_to_target(const Scene& scene, const RunOptions& opt, RunResult& r) {
     if (opt.settings.refine_passes > 0) return finish("not_refined");
     for (int level = 1; level <= kRefineLevels; ++level) {
         if (!r.solution.converged) return finish("not_converged");
-        if (4.0 * double(r.mesh.size()) > kRefinePatches) return finish("patch_budget");
+        if (4.0 * double(r.mesh.size()) > (r.hierarchical ? kRefineLeaves : kRefinePatches))
+            return finish("patch_budget");
         check_stop();
         RunOptions finer;
         finer.settings = opt.settings;
@@ -170,8 +178,13 @@ void refine_to_target(const Scene& scene, const RunOptions& opt, RunResult& r) {
         finer.balance_tolerance = opt.balance_tolerance;
         finer.quiet_mesher = true;
         Settings& st = finer.settings;
-        st.max_patch_area = r.patch_size.area / 4;
-        st.max_patch_area_given = true;
+        const double coarsening = std::pow(0.5, level) * opt.hierarchy_coarsening;
+        if (r.hierarchical) {
+            finer.hierarchy_coarsening = coarsening;  // half the tolerance, a quarter of the area
+        } else {
+            st.max_patch_area = r.patch_size.area / 4;
+            st.max_patch_area_given = true;
+        }
         st.fix_orientation = false;
         // Independent of the run it is compared with (as the twin is).
         st.seed = opt.settings.seed ^ (0x2545f4914f6cdd1dULL * uint64_t(level));
@@ -186,7 +199,7 @@ void refine_to_target(const Scene& scene, const RunOptions& opt, RunResult& r) {
             return finish("memory");
         }
         SensorErrorEstimate e = combine_sensor_error(next.sensors, r.sensors, solver_part(next));
-        e.coarse_patch_area = r.patch_size.area;
+        e.coarse_patch_area = r.hierarchical ? r.hierarchy.resolution_area : r.patch_size.area;
         e.coarse_patches = r.mesh.size();
         e.levels = level;
         adopt_run(scene, r, next);

@@ -85,8 +85,13 @@ SensorErrorEstimate combine_sensor_error(const std::vector<std::vector<SensorRea
 
 // Solves `scene` again on patches of 4x r's area (its rays per patch, its
 // sensor options, an independent seed) and fills r.error_estimate. For the
-// uniform mesh, stored or matrix-free, with sensors; otherwise it does
-// nothing.
+// uniform mesh, stored or matrix-free, with sensors. The hierarchical mesh's
+// twin is its hierarchy at twice the tolerance with leaves of up to 4x the
+// resolution area (RunOptions::hierarchy_coarsening): the hierarchy's error
+// at a point goes as its tolerance (the oracle's bound on each link's
+// transfer, Hanrahan, Salzman & Aupperle 1991) and its resolved leaves' as
+// the uniform mesh's, so the difference is at least the finer run's error
+// by the same argument.
 void estimate_sensor_error(const Scene& scene, const RunOptions& opt, RunResult& r);
 
 // The tolerance as the answer's target (interface.md): while a sensor set's
@@ -96,6 +101,9 @@ void estimate_sensor_error(const Scene& scene, const RunOptions& opt, RunResult&
 // kRefinePatches patches; r takes the last (adopt_run). Needs the estimate.
 constexpr int kRefineLevels = 2;
 constexpr double kRefinePatches = 100000;
+// The hierarchical mesh (its finer run: half the tolerance, a quarter of the
+// resolution area): up to this many leaves.
+constexpr double kRefineLeaves = 1000000;
 void refine_to_target(const Scene& scene, const RunOptions& opt, RunResult& r);
 
 }  // namespace radsim

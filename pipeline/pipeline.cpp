@@ -258,7 +258,7 @@ void run_hierarchical(const Scene& scene, const RunOptions& opt, RunResult& r) {
         // The tolerance is the answer's target relative error (1% unless
         // given), not below 0.1% (kMinTarget: the links' Monte Carlo
         // visibility and the sensors' gather are not measured finer).
-        ho.tolerance = std::max(target_error(st), kMinTarget);
+        ho.tolerance = std::max(target_error(st), kMinTarget) * opt.hierarchy_coarsening;
         ho.memory_limit = opt.memory_limit;
         ho.seed = st.seed;
         // Leaves no smaller than about a uniform mesh's patches at its
@@ -271,6 +271,7 @@ void run_hierarchical(const Scene& scene, const RunOptions& opt, RunResult& r) {
         // 0.70% and 1.9%; it needs its own tuning before it follows.
         if (free_path > 0 && !st.max_patch_area_given)
             ho.resolution_area = std::pow(free_path / kEdgesPerFreePath, 2);
+        ho.resolution_area *= opt.hierarchy_coarsening * opt.hierarchy_coarsening;
         // The luminaires and the sky light the nodes (their first shot) on
         // the input elements' geometry.
         std::unique_ptr<PointLights> lights;
@@ -325,11 +326,10 @@ void run_pipeline(const Scene& scene, const RunOptions& opt, RunResult& r) {
         run_pipeline(fixed, rest, r);
         return;
     }
-    if (opt.settings.hierarchical) {
+    if (opt.settings.hierarchical)
         run_hierarchical(scene, opt, r);
-        return;
-    }
-    run_uniform(scene, opt, r);
+    else
+        run_uniform(scene, opt, r);
     // The sensors' error, and finer patches until it meets the tolerance
     // (error_estimate.h; with RunOptions::estimate_error).
     estimate_sensor_error(scene, opt, r);
@@ -572,6 +572,8 @@ void adopt_run(const Scene& scene, RunResult& r, RunResult& next) {
     r.refine_stats = std::move(next.refine_stats);
     r.patch_size = next.patch_size;
     r.matrix_free = next.matrix_free;
+    r.hierarchical = next.hierarchical;
+    r.hierarchy = next.hierarchy;
     r.ff = std::move(next.ff);
     r.solution = std::move(next.solution);
     r.energy = next.energy;

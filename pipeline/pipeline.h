@@ -35,6 +35,9 @@ struct RunOptions {
     bool estimate_error = false;
     bool refine_to_target = true;  // and refine the patches until it meets the tolerance
     bool quiet_mesher = false;     // the mesher says nothing on stderr (a run's twin)
+    // The hierarchical mesh's error-estimate twin (error_estimate.h): its
+    // tolerance times this, its resolution area times its square.
+    double hierarchy_coarsening = 1;
     std::string checkpoint;  // --checkpoint FILE: resume from it when it exists, keep it up to date
     // What an earlier run left that this one may take (the mesh, the form
     // factors), updated with this run's; null: none kept. Used on the uniform

@@ -141,6 +141,51 @@ TEST(ErrorEstimate, BoundsThePatchesErrorUnderALampOverAFloor) {
     EXPECT_LT(median_bound[1], median_bound[0] / 3);
 }
 
+// The hierarchical mesh's estimate (its twin: twice the tolerance, leaves of
+// 4x the resolution area) under the same lamp, at a coarse tolerance and at
+// the default: every point within its bound, the bound within 4x the worst
+// error, and smaller at the finer tolerance. Measured: at 1e-1 errors up to
+// 1.6% under bounds of 4.0-6.4%; at 1e-2 up to 0.40% under 0.44-0.92%.
+// (This test found two faults of the hierarchy in the open: cluster links
+// whose centre lay almost in the floor's plane gave the floor far from the
+// lamp none of its light, 29% dark, and the row normalisation's weights
+// pulled the floor 0.3% dark: link_estimate.cpp, hierarchical_solver.cpp.)
+TEST(ErrorEstimate, BoundsTheHierarchysErrorUnderALampOverAFloor) {
+    const Scene s = read_scene_text(kLampOverFloor, "lamp-over-floor.json");
+    const auto& pts = s.sensor_sets[0].points;
+    std::vector<double> exact;
+    for (const SensorPoint& p : pts) exact.push_back(exact_down(p.position));
+    const double tolerances[2] = {1e-1, 1e-2};
+    double median_bound[2] = {0, 0};
+    for (int level = 0; level < 2; ++level) {
+        RunOptions opt;
+        opt.settings = s.settings;
+        opt.settings.hierarchical = true;
+        opt.settings.tolerance = tolerances[level];
+        opt.estimate_error = true;
+        opt.refine_to_target = false;
+        RunResult r;
+        run_pipeline(s, opt, r);
+        const SensorErrorEstimate& e = r.error_estimate;
+        ASSERT_TRUE(e.estimated);
+        double worst = 0;
+        for (size_t k = 0; k < pts.size(); ++k) {
+            const double y = luminance_y(r.sensors[0][k].total());
+            const double err = std::fabs(y - exact[k]), u = e.bound[0][k];
+            std::printf(
+                "tolerance %g (%zu leaves, twin %zu), point %zu: exact %.6f, radsim %.6f "
+                "(%+.3f%%), bound %.3f%%\n",
+                tolerances[level], r.mesh.size(), e.coarse_patches, k, exact[k], y,
+                100 * (y - exact[k]) / exact[k], 100 * u / y);
+            EXPECT_LE(err, u) << "point " << k << " at tolerance " << tolerances[level];
+            worst = std::max(worst, err / exact[k]);
+        }
+        median_bound[level] = e.sets[0].bound_rel_median;
+        EXPECT_LT(median_bound[level], 4 * worst) << "tolerance " << tolerances[level];
+    }
+    EXPECT_LT(median_bound[1], median_bound[0] / 2);
+}
+
 // The tolerance decides the patches: from patches of 0.1 m² (errors up to
 // 2.4%, median bound 5.8%), the solve refines until every set's median bound
 // is within the default 1%, and then the true error is within it too.

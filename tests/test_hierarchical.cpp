@@ -229,9 +229,12 @@ Scene two_rooms() {
     return s;
 }
 
+// At the default tolerance (measured: +0.48% in the lit room, +1.35% in the
+// one lit through the door; at 5e-2 the lit room reads +2.35%, within that
+// tolerance).
 TEST(Hierarchical, ClusteringGivesTheAnswerWithoutClustering) {
     HierarchicalOptions opt;
-    opt.tolerance = 5e-2;
+    opt.tolerance = 1e-2;
     Scene a = two_rooms(), b = two_rooms();
     auto with = solve(a, opt, 1.0);
     opt.clustering = false;

@@ -674,15 +674,17 @@ void HierarchicalSolver::measure_coverage() {
                 }
             }
             traced.local() += uint64_t(rays);
-            // The binomial variance, T (1 - T) / rays, except where no ray met
-            // a surface: there it is taken at the links' S (at least one
-            // ray's share), not 0. At 0 a leaf whose rays all missed a small
-            // lamp would have its row scaled to 0: a floor 0.5 m under a
-            // 0.2 m lamp gathered 45% too little (tests/test_hierarchical.cpp).
-            // Where every ray met a surface, T = 1 decides: in a closed room
-            // it is exact.
+            // The binomial variance p (1 - p) / rays at the links' S, not at the
+            // rays' own T: weights that grow as T falls by chance pull the mix
+            // low (a floor in the open around a lamp over it read 0.3%
+            // dark on average, single leaves 12%: tests/test_error_estimate.cpp),
+            // and at T = 0 a leaf whose rays all missed a small lamp would
+            // have its row scaled to 0 (a floor 0.5 m under a 0.2 m lamp
+            // gathered 45% too little, tests/test_hierarchical.cpp). S is at
+            // least one ray's share. Where every ray met a surface, T = 1
+            // decides: in a closed room it is exact.
             const double T = seen / rays;
-            const double p = seen > 0 ? std::min(T, 1.0) : std::clamp(S[k], 1.0 / rays, 0.5);
+            const double p = seen >= rays ? 1.0 : std::clamp(S[k], 1.0 / rays, 1.0 - 1.0 / rays);
             const double var_T = p * (1 - p) / rays;
             const double var_S = 0.25 * E[k] * E[k];
             const double sum = var_T + var_S > 0 ? (T * var_S + S[k] * var_T) / (var_T + var_S) : T;

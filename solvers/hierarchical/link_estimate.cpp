@@ -60,6 +60,36 @@ double passes(const SceneGeometry& geo, const Ray& ray, int region_a, int region
     return blocked(geo, ray, region_a, region_b) ? 0.0 : 1.0;
 }
 
+// The largest factor by which a point x (unit normal n) can gather from
+// cluster c: over its box, the receiver's cosine is at most the largest
+// n . (corner - x) over the box's nearest distance d, and its projected area
+// at most P(d_c) + A theta (each element's cosine changes by at most the
+// angle theta that the box's sphere subtends), so F <= P cos / (pi d²).
+// With the centre's direction alone a floor's cluster holding the lamp over
+// it gave the floor far from the lamp nothing of the lamp (its centre lies
+// almost in the floor's plane): that floor read 29% dark, the balance 6% off
+// (tests/test_error_estimate.cpp).
+double cluster_bound(const Hierarchy& h, uint32_t c, const Vec3& x, const Vec3& n) {
+    const HNode& q = h.nodes[c];
+    const Box3& b = q.box;
+    const Vec3 nearest = vmin(vmax(x, b.lo), b.hi);
+    const double d2 = length2(nearest - x);
+    double num = 0;
+    for (int corner = 0; corner < 8; ++corner) {
+        const Vec3 v{corner & 1 ? b.hi.x : b.lo.x, corner & 2 ? b.hi.y : b.lo.y,
+                     corner & 4 ? b.hi.z : b.lo.z};
+        num = std::max(num, dot(n, v - x));
+    }
+    if (!(num > 0)) return 0.0;
+    if (!(d2 > 0)) return 1.0;  // the point lies in the box (a factor is at most 1)
+    const Vec3 to = x - q.centre;
+    const double r = length(to);
+    const double theta = r > q.radius ? std::asin(q.radius / r) : kPi / 2;
+    const double p = std::min(q.area, h.projected_area(c, to * (1.0 / r)) + q.area * theta);
+    const double cos_hi = std::min(1.0, num / std::sqrt(d2));
+    return std::min(1.0, p * cos_hi / (kPi * d2));
+}
+
 // What the rays between a link's two sides found (estimate_link): the
 // visible fraction for the factor, and the oracle's own.
 struct LinkVisibility {
@@ -224,6 +254,11 @@ Link estimate_link(const Hierarchy& h, const SceneGeometry& geo, uint32_t recv, 
         // The elements of a cluster lie up to its radius from its centre, so
         // 1/r² and the cosines vary by about 2 R / r over it.
         spread += f0 * (dist > 0 ? std::min(1.0, 2 * q.radius / dist) : 1.0);
+        // And at most the kernel's largest value over the cluster's box
+        // (cluster_bound): the centre's direction alone misjudges a cluster
+        // whose area lies mostly in the receiver's plane.
+        for (int k = 0; k < kPoints; ++k)
+            spread = std::max(spread, cluster_bound(h, src, x[k], np) - f0);
         // A receiver within the cluster's sphere sees it at any angle.
         if (dist <= q.radius + p.radius) spread = std::max(spread, f0 + 1.0);
     }
