@@ -378,7 +378,7 @@ TEST(StratifiedGather, TheAdaptiveGatherDoesNotStopOnAnEdgeItHasNotSeen) {
     // strata (2 samples each in the first round). Where both of an edge
     // stratum's samples fall on one side, its own spread says 0; the first
     // round then claimed 0.3% and the gather stopped (the sunlit window
-    // room's back point: 3 of 12 seeds, 1.6-2.6% off). The gather runs as
+    // room's back point: 3 of 12 seeds, up to 2.6% off). The gather runs as
     // sensors do (a target of 0.3%, up to 16 rounds) over 300 seeds: its
     // mean must be the exact one, no reading may lie more than 4 claimed
     // standard errors off, and the claimed error must be the spread.

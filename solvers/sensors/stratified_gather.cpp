@@ -15,7 +15,7 @@ double StratifiedGather::Stratum::sd() const {
     return std::sqrt(std::max(0.0, (yy - y * y / n) / (n - 1)));
 }
 
-std::vector<double> StratifiedGather::spreads() const {
+const std::vector<double>& StratifiedGather::spreads() const {
     // The samples' pooled within-stratum variance: the noise level against
     // which a difference between neighbours is an edge.
     double pooled = 0;
@@ -23,7 +23,8 @@ std::vector<double> StratifiedGather::spreads() const {
     for (const Stratum& s : strata_)
         if (s.n >= 2) pooled += s.sd() * s.sd(), ++counted;
     pooled = counted > 0 ? pooled / counted : 0.0;
-    std::vector<double> out(strata_.size());
+    std::vector<double>& out = spread_;
+    out.resize(strata_.size());
     for (int j = 0; j < g_; ++j)
         for (int i = 0; i < g_; ++i) {
             const Stratum& s = strata_[size_t(j * g_ + i)];
@@ -71,7 +72,7 @@ void StratifiedGather::final_round(Rng& rng, std::vector<Sample>& out) const {
 
 void StratifiedGather::allocate(int rest, Rng& rng, std::vector<Sample>& out) const {
     const size_t cells = strata_.size();
-    const std::vector<double> sd = spreads();
+    const std::vector<double>& sd = spreads();
     double total = 0;
     for (double v : sd) total += v;
     if (!(total > 0) || rest <= 0) return;
@@ -138,7 +139,7 @@ double StratifiedGather::estimate_y() const { return rays_ > 0 ? mix_y_ / rays_ 
 
 double StratifiedGather::std_error_y() const {
     if (rays_ == 0) return 0.0;
-    const std::vector<double> sd = spreads();
+    const std::vector<double>& sd = spreads();
     double v = 0;
     for (size_t c = 0; c < strata_.size(); ++c) v += sd[c] * sd[c] * strata_[c].q;
     return std::sqrt(v) / double(strata_.size()) / double(rays_);

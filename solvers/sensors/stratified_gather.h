@@ -123,10 +123,12 @@ class StratifiedGather {
     // pooled within-stratum deviation) allows, at least d / 2, the most an
     // edge between the two means can give one stratum. Two samples that
     // both missed a window's edge say nothing of the edge; the neighbour
-    // across it does. (Measured at the back of the sunlit window room,
-    // tests/test_daylight.cpp: without it 3 of 12 seeds stopped after the
-    // first round claiming 0.3%, 1.6-2.6% off.)
-    std::vector<double> spreads() const;
+    // across it does. (Measured at the back of the window room of
+    // tests/test_daylight.cpp, open and sunlit: without it 3 of 12 seeds
+    // stopped after the first round claiming 0.3%, up to 2.6% off.) Filled
+    // into spread_, which the gather's rounds reuse.
+    const std::vector<double>& spreads() const;
+    mutable std::vector<double> spread_;
     static constexpr int kTrusted = 8;
     static constexpr double kEdge = 4;
     void push(int stratum, Rng& rng, std::vector<Sample>& out) const;
