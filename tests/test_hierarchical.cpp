@@ -5,6 +5,7 @@
 #include <tbb/global_control.h>
 
 #include "meshing/mesher.h"
+#include "solvers/geometry/point_polygon.h"
 #include "solvers/geometry/scene_geometry.h"
 #include "solvers/hierarchical/hierarchical_solver.h"
 #include "solvers/hierarchical/mean_free_path.h"
@@ -330,6 +331,44 @@ TEST(Hierarchical, SameAnswerForAnyThreadCount) {
     EXPECT_EQ(one->r.stats.links, all->r.stats.links);
     for (size_t p = 0; p < one->r.leaves.size(); ++p)
         ASSERT_EQ(one->r.solution.radiosity[p].r, all->r.solution.radiosity[p].r) << p;
+}
+
+// A black lamp reflects none of the light it takes, but it absorbs it, and
+// the energy balance counts that. A 1 m square lamp (exitance 1, facing
+// down, black) 1 m over a 4 m grey floor (rho 0.5) in the open: the floor's
+// radiosity is rho F(x -> lamp), so by reciprocity the lamp takes
+// int rho F(x -> lamp)^2 dA (midpoint quadrature on a 600^2 grid, which
+// halving changes below 1e-5). Measured: +0.58%, the balance 0.47%. Before
+// a black receiver's links were held to the tolerance of the mean they carry,
+// they stayed as first linked: +20%.
+TEST(Hierarchical, ABlackLampAbsorbsWhatTheFloorSendsIt) {
+    Scene s;
+    const int w = grey(s, "w", 0.5);
+    const int lamp = grey(s, "lamp", 0.0, 1.0);
+    s.add_polygon(rect_z(-2, -2, 2, 2, 0, true, w));
+    s.add_polygon(rect_z(-0.5, -0.5, 0.5, 0.5, 1, false, lamp));
+    const Vec3 corners[4] = {{-0.5, -0.5, 1}, {-0.5, 0.5, 1}, {0.5, 0.5, 1}, {0.5, -0.5, 1}};
+    const int n = 600;
+    const double step = 4.0 / n;
+    double exact = 0;
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+            const Vec3 x{-2 + (i + 0.5) * step, -2 + (j + 0.5) * step, 0};
+            const double F = point_to_polygon_factor(x, {0, 0, 1}, corners, 4);
+            exact += 0.5 * F * F * step * step;
+        }
+    HierarchicalOptions opt;
+    opt.tolerance = 1e-2;
+    auto out = solve(s, opt, 1.0);
+    const PatchMesh& m = out->r.leaves;
+    double taken = 0;
+    for (size_t p = 0; p < m.size(); ++p)
+        if (m.material[p] == lamp) taken += m.area[p] * out->r.solution.irradiance[p].sum() / 3;
+    std::printf("black lamp takes %.6f W (exact %.6f, %+.2f%%), balance %.3f%%, %zu leaves\n",
+                taken, exact, 100 * (taken - exact) / exact, 100 * out->r.energy.rel_error,
+                m.size());
+    EXPECT_NEAR(taken, exact, 2e-2 * exact);
+    EXPECT_LT(out->r.energy.rel_error, 1e-2);
 }
 
 // A tighter tolerance refines more; a floor lit by a far small lamp (smooth

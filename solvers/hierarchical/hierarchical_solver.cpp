@@ -64,6 +64,14 @@ class HierarchicalSolver {
             for (uint32_t c = k.child; c < k.child + k.children; ++c) f(c);
     }
     void grow();
+    // What a surface node sends on of the irradiance it takes: its
+    // reflectance, and a diffusing pane's transmittance (out of its twin).
+    double sends(uint32_t n) const {
+        const size_t root = size_t(h_.nodes[n].root);
+        const PatchMesh& c = h_.coarse();
+        return grey(c.reflectance[root]) +
+               (c.diffuses(root) ? grey(c.diffuse_transmittance[root]) : 0.0);
+    }
     bool lit() const { return opt_.lights || opt_.sky; }
     bool diffusing() const { return h_.coarse().diffusing(); }
     void diffuse_through();
@@ -217,7 +225,7 @@ size_t HierarchicalSolver::refine_direct() {
             direct_state_[p] = 2;
             const bool resolved = k.area <= opt_.resolution_area;
             if (resolved || k.level >= opt_.max_level || k.area * 0.25 < min_area_) continue;
-            if (direct_[p].h.is_zero() || grey(h_.reflectance(uint32_t(p))) <= 0) continue;
+            if (direct_[p].h.is_zero() || sends(uint32_t(p)) <= 0) continue;
             check.push_back(uint32_t(p));
         }
         if (check.empty()) break;
@@ -242,7 +250,7 @@ size_t HierarchicalSolver::refine_direct() {
                 const double small = h_.nodes[size_t(k.root)].area * small_area_;
                 const double tol =
                     across_factor_ * eps_ * (grey(B_[p]) + floor_) * std::max(1.0, small / k.area);
-                split[i] = grey(h_.reflectance(p)) * err > tol;
+                split[i] = sends(p) * err > tol;
             }
         });
         for (size_t i = 0; i < check.size(); ++i)
@@ -259,8 +267,14 @@ uint8_t HierarchicalSolver::decide(uint32_t p, const Link& l) const {
     const HNode& q = h_.nodes[l.src];
     if (q.cluster && h_.holds(l.src, r.root)) return kSplitSource;
     if (l.F == 0 && l.err == 0) return kDrop;
-    const double rho = grey(h_.reflectance(p));
-    if (rho <= 0) return kKeep;  // a black receiver's radiosity does not depend on it
+    // rho: what the receiver sends on (a diffusing pane's transmittance too).
+    // A black receiver's radiosity does not depend on its links, but what it
+    // absorbs does, and the energy balance counts that: its links are held
+    // to the tolerance of the irradiance they carry (rho taken as 1, its own
+    // radiosity, an emitter's exitance, as 0).
+    const double rho_p = sends(p);
+    const bool black = rho_p <= 0;
+    const double rho = black ? 1.0 : rho_p, b_p = black ? 0.0 : grey(B_[p]);
     // The error the link puts into B_p, against its share: relative to its
     // own contribution rho F B_q (so that the receiver's errors sum to at
     // most eps of what it reflects), or, for links too small to matter, a
@@ -270,7 +284,7 @@ uint8_t HierarchicalSolver::decide(uint32_t p, const Link& l) const {
     const double hi = bmax_[l.src], lo = bmin_[l.src];
     const double across = double(l.err_receiver), rest = double(l.err) - across;
     const double share =
-        std::max(rho * double(l.F_decide) * grey(B_[l.src]), (grey(B_[p]) + floor_) * small_share_);
+        std::max(rho * double(l.F_decide) * grey(B_[l.src]), (b_p + floor_) * small_share_);
     const double error_mean = rho * (rest * hi + double(l.F_decide) * (hi - lo));
     const double error_across = rho * across * hi;
     // Below a 64th of its input element, a receiver's share of what any
@@ -286,12 +300,21 @@ uint8_t HierarchicalSolver::decide(uint32_t p, const Link& l) const {
     // near field) reads the leaves as it reads such patches.
     const bool resolved = r.area <= opt_.resolution_area;
     const bool split_receiver = !resolved && r.level < opt_.max_level && r.area * 0.25 >= min_area_;
+    const bool split_source = q.cluster || (q.level < opt_.max_level && q.area * 0.25 >= min_area_);
+    // What a black receiver absorbs is its links' mean: neither how it
+    // spreads across the receiver nor a shadow's edge on it is seen by
+    // anything, so only the mean's error splits (the source first, which
+    // takes the error of the mean off the link without splitting a surface
+    // nothing sees).
+    if (black) {
+        if (error_mean <= tol) return kKeep;
+        return split_source ? kSplitSource : split_receiver ? kSplitReceiver : kKeep;
+    }
     // A lamp's link that no shaft proves unoccluded (link_estimate.cpp) goes
     // down to the resolution area whatever its error: kept above it, push-pull
     // would spread a sliver of the lamp seen past a blocker over a shadow.
     if (l.partial == 2 && split_receiver) return kSplitReceiver;
     if (error_mean <= tol && (resolved || error_across <= across_factor_ * tol)) return kKeep;
-    const bool split_source = q.cluster || (q.level < opt_.max_level && q.area * 0.25 >= min_area_);
     // Split the side whose variation dominates the error: the kernel's across
     // the receiver (the receiver), else the source's own (the source; for a
     // partly visible pair, the larger of the two).
