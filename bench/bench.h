@@ -22,6 +22,7 @@ struct BenchOptions {
     double scale = 1;
     bool defaults = false;
     bool hierarchical = false;  // `sensors`: solve with --mesh hierarchical
+    bool mesh_given = false;    // `rooms`: --mesh given (only that mesh; else both)
 };
 // `radsim bench WHAT`: tables to stdout and OUT/*.csv, charts OUT/*.png.
 int run_bench(const BenchOptions& b);
@@ -37,7 +38,9 @@ int bench_scaling(const std::string& out, const std::vector<std::string>& scenes
 int bench_direct(const std::string& out, const std::vector<std::string>& scenes);
 int bench_sensors(const std::string& out, const std::vector<std::string>& scenes, double scale,
                   bool defaults, bool hierarchical = false);
-int bench_rooms(const std::string& out, const std::vector<int>& rooms);
+// `meshes`: false for the uniform mesh, true for the hierarchical.
+int bench_rooms(const std::string& out, const std::vector<int>& rooms,
+                const std::vector<bool>& meshes);
 int bench_hemicube(const std::string& out, const std::vector<std::string>& scenes);
 
 }  // namespace radsim

@@ -56,7 +56,8 @@ Scene tiled_rooms(int n) {
 
 }  // namespace
 
-int bench_rooms(const std::string& out, const std::vector<int>& rooms) {
+int bench_rooms(const std::string& out, const std::vector<int>& rooms,
+                const std::vector<bool>& meshes) {
     using namespace bench;
     std::ofstream csv(out + "/rooms.csv");
     csv << "mesh,rooms,patches,input_elements,links,time_s,links_s,solve_s,sensors_s,memory_mb,"
@@ -64,7 +65,7 @@ int bench_rooms(const std::string& out, const std::vector<int>& rooms) {
     std::printf("%-12s %6s %9s %8s %11s %8s %8s %8s %8s %8s %9s %9s\n", "mesh", "rooms", "patches",
                 "inputs", "links", "total_s", "links_s", "solve_s", "sens_s", "mem_MB", "room_dev",
                 "point_dev");
-    for (const bool hierarchical : {false, true}) {
+    for (const bool hierarchical : meshes) {
         const char* mesh = hierarchical ? "hierarchical" : "uniform";
         std::vector<double> one;  // the single room's lux, point by point
         std::vector<double> ns, patches, times, memory, links;
@@ -106,6 +107,14 @@ int bench_rooms(const std::string& out, const std::vector<int>& rooms) {
                         mesh, n, r.mesh.size(), inputs, n_links, t, stage("form_factors"),
                         stage("solve"), stage("sensors"), mem / 1e6, 100 * room_dev,
                         100 * point_dev);
+            if (hierarchical) {
+                const HierarchicalStats& h = r.hierarchy;
+                std::printf(
+                    "  %zu links estimated (%zu kept: %zu from clusters, %zu partly visible), %zu "
+                    "culled, %llu rays, %d passes; links %.1f s, coverage %.1f s\n",
+                    h.links_estimated, h.links, h.cluster_links, h.partial_links, h.culled_links,
+                    (unsigned long long)h.rays, h.passes, h.link_seconds, h.coverage_seconds);
+            }
             std::fflush(stdout);
             csv << mesh << "," << n << "," << r.mesh.size() << "," << inputs << "," << n_links
                 << "," << t << "," << stage("form_factors") << "," << stage("solve") << ","

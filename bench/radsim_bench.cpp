@@ -63,7 +63,9 @@ int run_bench(const BenchOptions& b) {
     if (sensor_scenes.empty()) sensor_scenes = {"cornell-box", "office", "two-rooms", "fzk-haus"};
     if (what == "sensors")
         return bench_sensors(b.out, sensor_scenes, b.scale, b.defaults, b.hierarchical);
-    if (what == "rooms") return bench_rooms(b.out, b.rooms);
+    const std::vector<bool> rooms_meshes =
+        b.mesh_given ? std::vector<bool>{b.hierarchical} : std::vector<bool>{false, true};
+    if (what == "rooms") return bench_rooms(b.out, b.rooms, rooms_meshes);
     std::vector<std::string> hemicube_scenes = b.scenes;
     if (hemicube_scenes.empty()) hemicube_scenes = {"cornell-box", "office"};
     if (what == "hemicube") return bench_hemicube(b.out, hemicube_scenes);
@@ -73,7 +75,7 @@ int run_bench(const BenchOptions& b) {
                bench_effort(b.out, b.radiance, effort_scenes) |
                bench_scaling(b.out, scaling_scenes) | bench_direct(b.out, direct_scenes) |
                bench_sensors(b.out, sensor_scenes, b.scale, b.defaults) |
-               bench_rooms(b.out, b.rooms) | bench_hemicube(b.out, hemicube_scenes);
+               bench_rooms(b.out, b.rooms, rooms_meshes) | bench_hemicube(b.out, hemicube_scenes);
     std::fprintf(stderr,
                  "radsim bench: '%s' is not a benchmark (solvers, views, switches, effort, "
                  "scaling, direct, sensors, rooms, hemicube, all)\n",
@@ -110,8 +112,10 @@ int main(int argc, char** argv) {
     app.add_flag("--defaults", b.defaults,
                  "bench sensors: without the scenes' max_patch_area (the patch size radsim "
                  "chooses)");
-    std::string mesh = "uniform";
-    app.add_option("--mesh", mesh, "bench sensors: uniform (the default) or hierarchical")
+    std::string mesh;
+    app.add_option("--mesh", mesh,
+                   "bench sensors: uniform (the default) or hierarchical; bench rooms: only this "
+                   "mesh (default both)")
         ->check(CLI::IsMember({"uniform", "hierarchical"}));
     app.add_option("--tolerance", b.tolerance,
                    "bench switches: solve every scene at this tolerance (and the rays it implies) "
@@ -120,6 +124,7 @@ int main(int argc, char** argv) {
     try {
         app.parse(argc, argv);
         b.hierarchical = mesh == "hierarchical";
+        b.mesh_given = !mesh.empty();
     } catch (const CLI::CallForHelp& e) {
         return app.exit(e);
     } catch (const CLI::ParseError& e) {

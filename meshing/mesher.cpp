@@ -489,10 +489,12 @@ PatchMesh mesh_scene(const Scene& scene, const MeshingOptions& opt, MeshingStats
         st.region_area += rt.union_area;
         st.regions++;
         st.contact_edges += rt.contact_edges;
+        // The rings' input vertices with their exact coordinates, as the
+        // patches': the rings of regions meeting at an edge share its ends
+        // (solvers/geometry/closed_rooms.h matches them).
         for (const Ring2& ring : rt.boundary) {
             m.region_rings[ri].emplace_back();
-            for (const Vec2& p : ring)
-                m.region_rings[ri].back().push_back(origin + r.t * p.x + r.b * p.y);
+            for (const Vec2& p : ring) m.region_rings[ri].back().push_back(lift(p));
         }
         const Material& mat = scene.materials[r.material];
         for (int side = 0; side < (mat.two_sided ? 2 : 1); ++side) {

@@ -4,7 +4,7 @@
 #                          radiosity <- hierarchical
 #   geometry <- lights <- views
 add_library(radsim_geometry geometry/scene_geometry.cpp geometry/visibility.cpp geometry/shaft.cpp
-            geometry/occluder.cpp)
+            geometry/occluder.cpp geometry/closed_rooms.cpp)
 target_link_libraries(radsim_geometry PUBLIC radsim_meshing radsim_core TBB::tbb PRIVATE radsim_warnings)
 
 add_library(radsim_lights lights/direct_light.cpp lights/light_sampler.cpp lights/next_event.cpp

@@ -59,6 +59,7 @@ SceneGeometry::SceneGeometry(const PatchMesh& mesh, bool brute_force) : mesh_(me
     for (size_t r = 0; r < mesh.region_rings.size(); ++r)
         occluders_.emplace_back(clear_region[r] ? std::vector<std::vector<Vec3>>{}
                                                 : mesh.region_rings[r]);
+    if (!convex_) rooms_ = ClosedRooms(mesh, eps_);
 }
 
 bool SceneGeometry::sees_all_unoccluded(const Vec3& p) const {

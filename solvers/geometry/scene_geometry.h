@@ -6,6 +6,7 @@
 #include "core/box_tree.h"
 #include "core/patches.h"
 #include "core/ray_tracer.h"
+#include "solvers/geometry/closed_rooms.h"
 #include "solvers/geometry/occluder.h"
 
 namespace radsim {
@@ -60,6 +61,9 @@ class SceneGeometry {
     static constexpr int kBlockerTries = 3;
     bool certainly_blocked(const Vec3& from, const Vec3& to, const Box3& a, const Box3& b,
                            int target_region, int skip_region, uint64_t* rays) const;
+    // The closed convex rooms (closed_rooms.h): a patch inside one and facing
+    // into it sees nothing outside the room's box, and is seen from nothing there.
+    const ClosedRooms& rooms() const { return rooms_; }
     // The tracer's triangles (patch geom_patch[k] for primitive k) in a box tree.
     const BoxTree& triangles() const { return triangles_; }
 
@@ -135,6 +139,7 @@ class SceneGeometry {
     BoxTree triangles_;  // the geometry triangles (tracer primitives), for shafts
     std::vector<std::pair<Vec3, double>> planes_;  // n·x >= d for the inside of a convex scene
     std::vector<PlanarOccluder> occluders_;        // by region, from PatchMesh::region_rings
+    ClosedRooms rooms_;
 };
 
 }  // namespace radsim

@@ -50,6 +50,11 @@ class HierarchicalSolver {
         eps_ = opt.tolerance;
         min_area_ = opt.min_area > 0 ? opt.min_area : 1e-12 * geo.diagonal() * geo.diagonal();
         solve_tolerance_ = opt.solve_tolerance > 0 ? opt.solve_tolerance : opt.tolerance / 20;
+        if (geo.rooms().size() > 0) {
+            std::vector<int> room(h_.input_elements());
+            for (size_t e = 0; e < room.size(); ++e) room[e] = geo.rooms().room_of(e);
+            h_.set_rooms(room);
+        }
     }
     HierarchicalResult run();
 

@@ -162,6 +162,24 @@ void Hierarchy::build_clusters() {
     }
 }
 
+void Hierarchy::set_rooms(const std::vector<int>& element_room) {
+    element_room_ = element_room;
+    cluster_room_.assign(nodes.size(), -1);
+    if (std::all_of(element_room.begin(), element_room.end(), [](int r) { return r < 0; })) {
+        element_room_.clear();
+        return;
+    }
+    for (size_t c = 0; c < nodes.size(); ++c) {
+        const HNode& k = nodes[c];
+        if (!k.cluster || k.first >= k.last) continue;
+        const int room = element_room_[size_t(order[k.first])];
+        bool same = room >= 0;
+        for (uint32_t i = k.first + 1; same && i < k.last; ++i)
+            same = element_room_[size_t(order[i])] == room;
+        cluster_room_[c] = same ? room : -1;
+    }
+}
+
 void Hierarchy::split(uint32_t n) {
     if (nodes[n].cluster || nodes[n].children > 0) return;
     auto split_one = [&](uint32_t id) {

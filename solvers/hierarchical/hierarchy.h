@@ -79,6 +79,14 @@ class Hierarchy {
     const Rgb& reflectance(uint32_t n) const { return coarse_.reflectance[size_t(nodes[n].root)]; }
     const Rgb& exitance(uint32_t n) const { return coarse_.exitance[size_t(nodes[n].root)]; }
     int region(uint32_t n) const { return coarse_.region[size_t(nodes[n].root)]; }
+    // The closed room (solvers/geometry/closed_rooms.h) node n lies in: a
+    // surface's input element's, a cluster's when all its elements share it;
+    // -1 for none. set_rooms gives the input elements' (before any split).
+    void set_rooms(const std::vector<int>& element_room);
+    int room(uint32_t n) const {
+        if (element_room_.empty()) return -1;
+        return nodes[n].cluster ? cluster_room_[n] : element_room_[size_t(nodes[n].root)];
+    }
 
     // Splits surface node n into four by its edge midpoints (and its twin the
     // same way, so both sides keep one geometry). No-op when already split.
@@ -109,6 +117,7 @@ class Hierarchy {
     std::vector<double> order_cdf_;   // prefix sums of area over `order`
     std::vector<float> table_;        // 256 projected areas per cluster
     std::vector<uint32_t> table_of_;  // node -> first entry in table_ (clusters)
+    std::vector<int> element_room_, cluster_room_;
 };
 
 }  // namespace radsim

@@ -188,6 +188,14 @@ Link estimate_link(const Hierarchy& h, const SceneGeometry& geo, uint32_t recv, 
     Link link;
     link.src = src;
     ++counters.links;
+    // Either side inside a closed room and the other beyond its box: nothing
+    // passes between them (closed_rooms.h), exactly, and no ray is needed.
+    const int room_p = h.room(recv), room_q = h.room(src);
+    if ((room_p >= 0 && room_p != room_q && !geo.rooms().box(room_p).overlaps(q.box)) ||
+        (room_q >= 0 && room_q != room_p && !geo.rooms().box(room_q).overlaps(p.box))) {
+        ++counters.culled;
+        return link;
+    }
 
     // Quadrature over the smaller of two surfaces, the closed form over the
     // larger (the kernel is smoother over the smaller one; near and touching
