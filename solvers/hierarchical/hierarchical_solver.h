@@ -66,7 +66,7 @@ struct HierarchicalStats {
     size_t input_elements = 0, clusters = 0, nodes = 0, leaves = 0;
     size_t links = 0, cluster_links = 0, partial_links = 0;
     size_t shadow_refinements = 0;  // links split because their visibility was partial
-    size_t culled_links = 0;        // cluster links dropped as behind one planar surface
+    size_t culled_links = 0;  // links dropped as behind one planar surface or out of a closed room
     size_t direct_refinements = 0;  // leaves split because their direct light varied across them
     size_t links_estimated = 0;     // over all passes, refinements included
     uint64_t rays = 0;

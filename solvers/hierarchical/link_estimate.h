@@ -9,6 +9,8 @@
 //     pi r², times the receiver's cosine (the cluster as a point source of
 //     its elements' summed intensity; Sillion 1995), and a spread that grows
 //     with the cluster's size over its distance.
+//   - Either side in a closed convex room (closed_rooms.h) and the other
+//     beyond the room's box: culled exactly, before anything is estimated.
 //   - A cluster behind one planar surface (a room's wall, seen from the room
 //     next door) is culled exactly: the surface blocks every segment between
 //     the receiver's box and the cluster's (occluder.h), so the link is 0 and
