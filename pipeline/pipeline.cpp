@@ -269,8 +269,16 @@ void run_hierarchical(const Scene& scene, const RunOptions& opt, RunResult& r) {
         // with the latter's coarser leaves (0.292 m against 0.266 m on the
         // Cornell box) the hierarchy read 0.96% RMS, worst 3.4%, against
         // 0.70% and 1.9%; it needs its own tuning before it follows.
-        if (free_path > 0 && !st.max_patch_area_given)
-            ho.resolution_area = std::pow(free_path / kEdgesPerFreePath, 2);
+        // A max_patch_area given caps the leaves: the input elements are no
+        // larger (above), and the resolution area no larger either. (Left
+        // at 0 there, nothing ended a receiver's splits but the oracle: the
+        // Cornell box at its 0.0005 m² had not finished after 200 s, against
+        // 6 s without it.)
+        if (free_path > 0) ho.resolution_area = std::pow(free_path / kEdgesPerFreePath, 2);
+        if (st.max_patch_area_given)
+            ho.resolution_area = ho.resolution_area > 0
+                                     ? std::min(ho.resolution_area, st.max_patch_area)
+                                     : st.max_patch_area;
         ho.resolution_area *= opt.hierarchy_coarsening * opt.hierarchy_coarsening;
         // The luminaires and the sky light the nodes (their first shot) on
         // the input elements' geometry.

@@ -186,6 +186,32 @@ TEST(ErrorEstimate, BoundsTheHierarchysErrorUnderALampOverAFloor) {
     EXPECT_LT(median_bound[1], median_bound[0] / 2);
 }
 
+// A max_patch_area given caps the hierarchy's leaves: no leaf above it, and
+// the resolution area (below which receivers are split no further) no
+// larger. (It was left at 0, so that nothing but the oracle ended the splits:
+// the Cornell box at its own 0.0005 m² had not finished after 200 s.)
+TEST(ErrorEstimate, AGivenPatchAreaCapsTheHierarchysLeaves) {
+    const Scene s = read_scene_text(kLampOverFloor, "lamp-over-floor.json");
+    RunOptions opt;
+    opt.settings = s.settings;
+    opt.settings.hierarchical = true;
+    opt.settings.max_patch_area = 0.05;
+    opt.settings.max_patch_area_given = true;
+    opt.estimate_error = false;
+    RunResult r;
+    run_pipeline(s, opt, r);
+    const double res = r.hierarchy.resolution_area;
+    EXPECT_GT(res, 0.0);
+    EXPECT_LE(res, 0.05);
+    double smallest = HUGE_VAL, largest = 0;
+    for (size_t p = 0; p < r.mesh.size(); ++p) {
+        smallest = std::min(smallest, r.mesh.area[p]);
+        largest = std::max(largest, r.mesh.area[p]);
+    }
+    EXPECT_LE(largest, 0.05 * (1 + 1e-9));
+    EXPECT_GE(smallest, 0.25 * res * (1 - 1e-9));  // split only while above it
+}
+
 // The tolerance decides the patches: from patches of 0.1 m² (errors up to
 // 2.4%, median bound 5.8%), the solve refines until every set's median bound
 // is within the default 1%, and then the true error is within it too.
