@@ -83,15 +83,18 @@ struct Building {
             s.add_polygon(quad(a, b, b + Vec3(0, 0, 2), a + Vec3(0, 0, 2), wall));
         }
     }
+    PatchMesh mesh() const {
+        MeshingOptions mo;
+        mo.max_patch_area = 0.25;
+        return mesh_scene(s, mo);
+    }
 };
 
 }  // namespace
 
 TEST(ClosedRooms, FindsTheClosedConvexRoomsAndWhatFacesIntoThem) {
-    Building b;
-    MeshingOptions mo;
-    mo.max_patch_area = 0.25;
-    const PatchMesh m = mesh_scene(b.s, mo);
+    const Building b;
+    const PatchMesh m = b.mesh();
     const SceneGeometry geo(m);
     const ClosedRooms& rooms = geo.rooms();
     EXPECT_EQ(rooms.size(), 6u);  // three rooms and their desks
@@ -134,10 +137,8 @@ TEST(ClosedRooms, FindsTheClosedConvexRoomsAndWhatFacesIntoThem) {
 // point beyond the room's box (anywhere about the building) is blocked; from
 // the room with a door, some are not.
 TEST(ClosedRooms, NothingInARoomSeesPastItsBox) {
-    Building b;
-    MeshingOptions mo;
-    mo.max_patch_area = 0.25;
-    const PatchMesh m = mesh_scene(b.s, mo);
+    const Building b;
+    const PatchMesh m = b.mesh();
     const SceneGeometry geo(m);
     std::mt19937 rng(3);
     std::uniform_real_distribution<double> u(0, 1);
