@@ -9,6 +9,7 @@
 
 #include "meshing/mesher.h"
 #include "solvers/geometry/scene_geometry.h"
+#include "solvers/lights/direct_light.h"
 #include "test_util.h"
 
 using namespace radsim;
@@ -165,4 +166,24 @@ TEST(ClosedRooms, NothingInARoomSeesPastItsBox) {
     EXPECT_GT(tested, 10000);
     EXPECT_EQ(blocked, tested);
     EXPECT_GT(through_door, 0);  // the test finds a way out where there is one
+}
+
+// A lamp shut in a closed room costs a point outside the room's box no ray:
+// its direct light there is 0 (as the rays would find), and inside the room
+// it lights as before.
+TEST(ClosedRooms, ALampShutInARoomCostsNoRayOutsideIt) {
+    const Building b;
+    const PatchMesh m = b.mesh();
+    const SceneGeometry geo(m);
+    const DirectLight lights(geo);
+    for (const Vec3 p : {Vec3(2.5, 1, 1), Vec3(5.5, 1, 1), Vec3(8.5, 1, 2.5)})
+        for (const Vec3 n : {Vec3(1, 0, 0), Vec3(-1, 0, 0), Vec3(0, 0, -1)}) {
+            size_t rays = 0;
+            const Rgb E = lights.irradiance(p, n, 1, 64, &rays);
+            EXPECT_EQ(E.sum(), 0.0);
+            EXPECT_EQ(rays, 0u) << p.x << " facing " << n.x << " " << n.z;
+        }
+    EXPECT_GT(lights.shafts_blocked(), 0u);
+    size_t rays = 0;
+    EXPECT_GT(lights.irradiance(Vec3(4.5, 1.5, 0.5), Vec3(0, 0, 1), 1, 64, &rays).sum(), 0.0);
 }

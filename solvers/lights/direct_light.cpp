@@ -60,6 +60,9 @@ DirectLight::DirectLight(const SceneGeometry& geo, bool use_convexity, bool use_
                 g.radius = std::max(g.radius, length(m.vertex(uint32_t(e), k) - g.centre));
                 g.box.extend(m.vertex(uint32_t(e), k));
             }
+        g.room = geo.rooms().room_of(size_t(g.patches[0]));
+        for (int e : g.patches)
+            if (geo.rooms().room_of(size_t(e)) != g.room) g.room = -1;
     }
 }
 
@@ -106,6 +109,9 @@ void DirectLight::factors(const Vec3& p, const Vec3& n, int skip_region, uint64_
         if (g.region == skip_region) continue;
         // The whole group below the point's horizon: nothing to do.
         if (dot(g.centre - p, n) < -g.radius) continue;
+        Box3 at;
+        at.extend(p);
+        if (shut_away(g, at)) continue;
         size_t start = out.size();
         for (int e : g.patches) {
             const Vec3 tri[3] = {m.vertex(uint32_t(e), 0), m.vertex(uint32_t(e), 1),
@@ -165,9 +171,12 @@ void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& 
     // Per thread, reused: receiver_factors runs once per receiver patch.
     thread_local std::vector<double> f;
     thread_local std::vector<uint32_t> use;
+    Box3 all;
+    for (const Vec3& p : points) all.extend(p);
     for (size_t gi = 0; gi < groups_.size(); ++gi) {
         const Group& g = groups_[gi];
         if (g.region == skip_region) continue;
+        if (shut_away(g, all)) continue;
         bool above = false;  // some point sees part of the group above its horizon
         for (size_t k = 0; k < K && !above; ++k) above = dot(g.centre - points[k], n) >= -g.radius;
         if (!above) continue;

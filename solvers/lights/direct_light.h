@@ -6,7 +6,8 @@
 // refined per patch. No shadow ray is cast where nothing can block one: a
 // point inside a convex enclosure, or a receiver whose shaft to a luminaire
 // no other surface enters (shaft.h); and one ray, not 64, where a wall
-// certainly blocks the whole shaft (occluder.h). Shared by the form factors
+// certainly blocks the whole shaft (occluder.h); none where the luminaire is
+// shut in a closed room the point is not in (closed_rooms.h). Shared by the form factors
 // (receiver points) and the sensors.
 #pragma once
 #include <atomic>
@@ -73,7 +74,8 @@ class DirectLight {
     // (receiver, luminaire) pairs tested by shaft culling so far, and those found clear.
     size_t shafts_tested() const { return shafts_tested_.load(); }
     size_t shafts_clear() const { return shafts_clear_.load(); }
-    // Of the others, those found certainly blocked (a wall across the whole shaft).
+    // Of the others, those found certainly blocked (a wall across the whole
+    // shaft, or the walls of the closed room the luminaire is in).
     size_t shafts_blocked() const { return shafts_blocked_.load(); }
 
     // Where a region's group rays from a point all come back blocked, check
@@ -95,7 +97,14 @@ class DirectLight {
         std::vector<double> patch_radius;  // of each patch around its centroid
         Box3 box;                          // of all its vertices
         int region = -1;
+        int room = -1;  // the closed room all its patches lie in (closed_rooms.h), or -1
     };
+    // A group shut in a closed room lights nothing beyond the room's box.
+    bool shut_away(const Group& g, const Box3& points) const {
+        if (g.room < 0 || geo_.rooms().box(g.room).overlaps(points)) return false;
+        shafts_blocked_.fetch_add(1, std::memory_order_relaxed);
+        return true;
+    }
     // Whether nothing can block a segment from the box of `points` to group g.
     bool shaft_clear(const Box3& points, const Group& g, int skip_region) const;
     // Whether one of the first surfaces a ray from `from` towards the group's
