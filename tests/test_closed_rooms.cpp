@@ -84,54 +84,63 @@ struct Building {
             s.add_polygon(quad(a, b, b + Vec3(0, 0, 2), a + Vec3(0, 0, 2), wall));
         }
     }
-    PatchMesh mesh() const {
+    // Every length times `scale` (the patches' area target with it).
+    PatchMesh mesh(double scale = 1) const {
+        Scene scaled = s;
+        for (InputPolygon& poly : scaled.polygons)
+            for (Vec3& v : poly.vertices) v = v * scale;
         MeshingOptions mo;
-        mo.max_patch_area = 0.25;
-        return mesh_scene(s, mo);
+        mo.max_patch_area = 0.25 * scale * scale;
+        return mesh_scene(scaled, mo);
     }
 };
 
 }  // namespace
 
+// At any scale: a building of millimetres, of metres and of kilometres.
 TEST(ClosedRooms, FindsTheClosedConvexRoomsAndWhatFacesIntoThem) {
-    const Building b;
-    const PatchMesh m = b.mesh();
-    const SceneGeometry geo(m);
-    const ClosedRooms& rooms = geo.rooms();
-    EXPECT_EQ(rooms.size(), 6u);  // three rooms and their desks
-    std::vector<int> room_of_x(3, -1);
-    int under_desks = 0;
-    for (size_t p = 0; p < m.size(); ++p) {
-        const Vec3 c = m.centroid[p];
-        const int room = rooms.room_of(p);
-        if (c.x > 8.9) {  // the door, the glass, the L
-            EXPECT_EQ(room, -1) << "patch " << p << " at x " << c.x;
-            continue;
+    for (const double scale : {1e-3, 1.0, 1e3}) {
+        const Building b;
+        const PatchMesh m = b.mesh(scale);
+        const SceneGeometry geo(m);
+        const ClosedRooms& rooms = geo.rooms();
+        EXPECT_EQ(rooms.size(), 6u) << scale;  // three rooms and their desks
+        std::vector<int> room_of_x(3, -1);
+        int under_desks = 0;
+        for (size_t p = 0; p < m.size(); ++p) {
+            const Vec3 c = m.centroid[p] / scale;
+            const int room = rooms.room_of(p);
+            if (c.x > 8.9) {  // the door, the glass, the L
+                EXPECT_EQ(room, -1) << "patch " << p << " at x " << c.x;
+                continue;
+            }
+            const int k = int(c.x / 3);
+            const bool desk_bottom = m.material[p] == b.desk && m.normal[p].z < -0.5;
+            if (desk_bottom) {  // faces into the floor
+                EXPECT_EQ(room, -1);
+                continue;
+            }
+            ASSERT_GE(room, 0) << "patch " << p << " at " << c.x << " " << c.y << " " << c.z;
+            Box3 box = rooms.box(room);
+            box.lo = box.lo / scale;
+            box.hi = box.hi / scale;
+            const double dx = c.x - 3.0 * k;
+            if (c.z < 1e-6 && dx > 0.5 && dx < 1.2 && c.y > 0.5 && c.y < 1.0) {
+                // The floor under a desk faces into the desk, and is shut in it.
+                EXPECT_NEAR(box.hi.z, 0.7, 1e-3);
+                ++under_desks;
+                continue;
+            }
+            // The room's, not the desk's (the desk's faces face out of it).
+            EXPECT_NEAR(box.lo.x, 3.0 * k, 1e-3);
+            EXPECT_NEAR(box.hi.x, 3.0 * k + 2, 1e-3);
+            if (room_of_x[size_t(k)] < 0) room_of_x[size_t(k)] = room;
+            EXPECT_EQ(room, room_of_x[size_t(k)]);
         }
-        const int k = int(c.x / 3);
-        const bool desk_bottom = m.material[p] == b.desk && m.normal[p].z < -0.5;
-        if (desk_bottom) {  // faces into the floor
-            EXPECT_EQ(room, -1);
-            continue;
-        }
-        ASSERT_GE(room, 0) << "patch " << p << " at " << c.x << " " << c.y << " " << c.z;
-        const Box3& box = rooms.box(room);
-        const double dx = c.x - 3.0 * k;
-        if (c.z < 1e-6 && dx > 0.5 && dx < 1.2 && c.y > 0.5 && c.y < 1.0) {
-            // The floor under a desk faces into the desk, and is shut in it.
-            EXPECT_NEAR(box.hi.z, 0.7, 1e-3);
-            ++under_desks;
-            continue;
-        }
-        // The room's, not the desk's (the desk's faces face out of it).
-        EXPECT_NEAR(box.lo.x, 3.0 * k, 1e-3);
-        EXPECT_NEAR(box.hi.x, 3.0 * k + 2, 1e-3);
-        if (room_of_x[size_t(k)] < 0) room_of_x[size_t(k)] = room;
-        EXPECT_EQ(room, room_of_x[size_t(k)]);
+        EXPECT_GT(under_desks, 0);
+        EXPECT_NE(room_of_x[0], room_of_x[1]);
+        EXPECT_NE(room_of_x[1], room_of_x[2]);
     }
-    EXPECT_GT(under_desks, 0);
-    EXPECT_NE(room_of_x[0], room_of_x[1]);
-    EXPECT_NE(room_of_x[1], room_of_x[2]);
 }
 
 // What the culling rests on: from every patch in a room, every segment to a
