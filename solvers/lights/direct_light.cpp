@@ -103,15 +103,15 @@ void DirectLight::factors(const Vec3& p, const Vec3& n, int skip_region, uint64_
     const PatchMesh& m = geo_.mesh();
     const Vec3 o = from ? *from : p;  // where the shadow rays leave
     const bool unoccluded = (use_convexity_ && geo_.sees_all_unoccluded(o));
+    Box3 pb;  // the shadow rays' origin, as a box for the shaft tests
+    pb.extend(o);
     size_t first = out.size();
     for (size_t gi = 0; gi < groups_.size(); ++gi) {
         const Group& g = groups_[gi];
         if (g.region == skip_region) continue;
         // The whole group below the point's horizon: nothing to do.
         if (dot(g.centre - p, n) < -g.radius) continue;
-        Box3 at;
-        at.extend(p);
-        if (shut_away(g, at)) continue;
+        if (shut_away(g, pb)) continue;
         size_t start = out.size();
         for (int e : g.patches) {
             const Vec3 tri[3] = {m.vertex(uint32_t(e), 0), m.vertex(uint32_t(e), 1),
@@ -120,8 +120,6 @@ void DirectLight::factors(const Vec3& p, const Vec3& n, int skip_region, uint64_
             if (f > 0) out.push_back({e, f});
         }
         if (out.size() == start || unoccluded) continue;
-        Box3 pb;
-        pb.extend(o);
         if (shaft_clear(pb, g, skip_region)) continue;
         if (certainly_blocked(pb, o, g, skip_region, rays)) {
             out.resize(start);
@@ -171,12 +169,12 @@ void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& 
     // Per thread, reused: receiver_factors runs once per receiver patch.
     thread_local std::vector<double> f;
     thread_local std::vector<uint32_t> use;
-    Box3 all;
-    for (const Vec3& p : points) all.extend(p);
+    Box3 pb;  // the receiver's points
+    for (const Vec3& p : points) pb.extend(p);
     for (size_t gi = 0; gi < groups_.size(); ++gi) {
         const Group& g = groups_[gi];
         if (g.region == skip_region) continue;
-        if (shut_away(g, all)) continue;
+        if (shut_away(g, pb)) continue;
         bool above = false;  // some point sees part of the group above its horizon
         for (size_t k = 0; k < K && !above; ++k) above = dot(g.centre - points[k], n) >= -g.radius;
         if (!above) continue;
@@ -185,11 +183,7 @@ void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& 
         bool unblocked = true;
         for (size_t k = 0; k < K; ++k)
             unblocked = unblocked && (use_convexity_ && geo_.sees_all_unoccluded(points[k]));
-        Box3 pb;
-        if (!unblocked) {
-            for (const Vec3& p : points) pb.extend(p);
-            unblocked = shaft_clear(pb, g, skip_region);
-        }
+        if (!unblocked) unblocked = shaft_clear(pb, g, skip_region);
         if (!unblocked && certainly_blocked(pb, centre, g, skip_region, rays)) continue;
         const size_t P = g.patches.size();
         f.assign(K * P, 0.0);
