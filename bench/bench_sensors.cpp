@@ -22,7 +22,10 @@
 // ratios of the sums, and the mean per-patch ratio with its standard error.
 // (This found the coincident surfaces of the FZK-Haus' IFC products, counted
 // twice until the mesher cut them: its patches' reflected light beyond the
-// direct was 2.9% low.) Table: OUT/sensor_patches.csv.
+// direct was 2.9% low.) A hierarchy's leaves have no stored matrix to split
+// their light by: their whole reflected radiosity is compared. Tables:
+// OUT/sensor_patches.csv, and OUT/sensor_patch_rows.csv with each patch drawn
+// (where it lies, radsim's and the path tracer's reflected Y).
 // For the points that fail or stay undecided, the light is split: the direct
 // part against path tracing to depth 1 (light sampling and emitter hits from
 // the point itself, same samples), the rest against the difference.
@@ -33,6 +36,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <tuple>
 
 #include "bench/bench.h"
 #include "bench/bench_util.h"
@@ -84,15 +88,21 @@ const char* name_of(Verdict v) {
 
 struct PatchCheck {
     size_t patches = 0;
+    bool split = false;            // direct and rest apart (a stored matrix)
     double direct = 0, rest = 0;   // sum radsim / sum path-traced
     double mean = 0, mean_se = 0;  // per-patch ratio of B - M
+    // Per patch drawn: index, radsim's and the path tracer's reflected Y.
+    std::vector<std::tuple<int, double, double>> rows;
 };
 
+// Without a stored matrix (a hierarchy), the patches' whole reflected
+// radiosity against the path tracer's, not split.
 PatchCheck check_patches(const SceneGeometry& geo, const RunResult& run, int count) {
     const PatchMesh& m = geo.mesh();
     const std::vector<Rgb>& B = run.solution.radiosity;
     PatchCheck c;
-    if (B.size() != m.size() || size_t(run.ff.G.rows()) != m.size())
+    c.split = size_t(run.ff.G.rows()) == m.size();
+    if (B.size() != m.size() || (!c.split && !run.hierarchical))
         return c;  // matrix-free: no stored rows
     std::vector<double> cdf(m.size());
     double acc = 0;
@@ -116,12 +126,14 @@ PatchCheck check_patches(const SceneGeometry& geo, const RunResult& run, int cou
         if (stop_signal()) return;
         const int j = pick[q];
         Rgb hd(0.0);  // radsim's direct part: sum over the emitters of G_je M_e / A_j
-        for (Eigen::SparseMatrix<float, Eigen::RowMajor, int>::InnerIterator it(run.ff.G, j); it;
-             ++it)
-            hd += m.exitance[size_t(it.col())] * double(it.value());
-        hd = hd / m.area[j];
-        // The luminaires' and the sky's first shot is direct light too.
-        if (!run.luminaires.irradiance.empty()) hd += run.luminaires.irradiance[size_t(j)];
+        if (c.split) {
+            for (Eigen::SparseMatrix<float, Eigen::RowMajor, int>::InnerIterator it(run.ff.G, j);
+                 it; ++it)
+                hd += m.exitance[size_t(it.col())] * double(it.value());
+            hd = hd / m.area[j];
+            // The luminaires' and the sky's first shot is direct light too.
+            if (!run.luminaires.irradiance.empty()) hd += run.luminaires.irradiance[size_t(j)];
+        }
         rd[q] = luminance_y(m.reflectance[j] * hd);
         rr[q] = luminance_y(B[j] - m.exitance[j]) - rd[q];
         Rng rng(0x9a7c5, q + 1);
@@ -132,8 +144,9 @@ PatchCheck check_patches(const SceneGeometry& geo, const RunResult& run, int cou
             const uint64_t seed = 0x9a7c60000ULL + q * points + uint64_t(k);
             t += luminance_y(m.reflectance[j] *
                              path_traced_irradiance(geo, x, m.normal[j], samples, seed, all));
-            d += luminance_y(m.reflectance[j] *
-                             path_traced_irradiance(geo, x, m.normal[j], samples, ~seed, direct));
+            if (c.split)
+                d += luminance_y(m.reflectance[j] * path_traced_irradiance(geo, x, m.normal[j],
+                                                                           samples, ~seed, direct));
         }
         pd[q] = d / points;
         pr[q] = (t - d) / points;
@@ -142,6 +155,7 @@ PatchCheck check_patches(const SceneGeometry& geo, const RunResult& run, int cou
     double srd = 0, spd = 0, srr = 0, spr = 0, s1 = 0, s2 = 0;
     size_t n = 0;
     for (size_t q = 0; q < pick.size(); ++q) {
+        c.rows.emplace_back(pick[q], rd[q] + rr[q], pd[q] + pr[q]);
         srd += rd[q];
         spd += pd[q];
         srr += rr[q];
@@ -170,6 +184,8 @@ int bench_sensors(const std::string& out, const std::vector<std::string>& scenes
     const int first = 40000, rounds = 6;  // 40k, then doubled up to 64 x 40k
     std::ofstream csv(out + "/sensors.csv"), pcsv(out + "/sensor_patches.csv");
     pcsv << "scene,patches,direct_ratio,rest_ratio,mean_ratio,mean_ratio_se\n";
+    std::ofstream rcsv(out + "/sensor_patch_rows.csv");
+    rcsv << "scene,patch,x,y,z,nx,ny,nz,area,radsim_Y,reference_Y\n";
     csv << "scene,set,index,x,y,z,nx,ny,nz,radsim_Y,reference_Y,reference_rel_sigma,samples,rel_"
            "error,verdict\n";
     std::printf("%-12s %6s %6s %6s %9s %6s %10s %9s %9s %8s %8s\n", "scene", "points", "pass",
@@ -240,14 +256,25 @@ int bench_sensors(const std::string& out, const std::vector<std::string>& scenes
         }
         const double t_ref = now() - t0;
         const PatchCheck pc = check_patches(geo, run, 1000);
-        if (pc.patches)
+        if (pc.patches && pc.split)
             std::printf(
                 "  %s: %zu patches, reflected radiosity radsim / path traced: direct %.4f, the "
                 "rest %.4f; per "
                 "patch %.4f +- %.4f\n",
                 name.c_str(), pc.patches, pc.direct, pc.rest, pc.mean, pc.mean_se);
-        pcsv << name << "," << pc.patches << "," << pc.direct << "," << pc.rest << "," << pc.mean
-             << "," << pc.mean_se << "\n";
+        else if (pc.patches)
+            std::printf(
+                "  %s: %zu leaves, reflected radiosity radsim / path traced: all %.4f; per leaf "
+                "%.4f +- %.4f\n",
+                name.c_str(), pc.patches, pc.rest, pc.mean, pc.mean_se);
+        pcsv << name << "," << pc.patches << "," << (pc.split ? pc.direct : NAN) << "," << pc.rest
+             << "," << pc.mean << "," << pc.mean_se << "\n";
+        for (const auto& [j, radsim, traced] : pc.rows) {
+            const Vec3 c = geo.mesh().centroid[size_t(j)], nn = geo.mesh().normal[size_t(j)];
+            rcsv << name << "," << j << "," << c.x << "," << c.y << "," << c.z << "," << nn.x << ","
+                 << nn.y << "," << nn.z << "," << geo.mesh().area[size_t(j)] << "," << radsim << ","
+                 << traced << "\n";
+        }
         double bright = 0;
         for (const PointReference& r : ref) bright = std::max(bright, r.mean());
         // The direct part's reference (path tracing to depth 1, as many samples

@@ -38,21 +38,47 @@ class Rng {
     uint64_t state_, inc_;
 };
 
-// Radical inverse in base 2 with a scramble (Kollig & Keller 2002): the
-// (0,2)-sequence's first dimension; with sobol2 below it stratifies 2D pairs.
-inline double van_der_corput(uint32_t i, uint32_t scramble) {
+inline uint32_t reverse_bits32(uint32_t i) {
     i = (i << 16) | (i >> 16);
     i = ((i & 0x00ff00ffu) << 8) | ((i & 0xff00ff00u) >> 8);
     i = ((i & 0x0f0f0f0fu) << 4) | ((i & 0xf0f0f0f0u) >> 4);
     i = ((i & 0x33333333u) << 2) | ((i & 0xccccccccu) >> 2);
-    i = ((i & 0x55555555u) << 1) | ((i & 0xaaaaaaaau) >> 1);
-    return double(i ^ scramble) * (1.0 / 4294967296.0);
+    return ((i & 0x55555555u) << 1) | ((i & 0xaaaaaaaau) >> 1);
 }
-inline double sobol2(uint32_t i, uint32_t scramble) {
-    uint32_t r = scramble;
+// The (0,2)-sequence's two dimensions as 32-bit fractions: the radical
+// inverse in base 2 and Sobol's second dimension.
+inline uint32_t van_der_corput_bits(uint32_t i) { return reverse_bits32(i); }
+inline uint32_t sobol2_bits(uint32_t i) {
+    uint32_t r = 0;
     for (uint32_t v = 1u << 31; i; i >>= 1, v ^= v >> 1)
         if (i & 1) r ^= v;
-    return double(r) * (1.0 / 4294967296.0);
+    return r;
+}
+// With a random digital shift (Kollig & Keller 2002: the bits XOR a
+// scramble), the pair stratifies 2D points.
+inline double van_der_corput(uint32_t i, uint32_t scramble) {
+    return double(van_der_corput_bits(i) ^ scramble) * (1.0 / 4294967296.0);
+}
+inline double sobol2(uint32_t i, uint32_t scramble) {
+    return double(sobol2_bits(i) ^ scramble) * (1.0 / 4294967296.0);
+}
+// Nested uniform scrambling (Owen 1995) of a 32-bit fraction by a hash
+// (Laine & Karras 2011, as improved by Burley 2020, "Practical Hash-based
+// Owen Scrambling", JCGT 9(4)): on the reversed bits, each product with an
+// even constant flips a bit by the bits below it, that is by the digits
+// above it in the fraction: every subinterval's halves are swapped or not
+// by a hash of the interval. Unlike a digital shift, which moves every point
+// alike within its stratum, its estimates vary smoothly with the scramble,
+// so that the spread of a few independently scrambled copies measures their
+// error (VisibilityReplicates).
+inline uint32_t owen_scramble(uint32_t x, uint32_t seed) {
+    x = reverse_bits32(x);
+    x ^= x * 0x3d20adeau;
+    x += seed;
+    x *= (seed >> 16) | 1u;
+    x ^= x * 0x05526c56u;
+    x ^= x * 0x53a22864u;
+    return reverse_bits32(x);
 }
 
 // Cosine-weighted direction about +z (Malley's method): pdf = cos(theta)/pi.
@@ -160,6 +186,11 @@ inline Scramble2 scrambles(uint64_t key) {
 inline void sample_02(uint32_t k, const Scramble2& s, double& u1, double& u2) {
     u1 = van_der_corput(k, s.first);
     u2 = sobol2(k, s.second);
+}
+// Point k of the Owen-scrambled (0,2)-sequence in [0,1)².
+inline void sample_02_owen(uint32_t k, const Scramble2& s, double& u1, double& u2) {
+    u1 = double(owen_scramble(van_der_corput_bits(k), s.first)) * (1.0 / 4294967296.0);
+    u2 = double(owen_scramble(sobol2_bits(k), s.second)) * (1.0 / 4294967296.0);
 }
 
 }  // namespace radsim

@@ -93,7 +93,7 @@ Chi2Result chi2_test(const std::vector<double>& observed, const std::vector<doub
 
 // Šidák: the per-test level that keeps the family-wise level at 1% over the
 // chi-square tests of this file (those expected to pass).
-constexpr int kChi2Tests = 5;
+constexpr int kChi2Tests = 6;
 const double kAlpha = 1 - std::pow(1 - 0.01, 1.0 / kChi2Tests);
 
 void expect_fit(const char* what, const std::vector<double>& obs, const std::vector<double>& expd) {
@@ -300,6 +300,50 @@ TEST(LightSampler, ChiSquareOfSelectionCounts) {
         for (size_t i = 0; i < m.size(); ++i) expd[i] = double(n) * ls.pmf(int(i));
         expect_fit(power ? "light selection (power)" : "light selection (uniform)", obs, expd);
     }
+}
+
+// Owen scrambling keeps the (0,2)-sequence's nets: for every seed, the
+// first 2^m points put exactly one point in each elementary interval of
+// area 2^-m (every shape 2^-a x 2^-(m-a)), and so do points 2^m to 2^(m+1)
+// (the next net of the sequence, which VisibilityReplicates::extend adds).
+TEST(OwenScramble, KeepsTheNetsOfThe02Sequence) {
+    for (uint64_t key = 1; key <= 6; ++key) {
+        const Scramble2 s = scrambles(key);
+        for (int m = 0; m <= 10; ++m)
+            for (uint32_t first : {0u, 1u << m}) {
+                const uint32_t n = 1u << m;
+                for (int a = 0; a <= m; ++a) {
+                    std::vector<int> count(n, 0);
+                    for (uint32_t k = first; k < first + n; ++k) {
+                        double u1, u2;
+                        sample_02_owen(k, s, u1, u2);
+                        ASSERT_TRUE(u1 >= 0 && u1 < 1 && u2 >= 0 && u2 < 1);
+                        const uint32_t i = uint32_t(u1 * double(1u << a)),
+                                       j = uint32_t(u2 * double(1u << (m - a)));
+                        ++count[(i << (m - a)) | j];
+                    }
+                    for (uint32_t c = 0; c < n; ++c)
+                        ASSERT_EQ(count[c], 1) << "key " << key << ", 2^" << m << " points from "
+                                               << first << ", boxes 2^-" << a << " x 2^-" << m - a;
+                }
+            }
+    }
+}
+
+// Over its seeds, each scrambled point is uniform in the square (nested
+// uniform scrambling, Owen 1995): the 5th point of 200k scrambles on a
+// 16 x 16 grid. A digital shift would pass this too; the nets above and the
+// replicates' calibration (test_visibility.cpp) are what tell them apart.
+TEST(OwenScramble, ChiSquareOfAPointOverItsScrambles) {
+    const int g = 16;
+    const size_t n = 200000;
+    std::vector<double> obs(size_t(g * g), 0.0), expd(size_t(g * g), double(n) / (g * g));
+    for (size_t key = 0; key < n; ++key) {
+        double u1, u2;
+        sample_02_owen(5, scrambles(key), u1, u2);
+        obs[size_t(int(u2 * g) * g + int(u1 * g))] += 1;
+    }
+    expect_fit("Owen-scrambled point over seeds", obs, expd);
 }
 
 TEST(LightSampler, ChiSquareOfPointsOnASquare) {

@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "core/scene_reader.h"
+#include "solvers/geometry/point_polygon.h"
 #include "solvers/radiosity/form_factors.h"
 #include "solvers/radiosity/radiosity_solver.h"
 #include "solvers/sensors/sensors.h"
@@ -214,6 +216,55 @@ TEST(Sensors, APointThatSeesALittleOfTheLampGetsItsShare) {
         mean += got / seeds;
     }
     EXPECT_NEAR(mean, ref, 0.05 * ref);
+}
+
+TEST(Sensors, APenumbraIsReadToItsStatedError) {
+    // A 1 m lamp at z = 1 behind an oblique blocker edge at z = 0.5, whose
+    // shadow line x = 0.2 + 0.2 y (seen from the point) crosses both of the
+    // lamp's triangles: the direct light at (0.5, 0.5, 0) is M F of the lit
+    // quadrilateral, in closed form. For 24 seeds the reading must lie
+    // within 4.5 of its own standard errors of it (sensors.csv's bound
+    // takes two), that standard error must meet the gather's 0.3% target,
+    // and the mean error must be under half that of 128 rays a patch
+    // (gather_rel_error 0, as before the target), which read 2-5% apart by
+    // the seed by the Cornell box's blocks.
+    Scene s;
+    const int lamp = test::grey(s, "lamp", 0.0, 10.0), block = test::grey(s, "block", 0.5);
+    s.add_polygon(test::rect_z(0, 0, 1, 1, 1, false, lamp));
+    InputPolygon b;
+    b.vertices = {{-1, -1, 0.5}, {0.1, -1, 0.5}, {0.7, 2, 0.5}, {-1, 2, 0.5}};
+    b.material = block;
+    b.origin = "test";
+    s.add_polygon(b);
+    MeshingOptions mo;
+    mo.max_patch_area = 1.0;
+    const PatchMesh mesh = mesh_scene(s, mo);
+    const SceneGeometry geo(mesh);
+    SensorSet set;
+    set.name = "p";
+    set.points = {{{0.5, 0.5, 0}, {0, 0, 1}}};
+    const Vec3 lit[4] = {{0.2, 0, 1}, {0.4, 1, 1}, {1, 1, 1}, {1, 0, 1}};
+    const double exact = 10 * point_to_polygon_factor({0.5, 0.5, 0}, {0, 0, 1}, lit, 4);
+    const int seeds = 24;
+    double err_new = 0, err_old = 0;
+    for (int seed = 1; seed <= seeds; ++seed) {
+        SensorOptions so;
+        so.seed = uint64_t(seed);
+        const SensorReading r = compute_sensors(geo, {set}, {}, so)[0][0];
+        const double got = luminance_y(r.direct);
+        EXPECT_GT(r.std_error, 0) << "seed " << seed;
+        EXPECT_LE(r.std_error, so.gather_rel_error * got) << "seed " << seed;
+        EXPECT_LE(std::fabs(got - exact), 4.5 * r.std_error) << "seed " << seed;
+        err_new += std::fabs(got - exact) / exact / seeds;
+        so.gather_rel_error = 0;  // 128 rays a patch, no error of its own
+        const SensorReading old = compute_sensors(geo, {set}, {}, so)[0][0];
+        EXPECT_EQ(old.std_error, 0);
+        err_old += std::fabs(luminance_y(old.direct) - exact) / exact / seeds;
+    }
+    std::printf("[ penumbra ] mean error %.3f%% (128 rays a patch: %.3f%%)\n", 100 * err_new,
+                100 * err_old);
+    EXPECT_LT(err_new, 0.003);
+    EXPECT_LT(err_new, err_old / 2);
 }
 
 TEST(Sensors, AGatherThroughADoorGetsTheRaysItNeeds) {

@@ -108,6 +108,9 @@ TEST(Shaft, SkippedShadowRaysChangeNoAnswer) {
         for (double y = 0.25; y < 4; y += 0.5) set.points.push_back({{x, y, 0.0}, {0, 0, 1}});
     SensorOptions on, off;
     off.shaft_culling = false;
+    // A fixed number of shadow rays a patch in the penumbrae (no target),
+    // so that their rays, alike in both, do not dilute what the shafts save.
+    on.gather_rel_error = off.gather_rel_error = 0;
     size_t rays_on = 0, rays_off = 0;
     auto a = compute_sensors(geo, {set}, {}, on, &rays_on);
     auto b = compute_sensors(geo, {set}, {}, off, &rays_off);

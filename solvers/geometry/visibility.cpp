@@ -71,16 +71,22 @@ bool blocked_short_of(const SceneGeometry& geo, const Ray& ray, int emitter_regi
     return passed_short_of(geo, ray, emitter_region) == 0;
 }
 
-double visible_fraction(const SceneGeometry& geo, const Vec3& p, const Vec3& n, int e, int rays,
-                        uint64_t seed) {
+namespace {
+
+// Adds points [k0, k1) of the scrambled (0,2)-sequence on triangle e to the
+// ratio estimator's sums: w = cos cos / r² and w V.
+void tally_triangle(const SceneGeometry& geo, const Vec3& p, const Vec3& n, int e,
+                    const Scramble2& scramble, int k0, int k1, double& wsum, double& vsum,
+                    bool owen = false) {
     const PatchMesh& m = geo.mesh();
     const Vec3 a = m.vertex(e, 0), b = m.vertex(e, 1), c = m.vertex(e, 2);
     const Vec3 ne = m.normal[e];
-    const Scramble2 scramble = scrambles(seed);
-    double wsum = 0, vsum = 0;
-    for (int k = 0; k < rays; ++k) {
+    for (int k = k0; k < k1; ++k) {
         double u1, u2;
-        sample_02(uint32_t(k), scramble, u1, u2);
+        if (owen)
+            sample_02_owen(uint32_t(k), scramble, u1, u2);
+        else
+            sample_02(uint32_t(k), scramble, u1, u2);
         Vec3 q = triangle_point(a, b, c, u1, u2);
         Vec3 d = q - p;
         double r2 = length2(d);
@@ -94,7 +100,38 @@ double visible_fraction(const SceneGeometry& geo, const Vec3& p, const Vec3& n, 
         Ray ray{p, d, 0, 1 - geo.epsilon() / len};
         vsum += w * passed_short_of(geo, ray, m.region[e]);
     }
+}
+
+}  // namespace
+
+double visible_fraction(const SceneGeometry& geo, const Vec3& p, const Vec3& n, int e, int rays,
+                        uint64_t seed) {
+    double wsum = 0, vsum = 0;
+    tally_triangle(geo, p, n, e, scrambles(seed), 0, rays, wsum, vsum);
     return wsum > 0 ? vsum / wsum : 1.0;
+}
+
+VisibilityReplicates::VisibilityReplicates(const SceneGeometry& geo, const Vec3& p, const Vec3& n,
+                                           int e, uint64_t seed)
+    : geo_(&geo), p_(p), n_(n), e_(e) {
+    for (int r = 0; r < kCopies; ++r) scramble_[r] = scrambles(derive_key(seed, uint64_t(r)));
+}
+
+void VisibilityReplicates::extend(int rays) {
+    const int next = std::max(per_copy_ + 1, (rays + kCopies - 1) / kCopies);
+    for (int r = 0; r < kCopies; ++r)
+        tally_triangle(*geo_, p_, n_, e_, scramble_[r], per_copy_, next, wsum_[r], vsum_[r], true);
+    per_copy_ = next;
+    // Each copy's ratio estimate; a copy whose points all lie below a horizon
+    // (w = 0) sees the triangle edge-on: it counts as visible, as in
+    // visible_fraction.
+    double v[kCopies], mean = 0;
+    for (int r = 0; r < kCopies; ++r) mean += (v[r] = wsum_[r] > 0 ? vsum_[r] / wsum_[r] : 1.0);
+    mean /= kCopies;
+    double ss = 0;
+    for (int r = 0; r < kCopies; ++r) ss += (v[r] - mean) * (v[r] - mean);
+    mean_ = mean;
+    std_error_ = std::sqrt(ss / (kCopies * (kCopies - 1)));
 }
 
 double surface_visible_fraction(const SceneGeometry& geo, const EmitterSurface& s, const Vec3& p,

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/sampling.h"
 #include "solvers/geometry/scene_geometry.h"
 
 namespace radsim {
@@ -24,6 +25,35 @@ double passed_short_of(const SceneGeometry& geo, const Ray& ray, int emitter_reg
 // ratio estimator sum w V / sum w with w = cos cos / r² at stratified points.
 double visible_fraction(const SceneGeometry& geo, const Vec3& p, const Vec3& n, int e, int rays,
                         uint64_t seed);
+
+// Visibility to a precision (for sensors, which are few and read alone):
+// randomised quasi-Monte Carlo (Owen 1997; L'Ecuyer & Lemieux 2002), the
+// stratified estimator of visible_fraction in kCopies independently
+// Owen-scrambled copies (sampling.h: owen_scramble), whose mean is the
+// estimate and whose spread gives its standard error. `extend` adds points to every copy (the next
+// ones of its (0,2)-sequence: a prefix of 2^k points stays stratified). The spread says nothing of
+// a sliver that no copy met (where every ray agreed it is 0): the caller bounds that by the rays'
+// count.
+class VisibilityReplicates {
+  public:
+    static constexpr int kCopies = 8;
+    VisibilityReplicates(const SceneGeometry& geo, const Vec3& p, const Vec3& n, int e,
+                         uint64_t seed);
+    // Up to `rays` over all the copies (at least one more each).
+    void extend(int rays);
+    double mean() const { return mean_; }
+    double std_error() const { return std_error_; }
+    int rays() const { return kCopies * per_copy_; }
+
+  private:
+    const SceneGeometry* geo_;
+    Vec3 p_, n_;
+    int e_;
+    Scramble2 scramble_[kCopies];
+    double wsum_[kCopies] = {}, vsum_[kCopies] = {};
+    int per_copy_ = 0;
+    double mean_ = 1, std_error_ = 0;
+};
 
 // An emitting surface of several patches (a luminaire): its patches, their
 // cumulative area fractions (for stratified points over all of it) and its region.

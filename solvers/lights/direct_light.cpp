@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 
+#include "core/photometry.h"
 #include "core/sampling.h"
 #include "solvers/geometry/point_polygon.h"
 #include "solvers/geometry/visibility.h"
@@ -99,7 +100,8 @@ double DirectLight::group_visibility(const Group& g, const Vec3& p, const Vec3& 
 
 void DirectLight::factors(const Vec3& p, const Vec3& n, int skip_region, uint64_t seed,
                           int vis_rays, std::vector<std::pair<int, double>>& out, size_t* rays,
-                          const Vec3* from) const {
+                          const Vec3* from, const PenumbraTarget* target,
+                          std::vector<double>* var) const {
     const PatchMesh& m = geo_.mesh();
     const Vec3 o = from ? *from : p;  // where the shadow rays leave
     const bool unoccluded = (use_convexity_ && geo_.sees_all_unoccluded(o));
@@ -119,16 +121,22 @@ void DirectLight::factors(const Vec3& p, const Vec3& n, int skip_region, uint64_
             double f = point_to_polygon_factor(p, n, tri, 3);
             if (f > 0) out.push_back({e, f});
         }
+        if (var) var->resize(out.size(), 0.0);
         if (out.size() == start || unoccluded) continue;
         if (shaft_clear(pb, g, skip_region)) continue;
         if (certainly_blocked(pb, o, g, skip_region, rays)) {
             out.resize(start);
+            if (var) var->resize(start);
             continue;
         }
         bool agree;
         const uint64_t gseed = derive_key(seed, gi);
         double v = group_visibility(g, o, n, gseed, 2 * vis_rays, agree);
         if (rays) *rays += size_t(2 * vis_rays);
+        if (target && !agree) {
+            penumbra_to_target(o, n, gseed, *target, out, start, var, rays);
+            continue;
+        }
         if ((agree && !(confirm_hidden_ && v == 0)) || g.patches.size() == 1) {
             for (size_t k = start; k < out.size(); ++k) out[k].second *= v;
             continue;
@@ -152,6 +160,50 @@ void DirectLight::factors(const Vec3& p, const Vec3& n, int skip_region, uint64_
         }
     }
     (void)first;
+}
+
+void DirectLight::penumbra_to_target(const Vec3& o, const Vec3& n, uint64_t gseed,
+                                     const PenumbraTarget& t,
+                                     std::vector<std::pair<int, double>>& out, size_t start,
+                                     std::vector<double>* var, size_t* rays) const {
+    const PatchMesh& m = geo_.mesh();
+    const size_t P = out.size() - start;
+    std::vector<VisibilityReplicates> est;
+    est.reserve(P);
+    std::vector<double> y(P);  // Y(M_e) F_e: each patch's unoccluded share
+    double unoccluded = 0;
+    for (size_t q = 0; q < P; ++q) {
+        const int e = out[start + q].first;
+        est.emplace_back(geo_, o, n, e, derive_key(gseed ^ 1, uint64_t(e)));
+        est.back().extend(t.first_rays);
+        y[q] = luminance_y(m.exitance[size_t(e)]) * out[start + q].second;
+        unoccluded += y[q];
+    }
+    // No finer than one ray's share of the patch: the copies' spread says
+    // nothing of a sliver none of them met (where every ray agreed it is 0),
+    // and few points a copy give few distinct counts (16 a copy behind the
+    // Cornell box's short block: each copy saw 1 of 16, V 0.067 +- 0.0003,
+    // where 4096 rays read 0.087).
+    auto se = [&](size_t q) { return std::max(est[q].std_error(), 1.0 / est[q].rays()); };
+    for (;;) {
+        double e = 0, v2 = 0, worst_v2 = 0;
+        size_t worst = P;
+        for (size_t q = 0; q < P; ++q) {
+            e += y[q] * est[q].mean();
+            const double vq = y[q] * y[q] * se(q) * se(q);
+            v2 += vq;
+            if (vq > worst_v2 && 2 * est[q].rays() <= t.max_rays) worst_v2 = vq, worst = q;
+        }
+        const double goal = t.rel * std::max(e, t.floor * unoccluded);
+        if (v2 <= goal * goal || worst == P) break;
+        est[worst].extend(2 * est[worst].rays());
+    }
+    for (size_t q = 0; q < P; ++q) {
+        double& f = out[start + q].second;
+        if (var) (*var)[start + q] = f * se(q) * f * se(q);
+        f *= est[q].mean();
+        if (rays) *rays += size_t(est[q].rays());
+    }
 }
 
 void DirectLight::receiver_factors(const std::vector<Vec3>& points, const Vec3& n, int skip_region,
@@ -325,12 +377,22 @@ double DirectLight::nearest_distance(const Vec3& p) const {
 }
 
 Rgb DirectLight::irradiance(const Vec3& p, const Vec3& n, uint64_t seed, int vis_rays, size_t* rays,
-                            const Vec3* from) const {
+                            const Vec3* from, const PenumbraTarget* target,
+                            double* std_error_y) const {
     std::vector<std::pair<int, double>> f;
-    factors(p, n, -1, seed, vis_rays, f, rays, from);
+    std::vector<double> var;
+    factors(p, n, -1, seed, vis_rays, f, rays, from, target, std_error_y ? &var : nullptr);
     Rgb e(0.0);
-    // E = sum_e M_e F_{dA->e} V_e: each emitter's exitance times its visible point-to-patch factor.
-    for (auto& [j, v] : f) e += geo_.mesh().exitance[j] * v;
+    double v2 = 0;
+    // E = sum_e M_e F_{dA->e} V_e: each emitter's exitance times its visible
+    // point-to-patch factor; the patches' V are independent estimates, so
+    // their variances add, each times Y(M_e)².
+    for (size_t k = 0; k < f.size(); ++k) {
+        const Rgb& me = geo_.mesh().exitance[size_t(f[k].first)];
+        e += me * f[k].second;
+        if (std_error_y) v2 += luminance_y(me) * luminance_y(me) * var[k];
+    }
+    if (std_error_y) *std_error_y = std::sqrt(v2);
     return e;
 }
 

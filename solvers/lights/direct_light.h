@@ -16,8 +16,21 @@
 #include <vector>
 
 #include "solvers/geometry/scene_geometry.h"
+#include "solvers/geometry/visibility.h"
 
 namespace radsim {
+
+// Visibility in a penumbra to a precision (for sensors, which are few and
+// read alone): each emitter patch's V by replicates (VisibilityReplicates),
+// first_rays each, then the rays of the patch that adds most to the variance
+// of the point's direct light doubled (up to max_rays a patch) until its
+// standard error is at most rel x max(the visible part, floor x the unoccluded).
+// (With 128 rays a patch, a floor point by the Cornell box's tall block read
+// its direct light 2-5% apart by the seed, as much as the answer's tolerance.)
+struct PenumbraTarget {
+    int first_rays = 256, max_rays = 16384;
+    double rel = 0.003, floor = 0.02;
+};
 
 class DirectLight {
   public:
@@ -39,9 +52,14 @@ class DirectLight {
     // closed forms are those of p itself: F varies as the height over an
     // emitter's plane, and a sensor beside a lamp a micrometre under the
     // ceiling that holds it would otherwise read F at epsilon() off.
+    // With a `target`, a penumbra's V is estimated per patch to that
+    // precision (also for a luminaire of one patch), and `var` (when given)
+    // gets each entry's variance beside `out` (0 where V is not estimated
+    // per patch).
     void factors(const Vec3& p, const Vec3& n, int skip_region, uint64_t seed, int vis_rays,
                  std::vector<std::pair<int, double>>& out, size_t* rays = nullptr,
-                 const Vec3* from = nullptr) const;
+                 const Vec3* from = nullptr, const PenumbraTarget* target = nullptr,
+                 std::vector<double>* var = nullptr) const;
 
     // For a receiver patch sampled at `points` (already pushed off the surface):
     // adds sum_k F_{p_k->e} V_k,e to acc[e] for every emitter patch e (touched
@@ -84,9 +102,11 @@ class DirectLight {
     // in a shadow gets, and 256 rays over the whole lamp can miss it).
     void confirm_hidden(bool on) { confirm_hidden_ = on; }
 
-    // Irradiance sum_e M_e F_{p->e} V_e.
+    // Irradiance sum_e M_e F_{p->e} V_e; with a `target`, penumbrae to that
+    // precision and the standard error of its luminance (Y) in `std_error_y`.
     Rgb irradiance(const Vec3& p, const Vec3& n, uint64_t seed, int vis_rays,
-                   size_t* rays = nullptr, const Vec3* from = nullptr) const;
+                   size_t* rays = nullptr, const Vec3* from = nullptr,
+                   const PenumbraTarget* target = nullptr, double* std_error_y = nullptr) const;
 
   private:
     struct Group {
@@ -120,6 +140,11 @@ class DirectLight {
     // `agree` is false when some rays were blocked and others were not.
     double group_visibility(const Group& g, const Vec3& p, const Vec3& n, uint64_t seed, int rays,
                             bool& agree) const;
+    // The penumbra's per-patch V to `t` from o: out[start..] hold the
+    // closed forms on entry, F V on return; var[start..] their variances.
+    void penumbra_to_target(const Vec3& o, const Vec3& n, uint64_t gseed, const PenumbraTarget& t,
+                            std::vector<std::pair<int, double>>& out, size_t start,
+                            std::vector<double>* var, size_t* rays) const;
 
     const SceneGeometry& geo_;
     bool use_convexity_ = true, use_shafts_ = true, confirm_hidden_ = false;

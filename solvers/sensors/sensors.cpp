@@ -242,6 +242,10 @@ std::vector<std::vector<SensorReading>> compute_sensors(
     const LightSampler light_sampler(m, true);
     const PointLights* lum = luminaires && !luminaires->empty() ? luminaires : nullptr;
     const PointGather pg{geo, m, opt, reflected, light_sampler, lum, sky};
+    PenumbraTarget penumbra;  // the direct light's visibility, to the gather's precision
+    penumbra.first_rays = 2 * opt.visibility_rays;
+    penumbra.max_rays = std::max(opt.visibility_rays, opt.max_visibility_rays);
+    penumbra.rel = opt.gather_rel_error;
     std::atomic<size_t> rays{0};
     size_t total = 0;
     for (auto& set : sets) total += set.points.size();
@@ -260,15 +264,20 @@ std::vector<std::vector<SensorReading>> compute_sensors(
                     const Vec3 n = pts[k].normal, x = pts[k].position, p = geo.sensor_origin(x, n);
                     const uint64_t seed = stream_key(opt.seed, Stream::SensorPoint, s, k);
                     SensorReading& out_k = out[s][k];
-                    out_k.direct = lights.irradiance(x, n, seed, opt.visibility_rays, &local, &p);
+                    double direct_se = 0;
+                    out_k.direct = lights.irradiance(x, n, seed, opt.visibility_rays, &local, &p,
+                                                     opt.gather_rel_error > 0 ? &penumbra : nullptr,
+                                                     &direct_se);
                     if (lum) out_k.direct += lum->irradiance(x, n, &p, &local);
                     if (sky) out_k.direct += beam_at(geo, *sky, n, p, &local);
+                    out_k.std_error = direct_se;
                     if (B.empty() && !sky) continue;
                     Rgb ind(0.0);
                     if (!sky && geo.sees_all_unoccluded(p)) {
                         ind = exact_reflected(m, reflected, x, n);
                     } else {
                         ind = pg.gather(p, n, seed, out_k, sc, local);
+                        out_k.std_error = std::hypot(out_k.std_error, direct_se);
                     }
                     out_k.indirect = ind;
                     progress_add();

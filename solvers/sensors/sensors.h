@@ -39,6 +39,11 @@ struct SensorOptions {
     // lamp seen past an edge can be all the direct light a point gets, and
     // rays spread over the whole lamp miss it).
     int visibility_rays = 128;
+    // In a penumbra, the visible part of each emitter patch to
+    // gather_rel_error by independent replicates, up to this many rays
+    // (direct_light.h: PenumbraTarget; with gather_rel_error 0, visibility_rays
+    // per patch).
+    int max_visibility_rays = 16384;
     uint64_t seed = 1;
     bool shaft_culling =
         true;  // no shadow rays where nothing enters a point's shaft to a luminaire
@@ -61,8 +66,9 @@ struct SensorReading {
     // applied): the sky component of CIE 171:2006 (the ground and every
     // surface, outside or in, are the rest).
     Rgb sky;
-    // The gather's standard error of the reflected part's luminance (Y,
-    // W/m^2); 0 where that part is the exact sum over the patches.
+    // The standard error of the reading's luminance (Y, W/m^2): the gather's
+    // of the reflected part and the direct light's visibility in a penumbra,
+    // in quadrature; 0 where both are exact sums.
     double std_error = 0;
     // Most of what its first gather rays met (a quarter of them at least) was
     // the backs of one-sided surfaces: the point is
