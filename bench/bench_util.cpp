@@ -190,7 +190,21 @@ void scale_scene(Scene& scene, double f) {
         s.v = s.v * f;
     }
     for (Camera& c : scene.cameras) c.eye = c.eye * f, c.target = c.target * f;
-    for (Luminaire& l : scene.luminaires) l.position = l.position * f;
+    // A luminaire's opening scales with the scene and its candela by f², so
+    // that the illuminance it gives stays as it was (with the file's own
+    // opening a 4 cm room at x0.01 held luminaires of 60 cm: near field
+    // everywhere, minutes of area-source sampling).
+    for (Luminaire& l : scene.luminaires) {
+        l.position = l.position * f;
+        if (!l.web) continue;
+        auto web = std::make_shared<PhotometricWeb>(*l.web);
+        web->width *= f;
+        web->length *= f;
+        web->height *= f;
+        for (double& cd : web->candela) cd *= f * f;
+        web->lamp_lumens *= f * f;
+        l.web = std::move(web);
+    }
     scene.settings.max_patch_area *= f * f;
 }
 

@@ -52,10 +52,9 @@ ProcessResult run_process(const std::vector<std::string>& argv, const std::strin
                           const std::string& stdout_path, const std::vector<std::string>& env = {});
 
 // Every length of `scene` times f: polygons, sensor points, cameras,
-// luminaires' positions and a given max_patch_area (x f^2). Exitance and
-// luminous intensity stay, so the illuminance of emission given per area is
-// unchanged and a luminaire's falls as 1 / f^2 (the opening's size is
-// the file's: a luminaire is not resized).
+// luminaires' positions and openings, and a given max_patch_area (x f^2).
+// Exitance stays and a luminaire's candela go as f^2, so the illuminance
+// of every source is unchanged: the same building at another scale.
 void scale_scene(Scene& scene, double f);
 
 // Ordinary least squares slope of log(y) on log(x): the cost exponent.
