@@ -2,6 +2,7 @@
 // corner of an emitter; occlusion; the closed furnace box.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 
@@ -229,13 +230,7 @@ TEST(Sensors, APenumbraIsReadToItsStatedError) {
     // (gather_rel_error 0, as before the target), which read 2-5% apart by
     // the seed by the Cornell box's blocks.
     Scene s;
-    const int lamp = test::grey(s, "lamp", 0.0, 10.0), block = test::grey(s, "block", 0.5);
-    s.add_polygon(test::rect_z(0, 0, 1, 1, 1, false, lamp));
-    InputPolygon b;
-    b.vertices = {{-1, -1, 0.5}, {0.1, -1, 0.5}, {0.7, 2, 0.5}, {-1, 2, 0.5}};
-    b.material = block;
-    b.origin = "test";
-    s.add_polygon(b);
+    test::oblique_edge_scene(s);
     MeshingOptions mo;
     mo.max_patch_area = 1.0;
     const PatchMesh mesh = mesh_scene(s, mo);
@@ -243,8 +238,8 @@ TEST(Sensors, APenumbraIsReadToItsStatedError) {
     SensorSet set;
     set.name = "p";
     set.points = {{{0.5, 0.5, 0}, {0, 0, 1}}};
-    const Vec3 lit[4] = {{0.2, 0, 1}, {0.4, 1, 1}, {1, 1, 1}, {1, 0, 1}};
-    const double exact = 10 * point_to_polygon_factor({0.5, 0.5, 0}, {0, 0, 1}, lit, 4);
+    const std::array<Vec3, 4> lit = test::oblique_edge_lit();
+    const double exact = 10 * point_to_polygon_factor({0.5, 0.5, 0}, {0, 0, 1}, lit.data(), 4);
     const int seeds = 24;
     double err_new = 0, err_old = 0;
     for (int seed = 1; seed <= seeds; ++seed) {

@@ -76,6 +76,26 @@ inline InputPolygon rect_z(double x0, double y0, double x1, double y1, double z,
     return p;
 }
 
+// A penumbra with a closed form: a 1 m lamp (grey "lamp", exitance 10) at
+// z = 1 facing down, behind a blocker at z = 0.5 (grey 0.5) whose oblique
+// edge x = 0.3 + 0.2 y falls, seen from (0.5, 0.5, 0), on the lamp's plane
+// along x = 0.2 + 0.2 y, across both of the lamp's triangles when meshed at
+// 1 m²: the lit part is oblique_edge_lit(), wound as the lamp. Returns the
+// lamp's material.
+inline int oblique_edge_scene(Scene& s) {
+    const int lamp = grey(s, "lamp", 0.0, 10.0), block = grey(s, "block", 0.5);
+    s.add_polygon(rect_z(0, 0, 1, 1, 1, false, lamp));
+    InputPolygon b;
+    b.vertices = {{-1, -1, 0.5}, {0.1, -1, 0.5}, {0.7, 2, 0.5}, {-1, 2, 0.5}};
+    b.material = block;
+    b.origin = "test";
+    s.add_polygon(b);
+    return lamp;
+}
+inline std::array<Vec3, 4> oblique_edge_lit() {
+    return {Vec3{0.2, 0, 1}, Vec3{0.4, 1, 1}, Vec3{1, 1, 1}, Vec3{1, 0, 1}};
+}
+
 // Corners of a square of side 2 `half` centred on (cx, cy) at height z,
 // turned by `angle` about z, counter-clockwise seen from above.
 inline std::array<Vec3, 4> turned_square(double cx, double cy, double z, double half,

@@ -4,6 +4,7 @@
 // visible, by symmetry of the kernel cos cos / r^4 about the edge's plane.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -62,22 +63,14 @@ TEST(Visibility, HalfHiddenLampIsHalfVisibleForEverySeed) {
 // 2e-4 a run.
 TEST(Visibility, ReplicatesMeasureTheirOwnErrorBehindAnObliqueEdge) {
     Scene s;
-    const int lamp = test::grey(s, "lamp", 0.0, 10.0), block = test::grey(s, "block", 0.5);
-    s.add_polygon(test::rect_z(0, 0, 1, 1, 1, false, lamp));  // facing down, at z = 1
-    // The blocker at z = 0.5 is x < 0.3 + 0.2 y; seen from p = (0.5, 0.5, 0)
-    // its edge falls on the lamp's plane along x = 0.2 + 0.2 y.
-    InputPolygon b;
-    b.vertices = {{-1, -1, 0.5}, {0.1, -1, 0.5}, {0.7, 2, 0.5}, {-1, 2, 0.5}};
-    b.material = block;
-    b.origin = "test";
-    s.add_polygon(b);
+    const int lamp = test::oblique_edge_scene(s);
     MeshingOptions mo;
     mo.max_patch_area = 1.0;
     const PatchMesh mesh = mesh_scene(s, mo);
     const SceneGeometry geo(mesh);
     const Vec3 p{0.5, 0.5, 0}, n{0, 0, 1};
-    const Vec3 lit[4] = {{0.2, 0, 1}, {0.4, 1, 1}, {1, 1, 1}, {1, 0, 1}};  // wound as the lamp
-    const double exact = point_to_polygon_factor(p, n, lit, 4);
+    const std::array<Vec3, 4> lit = test::oblique_edge_lit();
+    const double exact = point_to_polygon_factor(p, n, lit.data(), 4);
     std::vector<int> tris;
     std::vector<double> f;
     double whole = 0;
