@@ -67,10 +67,12 @@ inline double sobol2(uint32_t i, uint32_t scramble) {
 // Owen Scrambling", JCGT 9(4)): on the reversed bits, each product with an
 // even constant flips a bit by the bits below it, that is by the digits
 // above it in the fraction: every subinterval's halves are swapped or not
-// by a hash of the interval. Unlike a digital shift, which moves every point
-// alike within its stratum, its estimates vary smoothly with the scramble,
-// so that the spread of a few independently scrambled copies measures their
-// error (VisibilityReplicates).
+// by a hash of the interval. A digital shift moves every point alike within
+// its stratum, so that its copies can agree where an edge runs along the
+// strata; nested scrambling permutes each interval on its own, and its
+// variance for an integrand with an edge falls as n^-3/2 (Owen 1997): the
+// spread of a few independently scrambled copies is their error's measure
+// (VisibilityReplicates).
 inline uint32_t owen_scramble(uint32_t x, uint32_t seed) {
     x = reverse_bits32(x);
     x ^= x * 0x3d20adeau;

@@ -71,8 +71,8 @@ SensorErrorEstimate combine_sensor_error(const std::vector<std::vector<SensorRea
             PointTerms& p = t[k];
             p.y = luminance_y(f[k].total());
             const double d = p.y - luminance_y(c[k].total());
-            p.sigma2 = f[k].std_error * f[k].std_error;
-            p.s2 = d * d - p.sigma2 - c[k].std_error * c[k].std_error;
+            p.sigma2 = f[k].variance();
+            p.s2 = d * d - p.sigma2 - c[k].variance();
             p.judged = !f[k].inside && p.y > 1e-3 * brightest && p.y > 0;
             if (!p.judged) continue;
             const double r = p.s2 / (p.y * p.y);

@@ -247,13 +247,13 @@ TEST(Sensors, APenumbraIsReadToItsStatedError) {
         so.seed = uint64_t(seed);
         const SensorReading r = compute_sensors(geo, {set}, {}, so)[0][0];
         const double got = luminance_y(r.direct);
-        EXPECT_GT(r.std_error, 0) << "seed " << seed;
-        EXPECT_LE(r.std_error, so.gather_rel_error * got) << "seed " << seed;
-        EXPECT_LE(std::fabs(got - exact), 4.5 * r.std_error) << "seed " << seed;
+        EXPECT_GT(r.direct_std_error, 0) << "seed " << seed;
+        EXPECT_LE(r.direct_std_error, so.gather_rel_error * got) << "seed " << seed;
+        EXPECT_LE(std::fabs(got - exact), 4.5 * r.direct_std_error) << "seed " << seed;
         err_new += std::fabs(got - exact) / exact / seeds;
         so.gather_rel_error = 0;  // 128 rays a patch, no error of its own
         const SensorReading old = compute_sensors(geo, {set}, {}, so)[0][0];
-        EXPECT_EQ(old.std_error, 0);
+        EXPECT_EQ(old.direct_std_error, 0);
         err_old += std::fabs(luminance_y(old.direct) - exact) / exact / seeds;
     }
     std::printf("[ penumbra ] mean error %.3f%% (128 rays a patch: %.3f%%)\n", 100 * err_new,
@@ -354,7 +354,7 @@ TEST(Sensors, TheGatherHoldsItsErrorWhereAPointSeesLittle) {
             const double y = luminance_y(r[0][k].total());
             s1[k] += y / seeds;
             s2[k] += y * y / seeds;
-            claimed[k] += r[0][k].std_error * r[0][k].std_error / seeds;
+            claimed[k] += r[0][k].variance() / seeds;
         }
     }
     double ratio_sum = 0;

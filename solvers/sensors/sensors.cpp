@@ -264,20 +264,17 @@ std::vector<std::vector<SensorReading>> compute_sensors(
                     const Vec3 n = pts[k].normal, x = pts[k].position, p = geo.sensor_origin(x, n);
                     const uint64_t seed = stream_key(opt.seed, Stream::SensorPoint, s, k);
                     SensorReading& out_k = out[s][k];
-                    double direct_se = 0;
                     out_k.direct = lights.irradiance(x, n, seed, opt.visibility_rays, &local, &p,
                                                      opt.gather_rel_error > 0 ? &penumbra : nullptr,
-                                                     &direct_se);
+                                                     &out_k.direct_std_error);
                     if (lum) out_k.direct += lum->irradiance(x, n, &p, &local);
                     if (sky) out_k.direct += beam_at(geo, *sky, n, p, &local);
-                    out_k.std_error = direct_se;
                     if (B.empty() && !sky) continue;
                     Rgb ind(0.0);
                     if (!sky && geo.sees_all_unoccluded(p)) {
                         ind = exact_reflected(m, reflected, x, n);
                     } else {
                         ind = pg.gather(p, n, seed, out_k, sc, local);
-                        out_k.std_error = std::hypot(out_k.std_error, direct_se);
                     }
                     out_k.indirect = ind;
                     progress_add();

@@ -66,10 +66,12 @@ struct SensorReading {
     // applied): the sky component of CIE 171:2006 (the ground and every
     // surface, outside or in, are the rest).
     Rgb sky;
-    // The standard error of the reading's luminance (Y, W/m^2): the gather's
-    // of the reflected part and the direct light's visibility in a penumbra,
-    // in quadrature; 0 where both are exact sums.
+    // The gather's standard error of the reflected part's luminance (Y,
+    // W/m^2); 0 where that part is the exact sum over the patches.
     double std_error = 0;
+    // The direct light's, from its visibility in a penumbra (Y, W/m^2; 0
+    // where nothing is in part hidden); the error estimate adds the two.
+    double direct_std_error = 0;
     // Most of what its first gather rays met (a quarter of them at least) was
     // the backs of one-sided surfaces: the point is
     // inside a solid (a table, a wall) or outside a closed building
@@ -89,6 +91,9 @@ struct SensorReading {
                20 * uint64_t(first_backs) >= first_rays;
     }
     Rgb total() const { return direct + indirect; }
+    // Of total()'s luminance: the gather's and the direct light's, which are
+    // independent.
+    double variance() const { return std_error * std_error + direct_std_error * direct_std_error; }
 };
 
 // Points marked `inside` whose back hits are mostly on a material that the
