@@ -332,8 +332,10 @@ TEST(OwenScramble, KeepsTheNetsOfThe02Sequence) {
 
 // Over its seeds, each scrambled point is uniform in the square (nested
 // uniform scrambling, Owen 1995): the 5th point of 200k scrambles on a
-// 16 x 16 grid. A digital shift would pass this too; the nets above and the
-// replicates' calibration (test_visibility.cpp) are what tell them apart.
+// 16 x 16 grid. Neither this nor the nets above tell Owen scrambling from a
+// digital shift, which keeps the nets too (and passed the replicates'
+// calibration in test_visibility.cpp at a mean square of 1.27): the choice
+// rests on the variance rate Owen 1997 proves, not on a test here.
 TEST(OwenScramble, ChiSquareOfAPointOverItsScrambles) {
     const int g = 16;
     const size_t n = 200000;
